@@ -1,0 +1,139 @@
+"""Distributed LuGre friction model over the contact patch, normalized by the normal load.
+
+On the patch zeta in [0, L] with uniform normal load, c = |r*omega| the belt speed [m/s] and
+a0 = theta*sigma0*|vr|/g(vr) [1/s]:
+    dz/dt(zeta, t) = vr - a0*z - c*dz/dzeta,   z(0, t) = 0
+    F/Fn = (1/L) * integral over the patch of (sigma0*z + sigma1*dz/dt + sigma2*vr)
+
+Discretization (method of lines, exponentially fitted upwind): nodes zeta_j = j*L/N, j = 1..N,
+    dz_j/dt = vr - a0*z_j - b*(z_j - z_{j-1}),   z_0 = 0,   b = a0/(exp(lam) - 1),  lam = a0*L/(N*c)
+(b -> c*N/L, plain upwind, as lam -> 0).  The fitted b makes the nodal steady state the exact one,
+z_j = z_s*(1 - exp(-j*lam)), z_s = vr/a0, and the patch mean is taken with the cell rule that
+is exact for that profile, so the steady force equals the closed form at every N.  The
+transient converges to the exact solution at first order in N.
+
+For held inputs the system is linear with a constant lower-bidiagonal Toeplitz matrix; its
+exponential is a convolution with Poisson weights, so distributed_lugre_step is exact in time
+and unconditionally stable (the step map is a contraction in the max norm).
+"""
+import math
+
+import numpy as np
+from scipy.special import gammainc, gammaln
+
+from .kinematics import relative_velocity, stribeck
+from .numerics import exponential_cell_weight, phi1, phi2
+
+
+def _patch_rates(v: float, omega: float, N: int, sigma0: float, mu_c: float, mu_s: float,
+                 v_s: float, alpha: float, theta: float, L: float, r: float):
+    """(vr, a0, b, lam) of the semi-discrete system for held inputs."""
+    vr = relative_velocity(v, omega, r)
+    a0 = theta * sigma0 * abs(vr) / stribeck(vr, mu_c, mu_s, v_s, alpha)
+    c = abs(r * omega)
+    cell = L / N
+    if a0 == 0.0:
+        return vr, a0, c / cell, 0.0
+    lam = a0 * cell / c if c > 0.0 else math.inf
+    return vr, a0, a0 / math.expm1(lam), lam
+
+
+def _patch_mean(z: np.ndarray, lam: float) -> float:
+    """Mean of the profile over the patch, exact for z = A + B*exp(-lam*zeta/cell) in each cell."""
+    return (z[:-1].sum() + exponential_cell_weight(lam) * z[-1]) / z.size
+
+
+def distributed_lugre_steady_profile(v: float, omega: float, *, N: int, sigma0: float,
+                                     mu_c: float, mu_s: float, v_s: float, alpha: float,
+                                     theta: float, L: float, r: float) -> np.ndarray:
+    """Nodal steady profile z_j = (vr/a0)*(1 - exp(-j*lam)) [m], j = 1..N."""
+    vr, a0, _, lam = _patch_rates(v, omega, N, sigma0, mu_c, mu_s, v_s, alpha, theta, L, r)
+    if a0 == 0.0:
+        return np.zeros(N)
+    return (vr / a0) * -np.expm1(-lam * np.arange(1, N + 1))
+
+
+def distributed_lugre_step(z: np.ndarray, v: float, omega: float, h: float, *, N: int,
+                           sigma0: float, sigma1: float, sigma2: float, mu_c: float,
+                           mu_s: float, v_s: float, alpha: float, theta: float, L: float,
+                           r: float) -> tuple[np.ndarray, float]:
+    """Advance the nodal profile z [m] (length N) exactly over a step h [s] with v, omega held.
+
+    Returns (profile at the end of the step, mean of F/Fn over the step).
+    """
+    vr, a0, b, lam = _patch_rates(v, omega, N, sigma0, mu_c, mu_s, v_s, alpha, theta, L, r)
+    z_ss = distributed_lugre_steady_profile(v, omega, N=N, sigma0=sigma0, mu_c=mu_c, mu_s=mu_s,
+                                            v_s=v_s, alpha=alpha, theta=theta, L=L, r=r)
+    k = np.arange(N)
+    decay = a0 + b
+    if b > 0.0:
+        # exp(A*h) = exp(-a0*h) * sum_k Poisson(k; b*h) * shift^k
+        end_weights = np.exp(-decay * h + k * math.log(b * h) - gammaln(k + 1))
+        ratio_powers = np.exp(k * math.log(b / decay))
+        mean_weights = ratio_powers * gammainc(k + 1, decay * h) / (decay * h)
+    else:
+        end_weights = np.zeros(N)
+        mean_weights = np.zeros(N)
+        end_weights[0] = math.exp(-decay * h)
+        mean_weights[0] = phi1(decay * h)
+    deviation = z - z_ss
+    z_end = z_ss + np.convolve(end_weights, deviation)[:N]
+    z_mean = z_ss + np.convolve(mean_weights, deviation)[:N]
+    mean_start, mean_end = _patch_mean(z, lam), _patch_mean(z_end, lam)
+    mu_mean = sigma0 * _patch_mean(z_mean, lam) + sigma1 * (mean_end - mean_start) / h + sigma2 * vr
+    return z_end, mu_mean
+
+
+def distributed_lugre_friction(z: np.ndarray, v: float, omega: float, *, N: int, sigma0: float,
+                               sigma1: float, sigma2: float, mu_c: float, mu_s: float,
+                               v_s: float, alpha: float, theta: float, L: float,
+                               r: float) -> tuple[float, float]:
+    """(patch-mean deflection [m], F/Fn) at a nodal profile z."""
+    vr, a0, b, lam = _patch_rates(v, omega, N, sigma0, mu_c, mu_s, v_s, alpha, theta, L, r)
+    upstream = np.concatenate(([0.0], z[:-1]))
+    rate = vr - a0 * z - b * (z - upstream)
+    z_mean = _patch_mean(z, lam)
+    return z_mean, sigma0 * z_mean + sigma1 * _patch_mean(rate, lam) + sigma2 * vr
+
+
+def distributed_lugre_steady_state(v: float, omega: float, *, sigma0: float, sigma2: float,
+                                   mu_c: float, mu_s: float, v_s: float, alpha: float,
+                                   theta: float, L: float, r: float, **unused) -> float:
+    """Closed-form steady F/Fn of the continuous patch (the seed's relation with the Magic Formula):
+
+    sgn(vr)*(g/theta)*(1 + (Z/L)*(exp(-L/Z) - 1)) + sigma2*vr,  Z = |r*omega|*g/(theta*sigma0*|vr|).
+    unused: the other model parameters (sigma1, N), which do not change the steady state.
+    """
+    vr = relative_velocity(v, omega, r)
+    if vr == 0.0:
+        return 0.0
+    g = stribeck(vr, mu_c, mu_s, v_s, alpha)
+    x = L * theta * sigma0 * abs(vr) / (abs(r * omega) * g) if omega != 0.0 else math.inf
+    # 1 + (Z/L)*(exp(-L/Z) - 1) = 1 - phi1(L/Z)
+    return math.copysign(g / theta, vr) * (1.0 - phi1(x)) + sigma2 * vr
+
+
+def distributed_lugre_response_from_rest(t: float, v: float, omega: float, *, sigma0: float,
+                                         sigma1: float, sigma2: float, mu_c: float, mu_s: float,
+                                         v_s: float, alpha: float, theta: float, L: float,
+                                         r: float, **unused) -> tuple[float, float]:
+    """Exact (z_mean [m], F/Fn) of the continuous patch at time t [s] after inputs are applied to z = 0.
+
+    unused: the other model parameters (N), which the continuous patch does not have.
+
+    By characteristics, a bristle at zeta has been loaded for tau = min(t, zeta/c), so
+    z(zeta, t) = vr*tau*phi1(a0*tau); the patch mean and the outflow z(L, t) follow in closed form,
+    and mean(dz/dt) = vr - a0*z_mean - c*z(L, t)/L.
+    """
+    vr = relative_velocity(v, omega, r)
+    a0 = theta * sigma0 * abs(vr) / stribeck(vr, mu_c, mu_s, v_s, alpha)
+    c = abs(r * omega)
+    swept = min(c * t, L)  # part of the patch that entered after the start
+    # integral over the swept part of vr*(zeta/c)*phi1(a0*zeta/c) d zeta = vr*swept**2/c * phi2(a0*swept/c)
+    swept_integral = vr * swept * swept / c * phi2(a0 * swept / c) if swept > 0.0 else 0.0
+    resident_integral = (L - swept) * vr * t * phi1(a0 * t)
+    z_mean = (swept_integral + resident_integral) / L
+    tau_exit = min(t, L / c) if c > 0.0 else t
+    z_exit = vr * tau_exit * phi1(a0 * tau_exit)
+    rate_mean = vr - a0 * z_mean - c * z_exit / L
+    return z_mean, sigma0 * z_mean + sigma1 * rate_mean + sigma2 * vr

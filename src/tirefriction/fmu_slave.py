@@ -1,0 +1,113 @@
+"""pythonfmu adapter: turns a FrictionModel into an FMI 2.0 Co-Simulation slave.
+
+The FMU scripts in fmu_src/ only name the model; everything FMI-specific is here.
+"""
+import math
+import sys
+from typing import Any, Dict
+
+from pythonfmu import Fmi2Slave
+from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
+from pythonfmu.variables import Integer, Real
+
+from .interface import INPUTS, FrictionModel
+from .kinematics import relative_velocity, slip_ratio
+from .model_description import model_description
+
+
+# pythonfmu 0.7's C++ wrapper (findClass, run by every fmi2Instantiate) re-executes the FMU
+# script in its module dict and then releases a reference to that dict that it never took.
+# Without compensation the dict is freed after the first instance and the next fmi2Instantiate
+# in the process crashes.  Every execution of the script defines its slave class, so
+# __init_subclass__ takes one reference back each time (a few bytes per instance).
+_SCRIPT_GLOBALS_REFERENCES = []
+
+
+class FrictionSlave(Fmi2Slave):
+    """Base class of the friction FMUs; a subclass sets `model`."""
+    model: FrictionModel
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        _SCRIPT_GLOBALS_REFERENCES.append(vars(sys.modules[cls.__module__]))
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.modelName = self.model.name
+        self.description = self.model.description
+        for variable in self.model.variables:
+            setattr(self, variable.name, variable.start)
+            kind = Integer if variable.type == "Integer" else Real
+            self.register_variable(kind(variable.name, causality=Fmi2Causality[variable.causality],
+                                        variability=Fmi2Variability[variable.variability]))
+        self.state = None  # bristle state, created when initialization ends
+        self.wheel_lifted = False
+
+    def to_xml(self, model_options: Dict[str, str] = dict()):
+        from pythonfmu import __version__ as pythonfmu_version
+        return model_description(self.model, f"tirefriction with PythonFMU {pythonfmu_version}",
+                                 needsExecutionTool="true")
+
+    def parameters(self) -> dict:
+        return {p.name: getattr(self, p.name) for p in self.model.parameters}
+
+    def exit_initialization_mode(self):
+        problems = self.model.parameter_problems(self.parameters())
+        if problems:
+            message = "invalid parameters: " + "; ".join(problems)
+            self.log(message, Fmi2Status.error)
+            raise ValueError(message)  # pythonfmu reports fmi2Fatal: initialization fails
+        self.state = self.model.initial_state(self.parameters())
+        self._update_outputs(None)
+
+    def _refuse(self, message: str) -> bool:
+        self.log(message, Fmi2Status.discard)
+        return False  # pythonfmu returns fmi2Discard; nothing has been changed
+
+    def do_step(self, current_time: float, step_size: float) -> bool:
+        if not (step_size > 0.0 and math.isfinite(step_size)):
+            return self._refuse(f"step refused at t = {current_time!r}: communication step size "
+                                f"{step_size!r} must be > 0 and finite")
+        for variable in INPUTS:
+            value = getattr(self, variable.name)
+            if not math.isfinite(value):
+                return self._refuse(f"step refused at t = {current_time!r}: input {variable.name} = "
+                                    f"{value!r} is not finite; state unchanged")
+        parameters = self.parameters()
+        problems = self.model.parameter_problems(parameters)
+        if self.model.distributed and parameters["N"] != self.state.size:
+            problems.append(f"N = {parameters['N']} is fixed after initialization "
+                            f"(the profile has {self.state.size} nodes)")
+        if problems:
+            return self._refuse(f"step refused at t = {current_time!r}: " + "; ".join(problems))
+        self.state, mu_mean = self.model.step(self.state, self.v, self.omega, step_size, **parameters)
+        self._update_outputs(mu_mean)
+        return True
+
+    def _update_outputs(self, mu_mean):
+        """Outputs at the current state and held inputs; mu_mean None means no step yet."""
+        parameters = self.parameters()
+        self.z, mu = self.model.friction(self.state, self.v, self.omega, **parameters)
+        load = self.Fn
+        if load < 0.0 and not self.wheel_lifted:
+            self.log(f"Fn = {load!r} < 0: wheel off the ground, F = 0", Fmi2Status.warning)
+        self.wheel_lifted = load < 0.0
+        load = max(load, 0.0)
+        self.mu = mu if load > 0.0 else 0.0
+        self.F = load * mu
+        self.F_mean = load * (mu if mu_mean is None else mu_mean)
+        self.vr = relative_velocity(self.v, self.omega, parameters["r"])
+        self.slip = slip_ratio(self.v, self.omega, parameters["r"])
+
+    def _get_fmu_state(self) -> Dict[str, Any]:
+        state = {v.name: getattr(self, v.name) for v in self.model.variables}
+        state["state"] = self.state.tolist() if self.model.distributed else self.state
+        state["wheel_lifted"] = self.wheel_lifted
+        return state
+
+    def _set_fmu_state(self, state: Dict[str, Any]):
+        import numpy as np
+        for name, value in state.items():
+            setattr(self, name, value)
+        if self.model.distributed and self.state is not None:
+            self.state = np.array(self.state, dtype=float)

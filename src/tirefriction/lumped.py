@@ -1,0 +1,56 @@
+"""Lumped LuGre friction model with the Stribeck effect, normalized by the normal load.
+
+With vr = r*omega - v [m/s] and g(vr) the Stribeck function:
+    dz/dt = vr - a*z,   a = theta*sigma0*|vr|/g(vr) + kappa*|r*omega|   [1/s]
+    F/Fn  = sigma0*z + sigma1*dz/dt + sigma2*vr
+For inputs held over a step, a is constant and the equation is linear, so lumped_lugre_step
+solves it exactly: z(h) = z0*exp(-a*h) + vr*h*phi1(a*h).
+"""
+import math
+
+from .kinematics import relative_velocity, stribeck
+from .numerics import phi1, phi2
+
+
+def lumped_decay_rate(v: float, omega: float, *, sigma0: float, mu_c: float, mu_s: float,
+                      v_s: float, alpha: float, theta: float, kappa: float, r: float) -> float:
+    """a = theta*sigma0*|vr|/g(vr) + kappa*|r*omega| [1/s]."""
+    vr = relative_velocity(v, omega, r)
+    return theta * sigma0 * abs(vr) / stribeck(vr, mu_c, mu_s, v_s, alpha) + kappa * abs(r * omega)
+
+
+def lumped_lugre_step(z: float, v: float, omega: float, h: float, *, sigma0: float,
+                      sigma1: float, sigma2: float, mu_c: float, mu_s: float, v_s: float,
+                      alpha: float, theta: float, kappa: float, r: float) -> tuple[float, float]:
+    """Advance z [m] exactly over a step h [s] with v, omega held.
+
+    Returns (z at the end of the step, mean of F/Fn over the step).
+    """
+    vr = relative_velocity(v, omega, r)
+    ah = h * lumped_decay_rate(v, omega, sigma0=sigma0, mu_c=mu_c, mu_s=mu_s, v_s=v_s,
+                               alpha=alpha, theta=theta, kappa=kappa, r=r)
+    p1 = phi1(ah)
+    z_end = z * math.exp(-ah) + vr * h * p1
+    z_mean = z * p1 + vr * h * phi2(ah)
+    return z_end, sigma0 * z_mean + sigma1 * (z_end - z) / h + sigma2 * vr
+
+
+def lumped_lugre_friction(z: float, v: float, omega: float, *, sigma0: float, sigma1: float,
+                          sigma2: float, mu_c: float, mu_s: float, v_s: float, alpha: float,
+                          theta: float, kappa: float, r: float) -> tuple[float, float]:
+    """(z [m], F/Fn = sigma0*z + sigma1*dz/dt + sigma2*vr) at a state z."""
+    vr = relative_velocity(v, omega, r)
+    a = lumped_decay_rate(v, omega, sigma0=sigma0, mu_c=mu_c, mu_s=mu_s, v_s=v_s,
+                          alpha=alpha, theta=theta, kappa=kappa, r=r)
+    return z, sigma0 * z + sigma1 * (vr - a * z) + sigma2 * vr
+
+
+def lumped_lugre_steady_state(v: float, omega: float, *, sigma0: float, sigma1: float,
+                              sigma2: float, mu_c: float, mu_s: float, v_s: float,
+                              alpha: float, theta: float, kappa: float, r: float) -> float:
+    """Steady F/Fn = sigma0*z_ss + sigma2*vr with z_ss = vr/a (0 where a = 0)."""
+    vr = relative_velocity(v, omega, r)
+    a = lumped_decay_rate(v, omega, sigma0=sigma0, mu_c=mu_c, mu_s=mu_s, v_s=v_s,
+                          alpha=alpha, theta=theta, kappa=kappa, r=r)
+    z_ss = vr / a if a > 0.0 else 0.0
+    return sigma0 * z_ss + sigma2 * vr

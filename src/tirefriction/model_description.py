@@ -1,0 +1,91 @@
+"""modelDescription.xml (FMI 2.0 Co-Simulation) generated from the interface declarations."""
+import uuid
+from datetime import datetime, timezone
+from xml.etree.ElementTree import Element, SubElement, tostring
+
+from . import __version__
+from .interface import FrictionModel
+
+# SI base-unit exponents of every unit the interface uses
+UNIT_BASES = {
+    "m": {"m": "1"},
+    "m/s": {"m": "1", "s": "-1"},
+    "rad/s": {"rad": "1", "s": "-1"},
+    "N": {"kg": "1", "m": "1", "s": "-2"},
+    "1/m": {"m": "-1"},
+    "s/m": {"s": "1", "m": "-1"},
+}
+
+LOG_CATEGORIES = {
+    "logStatusWarning": "Messages with status fmi2Warning (e.g. negative normal load)",
+    "logStatusDiscard": "Messages with status fmi2Discard (refused steps: non-finite input, bad step size)",
+    "logStatusError": "Messages with status fmi2Error (invalid parameters)",
+    "logStatusFatal": "Messages with status fmi2Fatal",
+    "logAll": "All messages",
+}
+
+
+def _number(value) -> str:
+    return repr(value) if isinstance(value, float) else str(value)
+
+
+def model_description(model: FrictionModel, generation_tool: str, **cosimulation) -> Element:
+    """The <fmiModelDescription> element; cosimulation holds extra <CoSimulation> attributes."""
+    variables = model.variables
+    guid = uuid.uuid5(uuid.NAMESPACE_URL, f"tirefriction/{__version__}/{model.name}/"
+                      + repr([(v.name, v.causality, v.start, v.min, v.max) for v in variables]))
+    root = Element("fmiModelDescription", {
+        "fmiVersion": "2.0", "modelName": model.name, "guid": "{%s}" % guid,
+        "description": model.description, "version": __version__,
+        "generationTool": generation_tool,
+        "generationDateAndTime": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "variableNamingConvention": "structured", "numberOfEventIndicators": "0"})
+    SubElement(root, "CoSimulation", {
+        "modelIdentifier": model.name,
+        "canHandleVariableCommunicationStepSize": "true",
+        "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true",
+        "canNotUseMemoryManagementFunctions": "true", **cosimulation})
+
+    units = SubElement(root, "UnitDefinitions")
+    for unit in sorted({v.unit for v in variables if v.unit != "1"}):
+        SubElement(SubElement(units, "Unit", name=unit), "BaseUnit", UNIT_BASES[unit])
+
+    categories = SubElement(root, "LogCategories")
+    for name, description in LOG_CATEGORIES.items():
+        SubElement(categories, "Category", name=name, description=description)
+
+    SubElement(root, "DefaultExperiment", startTime="0.0", stopTime="1.0", stepSize="0.001")
+
+    scalars = SubElement(root, "ModelVariables")
+    for reference, v in enumerate(variables):
+        attributes = {"name": v.name, "valueReference": str(reference), "description": v.description,
+                      "causality": v.causality, "variability": v.variability}
+        if v.causality == "parameter":
+            attributes["initial"] = "exact"
+        elif v.causality == "output":
+            attributes["initial"] = "calculated"
+        scalar = SubElement(scalars, "ScalarVariable", attributes)
+        typed = {}
+        if v.type == "Real" and v.unit != "1":
+            typed["unit"] = v.unit
+        if v.min is not None:
+            typed["min"] = _number(v.min)
+        if v.max is not None:
+            typed["max"] = _number(v.max)
+        if v.causality != "output":
+            typed["start"] = _number(v.start)
+        SubElement(scalar, v.type, typed)
+
+    # Outputs are values of the last completed step: none feeds through from an input.
+    structure = SubElement(root, "ModelStructure")
+    outputs = SubElement(structure, "Outputs")
+    initial = SubElement(structure, "InitialUnknowns")
+    for reference, v in enumerate(variables):
+        if v.causality == "output":
+            SubElement(outputs, "Unknown", index=str(reference + 1), dependencies="")
+            SubElement(initial, "Unknown", index=str(reference + 1))
+    return root
+
+
+def model_description_text(model: FrictionModel, generation_tool: str, **cosimulation) -> str:
+    return tostring(model_description(model, generation_tool, **cosimulation), encoding="unicode")
