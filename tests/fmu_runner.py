@@ -1,0 +1,83 @@
+"""A small fmpy host for the tests: named variables, captured log messages, FMI statuses."""
+import ctypes
+from pathlib import Path
+
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy import calloc, free
+from fmpy.logging import addLoggerProxy
+
+STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
+_EXTRACTED = {}
+
+
+class FMUInstance:
+    """One co-simulation instance of an FMU, driven with names instead of value references."""
+
+    def __init__(self, path: Path, instance_name: str = "instance", parameters: dict = None,
+                 inputs: dict = None, initialize: bool = True):
+        path = Path(path)
+        if path not in _EXTRACTED:
+            _EXTRACTED[path] = (read_model_description(path), extract(path))
+        self.description, directory = _EXTRACTED[path]
+        self.variables = {v.name: v for v in self.description.modelVariables}
+        self.log = []  # (status, category, message)
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(ctypes.byref(self._callbacks))
+        self.slave = FMU2Slave(guid=self.description.guid, unzipDirectory=directory,
+                               modelIdentifier=self.description.coSimulation.modelIdentifier,
+                               instanceName=instance_name)
+        self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
+        self.time = 0.0
+        if initialize:
+            self.initialize(parameters or {}, inputs or {})
+
+    def _log(self, component, instance_name, status, category, message):
+        self.log.append((STATUS[status], category.decode(), message.decode()))
+
+    def initialize(self, parameters: dict, inputs: dict):
+        self.slave.setupExperiment(startTime=0.0)
+        self.slave.enterInitializationMode()
+        self.set(**parameters, **inputs)
+        self.slave.exitInitializationMode()
+
+    def set(self, **values):
+        for name, value in values.items():
+            variable = self.variables[name]
+            if variable.type == "Integer":
+                self.slave.setInteger([variable.valueReference], [int(value)])
+            else:
+                self.slave.setReal([variable.valueReference], [float(value)])
+
+    def get(self, *names) -> list:
+        return [self.slave.getInteger([self.variables[n].valueReference])[0]
+                if self.variables[n].type == "Integer"
+                else self.slave.getReal([self.variables[n].valueReference])[0] for n in names]
+
+    def outputs(self) -> dict:
+        names = [n for n, v in self.variables.items() if v.causality == "output"]
+        return dict(zip(names, self.get(*names)))
+
+    def step(self, h: float, **inputs) -> dict:
+        """Set inputs, do one step of size h and return all outputs."""
+        self.set(**inputs)
+        self.slave.doStep(currentCommunicationPoint=self.time, communicationStepSize=h)
+        self.time += h
+        return self.outputs()
+
+    def step_status(self, h: float, **inputs) -> str:
+        """Like step, but return the FMI status name instead of raising."""
+        try:
+            self.step(h, **inputs)
+        except FMICallException as error:
+            return STATUS[error.status]
+        return "OK"
+
+    def free(self):
+        self.slave.terminate()
+        self.slave.freeInstance()

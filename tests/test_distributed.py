@@ -1,0 +1,119 @@
+"""Distributed LuGre: steady state, transient convergence and time-exactness of the patch scheme."""
+import math
+
+import numpy as np
+import pytest
+import reference
+from scipy.linalg import expm
+
+from tirefriction.distributed import (distributed_lugre_friction, distributed_lugre_response_from_rest,
+                                      distributed_lugre_steady_state, distributed_lugre_step)
+from tirefriction.interface import LUGRE_DISTRIBUTED
+from tirefriction.kinematics import speeds_from_slip, stribeck
+
+DEFAULT = LUGRE_DISTRIBUTED.default_parameters()
+STIFF = dict(DEFAULT, sigma0=181.54, sigma1=0.7, mu_c=0.8, mu_s=1.55, v_s=6.57)
+SLIPS = [s for s in np.round(np.linspace(-0.9, 0.9, 19), 12) if s != 0.0]
+
+
+def friction_after(steps, p, z=None):
+    """F/Fn at the end of held steps [(h, v, omega), ...] from rest (or from profile z)."""
+    z = np.zeros(p["N"]) if z is None else z
+    for h, v, omega in steps:
+        z, _ = distributed_lugre_step(z, v, omega, h, **p)
+    return distributed_lugre_friction(z, v, omega, **p)[1], z
+
+
+@pytest.mark.parametrize("p", [DEFAULT, STIFF], ids=["default", "stiff"])
+@pytest.mark.parametrize("braking", [True, False], ids=["braking-formula", "driving-formula"])
+@pytest.mark.parametrize("speed", [1.0, 5.0, 20.0, 40.0])
+def test_steady_state_matches_closed_form(p, braking, speed):
+    for slip in SLIPS:
+        v, omega = speeds_from_slip(slip, speed, p["r"], braking)
+        mu, _ = friction_after([(1e3, v, omega)], p)
+        # target: 0.1 %; the fitted scheme's nodal steady state and cell rule are exact, so the
+        # only error is rounding (N terms of size <= mu_s)
+        assert mu == pytest.approx(reference.distributed_steady_state(v, omega, p), rel=1e-10, abs=1e-13)
+        assert distributed_lugre_steady_state(v, omega, **p) == pytest.approx(mu, rel=1e-10, abs=1e-13)
+
+
+def test_response_from_rest_closed_form_against_quadrature():
+    for v, omega in [(20.0, 60.0), (20.0, 70.0), (5.0, 0.0), (30.0, 40.0)]:
+        for t in [1e-4, 2e-3, 0.01, 0.02, 0.5]:
+            exact = reference.distributed_from_rest(t, v, omega, DEFAULT)
+            closed = distributed_lugre_response_from_rest(t, v, omega, **DEFAULT)[1]
+            assert closed == pytest.approx(exact, rel=1e-11, abs=1e-13)
+
+
+def convergence(v, omega, t, p, cells=(50, 100, 200, 400, 800)):
+    exact = distributed_lugre_response_from_rest(t, v, omega, **p)[1]
+    errors = [abs(friction_after([(t, v, omega)], dict(p, N=n))[0] - exact) for n in cells]
+    orders = [math.log2(errors[i] / errors[i + 1]) for i in range(len(errors) - 1)]
+    return errors, orders
+
+
+@pytest.mark.parametrize("v, omega, t", [(20.0, 60.0, 0.002), (20.0, 60.0, 0.005),
+                                         (18.0, 70.0, 0.004), (30.0, 50.0, 0.003)])
+def test_transient_converges_at_first_order(v, omega, t):
+    # the transient has a kink at the front zeta = c*t; exponentially fitted upwind is first order
+    errors, orders = convergence(v, omega, t, DEFAULT)
+    assert all(e1 < e0 for e0, e1 in zip(errors, errors[1:]))
+    assert min(orders[1:]) > 0.9
+    assert errors[1] < 0.01 * abs(distributed_lugre_response_from_rest(t, v, omega, **DEFAULT)[1])
+
+
+def test_step_is_exact_in_time():
+    # exp(A*h) of the semi-discrete system: one step of H equals m steps of H/m and equals the
+    # dense matrix exponential (scipy.linalg.expm) of the bidiagonal system
+    p = dict(STIFF, N=12)
+    v, omega, H = 20.0, 55.0, 0.004
+    z0 = np.linspace(-1e-3, 2e-3, 12)
+    one, _ = distributed_lugre_step(z0, v, omega, H, **p)
+    many = z0
+    for _ in range(16):
+        many, _ = distributed_lugre_step(many, v, omega, H / 16, **p)
+    np.testing.assert_allclose(many, one, rtol=1e-12, atol=1e-17)
+
+    vr = p["r"] * omega - v
+    a0 = p["theta"] * p["sigma0"] * abs(vr) / stribeck(vr, p["mu_c"], p["mu_s"], p["v_s"], p["alpha"])
+    lam = a0 * (p["L"] / 12) / abs(p["r"] * omega)
+    b = a0 / math.expm1(lam)
+    A = np.diag(np.full(12, -(a0 + b))) + np.diag(np.full(11, b), -1)
+    augmented = np.zeros((13, 13))
+    augmented[:12, :12] = A * H
+    augmented[:12, 12] = vr * H
+    dense = (expm(augmented) @ np.append(z0, 1.0))[:12]
+    np.testing.assert_allclose(one, dense, rtol=1e-11, atol=1e-17)
+
+
+def test_unconditionally_stable_maximum_principle():
+    # stiff parameters, huge N and steps: the profile never leaves the envelope of the steady
+    # deflections |vr/a0| of the inputs applied (the step map is a max-norm contraction)
+    rng = np.random.default_rng(3)
+    p = dict(STIFF, N=1000)
+    z = np.zeros(p["N"])
+    bound = 0.0
+    for h in rng.choice([1e-6, 1e-3, 0.1, 1.0, 10.0], 30):
+        v = rng.uniform(0.0, 40.0)
+        omega = (v + rng.uniform(-30.0, 30.0)) / p["r"]
+        vr = p["r"] * omega - v
+        bound = max(bound, stribeck(vr, p["mu_c"], p["mu_s"], p["v_s"], p["alpha"]) / (p["theta"] * p["sigma0"]))
+        z, mu_mean = distributed_lugre_step(z, v, omega, h, **p)
+        assert np.all(np.isfinite(z)) and math.isfinite(mu_mean)
+        assert np.max(np.abs(z)) <= bound * (1 + 1e-12)
+
+
+def test_standstill_and_locked_wheel():
+    z0 = np.linspace(0.0, 1e-3, DEFAULT["N"])
+    z, mu_mean = distributed_lugre_step(z0, 0.0, 0.0, 1.0, **DEFAULT)
+    np.testing.assert_array_equal(z, z0)
+    assert math.isfinite(mu_mean)
+    # locked wheel sliding: no transport, every node relaxes like a lumped bristle
+    mu, _ = friction_after([(10.0, 10.0, 0.0)], DEFAULT)
+    assert mu == pytest.approx(reference.distributed_steady_state(10.0, 1e-300, DEFAULT), rel=1e-12)
+
+
+def test_single_cell():
+    p = dict(DEFAULT, N=1)
+    mu, _ = friction_after([(10.0, 20.0, 60.0)], p)
+    assert mu == pytest.approx(distributed_lugre_steady_state(20.0, 60.0, **p), rel=1e-12)

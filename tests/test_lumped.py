@@ -1,0 +1,64 @@
+"""Lumped LuGre: the exact held-input step against a 40-digit exact solution."""
+import numpy as np
+import pytest
+import reference
+
+from tirefriction.interface import LUGRE_LUMPED
+from tirefriction.lumped import lumped_lugre_friction, lumped_lugre_steady_state, lumped_lugre_step
+
+DEFAULT = LUGRE_LUMPED.default_parameters()
+STIFF = dict(DEFAULT, sigma0=181.54, sigma1=0.7, mu_c=0.8, mu_s=1.55, v_s=6.57, kappa=3.0)
+STEPS = [1e-6, 1e-4, 1e-3, 1e-2, 0.1, 1.0]
+
+
+def held_inputs(seed, h, n=25):
+    """Random held inputs with braking, driving, sign reversals and |vr| up to 30 m/s."""
+    rng = np.random.default_rng(seed)
+    v = rng.uniform(-5.0, 40.0, n)
+    omega = (v + rng.uniform(-30.0, 30.0, n)) / 0.3
+    return [(h, v[i], omega[i], rng.uniform(100.0, 6000.0)) for i in range(n)]
+
+
+def run_model(inputs, p):
+    z, rows = 0.0, []
+    for h, v, omega, Fn in inputs:
+        z_start = z
+        z, mu_mean = lumped_lugre_step(z_start, v, omega, h, **p)
+        rows.append((z, Fn * lumped_lugre_friction(z, v, omega, **p)[1], Fn * mu_mean))
+    return rows
+
+
+@pytest.mark.parametrize("p", [DEFAULT, STIFF], ids=["default", "stiff"])
+@pytest.mark.parametrize("h", STEPS)
+def test_exact_for_any_step(p, h):
+    inputs = held_inputs(seed=int(h * 1e6) + 7, h=h)
+    for got, exact in zip(run_model(inputs, p), reference.lumped_run(inputs, p)):
+        # z = z0*exp(-ah) + vr*h*phi1(ah): a few roundings of terms bounded by the force scale
+        # (sigma0*|z| <= mu_s/theta ~ 2), so 1e-9 relative with an absolute floor of 1e-13 on F/Fn
+        z_scale = 2.0 / p["sigma0"]
+        assert got[0] == pytest.approx(exact[0], rel=1e-9, abs=1e-13 * z_scale)
+        assert got[1] == pytest.approx(exact[1], rel=1e-9, abs=1e-10)
+        assert got[2] == pytest.approx(exact[2], rel=1e-9, abs=1e-10)
+
+
+def test_stiffest_decay_is_stable():
+    # a = theta*sigma0*|vr|/g ~ 181.54*30/0.8 ~ 7e3 1/s: a*h = 7e3 at h = 1 s
+    z, _ = lumped_lugre_step(0.0, 30.0, 0.0, 1.0, **STIFF)
+    vr = -30.0
+    assert z == pytest.approx(lumped_lugre_steady_state(30.0, 0.0, **dict(STIFF, sigma2=0.0)) / STIFF["sigma0"],
+                              rel=1e-14)
+    assert abs(z) < abs(vr)
+
+
+def test_standstill_holds_state():
+    z, mu_mean = lumped_lugre_step(1e-3, 0.0, 0.0, 0.5, **DEFAULT)
+    assert z == 1e-3
+    assert mu_mean == DEFAULT["sigma0"] * 1e-3
+
+
+def test_steady_state_closed_form():
+    # the end of a long held step is the steady state F/Fn = sigma0*vr/a + sigma2*vr
+    for v, omega in [(20.0, 60.0), (20.0, 70.0), (1.0, 0.0), (0.0, 5.0)]:
+        z, _ = lumped_lugre_step(0.0, v, omega, 100.0, **STIFF)
+        assert lumped_lugre_friction(z, v, omega, **STIFF)[1] == pytest.approx(
+            lumped_lugre_steady_state(v, omega, **STIFF), rel=1e-12)
