@@ -38,7 +38,7 @@ class FMUInstance:
             self.initialize(parameters or {}, inputs or {})
 
     def _log(self, component, instance_name, status, category, message):
-        self.log.append((STATUS[status], category.decode(), message.decode()))
+        self.log.append((STATUS[status], (category or b"").decode(), (message or b"").decode()))
 
     def initialize(self, parameters: dict, inputs: dict):
         self.slave.setupExperiment(startTime=0.0)

@@ -6,8 +6,9 @@ import pytest
 import reference
 from scipy.linalg import expm
 
-from tirefriction.distributed import (distributed_lugre_friction, distributed_lugre_response_from_rest,
-                                      distributed_lugre_steady_state, distributed_lugre_step)
+from tirefriction.distributed import (PatchState, distributed_lugre_friction,
+                                      distributed_lugre_response_from_rest, distributed_lugre_steady_state,
+                                      distributed_lugre_step, patch_at_rest)
 from tirefriction.interface import LUGRE_DISTRIBUTED
 from tirefriction.kinematics import speeds_from_slip, stribeck
 
@@ -16,12 +17,12 @@ STIFF = dict(DEFAULT, sigma0=181.54, sigma1=0.7, mu_c=0.8, mu_s=1.55, v_s=6.57)
 SLIPS = [s for s in np.round(np.linspace(-0.9, 0.9, 19), 12) if s != 0.0]
 
 
-def friction_after(steps, p, z=None):
-    """F/Fn at the end of held steps [(h, v, omega), ...] from rest (or from profile z)."""
-    z = np.zeros(p["N"]) if z is None else z
+def friction_after(steps, p, state=None):
+    """F/Fn at the end of held steps [(h, v, omega), ...] from rest (or from a patch state)."""
+    state = patch_at_rest(p["N"]) if state is None else state
     for h, v, omega in steps:
-        z, _ = distributed_lugre_step(z, v, omega, h, **p)
-    return distributed_lugre_friction(z, v, omega, **p)[1], z
+        state, _ = distributed_lugre_step(state, v, omega, h, **p)
+    return distributed_lugre_friction(state, v, omega, **p)[1], state
 
 
 @pytest.mark.parametrize("p", [DEFAULT, STIFF], ids=["default", "stiff"])
@@ -68,11 +69,11 @@ def test_step_is_exact_in_time():
     p = dict(STIFF, N=12)
     v, omega, H = 20.0, 55.0, 0.004
     z0 = np.linspace(-1e-3, 2e-3, 12)
-    one, _ = distributed_lugre_step(z0, v, omega, H, **p)
-    many = z0
+    one, _ = distributed_lugre_step(PatchState(z0), v, omega, H, **p)
+    many = PatchState(z0)
     for _ in range(16):
         many, _ = distributed_lugre_step(many, v, omega, H / 16, **p)
-    np.testing.assert_allclose(many, one, rtol=1e-12, atol=1e-17)
+    np.testing.assert_allclose(many.z, one.z, rtol=1e-12, atol=1e-17)
 
     vr = p["r"] * omega - v
     a0 = p["theta"] * p["sigma0"] * abs(vr) / stribeck(vr, p["mu_c"], p["mu_s"], p["v_s"], p["alpha"])
@@ -83,7 +84,24 @@ def test_step_is_exact_in_time():
     augmented[:12, :12] = A * H
     augmented[:12, 12] = vr * H
     dense = (expm(augmented) @ np.append(z0, 1.0))[:12]
-    np.testing.assert_allclose(one, dense, rtol=1e-11, atol=1e-17)
+    np.testing.assert_allclose(one.z, dense, rtol=1e-11, atol=1e-17)
+
+
+@pytest.mark.parametrize("p", [DEFAULT, STIFF], ids=["default", "stiff"])
+def test_step_mean_is_the_exact_impulse(p):
+    # impulses add up: the mean over one step of H equals the average of the means of m exact
+    # sub-steps, and the trapezoid rule on the sub-step end forces converges to the same means
+    z0 = friction_after([(0.003, 20.0, 62.0)], p)[1]
+    v, omega, H, m = 18.0, 70.0, 0.01, 1000
+    _, mean_one = distributed_lugre_step(z0, v, omega, H, **p)
+    state, means, forces = z0, [], []
+    for _ in range(m):
+        state, mean = distributed_lugre_step(state, v, omega, H / m, **p)
+        means.append(mean)
+        forces.append(distributed_lugre_friction(state, v, omega, **p)[1])
+    assert np.mean(means) == pytest.approx(mean_one, rel=1e-11)
+    trapezoid = (np.sum(forces) - 0.5 * (forces[0] + forces[-1])) / (m - 1)
+    assert trapezoid == pytest.approx(np.mean(means[1:]), rel=1e-5)
 
 
 def test_unconditionally_stable_maximum_principle():
@@ -91,23 +109,23 @@ def test_unconditionally_stable_maximum_principle():
     # deflections |vr/a0| of the inputs applied (the step map is a max-norm contraction)
     rng = np.random.default_rng(3)
     p = dict(STIFF, N=1000)
-    z = np.zeros(p["N"])
+    state = patch_at_rest(p["N"])
     bound = 0.0
     for h in rng.choice([1e-6, 1e-3, 0.1, 1.0, 10.0], 30):
         v = rng.uniform(0.0, 40.0)
         omega = (v + rng.uniform(-30.0, 30.0)) / p["r"]
         vr = p["r"] * omega - v
         bound = max(bound, stribeck(vr, p["mu_c"], p["mu_s"], p["v_s"], p["alpha"]) / (p["theta"] * p["sigma0"]))
-        z, mu_mean = distributed_lugre_step(z, v, omega, h, **p)
-        assert np.all(np.isfinite(z)) and math.isfinite(mu_mean)
-        assert np.max(np.abs(z)) <= bound * (1 + 1e-12)
+        state, mu_mean = distributed_lugre_step(state, v, omega, h, **p)
+        assert np.all(np.isfinite(state.z)) and math.isfinite(mu_mean)
+        assert np.max(np.abs(state.z)) <= bound * (1 + 1e-12)
 
 
 def test_standstill_and_locked_wheel():
-    z0 = np.linspace(0.0, 1e-3, DEFAULT["N"])
-    z, mu_mean = distributed_lugre_step(z0, 0.0, 0.0, 1.0, **DEFAULT)
-    np.testing.assert_array_equal(z, z0)
-    assert math.isfinite(mu_mean)
+    moving = friction_after([(0.004, 20.0, 60.0)], DEFAULT)[1]
+    held, mu_mean = distributed_lugre_step(moving, 0.0, 0.0, 1.0, **DEFAULT)
+    assert held is moving
+    assert mu_mean == distributed_lugre_friction(moving, 0.0, 0.0, **DEFAULT)[1]
     # locked wheel sliding: no transport, every node relaxes like a lumped bristle
     mu, _ = friction_after([(10.0, 10.0, 0.0)], DEFAULT)
     assert mu == pytest.approx(reference.distributed_steady_state(10.0, 1e-300, DEFAULT), rel=1e-12)

@@ -17,12 +17,35 @@ exponential is a convolution with Poisson weights, so distributed_lugre_step is 
 and unconditionally stable (the step map is a contraction in the max norm).
 """
 import math
+from typing import NamedTuple
 
 import numpy as np
 from scipy.special import gammainc, gammaln
 
 from .kinematics import relative_velocity, stribeck
 from .numerics import exponential_cell_weight, phi1, phi2
+
+
+class PatchState(NamedTuple):
+    """Nodal deflections z_1..z_N [m] and the cell shape lam of the step that produced them.
+
+    lam selects the cell rule of the patch mean (exact for that step's steady profile), so the
+    reported mean deflection changes only when the profile does.
+    """
+    z: np.ndarray
+    lam: float = 0.0
+
+
+def patch_at_rest(N: int) -> PatchState:
+    return PatchState(np.zeros(N))
+
+
+def patch_state_to_json(state: PatchState) -> list:
+    return [state.z.tolist(), state.lam]
+
+
+def patch_state_from_json(data: list) -> PatchState:
+    return PatchState(np.array(data[0], dtype=float), float(data[1]))
 
 
 def _patch_rates(v: float, omega: float, N: int, sigma0: float, mu_c: float, mu_s: float,
@@ -53,25 +76,27 @@ def distributed_lugre_steady_profile(v: float, omega: float, *, N: int, sigma0: 
     return (vr / a0) * -np.expm1(-lam * np.arange(1, N + 1))
 
 
-def distributed_lugre_step(z: np.ndarray, v: float, omega: float, h: float, *, N: int,
+def distributed_lugre_step(state: PatchState, v: float, omega: float, h: float, *, N: int,
                            sigma0: float, sigma1: float, sigma2: float, mu_c: float,
                            mu_s: float, v_s: float, alpha: float, theta: float, L: float,
-                           r: float) -> tuple[np.ndarray, float]:
-    """Advance the nodal profile z [m] (length N) exactly over a step h [s] with v, omega held.
+                           r: float) -> tuple[PatchState, float]:
+    """Advance the patch exactly over a step h [s] with v, omega held.
 
-    Returns (profile at the end of the step, mean of F/Fn over the step).
+    Returns (state at the end of the step, mean of F/Fn over the step).
     """
     vr, a0, b, lam = _patch_rates(v, omega, N, sigma0, mu_c, mu_s, v_s, alpha, theta, L, r)
+    z = state.z
+    if a0 == 0.0 and b == 0.0:  # standstill: nothing moves
+        return state, sigma0 * _patch_mean(z, state.lam)
     z_ss = distributed_lugre_steady_profile(v, omega, N=N, sigma0=sigma0, mu_c=mu_c, mu_s=mu_s,
                                             v_s=v_s, alpha=alpha, theta=theta, L=L, r=r)
     k = np.arange(N)
     decay = a0 + b
     if b > 0.0:
-        # exp(A*h) = exp(-a0*h) * sum_k Poisson(k; b*h) * shift^k
+        # exp(A*h) = exp(-a0*h) * sum_k Poisson(k; b*h) * shift^k, and its mean over the step
         end_weights = np.exp(-decay * h + k * math.log(b * h) - gammaln(k + 1))
-        ratio_powers = np.exp(k * math.log(b / decay))
-        mean_weights = ratio_powers * gammainc(k + 1, decay * h) / (decay * h)
-    else:
+        mean_weights = np.exp(k * math.log(b / decay)) * gammainc(k + 1, decay * h) / (decay * h)
+    else:  # locked wheel: no transport, every node relaxes on its own
         end_weights = np.zeros(N)
         mean_weights = np.zeros(N)
         end_weights[0] = math.exp(-decay * h)
@@ -79,21 +104,22 @@ def distributed_lugre_step(z: np.ndarray, v: float, omega: float, h: float, *, N
     deviation = z - z_ss
     z_end = z_ss + np.convolve(end_weights, deviation)[:N]
     z_mean = z_ss + np.convolve(mean_weights, deviation)[:N]
-    mean_start, mean_end = _patch_mean(z, lam), _patch_mean(z_end, lam)
+    mean_start, mean_end = _patch_mean(z, state.lam), _patch_mean(z_end, lam)
     mu_mean = sigma0 * _patch_mean(z_mean, lam) + sigma1 * (mean_end - mean_start) / h + sigma2 * vr
-    return z_end, mu_mean
+    return PatchState(z_end, lam), mu_mean
 
 
-def distributed_lugre_friction(z: np.ndarray, v: float, omega: float, *, N: int, sigma0: float,
-                               sigma1: float, sigma2: float, mu_c: float, mu_s: float,
-                               v_s: float, alpha: float, theta: float, L: float,
+def distributed_lugre_friction(state: PatchState, v: float, omega: float, *, N: int,
+                               sigma0: float, sigma1: float, sigma2: float, mu_c: float,
+                               mu_s: float, v_s: float, alpha: float, theta: float, L: float,
                                r: float) -> tuple[float, float]:
-    """(patch-mean deflection [m], F/Fn) at a nodal profile z."""
-    vr, a0, b, lam = _patch_rates(v, omega, N, sigma0, mu_c, mu_s, v_s, alpha, theta, L, r)
+    """(patch-mean deflection [m], F/Fn) at a patch state with v, omega applied."""
+    vr, a0, b, _ = _patch_rates(v, omega, N, sigma0, mu_c, mu_s, v_s, alpha, theta, L, r)
+    z = state.z
     upstream = np.concatenate(([0.0], z[:-1]))
     rate = vr - a0 * z - b * (z - upstream)
-    z_mean = _patch_mean(z, lam)
-    return z_mean, sigma0 * z_mean + sigma1 * _patch_mean(rate, lam) + sigma2 * vr
+    z_mean = _patch_mean(z, state.lam)
+    return z_mean, sigma0 * z_mean + sigma1 * _patch_mean(rate, state.lam) + sigma2 * vr
 
 
 def distributed_lugre_steady_state(v: float, omega: float, *, sigma0: float, sigma2: float,

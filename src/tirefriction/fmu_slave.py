@@ -41,6 +41,7 @@ class FrictionSlave(Fmi2Slave):
             self.register_variable(kind(variable.name, causality=Fmi2Causality[variable.causality],
                                         variability=Fmi2Variability[variable.variability]))
         self.state = None  # bristle state, created when initialization ends
+        self.fixed = {}  # values of the fixed parameters at initialization
         self.wheel_lifted = False
 
     def to_xml(self, model_options: Dict[str, str] = dict()):
@@ -58,6 +59,7 @@ class FrictionSlave(Fmi2Slave):
             self.log(message, Fmi2Status.error)
             raise ValueError(message)  # pythonfmu reports fmi2Fatal: initialization fails
         self.state = self.model.initial_state(self.parameters())
+        self.fixed = {p.name: getattr(self, p.name) for p in self.model.parameters if not p.tunable}
         self._update_outputs(None)
 
     def _refuse(self, message: str) -> bool:
@@ -75,9 +77,9 @@ class FrictionSlave(Fmi2Slave):
                                     f"{value!r} is not finite; state unchanged")
         parameters = self.parameters()
         problems = self.model.parameter_problems(parameters)
-        if self.model.distributed and parameters["N"] != self.state.size:
-            problems.append(f"N = {parameters['N']} is fixed after initialization "
-                            f"(the profile has {self.state.size} nodes)")
+        problems += [f"{name} = {parameters[name]!r} is fixed: it cannot change after "
+                     f"initialization (was {value!r})"
+                     for name, value in self.fixed.items() if parameters[name] != value]
         if problems:
             return self._refuse(f"step refused at t = {current_time!r}: " + "; ".join(problems))
         self.state, mu_mean = self.model.step(self.state, self.v, self.omega, step_size, **parameters)
@@ -100,14 +102,15 @@ class FrictionSlave(Fmi2Slave):
         self.slip = slip_ratio(self.v, self.omega, parameters["r"])
 
     def _get_fmu_state(self) -> Dict[str, Any]:
+        """Every variable, the bristle state and the flags, as JSON-serializable values."""
         state = {v.name: getattr(self, v.name) for v in self.model.variables}
-        state["state"] = self.state.tolist() if self.model.distributed else self.state
+        state["state"] = None if self.state is None else self.model.state_to_json(self.state)
+        state["fixed"] = self.fixed
         state["wheel_lifted"] = self.wheel_lifted
         return state
 
     def _set_fmu_state(self, state: Dict[str, Any]):
-        import numpy as np
         for name, value in state.items():
             setattr(self, name, value)
-        if self.model.distributed and self.state is not None:
-            self.state = np.array(self.state, dtype=float)
+        if self.state is not None:
+            self.state = self.model.state_from_json(self.state)

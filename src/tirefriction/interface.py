@@ -9,7 +9,8 @@ from dataclasses import dataclass
 from typing import Callable, Optional
 
 from .dahl import dahl_friction, dahl_step
-from .distributed import distributed_lugre_friction, distributed_lugre_step
+from .distributed import (distributed_lugre_friction, distributed_lugre_step, patch_at_rest,
+                          patch_state_from_json, patch_state_to_json)
 from .lumped import lumped_lugre_friction, lumped_lugre_step
 
 
@@ -84,19 +85,26 @@ STRIBECK_PARAMETERS = (
 )
 
 
+def _bristle_at_rest(parameters: dict) -> float:
+    return 0.0
+
+
 @dataclass(frozen=True)
 class FrictionModel:
     """A friction model: its parameters and its normalized step and output functions.
 
     step(state, v, omega, h, **parameters) -> (new state, mean F/Fn over the step)
     friction(state, v, omega, **parameters) -> (mean deflection z [m], F/Fn)
+    initial_state(parameters) -> bristles at rest; state_to_json/state_from_json for FMU states.
     """
     name: str
     description: str
     parameters: tuple
     step: Callable
     friction: Callable
-    distributed: bool = False
+    initial_state: Callable = _bristle_at_rest
+    state_to_json: Callable = float
+    state_from_json: Callable = float
 
     @property
     def variables(self) -> tuple:
@@ -111,13 +119,6 @@ class FrictionModel:
         if "mu_s" in values and values["mu_s"] < values["mu_c"]:
             problems.append(f"mu_s = {values['mu_s']!r} must be >= mu_c = {values['mu_c']!r}")
         return problems
-
-    def initial_state(self, parameters: dict):
-        """Bristles at rest: z = 0 (a profile of N nodes for the distributed model)."""
-        if self.distributed:
-            import numpy as np
-            return np.zeros(int(parameters["N"]))
-        return 0.0
 
 
 DAHL = FrictionModel(
@@ -142,6 +143,8 @@ LUGRE_DISTRIBUTED = FrictionModel(
         Variable("N", "parameter", "1", "Number of cells over the patch", 100, min=1, max=100000,
                  type="Integer", tunable=False),
         R),
-    distributed_lugre_step, distributed_lugre_friction, distributed=True)
+    distributed_lugre_step, distributed_lugre_friction,
+    initial_state=lambda parameters: patch_at_rest(int(parameters["N"])),
+    state_to_json=patch_state_to_json, state_from_json=patch_state_from_json)
 
 MODELS = {model.name: model for model in (DAHL, LUGRE_LUMPED, LUGRE_DISTRIBUTED)}

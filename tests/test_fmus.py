@@ -1,0 +1,278 @@
+"""The three pythonfmu FMUs through fmpy: exact held-input responses, FMI behaviour, bad input."""
+import math
+import zipfile
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+import reference
+from fmpy import simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.validation import validate_fmu
+from fmu_runner import FMUInstance
+
+from tirefriction.interface import MODELS
+from tirefriction.kinematics import speeds_from_slip
+
+NAMES = ["Dahl", "LuGreLumped", "LuGreDistributed"]
+STIFF = dict(sigma0=181.54, sigma1=0.7, mu_c=0.8, mu_s=1.55, v_s=6.57)
+
+
+def held_inputs(seed, steps, n=30):
+    """Held inputs (h, v, omega, Fn) with braking, driving, sign reversals; h drawn from steps."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for _ in range(n):
+        v = rng.uniform(-5.0, 40.0)
+        rows.append((float(rng.choice(steps)), v, (v + rng.uniform(-30.0, 30.0)) / 0.3,
+                     rng.uniform(100.0, 6000.0)))
+    return rows
+
+
+def run(instance, inputs):
+    return [instance.step(h, v=v, omega=omega, Fn=Fn) for h, v, omega, Fn in inputs]
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_validation_and_interface(fmu_paths, name):
+    assert validate_fmu(str(fmu_paths[name])) == []
+    with zipfile.ZipFile(fmu_paths[name]) as archive:
+        root = ET.fromstring(archive.read("modelDescription.xml"))
+    cosimulation = root.find("CoSimulation").attrib
+    assert cosimulation["canGetAndSetFMUstate"] == "true"
+    assert cosimulation["canSerializeFMUstate"] == "true"
+    declared = {v.name: v for v in MODELS[name].variables}
+    for scalar in root.iter("ScalarVariable"):
+        spec = declared.pop(scalar.get("name"))
+        typed = scalar[0]
+        assert scalar.get("description")
+        assert typed.get("unit") == (None if spec.unit == "1" else spec.unit)
+        if spec.causality == "parameter":
+            assert typed.get("min") is not None and typed.get("max") is not None
+    assert not declared  # every declared variable is in the model description
+
+
+@pytest.mark.parametrize("parameters", [{}, STIFF], ids=["default", "stiff"])
+def test_lumped_exact_zoh(fmu_paths, parameters):
+    p = dict(MODELS["LuGreLumped"].default_parameters(), **parameters, kappa=2.0)
+    inputs = held_inputs(11, [1e-6, 1e-3, 1e-2, 0.1, 1.0])
+    fmu = FMUInstance(fmu_paths["LuGreLumped"], parameters=dict(parameters, kappa=2.0))
+    for got, (z, F, F_mean) in zip(run(fmu, inputs), reference.lumped_run(inputs, p)):
+        # exact step: rounding only (see test_lumped); absolute floor 1e-13 of the force scale
+        assert got["z"] == pytest.approx(z, rel=1e-9, abs=1e-15)
+        assert got["F"] == pytest.approx(F, rel=1e-9, abs=1e-9)
+        assert got["F_mean"] == pytest.approx(F_mean, rel=1e-9, abs=1e-9)
+        assert got["mu"] == pytest.approx(F / (got["F"] / got["mu"]) if got["mu"] else 0.0, rel=1e-15)
+    fmu.free()
+
+
+def test_dahl_exact_zoh(fmu_paths):
+    p = MODELS["Dahl"].default_parameters()
+    inputs = held_inputs(12, [1e-6, 1e-3, 1e-2, 0.1, 1.0])
+    fmu = FMUInstance(fmu_paths["Dahl"])
+    for got, (z, F, F_mean) in zip(run(fmu, inputs), reference.dahl_run_beta1(inputs, p)):
+        assert got["z"] == pytest.approx(z, rel=1e-9, abs=1e-15)
+        assert got["F"] == pytest.approx(F, rel=1e-9, abs=1e-9)
+        assert got["F_mean"] == pytest.approx(F_mean, rel=1e-9, abs=1e-9)
+    fmu.free()
+
+
+def test_dahl_normalized_response_saturates(fmu_paths):
+    fmu = FMUInstance(fmu_paths["Dahl"], parameters={"beta": 2.0})
+    out = [fmu.step(0.01, v=10.0, omega=11.0 / 0.3, Fn=1000.0) for _ in range(300)]
+    F = np.array([o["F"] for o in out])
+    assert np.all(np.diff(F) > 0)  # monotone rise towards the Coulomb force
+    assert F[-1] == pytest.approx(0.5 * 1000.0, rel=1e-2)
+    fmu.free()
+
+
+@pytest.mark.parametrize("braking", [True, False])
+def test_distributed_steady_state_curve(fmu_paths, braking):
+    p = MODELS["LuGreDistributed"].default_parameters()
+    fmu = FMUInstance(fmu_paths["LuGreDistributed"])
+    for speed in (1.0, 20.0, 40.0):
+        for slip in (-0.9, -0.3, -0.05, 0.01, 0.1, 0.5, 0.9):
+            v, omega = speeds_from_slip(slip, speed, p["r"], braking)
+            out = fmu.step(100.0, v=v, omega=omega, Fn=3000.0)
+            # target 0.1 %; the scheme's steady state is exact to rounding
+            assert out["F"] == pytest.approx(3000.0 * reference.distributed_steady_state(v, omega, p),
+                                             rel=1e-9)
+    fmu.free()
+
+
+def test_distributed_step_response_converges(fmu_paths):
+    p = MODELS["LuGreDistributed"].default_parameters()
+    exact = np.array([reference.distributed_from_rest(k * 1e-3, 20.0, 60.0, p) for k in range(1, 31)])
+    worst, average = {}, {}
+    for N in (100, 400):
+        fmu = FMUInstance(fmu_paths["LuGreDistributed"], parameters={"N": N}, instance_name=f"N{N}")
+        F = np.array([fmu.step(1e-3, v=20.0, omega=60.0, Fn=1.0)["F"] for _ in exact])
+        worst[N], average[N] = np.max(np.abs(F - exact)), np.mean(np.abs(F - exact))
+        fmu.free()
+    # first order in N over time (4x the cells: 1/4 of the error); order 1/2 at the instant the
+    # loading front leaves the patch (t = L/(r*omega)), where the outflow z(L) has a kink
+    assert average[400] < 0.3 * average[100]
+    assert worst[400] < 0.55 * worst[100]
+    assert average[100] < 0.01 * np.max(np.abs(exact))  # measured: 0.13 %
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_large_steps_stiff_parameters_finite_and_bounded(fmu_paths, name):
+    parameters = {k: v for k, v in STIFF.items() if name != "Dahl" or k in ("sigma0", "mu_c")}
+    fmu = FMUInstance(fmu_paths[name], parameters=parameters)
+    for h, v, omega, Fn in held_inputs(5, [1e-6, 1.0, 10.0]):
+        out = fmu.step(h, v=v, omega=omega, Fn=Fn)
+        assert all(math.isfinite(x) for x in out.values())
+        assert abs(out["z"]) * 181.54 <= 1.55 * (1 + 1e-12)
+    fmu.free()
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_standstill_and_sign_reversal(fmu_paths, name):
+    fmu = FMUInstance(fmu_paths[name])
+    loaded = fmu.step(0.05, v=10.0, omega=40.0, Fn=3000.0)
+    still = fmu.step(0.5, v=0.0, omega=0.0, Fn=3000.0)
+    assert still["z"] == loaded["z"]  # z holds
+    assert math.isfinite(still["F"]) and still["slip"] == 0.0 and still["vr"] == 0.0
+    reversed_ = fmu.step(0.5, v=10.0, omega=20.0, Fn=3000.0)
+    assert reversed_["F"] < 0.0 < loaded["F"]
+    fmu.free()
+
+
+@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("variable", ["v", "omega", "Fn"])
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), -float("inf")])
+def test_non_finite_input_refused_state_unchanged(fmu_paths, name, variable, value):
+    fmu = FMUInstance(fmu_paths[name], instance_name="bad")
+    good = dict(v=20.0, omega=60.0, Fn=3000.0)
+    fmu.step(0.01, **good)
+    before = fmu.outputs()
+    assert fmu.step_status(0.01, **dict(good, **{variable: value})) == "DISCARD"
+    assert fmu.outputs() == before
+    assert any(status == "DISCARD" and f"input {variable} =" in message for status, _, message in fmu.log)
+    after = fmu.step(0.01, **good)
+
+    clean = FMUInstance(fmu_paths[name], instance_name="clean")
+    clean.step(0.01, **good)
+    assert after == clean.step(0.01, **good)
+    fmu.free()
+    clean.free()
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_negative_normal_load(fmu_paths, name):
+    fmu = FMUInstance(fmu_paths[name])
+    out = fmu.step(0.01, v=20.0, omega=60.0, Fn=-100.0)
+    assert out["F"] == 0.0 and out["F_mean"] == 0.0 and out["mu"] == 0.0
+    assert any(status == "WARNING" and "Fn" in message for status, _, message in fmu.log)
+    assert fmu.step(0.01, v=20.0, omega=60.0, Fn=3000.0)["F"] != 0.0
+    fmu.free()
+
+
+INVALID = [("sigma0", 0.0, "> 0"), ("sigma0", -40.0, "> 0"), ("mu_c", 0.0, "> 0"),
+           ("mu_s", 0.4, ">= mu_c"), ("v_s", 0.0, "> 0"), ("alpha", 0.0, "> 0"), ("L", 0.0, "> 0"),
+           ("N", 0, ">= 1"), ("theta", 0.0, "> 0"), ("r", 0.0, "> 0"), ("beta", 0.0, "> 0"),
+           ("sigma1", -1.0, ">= 0"), ("sigma0", float("nan"), "finite")]
+
+
+@pytest.mark.parametrize("parameter, value, bound", INVALID)
+def test_invalid_parameter_fails_initialization(fmu_paths, parameter, value, bound):
+    for name in NAMES:
+        if parameter not in {p.name for p in MODELS[name].parameters}:
+            continue
+        fmu = FMUInstance(fmu_paths[name], initialize=False)
+        with pytest.raises(FMICallException):
+            fmu.initialize({parameter: value}, {})
+        assert any(parameter in message and bound in message for _, _, message in fmu.log), fmu.log
+        # pythonfmu can only report this as fmi2Fatal, after which FMI 2.0 allows no further call
+        # on the instance (pythonfmu 0.7 would crash in fmi2FreeInstance): it is left as it is
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_invalid_tunable_parameter_refuses_step(fmu_paths, name):
+    fmu = FMUInstance(fmu_paths[name])
+    fmu.step(0.01, v=20.0, omega=60.0, Fn=3000.0)
+    before = fmu.outputs()
+    fmu.set(sigma0=-1.0)
+    assert fmu.step_status(0.01) == "DISCARD"
+    assert fmu.outputs() == before
+    assert any("sigma0" in message for _, _, message in fmu.log)
+    fmu.free()
+
+
+@pytest.mark.parametrize("h", [0.0, -1e-3, float("nan")])
+def test_bad_step_size_refused(fmu_paths, h):
+    fmu = FMUInstance(fmu_paths["LuGreLumped"])
+    assert fmu.step_status(h, v=20.0, omega=60.0, Fn=3000.0) == "DISCARD"
+    assert any("step size" in message for _, _, message in fmu.log)
+    fmu.free()
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_state_round_trip_and_serialization(fmu_paths, name):
+    inputs = held_inputs(21, [1e-3, 5e-3], n=40)
+    fmu = FMUInstance(fmu_paths[name], instance_name="first")
+    run(fmu, inputs[:10])
+    state = fmu.slave.getFMUstate()
+    serialized = fmu.slave.serializeFMUstate(state)
+    time = fmu.time
+    first = run(fmu, inputs[10:])
+    fmu.slave.setFMUstate(state)
+    fmu.time = time
+    assert run(fmu, inputs[10:]) == first  # rolled back: identical outputs
+    fmu.slave.freeFMUstate(state)
+
+    other = FMUInstance(fmu_paths[name], instance_name="second")
+    restored = other.slave.deSerializeFMUstate(serialized)
+    other.slave.setFMUstate(restored)
+    other.time = time
+    assert run(other, inputs[10:]) == first
+    other.slave.freeFMUstate(restored)
+    fmu.free()
+    other.free()
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_reset_gives_fresh_instance(fmu_paths, name):
+    inputs = held_inputs(22, [1e-3], n=10)
+    fmu = FMUInstance(fmu_paths[name], instance_name="used")
+    fresh = run(fmu, inputs)
+    fmu.slave.reset()
+    fmu.time = 0.0
+    fmu.initialize({}, {})
+    assert run(fmu, inputs) == fresh
+    fmu.free()
+
+
+def test_many_instances_of_all_fmus_in_one_process(fmu_paths):
+    inputs = held_inputs(23, [1e-3, 1e-2], n=20)
+    alone = {}
+    for name in NAMES:
+        fmu = FMUInstance(fmu_paths[name], instance_name=f"{name}-alone")
+        alone[name] = run(fmu, inputs)
+        fmu.free()
+    instances = [(name, FMUInstance(fmu_paths[name], instance_name=f"{name}-{k}"))
+                 for k in range(3) for name in NAMES]
+    together = {id(i): [] for _, i in instances}
+    for h, v, omega, Fn in inputs:  # interleaved
+        for _, fmu in instances:
+            together[id(fmu)].append(fmu.step(h, v=v, omega=omega, Fn=Fn))
+    for name, fmu in instances:
+        assert together[id(fmu)] == alone[name]
+        fmu.free()
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_simulate_fmu(fmu_paths, name):
+    result = simulate_fmu(str(fmu_paths[name]), stop_time=0.5, output_interval=1e-3,
+                          start_values={"v": 20.0, "omega": 60.0, "Fn": 3000.0})
+    assert len(result) == 501
+    steady = {"Dahl": -0.5, "LuGreLumped": None, "LuGreDistributed": None}[name]
+    if steady is not None:
+        assert result["F"][-1] == pytest.approx(steady * 3000.0, rel=1e-9)
+    else:
+        p = MODELS[name].default_parameters()
+        from tirefriction.distributed import distributed_lugre_steady_state
+        from tirefriction.lumped import lumped_lugre_steady_state
+        closed = (lumped_lugre_steady_state if name == "LuGreLumped" else distributed_lugre_steady_state)
+        assert result["F"][-1] == pytest.approx(3000.0 * closed(20.0, 60.0, **p), rel=1e-6)
