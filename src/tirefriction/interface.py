@@ -131,7 +131,7 @@ DAHL = FrictionModel(
 LUGRE_LUMPED = FrictionModel(
     "LuGreLumped", "Lumped LuGre tire friction model with Stribeck effect",
     (SIGMA0,) + STRIBECK_PARAMETERS + (
-        Variable("kappa", "parameter", "1/m", "Average-lumped patch term (kappa*|r*omega|*z)", 0.0,
+        Variable("kappa", "parameter", "1/m", "Average-lumped patch term (adds kappa*abs(r*omega)*z to the decay)", 0.0,
                  min=0.0, max=1e4),
         R),
     lumped_lugre_step, lumped_lugre_friction)
@@ -148,3 +148,26 @@ LUGRE_DISTRIBUTED = FrictionModel(
     state_to_json=patch_state_to_json, state_from_json=patch_state_from_json)
 
 MODELS = {model.name: model for model in (DAHL, LUGRE_LUMPED, LUGRE_DISTRIBUTED)}
+
+
+def interface_table_markdown() -> str:
+    """The README's interface table, generated from the declarations."""
+    rows = ["| variable | causality | unit | default | range | FMUs | description |",
+            "|---|---|---|---|---|---|---|"]
+    seen = {}
+    for model in MODELS.values():
+        for variable in model.variables:
+            seen.setdefault(variable, []).append(model.name)
+    for variable, models in seen.items():
+        low = "" if variable.min is None else ("(" if variable.min_exclusive else "[") + f"{variable.min:g}"
+        high = "" if variable.max is None else f"{variable.max:g}]"
+        kind = variable.causality if variable.tunable else "parameter (fixed)"
+        default = "" if variable.causality == "output" else f"{variable.start:g}"
+        where = "all" if len(models) == len(MODELS) else ", ".join(models)
+        rows.append(f"| `{variable.name}` | {kind} | {variable.unit} | {default} | "
+                    f"{low + ', ' + high if low else ''} | {where} | {variable.description} |")
+    return "\n".join(rows)
+
+
+if __name__ == "__main__":
+    print(interface_table_markdown())

@@ -1,0 +1,69 @@
+"""Helpers shared by the example scripts: build the FMUs if needed, simulate with fmpy, save PNGs."""
+import argparse
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from fmpy import simulate_fmu  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+from build_fmu import build_python_fmus  # noqa: E402
+
+
+def parse_arguments(description: str) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--fmus", type=Path, default=ROOT / "dist", help="FMU folder (built if missing)")
+    parser.add_argument("--out", type=Path, default=ROOT / "docs" / "figures", help="PNG folder")
+    return parser.parse_args()
+
+
+def fmu_path(fmus: Path, name: str) -> Path:
+    path = fmus / "python" / f"{name}.fmu"
+    if not path.exists():
+        build_python_fmus(fmus)
+    return path
+
+
+def simulate(path: Path, stop_time: float, step: float, parameters: dict = None,
+             inputs: dict = None) -> np.ndarray:
+    """fmpy simulation with a fixed communication step; inputs: name -> constant or function of t."""
+    inputs = inputs or {}
+    constants, table = dict(inputs), None
+    if any(callable(v) for v in inputs.values()):  # fmpy wants every input in the table then
+        t = np.arange(0.0, stop_time + step / 2, step)
+        table = np.zeros(t.size, dtype=[("time", float)] + [(k, float) for k in inputs])
+        table["time"] = t
+        for name, signal in inputs.items():
+            table[name] = signal(t) if callable(signal) else signal
+        constants = {}
+    return simulate_fmu(str(path), stop_time=stop_time, output_interval=step,
+                        start_values={**(parameters or {}), **constants}, input=table)
+
+
+def save(figure, out: Path, name: str) -> Path:
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / name
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+    print(path)
+    return path
+
+
+def steady_state_sweep(path: Path, v: np.ndarray, omega: np.ndarray, parameters: dict = None,
+                       hold: float = 1.0) -> np.ndarray:
+    """F/Fn at the end of holding each (v, omega) pair for `hold` seconds, in one fmpy run."""
+    step = hold / 2
+    n = len(v)
+    signal = np.repeat(np.arange(n), 2)  # two communication steps per operating point
+
+    def held(values):
+        return lambda t: np.asarray(values)[signal[np.minimum((t / step + 0.5).astype(int), 2 * n - 1)]]
+
+    result = simulate(path, n * hold, step, parameters, {"v": held(v), "omega": held(omega), "Fn": 1.0})
+    return result["F"][2::2]

@@ -1,0 +1,18 @@
+"""The example scripts run against freshly built FMUs and write their figures."""
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+@pytest.mark.parametrize("script, figure", [("dahl_response.py", "dahl_normalized_force.png"),
+                                            ("lumped_lugre.py", "lumped_lugre.png"),
+                                            ("steady_state_curves.py", "steady_state_curves.png")])
+def test_example_writes_png(fmu_paths, tmp_path, script, figure):
+    fmus = next(iter(fmu_paths.values())).parents[1]
+    subprocess.run([sys.executable, str(EXAMPLES / script), "--fmus", str(fmus), "--out", str(tmp_path)],
+                   check=True, capture_output=True, cwd=EXAMPLES)
+    assert (tmp_path / figure).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
