@@ -57,28 +57,38 @@ def dahl_check_step(z0, z_end, h, vr, p):
 
     With w = 1 - sgn(vr)*z/z_sat and k = sigma0*|vr|/mu_c, d|w|/dt = -k*|w|**beta, so the time to
     go from w0 to w is T(w) = integral from |w| to |w0| of dx / (k*x**beta) (40-digit quadrature).
-    One Newton step on T(w) = h from the candidate z_end gives the reference end value (the
-    candidate is returned unchanged if it is right); the step mean of z is the quadrature of
-    z(w) dt/dw plus the time spent at saturation.  Returns (z_end reference, mean of z).
+    Newton on T(w) = h, started from the candidate z_end, gives the reference end value (the
+    candidate only speeds up convergence); the step mean of z is the quadrature of z(w) dt/dw
+    plus the time spent at saturation.  Returns (z_end reference, mean of z).
     """
+    def quad(f, a, b):  # integrands ~ x**-beta over many decades: integrate in y = log(x)
+        if a >= b:
+            return mp.mpf(0)
+        if a == 0:
+            return mp.quad(f, [0, b])
+        return mp.quad(lambda y: f(mp.exp(y)) * mp.exp(y), mp.linspace(mp.log(a), mp.log(b), 4))
+
     s, z_sat = mp.sign(vr), mp.mpf(p["mu_c"]) / p["sigma0"]
     k, beta = p["sigma0"] * abs(mp.mpf(vr)) / p["mu_c"], mp.mpf(p["beta"])
     w0 = 1 - s * mp.mpf(z0) / z_sat
     w_end = 1 - s * mp.mpf(z_end) / z_sat
     sign, a, b = mp.sign(w0), abs(w_end), abs(w0)
-    T = mp.quad(lambda x: 1 / (k * x**beta), [a, b]) if a < b else mp.mpf(0)
-    if a > 0:
-        a = max(a + (T - h) * k * a**beta, 0)  # Newton step: dT/d|w| = -1/(k*|w|**beta)
+    T = quad(lambda x: 1 / (k * x**beta), a, b)
+    for _ in range(30):  # Newton on T(|w|) = h from the candidate: dT/d|w| = -1/(k*|w|**beta)
+        if a == 0 or abs(T - h) < mp.mpf(10) ** -35 * h:
+            break
+        a = max(a + (T - h) * k * a**beta, 0)
+        T = quad(lambda x: 1 / (k * x**beta), a, b)
     if a > 0:
         T = mp.mpf(h)
     else:  # saturated: exactly for beta < 1; for beta >= 1 within rounding of z (|w| < 1e-16)
         a = 0 if beta < 1 else min(mp.mpf(1e-16), b)
-        T = mp.quad(lambda x: 1 / (k * x**beta), [a, b]) if a < b else mp.mpf(0)
+        T = quad(lambda x: 1 / (k * x**beta), a, b)
         if T > h:
             return float("nan"), float("nan")
     def z_of(x):
         return s * z_sat * (1 - sign * x)
-    integral = mp.quad(lambda x: z_of(x) / (k * x**beta), [a, b]) if a < b else mp.mpf(0)
+    integral = quad(lambda x: z_of(x) / (k * x**beta), a, b)
     integral += (h - T) * z_of(a)
     return float(z_of(a)), float(integral / h)
 

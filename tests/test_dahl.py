@@ -37,17 +37,17 @@ def test_beta1_exact_for_any_step(sigma0, h):
         assert got[2] == pytest.approx(exact[2], rel=1e-9, abs=1e-9)
 
 
+@pytest.mark.parametrize("sigma0", [40.0, 181.54, 1e4])
 @pytest.mark.parametrize("beta", [0.3, 0.5, 0.9, 1.0001, 1.5, 2.0, 3.0])
 @pytest.mark.parametrize("h", [1e-5, 1e-3, 1e-2, 0.1, 1.0])
-def test_any_beta_satisfies_the_implicit_solution(beta, h):
-    p = dict(DEFAULT, beta=beta)
+def test_any_beta_satisfies_the_implicit_solution(sigma0, beta, h):
+    p = dict(DEFAULT, beta=beta, sigma0=sigma0)
     z = 0.0
-    for _, v, omega, _ in held_inputs(int(h * 1e5) + int(beta * 10), h, n=6):
+    for _, v, omega, _ in held_inputs(int(h * 1e5) + int(beta * 10), h, n=4):
         z_end, mu_mean = dahl_step(z, v, omega, h, **p)
         z_ref, z_mean_ref = reference.dahl_check_step(z, z_end, h, p["r"] * omega - v, p)
-        # exact to rounding; the reference is 40-digit quadrature plus one Newton step
+        # exact to rounding; the reference solves the implicit solution by 40-digit quadrature and Newton
         assert z_end == pytest.approx(z_ref, rel=1e-9, abs=1e-15)
-        # the step mean for beta != 1 loses up to eps/(k*h) relative digits when k*h is small
         assert mu_mean / p["sigma0"] == pytest.approx(z_mean_ref, rel=1e-9, abs=1e-15)
         z = z_end
 

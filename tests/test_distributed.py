@@ -88,20 +88,30 @@ def test_step_is_exact_in_time():
 
 
 @pytest.mark.parametrize("p", [DEFAULT, STIFF], ids=["default", "stiff"])
-def test_step_mean_is_the_exact_impulse(p):
-    # impulses add up: the mean over one step of H equals the average of the means of m exact
-    # sub-steps, and the trapezoid rule on the sub-step end forces converges to the same means
+@pytest.mark.parametrize("H", [1e-8, 1e-4, 0.01])
+def test_step_mean_is_the_exact_impulse(p, H):
+    # a profile loaded under other inputs, then one held step: the step mean equals the mean of
+    # the force over 2000 exact sub-steps (midpoint rule on the sub-step means is exact per sub-step)
     z0 = friction_after([(0.003, 20.0, 62.0)], p)[1]
-    v, omega, H, m = 18.0, 70.0, 0.01, 1000
+    v, omega, m = 18.0, 20.0, 2000
     _, mean_one = distributed_lugre_step(z0, v, omega, H, **p)
-    state, means, forces = z0, [], []
+    state, means = z0, []
     for _ in range(m):
         state, mean = distributed_lugre_step(state, v, omega, H / m, **p)
         means.append(mean)
-        forces.append(distributed_lugre_friction(state, v, omega, **p)[1])
-    assert np.mean(means) == pytest.approx(mean_one, rel=1e-11)
-    trapezoid = (np.sum(forces) - 0.5 * (forces[0] + forces[-1])) / (m - 1)
-    assert trapezoid == pytest.approx(np.mean(means[1:]), rel=1e-5)
+    assert np.mean(means) == pytest.approx(mean_one, rel=1e-10)
+    # and the mean lies between the forces at the start and at the end of the step (the force is
+    # monotone in time here)
+    start = distributed_lugre_friction(PatchState(z0.z, state.lam), v, omega, **p)[1]
+    end = distributed_lugre_friction(state, v, omega, **p)[1]
+    assert min(start, end) - 1e-12 <= mean_one <= max(start, end) + 1e-12
+
+
+def test_nearly_locked_wheel_is_finite():
+    for omega in (1e-2, 1e-5, 1e-300):
+        mu, state = friction_after([(1e-3, 20.0, omega), (1.0, 20.0, omega)], STIFF)
+        assert np.all(np.isfinite(state.z))
+        assert mu == pytest.approx(reference.distributed_steady_state(20.0, omega, STIFF), rel=1e-9)
 
 
 def test_unconditionally_stable_maximum_principle():

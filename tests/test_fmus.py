@@ -62,7 +62,8 @@ def test_lumped_exact_zoh(fmu_paths, parameters):
         assert got["z"] == pytest.approx(z, rel=1e-9, abs=1e-15)
         assert got["F"] == pytest.approx(F, rel=1e-9, abs=1e-9)
         assert got["F_mean"] == pytest.approx(F_mean, rel=1e-9, abs=1e-9)
-        assert got["mu"] == pytest.approx(F / (got["F"] / got["mu"]) if got["mu"] else 0.0, rel=1e-15)
+    for got, (h, v, omega, Fn) in zip(run(fmu, inputs[:3]), inputs[:3]):
+        assert got["mu"] == pytest.approx(got["F"] / Fn, rel=1e-15)
     fmu.free()
 
 
@@ -119,11 +120,31 @@ def test_distributed_step_response_converges(fmu_paths):
 @pytest.mark.parametrize("name", NAMES)
 def test_large_steps_stiff_parameters_finite_and_bounded(fmu_paths, name):
     parameters = {k: v for k, v in STIFF.items() if name != "Dahl" or k in ("sigma0", "mu_c")}
+    z_max = (0.8 if name == "Dahl" else 1.55) / 181.54  # mu_c/sigma0, mu_s/(theta*sigma0)
     fmu = FMUInstance(fmu_paths[name], parameters=parameters)
     for h, v, omega, Fn in held_inputs(5, [1e-6, 1.0, 10.0]):
         out = fmu.step(h, v=v, omega=omega, Fn=Fn)
         assert all(math.isfinite(x) for x in out.values())
-        assert abs(out["z"]) * 181.54 <= 1.55 * (1 + 1e-12)
+        assert abs(out["z"]) <= z_max * (1 + 1e-12)
+    fmu.free()
+
+
+@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("omega", [1e-2, 1e-6, 1e-300, -1e-3])
+def test_nearly_locked_wheel(fmu_paths, name, omega):
+    p = MODELS[name].default_parameters()
+    fmu = FMUInstance(fmu_paths[name])
+    for h in (1e-3, 1.0):
+        out = fmu.step(h, v=20.0, omega=omega, Fn=3000.0)
+        assert all(math.isfinite(x) for x in out.values())
+    vr = p["r"] * omega - 20.0
+    if name == "Dahl":
+        steady = -p["mu_c"]
+    elif name == "LuGreLumped":  # kappa = 0: F/Fn -> -g(vr) + sigma2*vr
+        steady = -reference.stribeck(vr, p) + p["sigma2"] * vr
+    else:
+        steady = reference.distributed_steady_state(20.0, omega, p)
+    assert out["F"] == pytest.approx(3000.0 * steady, rel=1e-6)
     fmu.free()
 
 
@@ -197,6 +218,38 @@ def test_invalid_tunable_parameter_refuses_step(fmu_paths, name):
     assert fmu.step_status(0.01) == "DISCARD"
     assert fmu.outputs() == before
     assert any("sigma0" in message for _, _, message in fmu.log)
+    fmu.free()
+
+
+@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("variable, value", [("v", 2e3), ("omega", -2e4), ("Fn", 1e8)])
+def test_input_out_of_range_refused(fmu_paths, name, variable, value):
+    fmu = FMUInstance(fmu_paths[name])
+    good = dict(v=20.0, omega=60.0, Fn=3000.0)
+    fmu.step(0.01, **good)
+    before = fmu.outputs()
+    assert fmu.step_status(0.01, **dict(good, **{variable: value})) == "DISCARD"
+    assert fmu.outputs() == before
+    assert any(f"input {variable} = " in message and "must be" in message for _, _, message in fmu.log)
+    fmu.free()
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_non_finite_input_at_initialization_fails(fmu_paths, name):
+    fmu = FMUInstance(fmu_paths[name], initialize=False)
+    with pytest.raises(FMICallException):
+        fmu.initialize({}, {"v": float("nan")})
+    assert any("input v = nan" in message for _, _, message in fmu.log)
+
+
+def test_step_past_stop_time_refused(fmu_paths):
+    fmu = FMUInstance(fmu_paths["LuGreLumped"], initialize=False)
+    fmu.slave.setupExperiment(startTime=0.0, stopTime=0.01)
+    fmu.slave.enterInitializationMode()
+    fmu.slave.exitInitializationMode()
+    assert fmu.step_status(0.01, v=20.0, omega=60.0, Fn=3000.0) == "OK"
+    assert fmu.step_status(0.01) == "DISCARD"
+    assert any("stop time" in message for _, _, message in fmu.log)
     fmu.free()
 
 

@@ -41,6 +41,20 @@ def test_exact_for_any_step(p, h):
         assert got[2] == pytest.approx(exact[2], rel=1e-9, abs=1e-10)
 
 
+@pytest.mark.parametrize("h", [1e-8, 1e-6, 1e-4])
+def test_step_mean_has_no_cancellation_near_steady_state(h):
+    # z0 within 0.1 % of the steady state, sigma1 at the top of its range: the sigma1 term of the
+    # mean must not come from (z_end - z0)/h
+    p = dict(DEFAULT, sigma1=1e5)
+    z_ss = lumped_lugre_steady_state(20.0, 60.0, **dict(p, sigma2=0.0)) / p["sigma0"]
+    inputs = [(1.0, 20.0, 60.0, 1.0), (h, 20.0, 60.0, 1.0)]
+    exact = reference.lumped_run(inputs, p)
+    z1, _ = lumped_lugre_step(0.0, 20.0, 60.0, 1.0, **p)
+    assert z1 == pytest.approx(z_ss, rel=1e-3)
+    _, mu_mean = lumped_lugre_step(z1, 20.0, 60.0, h, **p)
+    assert mu_mean == pytest.approx(exact[1][2], rel=1e-9)
+
+
 def test_stiffest_decay_is_stable():
     # a = theta*sigma0*|vr|/g ~ 181.54*30/0.8 ~ 7e3 1/s: a*h = 7e3 at h = 1 s
     z, _ = lumped_lugre_step(0.0, 30.0, 0.0, 1.0, **STIFF)

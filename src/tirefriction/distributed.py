@@ -22,7 +22,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.special import gammainc, gammaln
 
-from .kinematics import relative_velocity, stribeck
+from .kinematics import bristle_decay_rate, relative_velocity, stribeck
 from .numerics import exponential_cell_weight, phi1, phi2
 
 
@@ -52,13 +52,14 @@ def _patch_rates(v: float, omega: float, N: int, sigma0: float, mu_c: float, mu_
                  v_s: float, alpha: float, theta: float, L: float, r: float):
     """(vr, a0, b, lam) of the semi-discrete system for held inputs."""
     vr = relative_velocity(v, omega, r)
-    a0 = theta * sigma0 * abs(vr) / stribeck(vr, mu_c, mu_s, v_s, alpha)
+    a0 = bristle_decay_rate(vr, sigma0, mu_c, mu_s, v_s, alpha, theta)
     c = abs(r * omega)
     cell = L / N
     if a0 == 0.0:
         return vr, a0, c / cell, 0.0
     lam = a0 * cell / c if c > 0.0 else math.inf
-    return vr, a0, a0 / math.expm1(lam), lam
+    # b = a0/(exp(lam) - 1), written so that it underflows to 0 instead of overflowing
+    return vr, a0, a0 * math.exp(-lam) / -math.expm1(-lam), lam
 
 
 def _patch_mean(z: np.ndarray, lam: float) -> float:
@@ -92,11 +93,11 @@ def distributed_lugre_step(state: PatchState, v: float, omega: float, h: float, 
                                             v_s=v_s, alpha=alpha, theta=theta, L=L, r=r)
     k = np.arange(N)
     decay = a0 + b
-    if b > 0.0:
+    if b * h > 0.0:
         # exp(A*h) = exp(-a0*h) * sum_k Poisson(k; b*h) * shift^k, and its mean over the step
         end_weights = np.exp(-decay * h + k * math.log(b * h) - gammaln(k + 1))
         mean_weights = np.exp(k * math.log(b / decay)) * gammainc(k + 1, decay * h) / (decay * h)
-    else:  # locked wheel: no transport, every node relaxes on its own
+    else:  # (nearly) locked wheel: no transport, every node relaxes on its own
         end_weights = np.zeros(N)
         mean_weights = np.zeros(N)
         end_weights[0] = math.exp(-decay * h)
@@ -104,8 +105,10 @@ def distributed_lugre_step(state: PatchState, v: float, omega: float, h: float, 
     deviation = z - z_ss
     z_end = z_ss + np.convolve(end_weights, deviation)[:N]
     z_mean = z_ss + np.convolve(mean_weights, deviation)[:N]
-    mean_start, mean_end = _patch_mean(z, state.lam), _patch_mean(z_end, lam)
-    mu_mean = sigma0 * _patch_mean(z_mean, lam) + sigma1 * (mean_end - mean_start) / h + sigma2 * vr
+    # F/Fn is affine in the profile for held inputs: its step mean is its value at the mean profile
+    _, mu_mean = distributed_lugre_friction(PatchState(z_mean, lam), v, omega, N=N, sigma0=sigma0,
+                                            sigma1=sigma1, sigma2=sigma2, mu_c=mu_c, mu_s=mu_s,
+                                            v_s=v_s, alpha=alpha, theta=theta, L=L, r=r)
     return PatchState(z_end, lam), mu_mean
 
 
@@ -152,7 +155,7 @@ def distributed_lugre_response_from_rest(t: float, v: float, omega: float, *, si
     and mean(dz/dt) = vr - a0*z_mean - c*z(L, t)/L.
     """
     vr = relative_velocity(v, omega, r)
-    a0 = theta * sigma0 * abs(vr) / stribeck(vr, mu_c, mu_s, v_s, alpha)
+    a0 = bristle_decay_rate(vr, sigma0, mu_c, mu_s, v_s, alpha, theta)
     c = abs(r * omega)
     swept = min(c * t, L)  # part of the patch that entered after the start
     # integral over the swept part of vr*(zeta/c)*phi1(a0*zeta/c) d zeta = vr*swept**2/c * phi2(a0*swept/c)

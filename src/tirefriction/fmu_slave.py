@@ -4,7 +4,7 @@ The FMU scripts in fmu_src/ only name the model; everything FMI-specific is here
 """
 import math
 import sys
-from typing import Any, Dict
+from typing import Any, Dict, Optional
 
 from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
@@ -42,6 +42,7 @@ class FrictionSlave(Fmi2Slave):
                                         variability=Fmi2Variability[variable.variability]))
         self.state = None  # bristle state, created when initialization ends
         self.fixed = {}  # values of the fixed parameters at initialization
+        self.stop_time = None
         self.wheel_lifted = False
 
     def to_xml(self, model_options: Dict[str, str] = dict()):
@@ -52,10 +53,16 @@ class FrictionSlave(Fmi2Slave):
     def parameters(self) -> dict:
         return {p.name: getattr(self, p.name) for p in self.model.parameters}
 
+    def setup_experiment(self, start_time: float, stop_time: Optional[float], tolerance: Optional[float]):
+        self.stop_time = stop_time
+
+    def input_problems(self) -> list:
+        return [f"input {msg}" for v in INPUTS if (msg := v.bound_violation(getattr(self, v.name)))]
+
     def exit_initialization_mode(self):
-        problems = self.model.parameter_problems(self.parameters())
+        problems = self.model.parameter_problems(self.parameters()) + self.input_problems()
         if problems:
-            message = "invalid parameters: " + "; ".join(problems)
+            message = "initialization failed: " + "; ".join(problems)
             self.log(message, Fmi2Status.error)
             raise ValueError(message)  # pythonfmu reports fmi2Fatal: initialization fails
         self.state = self.model.initial_state(self.parameters())
@@ -70,18 +77,17 @@ class FrictionSlave(Fmi2Slave):
         if not (step_size > 0.0 and math.isfinite(step_size)):
             return self._refuse(f"step refused at t = {current_time!r}: communication step size "
                                 f"{step_size!r} must be > 0 and finite")
-        for variable in INPUTS:
-            value = getattr(self, variable.name)
-            if not math.isfinite(value):
-                return self._refuse(f"step refused at t = {current_time!r}: input {variable.name} = "
-                                    f"{value!r} is not finite; state unchanged")
+        if self.stop_time is not None and current_time + step_size > self.stop_time * (1 + 1e-12) + 1e-12:
+            return self._refuse(f"step refused: t = {current_time + step_size!r} would pass the stop "
+                                f"time {self.stop_time!r} given to fmi2SetupExperiment")
         parameters = self.parameters()
-        problems = self.model.parameter_problems(parameters)
+        problems = self.input_problems() + self.model.parameter_problems(parameters)
         problems += [f"{name} = {parameters[name]!r} is fixed: it cannot change after "
                      f"initialization (was {value!r})"
                      for name, value in self.fixed.items() if parameters[name] != value]
         if problems:
-            return self._refuse(f"step refused at t = {current_time!r}: " + "; ".join(problems))
+            return self._refuse(f"step refused at t = {current_time!r}, state unchanged: "
+                                + "; ".join(problems))
         self.state, mu_mean = self.model.step(self.state, self.v, self.omega, step_size, **parameters)
         self._update_outputs(mu_mean)
         return True

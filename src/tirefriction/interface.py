@@ -56,9 +56,10 @@ def _positive(name, unit, description, start, max_value):
 
 
 INPUTS = (
-    Variable("v", "input", "m/s", "Vehicle (hub) longitudinal speed", 0.0),
-    Variable("omega", "input", "rad/s", "Wheel angular velocity", 0.0),
-    Variable("Fn", "input", "N", "Normal load (F = 0 with a warning when negative)", 0.0),
+    Variable("v", "input", "m/s", "Vehicle (hub) longitudinal speed", 0.0, min=-1e3, max=1e3),
+    Variable("omega", "input", "rad/s", "Wheel angular velocity", 0.0, min=-1e4, max=1e4),
+    Variable("Fn", "input", "N", "Normal load (F = 0 with a warning when negative)", 0.0,
+             min=-1e7, max=1e7),
 )
 
 OUTPUTS = (
@@ -140,7 +141,7 @@ LUGRE_DISTRIBUTED = FrictionModel(
     "LuGreDistributed", "Distributed LuGre tire friction model over the contact patch",
     (SIGMA0,) + STRIBECK_PARAMETERS + (
         _positive("L", "m", "Contact patch length", 0.25, 10.0),
-        Variable("N", "parameter", "1", "Number of cells over the patch", 100, min=1, max=100000,
+        Variable("N", "parameter", "1", "Number of cells over the patch", 100, min=1, max=10000,
                  type="Integer", tunable=False),
         R),
     distributed_lugre_step, distributed_lugre_friction,

@@ -26,6 +26,12 @@ def stribeck(vr: float, mu_c: float, mu_s: float, v_s: float, alpha: float) -> f
     return mu_c + (mu_s - mu_c) * math.exp(-abs(vr / v_s) ** alpha)
 
 
+def bristle_decay_rate(vr: float, sigma0: float, mu_c: float, mu_s: float, v_s: float,
+                       alpha: float, theta: float) -> float:
+    """LuGre relaxation rate of the bristle deflection, theta*sigma0*|vr|/g(vr) [1/s]."""
+    return theta * sigma0 * abs(vr) / stribeck(vr, mu_c, mu_s, v_s, alpha)
+
+
 def speeds_from_slip(slip: float, speed: float, r: float, braking: bool) -> tuple[float, float]:
     """(v, omega) for a slip in the seed's definition at a given speed [m/s].
 

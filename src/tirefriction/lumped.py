@@ -8,7 +8,7 @@ solves it exactly: z(h) = z0*exp(-a*h) + vr*h*phi1(a*h).
 """
 import math
 
-from .kinematics import relative_velocity, stribeck
+from .kinematics import bristle_decay_rate, relative_velocity
 from .numerics import phi1, phi2
 
 
@@ -16,7 +16,7 @@ def lumped_decay_rate(v: float, omega: float, *, sigma0: float, mu_c: float, mu_
                       v_s: float, alpha: float, theta: float, kappa: float, r: float) -> float:
     """a = theta*sigma0*|vr|/g(vr) + kappa*|r*omega| [1/s]."""
     vr = relative_velocity(v, omega, r)
-    return theta * sigma0 * abs(vr) / stribeck(vr, mu_c, mu_s, v_s, alpha) + kappa * abs(r * omega)
+    return bristle_decay_rate(vr, sigma0, mu_c, mu_s, v_s, alpha, theta) + kappa * abs(r * omega)
 
 
 def lumped_lugre_step(z: float, v: float, omega: float, h: float, *, sigma0: float,
@@ -27,12 +27,13 @@ def lumped_lugre_step(z: float, v: float, omega: float, h: float, *, sigma0: flo
     Returns (z at the end of the step, mean of F/Fn over the step).
     """
     vr = relative_velocity(v, omega, r)
-    ah = h * lumped_decay_rate(v, omega, sigma0=sigma0, mu_c=mu_c, mu_s=mu_s, v_s=v_s,
-                               alpha=alpha, theta=theta, kappa=kappa, r=r)
-    p1 = phi1(ah)
-    z_end = z * math.exp(-ah) + vr * h * p1
-    z_mean = z * p1 + vr * h * phi2(ah)
-    return z_end, sigma0 * z_mean + sigma1 * (z_end - z) / h + sigma2 * vr
+    a = lumped_decay_rate(v, omega, sigma0=sigma0, mu_c=mu_c, mu_s=mu_s, v_s=v_s,
+                          alpha=alpha, theta=theta, kappa=kappa, r=r)
+    p1 = phi1(a * h)
+    z_end = z * math.exp(-a * h) + vr * h * p1
+    z_mean = z * p1 + vr * h * phi2(a * h)
+    # F/Fn is affine in z for held inputs, so its step mean is its value at the mean of z
+    return z_end, sigma0 * z_mean + sigma1 * (vr - a * z_mean) + sigma2 * vr
 
 
 def lumped_lugre_friction(z: float, v: float, omega: float, *, sigma0: float, sigma1: float,
