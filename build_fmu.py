@@ -13,6 +13,8 @@ PYTHON_FMU_SCRIPTS = {
     "Dahl": ROOT / "fmu_src" / "tirefriction_dahl_fmu.py",
     "LuGreLumped": ROOT / "fmu_src" / "tirefriction_lugre_lumped_fmu.py",
     "LuGreDistributed": ROOT / "fmu_src" / "tirefriction_lugre_distributed_fmu.py",
+    "OneWheel": ROOT / "fmu_src" / "tirefriction_one_wheel_fmu.py",
+    "BrakeTorque": ROOT / "fmu_src" / "tirefriction_brake_torque_fmu.py",
 }
 
 

@@ -1,7 +1,7 @@
 """FMU script of the Dahl friction model (built by build_fmu.py with pythonfmu)."""
-from tirefriction.fmu_slave import FrictionSlave
+from tirefriction.fmu_slave import ModelSlave
 from tirefriction.interface import DAHL
 
 
-class Dahl(FrictionSlave):
+class Dahl(ModelSlave):
     model = DAHL

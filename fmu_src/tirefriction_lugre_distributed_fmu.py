@@ -1,7 +1,7 @@
 """FMU script of the distributed LuGre friction model (built by build_fmu.py with pythonfmu)."""
-from tirefriction.fmu_slave import FrictionSlave
+from tirefriction.fmu_slave import ModelSlave
 from tirefriction.interface import LUGRE_DISTRIBUTED
 
 
-class LuGreDistributed(FrictionSlave):
+class LuGreDistributed(ModelSlave):
     model = LUGRE_DISTRIBUTED

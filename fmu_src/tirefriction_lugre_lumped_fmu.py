@@ -1,7 +1,7 @@
 """FMU script of the lumped LuGre friction model (built by build_fmu.py with pythonfmu)."""
-from tirefriction.fmu_slave import FrictionSlave
+from tirefriction.fmu_slave import ModelSlave
 from tirefriction.interface import LUGRE_LUMPED
 
 
-class LuGreLumped(FrictionSlave):
+class LuGreLumped(ModelSlave):
     model = LUGRE_LUMPED

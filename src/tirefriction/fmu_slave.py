@@ -1,6 +1,7 @@
-"""pythonfmu adapter: turns a FrictionModel into an FMI 2.0 Co-Simulation slave.
+"""pythonfmu adapter: turns an FMUModel into an FMI 2.0 Co-Simulation slave.
 
-The FMU scripts in fmu_src/ only name the model; everything FMI-specific is here.
+The FMU scripts in fmu_src/ only name the model; everything FMI-specific is here: variable
+registration, the generated modelDescription.xml, input and parameter checks, logging, state.
 """
 import math
 import sys
@@ -10,10 +11,8 @@ from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Integer, Real
 
-from .interface import INPUTS, FrictionModel
-from .kinematics import relative_velocity, slip_ratio
+from .interface import FMUModel
 from .model_description import model_description
-
 
 # pythonfmu 0.7's C++ wrapper (findClass, run by every fmi2Instantiate) re-executes the FMU
 # script in its module dict and then releases a reference to that dict that it never took.
@@ -23,9 +22,9 @@ from .model_description import model_description
 _SCRIPT_GLOBALS_REFERENCES = []
 
 
-class FrictionSlave(Fmi2Slave):
-    """Base class of the friction FMUs; a subclass sets `model`."""
-    model: FrictionModel
+class ModelSlave(Fmi2Slave):
+    """Base class of the project's pythonfmu FMUs; a subclass sets `model`."""
+    model: FMUModel
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
@@ -40,10 +39,12 @@ class FrictionSlave(Fmi2Slave):
             kind = Integer if variable.type == "Integer" else Real
             self.register_variable(kind(variable.name, causality=Fmi2Causality[variable.causality],
                                         variability=Fmi2Variability[variable.variability]))
-        self.state = None  # bristle state, created when initialization ends
+        self.state = None  # model state, created when initialization ends
+        self.initialized = False
         self.fixed = {}  # values of the fixed parameters at initialization
+        self.time = 0.0
         self.stop_time = None
-        self.wheel_lifted = False
+        self.warning = None  # the input warning in force, logged when it first appears
 
     def to_xml(self, model_options: Dict[str, str] = dict()):
         from pythonfmu import __version__ as pythonfmu_version
@@ -53,21 +54,27 @@ class FrictionSlave(Fmi2Slave):
     def parameters(self) -> dict:
         return {p.name: getattr(self, p.name) for p in self.model.parameters}
 
-    def setup_experiment(self, start_time: float, stop_time: Optional[float], tolerance: Optional[float]):
-        self.stop_time = stop_time
+    def inputs(self) -> dict:
+        return {v.name: getattr(self, v.name) for v in self.model.inputs}
 
     def input_problems(self) -> list:
-        return [f"input {msg}" for v in INPUTS if (msg := v.bound_violation(getattr(self, v.name)))]
+        return [f"input {msg}" for v in self.model.inputs if (msg := v.bound_violation(getattr(self, v.name)))]
+
+    def setup_experiment(self, start_time: float, stop_time: Optional[float], tolerance: Optional[float]):
+        self.time = start_time
+        self.stop_time = stop_time
 
     def exit_initialization_mode(self):
-        problems = self.model.parameter_problems(self.parameters()) + self.input_problems()
+        parameters = self.parameters()
+        problems = self.model.parameter_problems(parameters) + self.input_problems()
         if problems:
             message = "initialization failed: " + "; ".join(problems)
             self.log(message, Fmi2Status.error)
             raise ValueError(message)  # pythonfmu reports fmi2Fatal: initialization fails
-        self.state = self.model.initial_state(self.parameters())
-        self.fixed = {p.name: getattr(self, p.name) for p in self.model.parameters if not p.tunable}
-        self._update_outputs(None)
+        self.state = self.model.initial_state(parameters)
+        self.fixed = {p.name: parameters[p.name] for p in self.model.parameters if not p.tunable}
+        self.initialized = True
+        self._update_outputs({})
 
     def _refuse(self, message: str) -> bool:
         self.log(message, Fmi2Status.discard)
@@ -77,9 +84,10 @@ class FrictionSlave(Fmi2Slave):
         if not (step_size > 0.0 and math.isfinite(step_size)):
             return self._refuse(f"step refused at t = {current_time!r}: communication step size "
                                 f"{step_size!r} must be > 0 and finite")
-        if self.stop_time is not None and current_time + step_size > self.stop_time * (1 + 1e-12) + 1e-12:
-            return self._refuse(f"step refused: t = {current_time + step_size!r} would pass the stop "
-                                f"time {self.stop_time!r} given to fmi2SetupExperiment")
+        end = current_time + step_size
+        if self.stop_time is not None and end > self.stop_time * (1 + 1e-12) + 1e-12:
+            return self._refuse(f"step refused: t = {end!r} would pass the stop time "
+                                f"{self.stop_time!r} given to fmi2SetupExperiment")
         parameters = self.parameters()
         problems = self.input_problems() + self.model.parameter_problems(parameters)
         problems += [f"{name} = {parameters[name]!r} is fixed: it cannot change after "
@@ -88,35 +96,34 @@ class FrictionSlave(Fmi2Slave):
         if problems:
             return self._refuse(f"step refused at t = {current_time!r}, state unchanged: "
                                 + "; ".join(problems))
-        self.state, mu_mean = self.model.step(self.state, self.v, self.omega, step_size, **parameters)
-        self._update_outputs(mu_mean)
+        self.state, step_means = self.model.step(self.state, self.inputs(), current_time, step_size,
+                                                 parameters)
+        self.time = end
+        self._update_outputs(step_means)
         return True
 
-    def _update_outputs(self, mu_mean):
-        """Outputs at the current state and held inputs; mu_mean None means no step yet."""
-        parameters = self.parameters()
-        self.z, mu = self.model.friction(self.state, self.v, self.omega, **parameters)
-        load = self.Fn
-        if load < 0.0 and not self.wheel_lifted:
-            self.log(f"Fn = {load!r} < 0: wheel off the ground, F = 0", Fmi2Status.warning)
-        self.wheel_lifted = load < 0.0
-        load = max(load, 0.0)
-        self.mu = mu if load > 0.0 else 0.0
-        self.F = load * mu
-        self.F_mean = load * (mu if mu_mean is None else mu_mean)
-        self.vr = relative_velocity(self.v, self.omega, parameters["r"])
-        self.slip = slip_ratio(self.v, self.omega, parameters["r"])
+    def _update_outputs(self, step_means: dict):
+        """Outputs at the current state, time and held inputs, with the step means of the last step."""
+        inputs = self.inputs()
+        outputs = self.model.evaluate(self.state, inputs, self.time, self.parameters())
+        outputs.update(step_means)
+        for name, value in outputs.items():
+            setattr(self, name, value)
+        warning = self.model.input_warning(inputs)
+        if warning and not self.warning:
+            self.log(warning, Fmi2Status.warning)
+        self.warning = warning
 
     def _get_fmu_state(self) -> Dict[str, Any]:
-        """Every variable, the bristle state and the flags, as JSON-serializable values."""
+        """Every variable, the model state, time and flags, as JSON-serializable values."""
         state = {v.name: getattr(self, v.name) for v in self.model.variables}
-        state["state"] = None if self.state is None else self.model.state_to_json(self.state)
-        state["fixed"] = self.fixed
-        state["wheel_lifted"] = self.wheel_lifted
+        state["state"] = self.model.state_to_json(self.state) if self.initialized else None
+        for name in ("initialized", "fixed", "time", "stop_time", "warning"):
+            state[name] = getattr(self, name)
         return state
 
     def _set_fmu_state(self, state: Dict[str, Any]):
         for name, value in state.items():
             setattr(self, name, value)
-        if self.state is not None:
+        if self.initialized:
             self.state = self.model.state_from_json(self.state)

@@ -9,6 +9,8 @@ from dataclasses import dataclass
 from typing import Callable, Optional
 
 from .dahl import dahl_friction, dahl_step
+from .kinematics import relative_velocity, slip_ratio
+from .wheel import brake_ramp, one_wheel_step
 from .distributed import (distributed_lugre_friction, distributed_lugre_step, patch_at_rest,
                           patch_state_from_json, patch_state_to_json)
 from .lumped import lumped_lugre_friction, lumped_lugre_step
@@ -86,30 +88,44 @@ STRIBECK_PARAMETERS = (
 )
 
 
-def _bristle_at_rest(parameters: dict) -> float:
-    return 0.0
+def _no_state(parameters: dict) -> None:
+    return None
+
+
+def _no_checks(parameters: dict) -> list:
+    return []
+
+
+def _no_warning(inputs: dict) -> Optional[str]:
+    return None
 
 
 @dataclass(frozen=True)
-class FrictionModel:
-    """A friction model: its parameters and its normalized step and output functions.
+class FMUModel:
+    """Everything an FMU needs to know about a model; the FMI layer is generic over this.
 
-    step(state, v, omega, h, **parameters) -> (new state, mean F/Fn over the step)
-    friction(state, v, omega, **parameters) -> (mean deflection z [m], F/Fn)
-    initial_state(parameters) -> bristles at rest; state_to_json/state_from_json for FMU states.
+    step(state, inputs, t, h, parameters) -> (state at t + h, outputs that are step means)
+    evaluate(state, inputs, t, parameters) -> all outputs at time t (step means as if h -> 0)
+    initial_state(parameters) -> the state at the start; state_to_json/state_from_json for FMU states
+    cross_checks(parameters) -> messages for constraints between parameters
+    input_warning(inputs) -> a warning to log when the inputs enter a degraded regime, or None
     """
     name: str
     description: str
+    inputs: tuple
+    outputs: tuple
     parameters: tuple
     step: Callable
-    friction: Callable
-    initial_state: Callable = _bristle_at_rest
-    state_to_json: Callable = float
-    state_from_json: Callable = float
+    evaluate: Callable
+    initial_state: Callable = _no_state
+    state_to_json: Callable = _no_state
+    state_from_json: Callable = _no_state
+    cross_checks: Callable = _no_checks
+    input_warning: Callable = _no_warning
 
     @property
     def variables(self) -> tuple:
-        return INPUTS + OUTPUTS + self.parameters
+        return self.inputs + self.outputs + self.parameters
 
     def default_parameters(self) -> dict:
         return {p.name: (int(p.start) if p.type == "Integer" else p.start) for p in self.parameters}
@@ -117,19 +133,52 @@ class FrictionModel:
     def parameter_problems(self, values: dict) -> list:
         """Messages for every parameter outside its bounds (empty when all are valid)."""
         problems = [msg for p in self.parameters if (msg := p.bound_violation(values[p.name]))]
-        if "mu_s" in values and values["mu_s"] < values["mu_c"]:
-            problems.append(f"mu_s = {values['mu_s']!r} must be >= mu_c = {values['mu_c']!r}")
-        return problems
+        return problems + (self.cross_checks(values) if not problems else [])
 
 
-DAHL = FrictionModel(
+def _stribeck_order(parameters: dict) -> list:
+    if "mu_s" in parameters and parameters["mu_s"] < parameters["mu_c"]:
+        return [f"mu_s = {parameters['mu_s']!r} must be >= mu_c = {parameters['mu_c']!r}"]
+    return []
+
+
+def _lifted_wheel(inputs: dict) -> Optional[str]:
+    if inputs["Fn"] < 0.0:
+        return f"Fn = {inputs['Fn']!r} < 0: wheel off the ground, F = 0"
+    return None
+
+
+def friction_model(name: str, description: str, parameters: tuple, step: Callable,
+                   friction: Callable, initial_state: Callable = lambda parameters: 0.0,
+                   state_to_json: Callable = float, state_from_json: Callable = float) -> FMUModel:
+    """The FMU model of a normalized friction law.
+
+    step(state, v, omega, h, **parameters) -> (state, mean F/Fn over the step) and
+    friction(state, v, omega, **parameters) -> (mean deflection z [m], F/Fn).
+    F = max(Fn, 0) * F/Fn: a lifted wheel (Fn < 0) transmits no force.
+    """
+    def evaluate(state, inputs, t, p):
+        v, omega, load = inputs["v"], inputs["omega"], max(inputs["Fn"], 0.0)
+        z, mu = friction(state, v, omega, **p)
+        return {"F": load * mu, "F_mean": load * mu, "mu": mu if load > 0.0 else 0.0,
+                "vr": relative_velocity(v, omega, p["r"]), "slip": slip_ratio(v, omega, p["r"]), "z": z}
+
+    def step_held(state, inputs, t, h, p):
+        state, mu_mean = step(state, inputs["v"], inputs["omega"], h, **p)
+        return state, {"F_mean": max(inputs["Fn"], 0.0) * mu_mean}
+
+    return FMUModel(name, description, INPUTS, OUTPUTS, parameters, step_held, evaluate,
+                    initial_state, state_to_json, state_from_json, _stribeck_order, _lifted_wheel)
+
+
+DAHL = friction_model(
     "Dahl", "Dahl friction model (normalized by the normal load)",
     (SIGMA0, MU_C,
      _positive("beta", "1", "Shape exponent of the stress-strain curve", 1.0, 10.0),
      R),
     dahl_step, dahl_friction)
 
-LUGRE_LUMPED = FrictionModel(
+LUGRE_LUMPED = friction_model(
     "LuGreLumped", "Lumped LuGre tire friction model with Stribeck effect",
     (SIGMA0,) + STRIBECK_PARAMETERS + (
         Variable("kappa", "parameter", "1/m", "Average-lumped patch term (adds kappa*abs(r*omega)*z to the decay)", 0.0,
@@ -137,7 +186,7 @@ LUGRE_LUMPED = FrictionModel(
         R),
     lumped_lugre_step, lumped_lugre_friction)
 
-LUGRE_DISTRIBUTED = FrictionModel(
+LUGRE_DISTRIBUTED = friction_model(
     "LuGreDistributed", "Distributed LuGre tire friction model over the contact patch",
     (SIGMA0,) + STRIBECK_PARAMETERS + (
         _positive("L", "m", "Contact patch length", 0.25, 10.0),
@@ -148,15 +197,62 @@ LUGRE_DISTRIBUTED = FrictionModel(
     initial_state=lambda parameters: patch_at_rest(int(parameters["N"])),
     state_to_json=patch_state_to_json, state_from_json=patch_state_from_json)
 
-MODELS = {model.name: model for model in (DAHL, LUGRE_LUMPED, LUGRE_DISTRIBUTED)}
+FRICTION_MODELS = {model.name: model for model in (DAHL, LUGRE_LUMPED, LUGRE_DISTRIBUTED)}
+
+
+def _wheel_step(state, inputs, t, h, p):
+    v, omega = one_wheel_step(*state, inputs["F"], inputs["T_drive"], inputs["T_brake"], h,
+                              m=p["m"], J=p["J"], r=p["r"])
+    return (v, omega), {}
+
+
+def _wheel_outputs(state, inputs, t, p):
+    return {"v": state[0], "omega": state[1], "Fn": p["m"] * p["g"]}
+
+
+ONE_WHEEL = FMUModel(
+    "OneWheel", "One-wheel (quarter-car longitudinal) system with a Coulomb brake",
+    (Variable("F", "input", "N", "Longitudinal tire force on the wheel", 0.0, min=-1e7, max=1e7),
+     Variable("T_drive", "input", "N.m", "Drive torque", 0.0, min=-1e6, max=1e6),
+     Variable("T_brake", "input", "N.m", "Brake torque magnitude; opposes rotation, holds a stopped wheel",
+              0.0, min=0.0, max=1e6)),
+    (Variable("v", "output", "m/s", "Vehicle speed"),
+     Variable("omega", "output", "rad/s", "Wheel angular velocity"),
+     Variable("Fn", "output", "N", "Normal load m*g")),
+    (_positive("m", "kg", "Quarter-vehicle mass", 350.0, 1e5),
+     _positive("J", "kg.m2", "Wheel moment of inertia", 1.0, 1e3),
+     R,
+     _positive("g", "m/s2", "Gravitational acceleration", 9.81, 100.0),
+     Variable("v0", "parameter", "m/s", "Initial vehicle speed", 20.0, min=-1e3, max=1e3),
+     Variable("omega0", "parameter", "rad/s", "Initial wheel speed (default v0/r)", 20.0 / 0.3,
+              min=-1e4, max=1e4)),
+    _wheel_step, _wheel_outputs,
+    initial_state=lambda p: (p["v0"], p["omega0"]),
+    state_to_json=list, state_from_json=tuple)
+
+
+def _brake_outputs(state, inputs, t, p):
+    return {"T_brake": brake_ramp(t, t_start=p["t_start"], t_ramp=p["t_ramp"], T_max=p["T_max"])}
+
+
+BRAKE_TORQUE = FMUModel(
+    "BrakeTorque", "Brake torque ramp from 0 at t_start to T_max at t_start + t_ramp, then held",
+    (),
+    (Variable("T_brake", "output", "N.m", "Brake torque"),),
+    (Variable("t_start", "parameter", "s", "Start of the ramp", 0.0, min=0.0, max=1e6),
+     Variable("t_ramp", "parameter", "s", "Duration of the ramp (0: a step)", 0.5, min=0.0, max=1e6),
+     Variable("T_max", "parameter", "N.m", "Final brake torque", 1200.0, min=0.0, max=1e6)),
+    lambda state, inputs, t, h, p: (state, {}), _brake_outputs)
+
+MODELS = {model.name: model for model in (DAHL, LUGRE_LUMPED, LUGRE_DISTRIBUTED, ONE_WHEEL, BRAKE_TORQUE)}
 
 
 def interface_table_markdown() -> str:
-    """The README's interface table, generated from the declarations."""
+    """The README's interface table of the friction FMUs, generated from the declarations."""
     rows = ["| variable | causality | unit | default | range | FMUs | description |",
             "|---|---|---|---|---|---|---|"]
     seen = {}
-    for model in MODELS.values():
+    for model in FRICTION_MODELS.values():
         for variable in model.variables:
             seen.setdefault(variable, []).append(model.name)
     for variable, models in seen.items():
@@ -164,7 +260,7 @@ def interface_table_markdown() -> str:
         high = "" if variable.max is None else f"{variable.max:g}]"
         kind = variable.causality if variable.tunable else "parameter (fixed)"
         default = "" if variable.causality == "output" else f"{variable.start:g}"
-        where = "all" if len(models) == len(MODELS) else ", ".join(models)
+        where = "all" if len(models) == len(FRICTION_MODELS) else ", ".join(models)
         rows.append(f"| `{variable.name}` | {kind} | {variable.unit} | {default} | "
                     f"{low + ', ' + high if low else ''} | {where} | {variable.description} |")
     return "\n".join(rows)

@@ -4,7 +4,7 @@ from datetime import datetime, timezone
 from xml.etree.ElementTree import Element, SubElement, tostring
 
 from . import __version__
-from .interface import FrictionModel
+from .interface import FMUModel
 
 # SI base-unit exponents of every unit the interface uses
 UNIT_BASES = {
@@ -14,10 +14,15 @@ UNIT_BASES = {
     "N": {"kg": "1", "m": "1", "s": "-2"},
     "1/m": {"m": "-1"},
     "s/m": {"s": "1", "m": "-1"},
+    "s": {"s": "1"},
+    "kg": {"kg": "1"},
+    "m/s2": {"m": "1", "s": "-2"},
+    "N.m": {"kg": "1", "m": "2", "s": "-2"},
+    "kg.m2": {"kg": "1", "m": "2"},
 }
 
 LOG_CATEGORIES = {
-    "logStatusWarning": "Messages with status fmi2Warning (e.g. negative normal load)",
+    "logStatusWarning": "Warnings (e.g. negative normal load)",
     "logStatusDiscard": "Messages with status fmi2Discard (refused steps: non-finite input, bad step size)",
     "logStatusError": "Messages with status fmi2Error (invalid parameters)",
     "logStatusFatal": "Messages with status fmi2Fatal",
@@ -29,7 +34,7 @@ def _number(value) -> str:
     return repr(value) if isinstance(value, float) else str(value)
 
 
-def model_description(model: FrictionModel, generation_tool: str, **cosimulation) -> Element:
+def model_description(model: FMUModel, generation_tool: str, **cosimulation) -> Element:
     """The <fmiModelDescription> element; cosimulation holds extra <CoSimulation> attributes."""
     variables = model.variables
     guid = uuid.uuid5(uuid.NAMESPACE_URL, f"tirefriction/{__version__}/{model.name}/"
@@ -87,5 +92,5 @@ def model_description(model: FrictionModel, generation_tool: str, **cosimulation
     return root
 
 
-def model_description_text(model: FrictionModel, generation_tool: str, **cosimulation) -> str:
+def model_description_text(model: FMUModel, generation_tool: str, **cosimulation) -> str:
     return tostring(model_description(model, generation_tool, **cosimulation), encoding="unicode")

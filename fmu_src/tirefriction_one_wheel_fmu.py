@@ -1,0 +1,7 @@
+"""FMU script of the one-wheel system (built by build_fmu.py with pythonfmu)."""
+from tirefriction.fmu_slave import ModelSlave
+from tirefriction.interface import ONE_WHEEL
+
+
+class OneWheel(ModelSlave):
+    model = ONE_WHEEL

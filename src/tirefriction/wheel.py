@@ -1,0 +1,37 @@
+"""One-wheel (quarter-car longitudinal) dynamics and the brake-torque ramp.
+
+    m*dv/dt     = F
+    J*domega/dt = T_drive - T_brake*sgn(omega) - r*F
+
+The brake is a Coulomb torque: it opposes rotation and holds a stopped wheel while
+|T_drive - r*F| <= T_brake.  For inputs held over a step the motion is piecewise linear, so
+one_wheel_step is exact, including locking and unlocking within the step (no chatter).
+"""
+import math
+
+
+def one_wheel_step(v: float, omega: float, F: float, T_drive: float, T_brake: float, h: float, *,
+                   m: float, J: float, r: float) -> tuple[float, float]:
+    """(v [m/s], omega [rad/s]) at the end of a step h [s] with F, T_drive, T_brake held."""
+    v_end = v + F * h / m
+    free_torque = T_drive - r * F  # torque on the wheel without the brake [N*m]
+    if omega != 0.0:
+        alpha = (free_torque - math.copysign(T_brake, omega)) / J
+        omega_end = omega + alpha * h
+        if omega_end * omega > 0.0:
+            return v_end, omega_end
+        h_stopped = h + omega / alpha  # the wheel reaches omega = 0 at h + omega/alpha > 0
+    else:
+        h_stopped = h
+    # stopped: the brake holds the wheel while it can, else it turns with the excess torque
+    excess = math.copysign(max(abs(free_torque) - T_brake, 0.0), free_torque)
+    return v_end, excess / J * h_stopped
+
+
+def brake_ramp(t: float, *, t_start: float, t_ramp: float, T_max: float) -> float:
+    """Brake torque [N*m]: 0 before t_start, linear to T_max at t_start + t_ramp, then held."""
+    if t <= t_start:
+        return 0.0
+    if t >= t_start + t_ramp:
+        return T_max
+    return T_max * (t - t_start) / t_ramp
