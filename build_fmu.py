@@ -1,13 +1,19 @@
-"""Build the project's FMUs: python build_fmu.py [--out DIR] writes DIR/python/<Name>.fmu (default DIR: dist)."""
+"""Build the project's FMUs and systems: python build_fmu.py [--out DIR] writes
+DIR/python/<Name>.fmu and DIR/ssp/OneWheelBraking-<Friction>.ssp (default DIR: dist)."""
 import argparse
 import logging
+import shutil
 import sys
+import tempfile
 from pathlib import Path
 
 from pythonfmu.builder import FmuBuilder
 
 ROOT = Path(__file__).resolve().parent
 PACKAGE = ROOT / "src" / "tirefriction"
+# Inside the FMUs the package has its own name, so that it never shadows (or is shadowed by) an
+# installed tirefriction of another version in the host process.
+FMU_PACKAGE = "tirefriction_fmu"
 
 PYTHON_FMU_SCRIPTS = {
     "Dahl": ROOT / "fmu_src" / "tirefriction_dahl_fmu.py",
@@ -22,12 +28,23 @@ def build_python_fmus(out: Path) -> list[Path]:
     """Build every pythonfmu FMU into out/python/ and return their paths."""
     destination = out / "python"
     destination.mkdir(parents=True, exist_ok=True)
-    sys.path.insert(0, str(PACKAGE.parent))  # the scripts import tirefriction at build time
-    try:
-        return [FmuBuilder.build_FMU(script, dest=destination / f"{name}.fmu", project_files=[PACKAGE])
-                for name, script in PYTHON_FMU_SCRIPTS.items()]
-    finally:
-        sys.path.remove(str(PACKAGE.parent))
+    with tempfile.TemporaryDirectory() as staging:
+        package = Path(staging) / FMU_PACKAGE
+        shutil.copytree(PACKAGE, package, ignore=shutil.ignore_patterns("__pycache__"))
+        sys.path.insert(0, staging)  # the scripts import the package at build time
+        try:
+            return [FmuBuilder.build_FMU(script, dest=destination / f"{name}.fmu", project_files=[package])
+                    for name, script in PYTHON_FMU_SCRIPTS.items()]
+        finally:
+            sys.path.remove(staging)
+
+
+def build_systems(out: Path, fmus: list[Path]) -> list[Path]:
+    """The one-wheel braking system with each friction model, as SSP files in out/ssp/."""
+    from tirefriction.interface import FRICTION_MODELS
+    from tirefriction.ssp import write_one_wheel_braking
+    by_name = {path.stem: path for path in fmus}
+    return [write_one_wheel_braking(out / "ssp", by_name, friction) for friction in FRICTION_MODELS]
 
 
 def main(argv=None) -> int:
@@ -35,7 +52,8 @@ def main(argv=None) -> int:
     parser.add_argument("--out", type=Path, default=ROOT / "dist", help="output folder (default: dist)")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING)
-    for path in build_python_fmus(args.out):
+    fmus = build_python_fmus(args.out)
+    for path in fmus + build_systems(args.out, fmus):
         print(path)
     return 0
 

@@ -72,6 +72,14 @@ def dahl_step(z: float, v: float, omega: float, h: float, *,
     return z_end, sigma0 * z_mean
 
 
+def dahl_rate(z: float, v: float, omega: float, *,
+              sigma0: float, mu_c: float, beta: float, r: float) -> float:
+    """dz/dt = vr*|w|**beta*sgn(w), w = 1 - sigma0*z*sgn(vr)/mu_c [m/s]."""
+    vr = relative_velocity(v, omega, r)
+    w = 1.0 - sigma0 * z * math.copysign(1.0, vr) / mu_c
+    return vr * math.copysign(abs(w) ** beta, w)
+
+
 def dahl_friction(z: float, v: float, omega: float, *,
                   sigma0: float, mu_c: float, beta: float, r: float) -> tuple[float, float]:
     """(mean bristle deflection z [m], F/Fn = sigma0*z) at a state z."""

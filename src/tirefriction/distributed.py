@@ -112,17 +112,22 @@ def distributed_lugre_step(state: PatchState, v: float, omega: float, h: float, 
     return PatchState(z_end, lam), mu_mean
 
 
-def distributed_lugre_friction(state: PatchState, v: float, omega: float, *, N: int,
-                               sigma0: float, sigma1: float, sigma2: float, mu_c: float,
-                               mu_s: float, v_s: float, alpha: float, theta: float, L: float,
-                               r: float) -> tuple[float, float]:
-    """(patch-mean deflection [m], F/Fn) at a patch state with v, omega applied."""
-    vr, a0, b, _ = _patch_rates(v, omega, N, sigma0, mu_c, mu_s, v_s, alpha, theta, L, r)
-    z = state.z
+def distributed_lugre_rate(z: np.ndarray, v: float, omega: float, *, N: int, sigma0: float,
+                           mu_c: float, mu_s: float, v_s: float, alpha: float, theta: float,
+                           L: float, r: float, **unused) -> tuple[np.ndarray, float]:
+    """(dz_j/dt of the semi-discrete patch [m/s], the cell shape lam of these inputs)."""
+    vr, a0, b, lam = _patch_rates(v, omega, N, sigma0, mu_c, mu_s, v_s, alpha, theta, L, r)
     upstream = np.concatenate(([0.0], z[:-1]))
-    rate = vr - a0 * z - b * (z - upstream)
-    z_mean = _patch_mean(z, state.lam)
-    return z_mean, sigma0 * z_mean + sigma1 * _patch_mean(rate, state.lam) + sigma2 * vr
+    return vr - a0 * z - b * (z - upstream), lam
+
+
+def distributed_lugre_friction(state: PatchState, v: float, omega: float, **parameters) -> tuple[float, float]:
+    """(patch-mean deflection [m], F/Fn) at a patch state with v, omega applied."""
+    p = parameters
+    rate, _ = distributed_lugre_rate(state.z, v, omega, **p)
+    z_mean = _patch_mean(state.z, state.lam)
+    vr = relative_velocity(v, omega, p["r"])
+    return z_mean, p["sigma0"] * z_mean + p["sigma1"] * _patch_mean(rate, state.lam) + p["sigma2"] * vr
 
 
 def distributed_lugre_steady_state(v: float, omega: float, *, sigma0: float, sigma2: float,

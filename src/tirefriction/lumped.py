@@ -36,14 +36,20 @@ def lumped_lugre_step(z: float, v: float, omega: float, h: float, *, sigma0: flo
     return z_end, sigma0 * z_mean + sigma1 * (vr - a * z_mean) + sigma2 * vr
 
 
-def lumped_lugre_friction(z: float, v: float, omega: float, *, sigma0: float, sigma1: float,
-                          sigma2: float, mu_c: float, mu_s: float, v_s: float, alpha: float,
-                          theta: float, kappa: float, r: float) -> tuple[float, float]:
+def lumped_lugre_rate(z: float, v: float, omega: float, *, sigma0: float, sigma1: float,
+                      sigma2: float, mu_c: float, mu_s: float, v_s: float, alpha: float,
+                      theta: float, kappa: float, r: float) -> float:
+    """dz/dt = vr - a*z [m/s]."""
+    return relative_velocity(v, omega, r) - z * lumped_decay_rate(
+        v, omega, sigma0=sigma0, mu_c=mu_c, mu_s=mu_s, v_s=v_s, alpha=alpha, theta=theta,
+        kappa=kappa, r=r)
+
+
+def lumped_lugre_friction(z: float, v: float, omega: float, **parameters) -> tuple[float, float]:
     """(z [m], F/Fn = sigma0*z + sigma1*dz/dt + sigma2*vr) at a state z."""
-    vr = relative_velocity(v, omega, r)
-    a = lumped_decay_rate(v, omega, sigma0=sigma0, mu_c=mu_c, mu_s=mu_s, v_s=v_s,
-                          alpha=alpha, theta=theta, kappa=kappa, r=r)
-    return z, sigma0 * z + sigma1 * (vr - a * z) + sigma2 * vr
+    p = parameters
+    vr = relative_velocity(v, omega, p["r"])
+    return z, p["sigma0"] * z + p["sigma1"] * lumped_lugre_rate(z, v, omega, **p) + p["sigma2"] * vr
 
 
 def lumped_lugre_steady_state(v: float, omega: float, *, sigma0: float, sigma1: float,

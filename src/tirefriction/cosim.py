@@ -1,0 +1,162 @@
+"""Co-simulation masters on fmpy's FMU2Slave API: Jacobi, Gauss-Seidel and an implicit master.
+
+The implicit master makes stiff couplings (tire force <-> wheel speed) stable at large steps.
+Each macro step it saves the FMU states, and solves for the inputs held over the step: an input
+fed by an output named *_mean (a step mean, e.g. the tire's F_mean) takes that output's value at
+the end of the step; any other input takes the mean of its source's values at the start and the
+end of the step (trapezoidal coupling).  The interface equations U = G(U) are solved by Newton's
+method with a Jacobian estimated by finite differences and refreshed by Broyden updates; if
+they do not converge, the macro step is split in halves (down to a limit, then an error).
+"""
+import math
+
+import numpy as np
+from fmpy.fmi1 import FMICallException
+
+from .system import CosimulationError, System
+
+MASTERS = ("jacobi", "gauss-seidel", "implicit")
+
+
+def _check_finite(system: System, values: dict, t: float):
+    bad = [f"{c}.{n}" for (c, n), v in values.items() if not math.isfinite(v)]
+    if bad:
+        raise CosimulationError(f"diverged at t = {t:g}: {', '.join(bad)} not finite")
+
+
+def jacobi_step(system: System, t: float, h: float):
+    """All components step in parallel with the inputs from the outputs at t."""
+    system.set_connected_inputs(system.output_values())
+    system.do_step(t, h)
+
+
+def gauss_seidel_step(system: System, t: float, h: float):
+    """Components step in SSP order, each with the newest outputs of the others."""
+    for name in system.components:
+        system.set_connected_inputs(system.output_values(), name)
+        system.do_step(t, h, name)
+
+
+class ImplicitMaster:
+    """Iterative implicit coupling with rollback (see the module docstring)."""
+
+    def __init__(self, system: System, tolerance: float = 1e-10, max_iterations: int = 12,
+                 max_halvings: int = 6):
+        self.system = system
+        self.tolerance = tolerance
+        self.max_iterations = max_iterations
+        self.max_halvings = max_halvings
+        self.targets = [c.target for c in system.connections]
+        self.jacobian = None  # dG/dU, kept from step to step
+        self.iterations = 0  # total interface evaluations, for the benchmark
+
+    def step(self, t: float, h: float, halvings: int = 0):
+        try:
+            self._converged_step(t, h)
+        except _NotConverged as failure:
+            if halvings >= self.max_halvings:
+                raise CosimulationError(f"implicit master: no convergence at t = {t:g} with step "
+                                        f"{h:g} ({failure})") from None
+            self.step(t, h / 2, halvings + 1)
+            self.step(t + h / 2, h / 2, halvings + 1)
+
+    def _evaluate(self, state, start_values: dict, U: np.ndarray, t: float, h: float) -> np.ndarray:
+        """Roll back, step every component with the held inputs U, return G(U)."""
+        system = self.system
+        self.iterations += 1
+        system.set_state(state)
+        system.set_inputs(dict(zip(self.targets, U)))
+        try:
+            system.do_step(t, h)
+        except FMICallException as error:  # an FMU refused the inputs: treat as no convergence
+            raise _NotConverged(f"an FMU refused the step: {error}") from None
+        end_values = system.output_values()
+        G = np.array([end_values[c.source] if c.carries_step_mean
+                      else 0.5 * (start_values[c.source] + end_values[c.source])
+                      for c in system.connections])
+        if not np.all(np.isfinite(G)):
+            raise _NotConverged("non-finite outputs")
+        return G
+
+    def _estimate_jacobian(self, state, start_values, U, G, t, h) -> np.ndarray:
+        jacobian = np.zeros((U.size, U.size))
+        for i in range(U.size):
+            dU = 1e-7 * max(abs(U[i]), 1.0)
+            perturbed = U.copy()
+            perturbed[i] += dU
+            jacobian[:, i] = (self._evaluate(state, start_values, perturbed, t, h) - G) / dU
+        return jacobian
+
+    def _converged_step(self, t: float, h: float):
+        state = self.system.get_state()
+        start_values = self.system.output_values()
+        try:
+            if self.jacobian is not None:
+                try:
+                    return self._solve(state, start_values, t, h, fresh_jacobian=False)
+                except _NotConverged:
+                    pass  # the kept Jacobian may be stale: one more try with a fresh one
+            return self._solve(state, start_values, t, h, fresh_jacobian=True)
+        finally:
+            self.system.free_state(state)
+
+    def _solve(self, state, start_values: dict, t: float, h: float, fresh_jacobian: bool):
+        """Quasi-Newton on U = G(U); leaves the FMUs at t + h, stepped with the converged U."""
+        U = np.array([start_values[c.source] for c in self.system.connections])
+        G = self._evaluate(state, start_values, U, t, h)
+        if fresh_jacobian:
+            self.jacobian = self._estimate_jacobian(state, start_values, U, G, t, h)
+        for _ in range(self.max_iterations):
+            residual = G - U
+            if np.all(np.abs(residual) <= self.tolerance * np.maximum(np.abs(U), 1.0)):
+                self.system.set_inputs(dict(zip(self.targets, U)))  # the inputs the step used
+                return
+            try:
+                dU = np.linalg.solve(np.eye(U.size) - self.jacobian, residual)
+            except np.linalg.LinAlgError:
+                raise _NotConverged("singular interface Jacobian") from None
+            G_new = self._evaluate(state, start_values, U + dU, t, h)
+            # Broyden update of dG/dU
+            self.jacobian += np.outer(G_new - G - self.jacobian @ dU, dU) / (dU @ dU if dU @ dU > 0 else 1.0)
+            U, G = U + dU, G_new
+        raise _NotConverged(f"residual {np.max(np.abs(G - U)):.3g} after {self.max_iterations} iterations")
+
+
+def simulate(system: System, master: str, step: float, stop_time: float, start_time: float = 0.0,
+             progress: bool = False, tolerance: float = 1e-10) -> np.ndarray:
+    """Run a master with a fixed macro step; returns every output at every communication point
+    as a structured array with fields "time" and "<component>.<output>"."""
+    if master not in MASTERS:
+        raise CosimulationError(f"unknown master {master!r} (choose from {', '.join(MASTERS)})")
+    if not (step > 0.0 and math.isfinite(step)):
+        raise CosimulationError(f"step {step!r} must be > 0")
+    steps = round((stop_time - start_time) / step)
+    if steps < 1 or abs(start_time + steps * step - stop_time) > 1e-9 * max(1.0, abs(stop_time)):
+        raise CosimulationError(f"stop time {stop_time!r} is not start time {start_time!r} plus a "
+                                f"positive multiple of the step {step!r}")
+    implicit = ImplicitMaster(system, tolerance) if master == "implicit" else None
+    advance = implicit.step if implicit else (jacobi_step if master == "jacobi" else gauss_seidel_step)
+    names = list(system.output_values())
+    rows = np.zeros(steps + 1, dtype=[("time", float)] + [(f"{c}.{n}", float) for c, n in names])
+    rows[0] = (start_time, *system.output_values().values())
+    from tqdm import tqdm
+    for k in tqdm(range(1, steps + 1), disable=not progress, unit="step", desc=master):
+        t = start_time + (k - 1) * step  # no accumulated drift
+        if implicit:
+            advance(t, step)
+        else:
+            advance(system, t, step)
+        values = system.output_values()
+        _check_finite(system, values, t + step)
+        rows[k] = (start_time + k * step, *values.values())
+    return rows
+
+
+def write_csv(result: np.ndarray, path) -> None:
+    """CSV with a header of the field names and full double precision."""
+    np.savetxt(path, np.column_stack([result[n] for n in result.dtype.names]), delimiter=",",
+               header=",".join(result.dtype.names), comments="", fmt="%.17g")
+
+
+class _NotConverged(Exception):
+    pass

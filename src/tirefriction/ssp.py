@@ -1,0 +1,51 @@
+"""Writing SSP 1.0 files (System Structure and Parameterization) of composed FMUs."""
+import zipfile
+from pathlib import Path
+from xml.etree.ElementTree import Element, SubElement, tostring
+
+from fmpy import read_model_description
+
+SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
+SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
+
+ONE_WHEEL_BRAKING_CONNECTIONS = (
+    ("brake.T_brake", "wheel.T_brake"),
+    ("wheel.v", "tire.v"), ("wheel.omega", "tire.omega"), ("wheel.Fn", "tire.Fn"),
+    ("tire.F_mean", "wheel.F"),
+)
+
+
+def write_ssp(path: Path, name: str, components: dict, connections, stop_time: float = 2.0) -> Path:
+    """An SSP with the FMUs {component name: FMU path} under resources/ and the connections
+    [("component.output", "component.input"), ...]; every input and output becomes a connector."""
+    root = Element(f"{{{SSD}}}SystemStructureDescription", version="1.0", name=name)
+    system = SubElement(root, f"{{{SSD}}}System", name=name)
+    elements = SubElement(system, f"{{{SSD}}}Elements")
+    for component, fmu in components.items():
+        element = SubElement(elements, f"{{{SSD}}}Component", name=component,
+                             type="application/x-fmu-sharedlibrary", source=f"resources/{Path(fmu).name}")
+        connectors = SubElement(element, f"{{{SSD}}}Connectors")
+        for variable in read_model_description(str(fmu)).modelVariables:
+            if variable.causality in ("input", "output"):
+                connector = SubElement(connectors, f"{{{SSD}}}Connector", name=variable.name,
+                                       kind=variable.causality)
+                SubElement(connector, f"{{{SSC}}}{variable.type}")
+    links = SubElement(system, f"{{{SSD}}}Connections")
+    for start, end in connections:
+        (start_element, start_connector), (end_element, end_connector) = start.split("."), end.split(".")
+        SubElement(links, f"{{{SSD}}}Connection", startElement=start_element, startConnector=start_connector,
+                   endElement=end_element, endConnector=end_connector)
+    SubElement(root, f"{{{SSD}}}DefaultExperiment", startTime="0.0", stopTime=repr(stop_time))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as archive:
+        archive.writestr("SystemStructure.ssd", tostring(root, encoding="unicode", xml_declaration=True))
+        for fmu in {Path(f) for f in components.values()}:
+            archive.write(fmu, f"resources/{fmu.name}")
+    return path
+
+
+def write_one_wheel_braking(out: Path, fmus: dict, friction: str) -> Path:
+    """out/OneWheelBraking-<friction>.ssp from the built FMUs {name: path}."""
+    return write_ssp(out / f"OneWheelBraking-{friction}.ssp", f"OneWheelBraking-{friction}",
+                     {"brake": fmus["BrakeTorque"], "wheel": fmus["OneWheel"], "tire": fmus[friction]},
+                     ONE_WHEEL_BRAKING_CONNECTIONS)
