@@ -4,9 +4,12 @@ The implicit master makes stiff couplings (tire force <-> wheel speed) stable at
 Each macro step it saves the FMU states, and solves for the inputs held over the step: an input
 fed by an output named *_mean (a step mean, e.g. the tire's F_mean) takes that output's value at
 the end of the step; any other input takes the mean of its source's values at the start and the
-end of the step (trapezoidal coupling).  The interface equations U = G(U) are solved by Newton's
-method with a Jacobian estimated by finite differences and refreshed by Broyden updates; if
-they do not converge, the macro step is split in halves (down to a limit, then an error).
+end of the step (trapezoidal coupling, second order in the step).  The interface equations
+U = G(U) are solved by Newton's method with a Jacobian estimated by finite differences and
+refreshed by Broyden updates.  The local error of each macro step is estimated by comparing one
+step with two half steps (the half steps are kept); where it exceeds the tolerance, or the
+iteration does not converge, the macro step is split in halves (down to a limit, then an error).
+The communication points stay those of the macro step.
 """
 import math
 
@@ -40,30 +43,73 @@ def gauss_seidel_step(system: System, t: float, h: float):
 class ImplicitMaster:
     """Iterative implicit coupling with rollback (see the module docstring)."""
 
-    def __init__(self, system: System, tolerance: float = 1e-10, max_iterations: int = 12,
-                 max_halvings: int = 6):
+    def __init__(self, system: System, rtol: float = 1e-4, tolerance: float = 1e-10,
+                 max_iterations: int = 12, max_halvings: int = 8):
         self.system = system
-        self.tolerance = tolerance
+        self.rtol = rtol  # local error per macro step, relative to each interface output's scale
+        self.tolerance = tolerance  # convergence of the interface iteration
         self.max_iterations = max_iterations
         self.max_halvings = max_halvings
         self.targets = [c.target for c in system.connections]
+        # the local error is measured on the interface outputs that are states (v, omega, ...),
+        # not on step means (F_mean), relative to the largest magnitude seen (at least 1)
+        self.sources = sorted({c.source for c in system.connections if not c.carries_step_mean})
+        self.scale = {s: 1.0 for s in self.sources}
         self.jacobian = None  # dG/dU, kept from step to step
-        self.iterations = 0  # total interface evaluations, for the benchmark
+        self.evaluations = 0  # interface evaluations (steps of every FMU), for the benchmark
+        self.halvings = 0  # macro-step halvings, for the benchmark
 
     def step(self, t: float, h: float, halvings: int = 0):
+        """Advance from t to t + h within the local error tolerance."""
+        start = self.system.get_state()
         try:
-            self._converged_step(t, h)
-        except _NotConverged as failure:
+            try:
+                coarse = self._coarse_and_fine(t, h)
+                if coarse is None or self._error(coarse) <= 1.0:
+                    return
+            except _NotConverged as failure:
+                if halvings >= self.max_halvings:
+                    raise CosimulationError(f"implicit master: no convergence at t = {t:g} with step "
+                                            f"{h:g} ({failure})") from None
             if halvings >= self.max_halvings:
-                raise CosimulationError(f"implicit master: no convergence at t = {t:g} with step "
-                                        f"{h:g} ({failure})") from None
+                raise CosimulationError(f"implicit master: local error above rtol = {self.rtol:g} at "
+                                        f"t = {t:g} even with step {h:g}")
+            self.halvings += 1
+            self.system.set_state(start)
             self.step(t, h / 2, halvings + 1)
             self.step(t + h / 2, h / 2, halvings + 1)
+        finally:
+            self.system.free_state(start)
+
+    def _coarse_and_fine(self, t: float, h: float):
+        """One step of h, then (from the same start) two of h/2, which are kept; returns the
+        outputs of the single step (None without error control)."""
+        if self.rtol is None:
+            self._converged_step(t, h)
+            return None
+        start = self.system.get_state()
+        try:
+            self._converged_step(t, h)
+            coarse = self.system.output_values()
+            self.system.set_state(start)
+        finally:
+            self.system.free_state(start)
+        self._converged_step(t, h / 2)
+        self._converged_step(t + h / 2, h / 2)
+        return coarse
+
+    def _error(self, coarse: dict) -> float:
+        """Max over the measured outputs of |one step - two half steps| / (3 * rtol * scale)."""
+        fine = self.system.output_values()
+        for s in self.sources:
+            self.scale[s] = max(self.scale[s], abs(fine[s]))
+        # second order: the two half steps are about 3x more accurate than their difference
+        return max(abs(coarse[s] - fine[s]) / (3.0 * self.rtol * self.scale[s]) for s in self.sources)
 
     def _evaluate(self, state, start_values: dict, U: np.ndarray, t: float, h: float) -> np.ndarray:
         """Roll back, step every component with the held inputs U, return G(U)."""
         system = self.system
-        self.iterations += 1
+        self.evaluations += 1
         system.set_state(state)
         system.set_inputs(dict(zip(self.targets, U)))
         try:
@@ -123,7 +169,7 @@ class ImplicitMaster:
 
 
 def simulate(system: System, master: str, step: float, stop_time: float, start_time: float = 0.0,
-             progress: bool = False, tolerance: float = 1e-10) -> np.ndarray:
+             progress: bool = False, rtol: float = 1e-4) -> np.ndarray:
     """Run a master with a fixed macro step; returns every output at every communication point
     as a structured array with fields "time" and "<component>.<output>"."""
     if master not in MASTERS:
@@ -134,7 +180,7 @@ def simulate(system: System, master: str, step: float, stop_time: float, start_t
     if steps < 1 or abs(start_time + steps * step - stop_time) > 1e-9 * max(1.0, abs(stop_time)):
         raise CosimulationError(f"stop time {stop_time!r} is not start time {start_time!r} plus a "
                                 f"positive multiple of the step {step!r}")
-    implicit = ImplicitMaster(system, tolerance) if master == "implicit" else None
+    implicit = ImplicitMaster(system, rtol) if master == "implicit" else None
     advance = implicit.step if implicit else (jacobi_step if master == "jacobi" else gauss_seidel_step)
     names = list(system.output_values())
     rows = np.zeros(steps + 1, dtype=[("time", float)] + [(f"{c}.{n}", float) for c, n in names])

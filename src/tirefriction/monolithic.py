@@ -61,11 +61,13 @@ def one_wheel_braking(friction: str, stop_time: float, times: np.ndarray, fricti
     breaks_free.terminal = True
     breaks_free.direction = 1
 
-    def direction_at(t, y):
+    def direction_at(t, y, stalled):
+        """+1/-1: turning; 0: locked.  stalled: the locked phase ended at once (the torque is at
+        the brake limit), so the wheel turns with the excess torque."""
         if y[1] != 0.0:
             return math.copysign(1.0, y[1])
         excess = T_drive - r * Fn * force(y[2:], y[0], 0.0)
-        return 0.0 if abs(excess) <= torque(t) else math.copysign(1.0, excess)
+        return 0.0 if abs(excess) <= torque(t) and not stalled else math.copysign(1.0, excess)
 
     y = np.concatenate(([wheel["v0"], wheel["omega0"]], np.zeros(n)))
     t = 0.0
@@ -73,9 +75,13 @@ def one_wheel_braking(friction: str, stop_time: float, times: np.ndarray, fricti
                           if 0.0 < b <= stop_time})
     out_t, out_y = [], []
     atol = np.concatenate(([1e-10, 1e-10], np.full(n, 1e-15)))
+    stalled, segments = False, 0
     for end in breakpoints:
         while t < end:
-            direction = direction_at(t, y)
+            segments += 1
+            if segments > 100000:
+                raise RuntimeError(f"monolithic reference: lock/unlock chatter at t = {t}")
+            direction = direction_at(t, y, stalled)
             event = stops if direction != 0 else breaks_free
             window = times[(times >= t) & (times <= end)]
             solution = solve_ivp(derivatives, (t, end), y, method="Radau", rtol=rtol, atol=atol,
@@ -89,7 +95,8 @@ def one_wheel_braking(friction: str, stop_time: float, times: np.ndarray, fricti
             y = solution.y[:, -1].copy()
             if solution.status == 1 and direction != 0:
                 y[1] = 0.0  # stopped exactly
-            if t_next <= t:
+            stalled = t_next <= t
+            if stalled and direction != 0:
                 raise RuntimeError(f"monolithic reference stalled at t = {t}")
             t = t_next
     all_t = np.concatenate(out_t)
