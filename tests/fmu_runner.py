@@ -1,15 +1,12 @@
 """A small fmpy host for the tests: named variables, captured log messages, FMI statuses."""
-import ctypes
 from pathlib import Path
 
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-from fmpy import calloc, free
-from fmpy.logging import addLoggerProxy
+from fmpy.fmi2 import FMU2Slave
 
-STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
+from tirefriction.system import STATUS, logging_callbacks
+
 _EXTRACTED = {}
 
 
@@ -24,11 +21,7 @@ class FMUInstance:
         self.description, directory = _EXTRACTED[path]
         self.variables = {v.name: v for v in self.description.modelVariables}
         self.log = []  # (status, category, message)
-        self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
-        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(ctypes.byref(self._callbacks))
+        self._callbacks = logging_callbacks(self.log)
         self.slave = FMU2Slave(guid=self.description.guid, unzipDirectory=directory,
                                modelIdentifier=self.description.coSimulation.modelIdentifier,
                                instanceName=instance_name)
@@ -36,9 +29,6 @@ class FMUInstance:
         self.time = 0.0
         if initialize:
             self.initialize(parameters or {}, inputs or {})
-
-    def _log(self, component, instance_name, status, category, message):
-        self.log.append((STATUS[status], (category or b"").decode(), (message or b"").decode()))
 
     def initialize(self, parameters: dict, inputs: dict):
         self.slave.setupExperiment(startTime=0.0)

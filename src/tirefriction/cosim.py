@@ -14,9 +14,8 @@ The communication points stay those of the macro step.
 import math
 
 import numpy as np
-from fmpy.fmi1 import FMICallException
 
-from .system import CosimulationError, System
+from .system import CosimulationError, StepRefused, System
 
 MASTERS = ("jacobi", "gauss-seidel", "implicit")
 
@@ -52,9 +51,9 @@ class ImplicitMaster:
         self.max_halvings = max_halvings
         self.targets = [c.target for c in system.connections]
         # the local error is measured on the interface outputs that are states (v, omega, ...),
-        # not on step means (F_mean), relative to the largest magnitude seen (at least 1)
+        # not on step means (F_mean), relative to their magnitude in the step (at least 1); it
+        # depends only on the FMU states, so a restart from a saved state repeats the same steps
         self.sources = sorted({c.source for c in system.connections if not c.carries_step_mean})
-        self.scale = {s: 1.0 for s in self.sources}
         self.jacobian = None  # dG/dU, kept from step to step
         self.evaluations = 0  # interface evaluations (steps of every FMU), for the benchmark
         self.halvings = 0  # macro-step halvings, for the benchmark
@@ -87,6 +86,7 @@ class ImplicitMaster:
         if self.rtol is None:
             self._converged_step(t, h)
             return None
+        self.start_values = self.system.output_values()
         start = self.system.get_state()
         try:
             self._converged_step(t, h)
@@ -101,10 +101,10 @@ class ImplicitMaster:
     def _error(self, coarse: dict) -> float:
         """Max over the measured outputs of |one step - two half steps| / (3 * rtol * scale)."""
         fine = self.system.output_values()
-        for s in self.sources:
-            self.scale[s] = max(self.scale[s], abs(fine[s]))
         # second order: the two half steps are about 3x more accurate than their difference
-        return max(abs(coarse[s] - fine[s]) / (3.0 * self.rtol * self.scale[s]) for s in self.sources)
+        return max(abs(coarse[s] - fine[s])
+                   / (3.0 * self.rtol * max(abs(self.start_values[s]), abs(fine[s]), 1.0))
+                   for s in self.sources)
 
     def _evaluate(self, state, start_values: dict, U: np.ndarray, t: float, h: float) -> np.ndarray:
         """Roll back, step every component with the held inputs U, return G(U)."""
@@ -114,8 +114,8 @@ class ImplicitMaster:
         system.set_inputs(dict(zip(self.targets, U)))
         try:
             system.do_step(t, h)
-        except FMICallException as error:  # an FMU refused the inputs: treat as no convergence
-            raise _NotConverged(f"an FMU refused the step: {error}") from None
+        except StepRefused as refusal:  # e.g. iterates out of an FMU's input range
+            raise _NotConverged(str(refusal)) from None
         end_values = system.output_values()
         G = np.array([end_values[c.source] if c.carries_step_mean
                       else 0.5 * (start_values[c.source] + end_values[c.source])

@@ -3,20 +3,47 @@
 The masters in cosim.py drive a System; it owns everything FMI-specific: instantiation with
 parameters, consistent initialization, value access by name and FMU state save/restore.
 """
+import ctypes
 import shutil
 import tempfile
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from fmpy import extract, read_model_description
+from fmpy import calloc, extract, free, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy.logging import addLoggerProxy
 from fmpy.ssp.ssd import read_ssd
+
+STATUS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
+# Callbacks handed to FMUs stay alive until the process ends: an FMU that failed fatally cannot
+# be freed and may still call its logger when the process unloads it.
+_CALLBACKS = []
+
+
+def logging_callbacks(messages: list) -> fmi2CallbackFunctions:
+    """FMI callbacks that append (status, category, message) of every FMU log call to messages.
+    Keep the returned object alive as long as the instance."""
+    def logger(component, instance_name, status, category, message):
+        messages.append((STATUS[status], (category or b"").decode(), (message or b"").decode()))
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(ctypes.byref(callbacks))
+    _CALLBACKS.append(callbacks)
+    return callbacks
 
 
 class CosimulationError(Exception):
     """A problem with the system description or its use (bad file, unknown variable, ...)."""
+
+
+class StepRefused(CosimulationError):
+    """An FMU refused a step (fmi2Discard or worse), e.g. for inputs out of its range."""
 
 
 @dataclass
@@ -28,6 +55,16 @@ class Component:
     outputs: list
     unzip_directory: str
     usable: bool = False  # instantiated and not failed fatally (then FMI allows no further call)
+    log: list = field(default_factory=list)  # (status, category, message) from the FMU
+    callbacks: object = None
+
+    def errors(self) -> str:
+        """The FMU's own error messages (errors and refusals before fatal wrapper messages), one line."""
+        for kinds in (("DISCARD", "ERROR"), ("FATAL",)):
+            messages = [m for status, _, m in self.log if status in kinds]
+            if messages:
+                return " ".join("; ".join(messages).split())
+        return ""
 
     def get(self, names) -> list:
         return list(self.slave.getReal([self.variables[n].valueReference for n in names])) if names else []
@@ -127,7 +164,8 @@ class System:
                 raise CosimulationError(f"{path} is neither a parameter nor an input")
             grouped.setdefault(component, {})[name] = value
         for component in self.components.values():
-            component.slave.instantiate(loggingOn=False)
+            component.callbacks = logging_callbacks(component.log)
+            component.slave.instantiate(callbacks=component.callbacks, loggingOn=True)
             component.usable = True
             component.slave.setupExperiment(startTime=start_time, stopTime=stop_time)
             component.slave.enterInitializationMode()
@@ -142,8 +180,8 @@ class System:
                 self.components[name].slave.exitInitializationMode()
             except FMICallException as error:
                 self.components[name].usable = error.status < 4
-                raise CosimulationError(f"component {name}: initialization failed ({error}); "
-                                        "check its parameters") from error
+                raise CosimulationError(f"component {name}: "
+                                        f"{self.components[name].errors() or error}") from error
             remaining.remove(name)
         for name in self.components:
             self._set_inputs(name, self.output_values())
@@ -174,7 +212,12 @@ class System:
 
     def do_step(self, t: float, h: float, component: str = None):
         for name in ([component] if component else self.components):
-            self.components[name].slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            try:
+                self.components[name].slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            except FMICallException as error:
+                self.components[name].usable = error.status < 4
+                raise StepRefused(f"component {name} refused the step at t = {t:g}: "
+                                  f"{self.components[name].errors() or error}") from None
 
     def get_state(self) -> dict:
         return {name: c.slave.getFMUstate() for name, c in self.components.items()}
@@ -182,6 +225,21 @@ class System:
     def set_state(self, state: dict):
         for name, c in self.components.items():
             c.slave.setFMUstate(state[name])
+
+    def serialize_state(self) -> dict:
+        """{component: bytes} of the whole system state, for a restart in another process."""
+        serialized = {}
+        for name, c in self.components.items():
+            state = c.slave.getFMUstate()
+            serialized[name] = bytes(c.slave.serializeFMUstate(state))
+            c.slave.freeFMUstate(state)
+        return serialized
+
+    def restore_serialized_state(self, serialized: dict):
+        for name, c in self.components.items():
+            state = c.slave.deSerializeFMUstate(serialized[name])
+            c.slave.setFMUstate(state)
+            c.slave.freeFMUstate(state)
 
     def free_state(self, state: dict):
         for name, c in self.components.items():

@@ -1,0 +1,74 @@
+"""Command line: tirefriction cosim SYSTEM.ssp --master M --step H --stop T [--set c.v=x ...] --out F.csv"""
+import argparse
+import sys
+
+from .cosim import MASTERS, simulate, write_csv
+from .system import CosimulationError, System
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit code 2, no usage dump
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        sys.exit(2)
+
+
+def _assignment(text: str) -> tuple:
+    name, sep, value = text.partition("=")
+    if not sep or "." not in name:
+        raise argparse.ArgumentTypeError(f"{text!r} is not component.variable=value")
+    try:
+        return name, float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: {value!r} is not a number") from None
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not value > 0.0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be > 0")
+    return value
+
+
+def parser() -> argparse.ArgumentParser:
+    main = _Parser(prog="tirefriction", description="Tire friction FMUs: co-simulation tools")
+    commands = main.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    cosim = commands.add_parser("cosim", help="co-simulate an SSP system")
+    cosim.add_argument("system", help="SSP file (e.g. dist/ssp/OneWheelBraking-LuGreLumped.ssp)")
+    cosim.add_argument("--master", choices=MASTERS, default="implicit")
+    cosim.add_argument("--step", type=_positive, required=True, help="communication step [s]")
+    cosim.add_argument("--stop", type=_positive, required=True, help="stop time [s]")
+    cosim.add_argument("--set", type=_assignment, action="append", default=[], metavar="C.V=X",
+                       help="start value of a parameter or input, e.g. tire.sigma0=181.54")
+    cosim.add_argument("--rtol", type=_positive, default=1e-4,
+                       help="implicit master: local error tolerance per step (default 1e-4)")
+    cosim.add_argument("--out", required=True, help="CSV file of every output at every step")
+    cosim.add_argument("--quiet", action="store_true", help="no progress bar")
+    return main
+
+
+def main(argv=None) -> int:
+    args = parser().parse_args(argv)
+    system = None
+    try:
+        system = System.from_ssp(args.system, dict(args.set), stop_time=args.stop)
+        result = simulate(system, args.master, args.step, args.stop, progress=not args.quiet,
+                          rtol=args.rtol)
+        write_csv(result, args.out)
+    except CosimulationError as error:
+        sys.stderr.write(f"tirefriction: error: {error}\n")
+        return 2
+    except OSError as error:
+        sys.stderr.write(f"tirefriction: error: {error}\n")
+        return 2
+    finally:
+        if system is not None:
+            system.free()
+    print(f"{args.out}: {len(result)} rows, {args.master} master, step {args.step:g} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

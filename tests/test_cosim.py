@@ -1,0 +1,127 @@
+"""Co-simulation of the one-wheel braking systems against the monolithic reference."""
+import numpy as np
+import pytest
+from fmpy.ssp.simulation import simulate_ssp
+from fmpy.ssp.ssd import read_ssd
+
+from tirefriction.cosim import ImplicitMaster, simulate, write_csv
+from tirefriction.monolithic import one_wheel_braking
+from tirefriction.system import CosimulationError, System
+
+FRICTIONS = ["Dahl", "LuGreLumped", "LuGreDistributed"]
+STIFF = dict(sigma0=181.54, sigma1=0.7, mu_c=0.8, mu_s=1.55, v_s=6.57)
+V0, OMEGA0 = 20.0, 20.0 / 0.3
+
+
+def tire_parameters(friction, parameters):
+    return {k: v for k, v in parameters.items() if friction != "Dahl" or k in ("sigma0", "mu_c")}
+
+
+def run(ssp, master, h, stop=2.0, parameters=None, **options):
+    system = System.from_ssp(ssp, {f"tire.{k}": v for k, v in (parameters or {}).items()})
+    try:
+        return simulate(system, master, h, stop, **options)
+    finally:
+        system.free()
+
+
+@pytest.mark.parametrize("friction", FRICTIONS)
+def test_ssp_files_are_valid_and_run_in_fmpy(ssp_paths, friction):
+    ssd = read_ssd(str(ssp_paths[friction]), validate=True)
+    assert [e.name for e in ssd.system.elements] == ["brake", "wheel", "tire"]
+    result = simulate_ssp(str(ssp_paths[friction]), stop_time=0.3, step_size=1e-4)
+    # fmpy's own loop runs the system (its numbers are not checked here: it starts every
+    # connector at 0 and is a plain Jacobi loop)
+    assert np.all(np.isfinite(result["wheel.v"])) and 15.0 < result["wheel.v"][-1] < 20.0
+
+
+@pytest.mark.parametrize("friction, parameters", [(f, {}) for f in FRICTIONS] + [(f, STIFF) for f in FRICTIONS],
+                         ids=[f"{f}-default" for f in FRICTIONS] + [f"{f}-stiff" for f in FRICTIONS])
+def test_implicit_master_at_10_ms_meets_the_targets(ssp_paths, friction, parameters):
+    parameters = tire_parameters(friction, parameters)
+    result = run(ssp_paths[friction], "implicit", 0.01, parameters=parameters)
+    reference = one_wheel_braking(friction, 2.0, result["time"], parameters)
+    assert np.array_equal(reference["time"], result["time"])
+    assert np.max(np.abs(result["wheel.v"] - reference["v"])) <= 1e-3 * V0
+    assert np.max(np.abs(result["wheel.omega"] - reference["omega"])) <= 1e-2 * OMEGA0
+
+
+def test_implicit_master_at_1_ms_is_ten_times_tighter(ssp_paths):
+    result = run(ssp_paths["LuGreLumped"], "implicit", 0.001)
+    reference = one_wheel_braking("LuGreLumped", 2.0, result["time"])
+    assert np.max(np.abs(result["wheel.v"] - reference["v"])) <= 1e-4 * V0
+    assert np.max(np.abs(result["wheel.omega"] - reference["omega"])) <= 1e-3 * OMEGA0
+
+
+def test_lock_and_unlock(ssp_paths):
+    # stiff road: the wheel locks, then at low speed the static friction (mu_s) exceeds the
+    # brake and it turns again
+    result = run(ssp_paths["LuGreDistributed"], "implicit", 0.01, parameters=STIFF)
+    reference = one_wheel_braking("LuGreDistributed", 2.0, result["time"], STIFF)
+    locked = reference["omega"] == 0.0
+    assert locked.any() and (~locked[np.argmax(locked):]).any()  # locks, then turns again
+    both = locked & (result["wheel.omega"] == 0.0)
+    assert both.sum() >= 0.8 * locked.sum()  # the co-simulation locks at the same steps, exactly
+
+
+def test_initialization_and_time_grid(ssp_paths):
+    result = run(ssp_paths["LuGreLumped"], "gauss-seidel", 0.001, stop=0.1)
+    first = result[0]
+    assert (first["wheel.v"], first["wheel.omega"], first["wheel.Fn"]) == (V0, OMEGA0, 350.0 * 9.81)
+    assert first["tire.vr"] == pytest.approx(0.0, abs=1e-14)  # the tire saw the wheel's outputs
+    assert np.array_equal(result["time"], np.arange(101) * 0.001)  # t_k = k*h, no drift
+
+
+def test_jacobi_and_gauss_seidel_converge_at_small_steps(ssp_paths):
+    for master in ("jacobi", "gauss-seidel"):
+        result = run(ssp_paths["Dahl"], master, 1e-4, stop=0.6)
+        reference = one_wheel_braking("Dahl", 0.6, result["time"])
+        assert np.max(np.abs(result["wheel.omega"] - reference["omega"])) < 1e-2 * OMEGA0
+
+
+def test_non_convergence_is_an_error_not_a_wrong_answer(ssp_paths):
+    system = System.from_ssp(ssp_paths["LuGreLumped"])
+    try:
+        master = ImplicitMaster(system, max_iterations=1, max_halvings=0)
+        with pytest.raises(CosimulationError, match="no convergence|local error"):
+            for k in range(100):
+                master.step(k * 0.01, 0.01)
+    finally:
+        system.free()
+
+
+def test_restart_from_a_saved_state(ssp_paths, tmp_path):
+    whole = run(ssp_paths["LuGreDistributed"], "implicit", 0.01, stop=1.0)
+    first = System.from_ssp(ssp_paths["LuGreDistributed"])
+    simulate(first, "implicit", 0.01, 0.5)
+    saved = first.serialize_state()
+    first.free()
+    second = System.from_ssp(ssp_paths["LuGreDistributed"])
+    second.restore_serialized_state(saved)
+    rest = simulate(second, "implicit", 0.01, 1.0, start_time=0.5)
+    second.free()
+    np.testing.assert_allclose(rest["time"], whole["time"][50:], rtol=0, atol=1e-12)
+    # the interface iteration restarts (a fresh Jacobian): equal to its convergence tolerance
+    np.testing.assert_allclose(rest["wheel.omega"], whole["wheel.omega"][50:], rtol=1e-7, atol=1e-7)
+    np.testing.assert_allclose(rest["wheel.v"], whole["wheel.v"][50:], rtol=1e-8)
+
+
+def test_results_as_structured_array_and_csv(ssp_paths, tmp_path):
+    result = run(ssp_paths["Dahl"], "implicit", 0.01, stop=0.1)
+    assert result.dtype.names[0] == "time"
+    assert {"wheel.v", "wheel.omega", "wheel.Fn", "tire.F", "tire.F_mean", "brake.T_brake"} <= set(result.dtype.names)
+    write_csv(result, tmp_path / "r.csv")
+    table = np.genfromtxt(tmp_path / "r.csv", delimiter=",", names=True)
+    assert np.array_equal(table["wheelomega"], result["wheel.omega"])  # 17 digits round-trip
+
+
+def test_bad_system_inputs(ssp_paths, tmp_path):
+    with pytest.raises(CosimulationError, match="no such file"):
+        System.from_ssp(tmp_path / "missing.ssp")
+    (tmp_path / "bad.ssp").write_text("not a zip")
+    with pytest.raises(CosimulationError, match="not a valid SSP"):
+        System.from_ssp(tmp_path / "bad.ssp")
+    with pytest.raises(CosimulationError, match="unknown variable 'nope'"):
+        System.from_ssp(ssp_paths["Dahl"], {"tire.nope": 1.0})
+    with pytest.raises(CosimulationError, match="sigma0 = -1.0 must be > 0"):
+        System.from_ssp(ssp_paths["Dahl"], {"tire.sigma0": -1.0})
