@@ -12,7 +12,7 @@ from fmpy import simulate_fmu  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-from build_fmu import build_python_fmus  # noqa: E402
+from build_fmu import build_python_fmus, build_systems  # noqa: E402
 
 
 def parse_arguments(description: str) -> argparse.Namespace:
@@ -25,7 +25,7 @@ def parse_arguments(description: str) -> argparse.Namespace:
 def fmu_path(fmus: Path, name: str) -> Path:
     path = fmus / "python" / f"{name}.fmu"
     if not path.exists():
-        build_python_fmus(fmus)
+        build_systems(fmus, build_python_fmus(fmus))
     return path
 
 

@@ -10,7 +10,8 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 @pytest.mark.parametrize("script, figure", [("dahl_response.py", "dahl_normalized_force.png"),
                                             ("lumped_lugre.py", "lumped_lugre.png"),
-                                            ("steady_state_curves.py", "steady_state_curves.png")])
+                                            ("steady_state_curves.py", "steady_state_curves.png"),
+                                            ("cosim_braking.py", "cosim_braking.png")])
 def test_example_writes_png(fmu_paths, tmp_path, script, figure):
     fmus = next(iter(fmu_paths.values())).parents[1]
     subprocess.run([sys.executable, str(EXAMPLES / script), "--fmus", str(fmus), "--out", str(tmp_path)],

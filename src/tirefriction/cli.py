@@ -1,4 +1,8 @@
-"""Command line: tirefriction cosim SYSTEM.ssp --master M --step H --stop T [--set c.v=x ...] --out F.csv"""
+"""Command line.
+
+tirefriction cosim SYSTEM.ssp --master M --step H --stop T [--set c.v=x ...] --out F.csv
+tirefriction container SYSTEM.ssp --step H --out SYSTEM.fmu
+"""
 import argparse
 import sys
 
@@ -46,11 +50,32 @@ def parser() -> argparse.ArgumentParser:
                        help="implicit master: local error tolerance per step (default 1e-4)")
     cosim.add_argument("--out", required=True, help="CSV file of every output at every step")
     cosim.add_argument("--quiet", action="store_true", help="no progress bar")
+    container = commands.add_parser("container", help="export an SSP system as one container FMU")
+    container.add_argument("system", help="SSP file")
+    container.add_argument("--step", type=_positive, required=True,
+                           help="fixed internal step of the container's Jacobi master [s]")
+    container.add_argument("--out", required=True, help="FMU file to write")
     return main
+
+
+def _container(args) -> int:
+    from pathlib import Path
+
+    from .container import write_container_fmu
+    if not Path(args.system).is_file():
+        raise CosimulationError(f"{args.system}: no such file")
+    print(write_container_fmu(Path(args.system), Path(args.out), args.step))
+    return 0
 
 
 def main(argv=None) -> int:
     args = parser().parse_args(argv)
+    if args.command == "container":
+        try:
+            return _container(args)
+        except (CosimulationError, OSError, ValueError) as error:
+            sys.stderr.write(f"tirefriction: error: {error}\n")
+            return 2
     system = None
     try:
         system = System.from_ssp(args.system, dict(args.set), stop_time=args.stop)

@@ -1,0 +1,81 @@
+"""Co-simulation masters on OneWheelBraking against the monolithic reference (issue 3 targets).
+
+For each friction model and parameter set: max |v - v_ref| (as % of v0) and max |omega - omega_ref|
+(as % of omega0) over 2 s, for Jacobi and Gauss-Seidel at 0.1 .. 10 ms and the implicit master at
+10 and 1 ms, with the wall time per simulated second; and the monolithic solve_ivp reference's
+wall time, all in the same run.  "diverged": the run failed or |omega error| exceeded omega0.
+Usage: python bench/cosim_masters.py [--fmus dist] (builds the FMUs and SSPs if missing)
+"""
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+from build_fmu import build_python_fmus, build_systems  # noqa: E402
+
+from tirefriction.cosim import simulate  # noqa: E402
+from tirefriction.monolithic import one_wheel_braking  # noqa: E402
+from tirefriction.system import CosimulationError, System  # noqa: E402
+
+STOP, V0, OMEGA0 = 2.0, 20.0, 20.0 / 0.3
+PARAMETER_SETS = {"default": {}, "stiff": dict(sigma0=181.54, sigma1=0.7, mu_c=0.8, mu_s=1.55, v_s=6.57)}
+EXPLICIT_STEPS = (1e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2)
+IMPLICIT_STEPS = (1e-2, 1e-3)
+
+
+def run(ssp: Path, friction: str, parameters: dict, master: str, h: float) -> dict:
+    times = np.round(np.arange(0.0, STOP + h / 2, h), 12)
+    start = time.perf_counter()
+    reference = one_wheel_braking(friction, STOP, times, parameters)
+    reference_wall = time.perf_counter() - start
+    system = System.from_ssp(ssp, {f"tire.{k}": v for k, v in parameters.items()})
+    start = time.perf_counter()
+    try:
+        result = simulate(system, master, h, STOP)
+        wall = time.perf_counter() - start
+        v_error = np.max(np.abs(result["wheel.v"] - reference["v"])) / V0
+        omega_error = np.max(np.abs(result["wheel.omega"] - reference["omega"])) / OMEGA0
+        diverged = not omega_error <= 1.0
+    except CosimulationError:
+        wall, v_error, omega_error, diverged = time.perf_counter() - start, np.nan, np.nan, True
+    finally:
+        system.free()
+    return {"v": v_error, "omega": omega_error, "diverged": diverged, "wall": wall / STOP,
+            "reference_wall": reference_wall / STOP}
+
+
+def cell(row: dict) -> str:
+    if row["diverged"]:
+        return f"{'diverged':>22}"
+    return f"{100 * row['v']:9.2g}% {100 * row['omega']:9.2g}%  "
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--fmus", type=Path, default=ROOT / "dist")
+    args = parser.parse_args()
+    if not (args.fmus / "ssp").is_dir():
+        build_systems(args.fmus, build_python_fmus(args.fmus))
+    for friction in ("Dahl", "LuGreLumped", "LuGreDistributed"):
+        ssp = args.fmus / "ssp" / f"OneWheelBraking-{friction}.ssp"
+        for set_name, parameters in PARAMETER_SETS.items():
+            p = {k: v for k, v in parameters.items() if friction != "Dahl" or k in ("sigma0", "mu_c")}
+            print(f"\n{friction}, {set_name} parameters: max error of v, omega (% of v0, omega0); "
+                  "wall time [s] per simulated second")
+            print(f"{'master':<13} {'step [ms]':>9} {'v err':>10} {'omega err':>10}  {'wall/s':>8}")
+            reference_walls = []
+            for master, steps in (("jacobi", EXPLICIT_STEPS), ("gauss-seidel", EXPLICIT_STEPS),
+                                  ("implicit", IMPLICIT_STEPS)):
+                for h in steps:
+                    row = run(ssp, friction, p, master, h)
+                    reference_walls.append(row["reference_wall"])
+                    print(f"{master:<13} {h * 1e3:9.1f} {cell(row)}{row['wall']:8.3f}", flush=True)
+            print(f"{'monolithic':<13} {'Radau':>9} {'(reference)':>22}{np.median(reference_walls):8.3f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,75 @@
+"""The tirefriction command line: a co-simulation to CSV, a container FMU, one-line errors."""
+import subprocess
+import sys
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.validation import validate_fmu
+
+from tirefriction.cosim import simulate
+from tirefriction.system import System
+
+
+def tirefriction(*args):
+    return subprocess.run([sys.executable, "-m", "tirefriction.cli", *map(str, args)],
+                          capture_output=True, text=True)
+
+
+def test_cosim_writes_every_output(ssp_paths, tmp_path):
+    out = tmp_path / "r.csv"
+    done = tirefriction("cosim", ssp_paths["LuGreLumped"], "--master", "implicit", "--step", "0.01",
+                        "--stop", "0.2", "--set", "tire.sigma0=181.54", "--set", "brake.T_max=900",
+                        "--out", out, "--quiet")
+    assert done.returncode == 0, done.stderr
+    table = np.genfromtxt(out, delimiter=",", names=True)
+    header = out.read_text().splitlines()[0].split(",")
+    assert header[0] == "time" and {"wheel.v", "wheel.omega", "wheel.Fn", "tire.F", "tire.F_mean",
+                                    "tire.mu", "tire.vr", "tire.slip", "tire.z", "brake.T_brake"} <= set(header)
+    assert table.shape == (21,) and table["brakeT_brake"][-1] == pytest.approx(900 * 0.2 / 0.5)
+
+
+@pytest.mark.parametrize("arguments, message", [
+    (["cosim", "missing.ssp", "--step", "0.01", "--stop", "1", "--out", "r.csv"], "no such file"),
+    (["cosim", "{ssp}", "--step", "0.01", "--stop", "1", "--out", "r.csv", "--set", "tire.nope=1"],
+     "unknown variable 'nope'"),
+    (["cosim", "{ssp}", "--step", "0.01", "--stop", "1", "--out", "r.csv", "--set", "car.mass=1"],
+     "unknown component 'car'"),
+    (["cosim", "{ssp}", "--step", "0.01", "--stop", "1", "--out", "r.csv", "--set", "tire.sigma0"],
+     "not component.variable=value"),
+    (["cosim", "{ssp}", "--step", "-1", "--stop", "1", "--out", "r.csv"], "must be > 0"),
+    (["cosim", "{ssp}", "--step", "0.3", "--stop", "1", "--out", "r.csv"], "multiple of the step"),
+    (["cosim", "{ssp}", "--master", "newton", "--step", "0.01", "--stop", "1", "--out", "r.csv"],
+     "invalid choice"),
+    (["cosim", "{ssp}", "--step", "0.01", "--stop", "1", "--out", "r.csv", "--set", "tire.mu_c=-1"],
+     "mu_c = -1.0 must be > 0"),
+    (["cosim", "{broken}", "--step", "0.01", "--stop", "1", "--out", "r.csv"], "missing from the SSP"),
+    (["cosim", "{ssp}", "--step", "0.01", "--stop", "1", "--out", "/no/such/dir/r.csv", "--quiet"],
+     "No such file or directory"),
+])
+def test_errors_are_one_line_with_exit_code_2(ssp_paths, tmp_path, arguments, message):
+    broken = tmp_path / "broken.ssp"
+    with zipfile.ZipFile(ssp_paths["Dahl"]) as source, zipfile.ZipFile(broken, "w") as target:
+        for item in source.infolist():
+            if not item.filename.endswith("OneWheel.fmu"):
+                target.writestr(item, source.read(item))
+    arguments = [a.format(ssp=ssp_paths["Dahl"], broken=broken) for a in arguments]
+    done = tirefriction(*arguments)
+    assert done.returncode == 2
+    assert message in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr
+
+
+def test_container_fmu(ssp_paths, tmp_path):
+    out = tmp_path / "OneWheelBraking.fmu"
+    done = tirefriction("container", ssp_paths["Dahl"], "--step", "1e-4", "--out", out)
+    assert done.returncode == 0, done.stderr
+    assert validate_fmu(str(out)) == []
+    result = simulate_fmu(str(out), stop_time=0.1, output_interval=1e-3)
+    # the container's master is Jacobi with the fixed step: it matches ours at the same step
+    system = System.from_ssp(ssp_paths["Dahl"])
+    ours = simulate(system, "jacobi", 1e-4, 0.1)[::10]
+    system.free()
+    np.testing.assert_allclose(result["wheel.omega"], ours["wheel.omega"], rtol=1e-3)
+    np.testing.assert_allclose(result["wheel.v"], ours["wheel.v"], rtol=1e-6)
