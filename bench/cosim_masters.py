@@ -19,7 +19,7 @@ from build_fmu import build_python_fmus, build_systems  # noqa: E402
 
 from tirefriction.cosim import simulate  # noqa: E402
 from tirefriction.monolithic import one_wheel_braking  # noqa: E402
-from tirefriction.system import CosimulationError, System  # noqa: E402
+from tirefriction.system import CosimulationError, System, exit_process  # noqa: E402
 
 STOP, V0, OMEGA0 = 2.0, 20.0, 20.0 / 0.3
 PARAMETER_SETS = {"default": {}, "stiff": dict(sigma0=181.54, sigma1=0.7, mu_c=0.8, mu_s=1.55, v_s=6.57)}
@@ -79,3 +79,4 @@ def main():
 
 if __name__ == "__main__":
     main()
+    exit_process(0)  # without pythonfmu's library destructors (see tirefriction.system)

@@ -5,7 +5,7 @@ from common import fmu_path, parse_arguments, save
 
 from tirefriction.cosim import simulate
 from tirefriction.monolithic import one_wheel_braking
-from tirefriction.system import CosimulationError, System
+from tirefriction.system import CosimulationError, System, exit_process
 
 
 def main():
@@ -43,3 +43,4 @@ def main():
 
 if __name__ == "__main__":
     main()
+    exit_process(0)  # without pythonfmu's library destructors (see tirefriction.system)

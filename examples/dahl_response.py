@@ -3,6 +3,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 from common import fmu_path, parse_arguments, save, simulate
 
+from tirefriction.system import exit_process
+
 
 def main():
     args = parse_arguments(__doc__)
@@ -30,3 +32,4 @@ def main():
 
 if __name__ == "__main__":
     main()
+    exit_process(0)  # without pythonfmu's library destructors (see tirefriction.system)

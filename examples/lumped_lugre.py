@@ -6,6 +6,7 @@ from common import fmu_path, parse_arguments, save, simulate, steady_state_sweep
 from tirefriction.interface import LUGRE_LUMPED
 from tirefriction.kinematics import speeds_from_slip
 from tirefriction.lumped import lumped_lugre_steady_state
+from tirefriction.system import exit_process
 
 
 def main():
@@ -47,3 +48,4 @@ def main():
 
 if __name__ == "__main__":
     main()
+    exit_process(0)  # without pythonfmu's library destructors (see tirefriction.system)

@@ -6,6 +6,7 @@ from common import fmu_path, parse_arguments, save, steady_state_sweep
 from tirefriction.distributed import distributed_lugre_steady_state
 from tirefriction.interface import LUGRE_DISTRIBUTED
 from tirefriction.kinematics import speeds_from_slip
+from tirefriction.system import exit_process
 
 
 def main():
@@ -38,3 +39,4 @@ def main():
 
 if __name__ == "__main__":
     main()
+    exit_process(0)  # without pythonfmu's library destructors (see tirefriction.system)

@@ -9,6 +9,21 @@ sys.path.insert(0, str(ROOT))  # build_fmu.py
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # fmu_runner, reference
 
 from build_fmu import build_python_fmus, build_systems  # noqa: E402
+from tirefriction.system import exit_process  # noqa: E402
+
+_EXIT_STATUS = []
+
+
+def pytest_sessionfinish(session, exitstatus):
+    _EXIT_STATUS.append(int(exitstatus))
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_unconfigure(config):
+    # after every report is written: leave without the pythonfmu library destructors, which can
+    # corrupt the heap at exit when several pythonfmu FMUs were loaded (see exit_process)
+    if _EXIT_STATUS:
+        exit_process(_EXIT_STATUS[-1])
 
 
 @pytest.fixture(scope="session")

@@ -5,7 +5,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
-from tirefriction.system import STATUS, logging_callbacks
+from tirefriction.system import CALLBACKS, STATUS, unique_instance_name
 
 _EXTRACTED = {}
 
@@ -20,12 +20,11 @@ class FMUInstance:
             _EXTRACTED[path] = (read_model_description(path), extract(path))
         self.description, directory = _EXTRACTED[path]
         self.variables = {v.name: v for v in self.description.modelVariables}
-        self.log = []  # (status, category, message)
-        self._callbacks = logging_callbacks(self.log)
+        instance_name, self.log = unique_instance_name(instance_name)  # log: (status, category, message)
         self.slave = FMU2Slave(guid=self.description.guid, unzipDirectory=directory,
                                modelIdentifier=self.description.coSimulation.modelIdentifier,
                                instanceName=instance_name)
-        self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
+        self.slave.instantiate(callbacks=CALLBACKS, loggingOn=True)
         self.time = 0.0
         if initialize:
             self.initialize(parameters or {}, inputs or {})

@@ -2,6 +2,7 @@
 import subprocess
 import sys
 import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,7 +15,7 @@ from tirefriction.system import System
 
 def tirefriction(*args):
     return subprocess.run([sys.executable, "-m", "tirefriction.cli", *map(str, args)],
-                          capture_output=True, text=True)
+                          capture_output=True, text=True, cwd=Path(__file__).parent)
 
 
 def test_cosim_writes_every_output(ssp_paths, tmp_path):
@@ -47,6 +48,15 @@ def test_cosim_writes_every_output(ssp_paths, tmp_path):
     (["cosim", "{broken}", "--step", "0.01", "--stop", "1", "--out", "r.csv"], "missing from the SSP"),
     (["cosim", "{ssp}", "--step", "0.01", "--stop", "1", "--out", "/no/such/dir/r.csv", "--quiet"],
      "No such file or directory"),
+    (["cosim", "{ssp}", "--step", "0.01", "--stop", "inf", "--out", "r.csv"], "must be > 0 and finite"),
+    (["cosim", "{ssp}", "--step", "1e-13", "--stop", "1000", "--out", "r.csv"], "use a larger step"),
+    (["cosim", "{ssp}", "--step", "0.01", "--stop", "1", "--out", "r.csv", "--set", "wheel.m=-1"],
+     "component wheel: initialization failed: m = -1.0 must be > 0"),
+    (["cosim", "{ssp}", "--step", "0.01", "--stop", "1", "--out", "r.csv", "--set", "tire.v=5"],
+     "tire.v is connected to wheel.v"),
+    (["cosim", "{distributed}", "--step", "0.01", "--stop", "1", "--out", "r.csv", "--set", "tire.N=50.7"],
+     "must be an integer"),
+    (["container", "{broken_zip}", "--step", "1e-4", "--out", "c.fmu"], "not a valid SSP"),
 ])
 def test_errors_are_one_line_with_exit_code_2(ssp_paths, tmp_path, arguments, message):
     broken = tmp_path / "broken.ssp"
@@ -54,7 +64,10 @@ def test_errors_are_one_line_with_exit_code_2(ssp_paths, tmp_path, arguments, me
         for item in source.infolist():
             if not item.filename.endswith("OneWheel.fmu"):
                 target.writestr(item, source.read(item))
-    arguments = [a.format(ssp=ssp_paths["Dahl"], broken=broken) for a in arguments]
+    broken_zip = tmp_path / "broken_zip.ssp"
+    broken_zip.write_text("not a zip")
+    arguments = [a.format(ssp=ssp_paths["Dahl"], broken=broken, broken_zip=broken_zip,
+                          distributed=ssp_paths["LuGreDistributed"]) for a in arguments]
     done = tirefriction(*arguments)
     assert done.returncode == 2
     assert message in done.stderr
@@ -71,5 +84,5 @@ def test_container_fmu(ssp_paths, tmp_path):
     system = System.from_ssp(ssp_paths["Dahl"])
     ours = simulate(system, "jacobi", 1e-4, 0.1)[::10]
     system.free()
-    np.testing.assert_allclose(result["wheel.omega"], ours["wheel.omega"], rtol=1e-3)
-    np.testing.assert_allclose(result["wheel.v"], ours["wheel.v"], rtol=1e-6)
+    np.testing.assert_allclose(result["wheel.omega"], ours["wheel.omega"], rtol=1e-12)
+    np.testing.assert_allclose(result["wheel.v"], ours["wheel.v"], rtol=1e-12)

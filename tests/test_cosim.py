@@ -60,8 +60,7 @@ def test_lock_and_unlock(ssp_paths):
     reference = one_wheel_braking("LuGreDistributed", 2.0, result["time"], STIFF)
     locked = reference["omega"] == 0.0
     assert locked.any() and (~locked[np.argmax(locked):]).any()  # locks, then turns again
-    both = locked & (result["wheel.omega"] == 0.0)
-    assert both.sum() >= 0.8 * locked.sum()  # the co-simulation locks at the same steps, exactly
+    assert np.array_equal(result["wheel.omega"] == 0.0, locked)  # locked at the same steps, exactly
 
 
 def test_initialization_and_time_grid(ssp_paths):
@@ -77,6 +76,23 @@ def test_jacobi_and_gauss_seidel_converge_at_small_steps(ssp_paths):
         result = run(ssp_paths["Dahl"], master, 1e-4, stop=0.6)
         reference = one_wheel_braking("Dahl", 0.6, result["time"])
         assert np.max(np.abs(result["wheel.omega"] - reference["omega"])) < 1e-2 * OMEGA0
+
+
+def test_error_control_halves_steps_and_gains_accuracy(ssp_paths):
+    errors = {}
+    for rtol in (1e-4, 1e-6):
+        system = System.from_ssp(ssp_paths["LuGreLumped"])
+        master = ImplicitMaster(system, rtol=rtol)
+        times = np.arange(61) * 0.01
+        omega = [system.output_values()["wheel", "omega"]]
+        for t in times[:-1]:
+            master.step(t, 0.01)
+            omega.append(system.output_values()["wheel", "omega"])
+        system.free()
+        reference = one_wheel_braking("LuGreLumped", 0.6, times)
+        errors[rtol] = (np.max(np.abs(np.array(omega) - reference["omega"])), master.halvings)
+    assert errors[1e-6][1] > errors[1e-4][1]  # more halvings at the tighter tolerance
+    assert errors[1e-6][0] < 0.1 * errors[1e-4][0]
 
 
 def test_non_convergence_is_an_error_not_a_wrong_answer(ssp_paths):

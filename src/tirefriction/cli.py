@@ -4,10 +4,12 @@ tirefriction cosim SYSTEM.ssp --master M --step H --stop T [--set c.v=x ...] --o
 tirefriction container SYSTEM.ssp --step H --out SYSTEM.fmu
 """
 import argparse
+import math
 import sys
+from pathlib import Path
 
 from .cosim import MASTERS, simulate, write_csv
-from .system import CosimulationError, System
+from .system import CosimulationError, System, exit_process
 
 
 class _Parser(argparse.ArgumentParser):
@@ -31,8 +33,8 @@ def _positive(text: str) -> float:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not value > 0.0:
-        raise argparse.ArgumentTypeError(f"{text!r} must be > 0")
+    if not (value > 0.0 and math.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"{text!r} must be > 0 and finite")
     return value
 
 
@@ -58,42 +60,43 @@ def parser() -> argparse.ArgumentParser:
     return main
 
 
-def _container(args) -> int:
-    from pathlib import Path
-
-    from .container import write_container_fmu
-    if not Path(args.system).is_file():
-        raise CosimulationError(f"{args.system}: no such file")
-    print(write_container_fmu(Path(args.system), Path(args.out), args.step))
-    return 0
-
-
-def main(argv=None) -> int:
-    args = parser().parse_args(argv)
-    if args.command == "container":
-        try:
-            return _container(args)
-        except (CosimulationError, OSError, ValueError) as error:
-            sys.stderr.write(f"tirefriction: error: {error}\n")
-            return 2
-    system = None
+def _cosim(args) -> str:
+    system = System.from_ssp(args.system, dict(args.set), stop_time=args.stop)
     try:
-        system = System.from_ssp(args.system, dict(args.set), stop_time=args.stop)
         result = simulate(system, args.master, args.step, args.stop, progress=not args.quiet,
                           rtol=args.rtol)
         write_csv(result, args.out)
-    except CosimulationError as error:
-        sys.stderr.write(f"tirefriction: error: {error}\n")
-        return 2
-    except OSError as error:
-        sys.stderr.write(f"tirefriction: error: {error}\n")
-        return 2
     finally:
-        if system is not None:
-            system.free()
-    print(f"{args.out}: {len(result)} rows, {args.master} master, step {args.step:g} s")
+        system.free()
+    return f"{args.out}: {len(result)} rows, {args.master} master, step {args.step:g} s"
+
+
+def _container(args) -> str:
+    from .container import write_container_fmu
+    if not Path(args.system).is_file():
+        raise CosimulationError(f"{args.system}: no such file")
+    return str(write_container_fmu(Path(args.system), Path(args.out), args.step))
+
+
+def main(argv=None) -> int:
+    """Run a command; errors are one line on stderr and exit code 2."""
+    args = parser().parse_args(argv)
+    try:
+        print((_container if args.command == "container" else _cosim)(args))
+    except (CosimulationError, OSError) as error:
+        sys.stderr.write(f"tirefriction: error: {error}\n")
+        return 2
     return 0
 
 
+def run():
+    """Console entry point: main() and exit without library destructors (see exit_process)."""
+    try:
+        code = main()
+    except SystemExit as done:  # argparse
+        code = done.code
+    exit_process(code if isinstance(code, int) else 2)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()

@@ -17,13 +17,18 @@ from fmpy.container_fmu.config import Component, Configuration, Connection
 from fmpy.model_description import CoSimulation, DefaultExperiment, ModelDescription, ModelVariable, Unknown
 from fmpy.ssp.ssd import read_ssd
 
+from .system import CosimulationError
+
 _FMI3_TYPE_NAMES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
 
 
 def write_container_fmu(ssp: Path, out: Path, step: float) -> Path:
     """The SSP's system as one FMU at out, stepping its components with a fixed step [s]; every
     component output becomes a container output "<component>.<output>"."""
-    ssd = read_ssd(str(ssp))
+    try:
+        ssd = read_ssd(str(ssp))
+    except Exception as error:  # lxml, zip and schema errors
+        raise CosimulationError(f"{ssp}: not a valid SSP ({error})") from error
     with tempfile.TemporaryDirectory() as work:
         work = Path(work)
         with zipfile.ZipFile(ssp) as archive:

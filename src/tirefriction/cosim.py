@@ -18,9 +18,10 @@ import numpy as np
 from .system import CosimulationError, StepRefused, System
 
 MASTERS = ("jacobi", "gauss-seidel", "implicit")
+MAX_STEPS = 10_000_000  # the result array holds every step
 
 
-def _check_finite(system: System, values: dict, t: float):
+def _check_finite(values: dict, t: float):
     bad = [f"{c}.{n}" for (c, n), v in values.items() if not math.isfinite(v)]
     if bad:
         raise CosimulationError(f"diverged at t = {t:g}: {', '.join(bad)} not finite")
@@ -174,8 +175,10 @@ def simulate(system: System, master: str, step: float, stop_time: float, start_t
     as a structured array with fields "time" and "<component>.<output>"."""
     if master not in MASTERS:
         raise CosimulationError(f"unknown master {master!r} (choose from {', '.join(MASTERS)})")
-    if not (step > 0.0 and math.isfinite(step)):
-        raise CosimulationError(f"step {step!r} must be > 0")
+    if not (step > 0.0 and math.isfinite(step) and math.isfinite(stop_time)):
+        raise CosimulationError(f"step {step!r} and stop time {stop_time!r} must be finite, step > 0")
+    if (stop_time - start_time) / step > MAX_STEPS:
+        raise CosimulationError(f"more than {MAX_STEPS:.0e} steps: use a larger step")
     steps = round((stop_time - start_time) / step)
     if steps < 1 or abs(start_time + steps * step - stop_time) > 1e-9 * max(1.0, abs(stop_time)):
         raise CosimulationError(f"stop time {stop_time!r} is not start time {start_time!r} plus a "
@@ -193,7 +196,7 @@ def simulate(system: System, master: str, step: float, stop_time: float, start_t
         else:
             advance(system, t, step)
         values = system.output_values()
-        _check_finite(system, values, t + step)
+        _check_finite(values, t + step)
         rows[k] = (start_time + k * step, *values.values())
     return rows
 

@@ -223,9 +223,9 @@ ONE_WHEEL = FMUModel(
      _positive("J", "kg.m2", "Wheel moment of inertia", 1.0, 1e3),
      R,
      _positive("g", "m/s2", "Gravitational acceleration", 9.81, 100.0),
-     Variable("v0", "parameter", "m/s", "Initial vehicle speed", 20.0, min=-1e3, max=1e3),
-     Variable("omega0", "parameter", "rad/s", "Initial wheel speed (default v0/r)", 20.0 / 0.3,
-              min=-1e4, max=1e4)),
+     Variable("v0", "parameter", "m/s", "Initial vehicle speed", 20.0, min=-1e3, max=1e3, tunable=False),
+     Variable("omega0", "parameter", "rad/s", "Initial wheel speed (default: v0/r of the defaults; "
+              "set it with v0)", 20.0 / 0.3, min=-1e4, max=1e4, tunable=False)),
     _wheel_step, _wheel_outputs,
     initial_state=lambda p: (p["v0"], p["omega0"]),
     state_to_json=list, state_from_json=tuple)

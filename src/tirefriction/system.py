@@ -4,7 +4,10 @@ The masters in cosim.py drive a System; it owns everything FMI-specific: instant
 parameters, consistent initialization, value access by name and FMU state save/restore.
 """
 import ctypes
+import itertools
+import os
 import shutil
+import sys
 import tempfile
 import zipfile
 from dataclasses import dataclass, field
@@ -18,24 +21,40 @@ from fmpy.logging import addLoggerProxy
 from fmpy.ssp.ssd import read_ssd
 
 STATUS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
-# Callbacks handed to FMUs stay alive until the process ends: an FMU that failed fatally cannot
-# be freed and may still call its logger when the process unloads it.
-_CALLBACKS = []
+_LOGS = {}  # instance name -> [(status, category, message), ...]
+_NAMES = itertools.count(1)
 
 
-def logging_callbacks(messages: list) -> fmi2CallbackFunctions:
-    """FMI callbacks that append (status, category, message) of every FMU log call to messages.
-    Keep the returned object alive as long as the instance."""
-    def logger(component, instance_name, status, category, message):
-        messages.append((STATUS[status], (category or b"").decode(), (message or b"").decode()))
+def _route_log_message(component, instance_name, status, category, message):
+    _LOGS.setdefault((instance_name or b"").decode(), []).append(
+        (STATUS[status], (category or b"").decode(), (message or b"").decode()))
 
-    callbacks = fmi2CallbackFunctions()
-    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
-    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-    addLoggerProxy(ctypes.byref(callbacks))
-    _CALLBACKS.append(callbacks)
-    return callbacks
+
+# fmpy's logger proxy keeps one Python logger for the whole process, so there is one set of
+# callbacks that routes every message by instance name.  It lives as long as the process: an FMU
+# that failed fatally cannot be freed and may still log when the process unloads it.
+CALLBACKS = fmi2CallbackFunctions()
+CALLBACKS.logger = fmi2CallbackLoggerTYPE(_route_log_message)
+CALLBACKS.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+CALLBACKS.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+addLoggerProxy(ctypes.byref(CALLBACKS))
+
+
+def unique_instance_name(name: str) -> tuple:
+    """(an instance name not used before in this process, the list its log messages go to)."""
+    unique = f"{name}#{next(_NAMES)}"
+    return unique, _LOGS.setdefault(unique, [])
+
+
+def exit_process(code: int):
+    """Flush and end the process without running library destructors.
+
+    pythonfmu 0.7's binaries tear down their embedded-Python bookkeeping when they are unloaded
+    at exit, and with several pythonfmu FMUs loaded that sometimes corrupts the heap (seen as
+    "corrupted double-linked list", exit code 134, after all work is done)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
 
 
 class CosimulationError(Exception):
@@ -43,7 +62,7 @@ class CosimulationError(Exception):
 
 
 class StepRefused(CosimulationError):
-    """An FMU refused a step (fmi2Discard or worse), e.g. for inputs out of its range."""
+    """An FMU refused a step with fmi2Discard, e.g. for inputs out of its range."""
 
 
 @dataclass
@@ -56,12 +75,12 @@ class Component:
     unzip_directory: str
     usable: bool = False  # instantiated and not failed fatally (then FMI allows no further call)
     log: list = field(default_factory=list)  # (status, category, message) from the FMU
-    callbacks: object = None
 
-    def errors(self) -> str:
-        """The FMU's own error messages (errors and refusals before fatal wrapper messages), one line."""
+    def errors(self, since: int = 0) -> str:
+        """The FMU's own error messages since log entry `since` (errors and refusals before
+        fatal wrapper messages), on one line."""
         for kinds in (("DISCARD", "ERROR"), ("FATAL",)):
-            messages = [m for status, _, m in self.log if status in kinds]
+            messages = [m for status, _, m in self.log[since:] if status in kinds]
             if messages:
                 return " ".join("; ".join(messages).split())
         return ""
@@ -128,15 +147,20 @@ class System:
     def _add_component(self, name: str, fmu: Path):
         if not fmu.is_file():
             raise CosimulationError(f"component {name}: FMU {fmu.name} is missing from the SSP")
-        description = read_model_description(str(fmu))
-        directory = extract(str(fmu))
-        slave = FMU2Slave(guid=description.guid, unzipDirectory=directory,
-                          modelIdentifier=description.coSimulation.modelIdentifier, instanceName=name)
+        try:
+            description = read_model_description(str(fmu))
+            directory = extract(str(fmu))
+            instance_name, log = unique_instance_name(name)
+            slave = FMU2Slave(guid=description.guid, unzipDirectory=directory,
+                              modelIdentifier=description.coSimulation.modelIdentifier,
+                              instanceName=instance_name)
+        except Exception as error:  # not a zip, no binary for this platform, bad XML, ...
+            raise CosimulationError(f"component {name}: cannot load {fmu.name} ({error})") from error
         variables = {v.name: v for v in description.modelVariables}
         self.components[name] = Component(
             name, slave, variables,
             [v.name for v in description.modelVariables if v.causality == "input"],
-            [v.name for v in description.modelVariables if v.causality == "output"], directory)
+            [v.name for v in description.modelVariables if v.causality == "output"], directory, log=log)
 
     def _connect(self, source: tuple, target: tuple):
         for (component, variable), causality in ((source, "output"), (target, "input")):
@@ -158,14 +182,19 @@ class System:
 
     def _initialize(self, parameters: dict, start_time: float, stop_time):
         grouped = {}
+        connected = {c.target: c.source for c in self.connections}
         for path, value in parameters.items():
             component, name = self.variable(path)
-            if self.components[component].variables[name].causality not in ("parameter", "input"):
+            variable = self.components[component].variables[name]
+            if variable.causality not in ("parameter", "input"):
                 raise CosimulationError(f"{path} is neither a parameter nor an input")
+            if (component, name) in connected:
+                raise CosimulationError(f"{path} is connected to {'.'.join(connected[component, name])}")
+            if variable.type == "Integer" and value != int(value):
+                raise CosimulationError(f"{path} = {value!r} must be an integer")
             grouped.setdefault(component, {})[name] = value
         for component in self.components.values():
-            component.callbacks = logging_callbacks(component.log)
-            component.slave.instantiate(callbacks=component.callbacks, loggingOn=True)
+            component.slave.instantiate(callbacks=CALLBACKS, loggingOn=True)
             component.usable = True
             component.slave.setupExperiment(startTime=start_time, stopTime=stop_time)
             component.slave.enterInitializationMode()
@@ -176,12 +205,13 @@ class System:
             ready = [c for c in remaining if all(s[0] not in remaining for s in self._sources(c))]
             name = ready[0] if ready else remaining[0]  # a cycle: the first in SSP order
             self._set_inputs(name, self.output_values())
+            component = self.components[name]
+            logged = len(component.log)
             try:
-                self.components[name].slave.exitInitializationMode()
+                component.slave.exitInitializationMode()
             except FMICallException as error:
-                self.components[name].usable = error.status < 4
-                raise CosimulationError(f"component {name}: "
-                                        f"{self.components[name].errors() or error}") from error
+                component.usable = error.status < 4
+                raise CosimulationError(f"component {name}: {component.errors(logged) or error}") from error
             remaining.remove(name)
         for name in self.components:
             self._set_inputs(name, self.output_values())
@@ -211,20 +241,33 @@ class System:
             self.components[component].set({name: value})
 
     def do_step(self, t: float, h: float, component: str = None):
+        """Step one component (or all); StepRefused on fmi2Discard, CosimulationError if worse."""
         for name in ([component] if component else self.components):
+            c = self.components[name]
+            logged = len(c.log)
             try:
-                self.components[name].slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+                c.slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
             except FMICallException as error:
-                self.components[name].usable = error.status < 4
-                raise StepRefused(f"component {name} refused the step at t = {t:g}: "
-                                  f"{self.components[name].errors() or error}") from None
+                c.usable = error.status < 4
+                kind = StepRefused if error.status == 2 else CosimulationError
+                raise kind(f"component {name} refused the step at t = {t:g}: "
+                           f"{c.errors(logged) or error}") from None
+
+    def _call(self, name: str, function, *arguments):
+        """An FMI call on a component; a failure marks a fatally failed instance unusable."""
+        component = self.components[name]
+        try:
+            return function(*arguments)
+        except FMICallException as error:
+            component.usable = error.status < 4
+            raise CosimulationError(f"component {name}: {component.errors() or error}") from None
 
     def get_state(self) -> dict:
-        return {name: c.slave.getFMUstate() for name, c in self.components.items()}
+        return {name: self._call(name, c.slave.getFMUstate) for name, c in self.components.items()}
 
     def set_state(self, state: dict):
         for name, c in self.components.items():
-            c.slave.setFMUstate(state[name])
+            self._call(name, c.slave.setFMUstate, state[name])
 
     def serialize_state(self) -> dict:
         """{component: bytes} of the whole system state, for a restart in another process."""
@@ -237,13 +280,14 @@ class System:
 
     def restore_serialized_state(self, serialized: dict):
         for name, c in self.components.items():
-            state = c.slave.deSerializeFMUstate(serialized[name])
-            c.slave.setFMUstate(state)
+            state = self._call(name, c.slave.deSerializeFMUstate, serialized[name])
+            self._call(name, c.slave.setFMUstate, state)
             c.slave.freeFMUstate(state)
 
     def free_state(self, state: dict):
         for name, c in self.components.items():
-            c.slave.freeFMUstate(state[name])
+            if c.usable:
+                c.slave.freeFMUstate(state[name])
 
     def free(self):
         for component in self.components.values():
