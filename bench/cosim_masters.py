@@ -3,7 +3,7 @@
 For each friction model and parameter set: max |v - v_ref| (as % of v0) and max |omega - omega_ref|
 (as % of omega0) over 2 s, for Jacobi and Gauss-Seidel at 0.1 .. 10 ms and the implicit master at
 10 and 1 ms, with the wall time per simulated second; and the monolithic solve_ivp reference's
-wall time, all in the same run.  "diverged": the run failed or |omega error| exceeded omega0.
+wall time (on the 0.1 ms output grid), all in the same run.  "diverged": the run failed or |omega error| exceeded omega0.
 Usage: python bench/cosim_masters.py [--fmus dist] (builds the FMUs and SSPs if missing)
 """
 import argparse
@@ -27,11 +27,17 @@ EXPLICIT_STEPS = (1e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2)
 IMPLICIT_STEPS = (1e-2, 1e-3)
 
 
-def run(ssp: Path, friction: str, parameters: dict, master: str, h: float) -> dict:
-    times = np.round(np.arange(0.0, STOP + h / 2, h), 12)
+def reference_run(friction: str, parameters: dict) -> tuple:
+    """The monolithic reference on the finest communication grid, and its wall time per second."""
+    h = min(EXPLICIT_STEPS)
     start = time.perf_counter()
-    reference = one_wheel_braking(friction, STOP, times, parameters)
-    reference_wall = time.perf_counter() - start
+    reference = one_wheel_braking(friction, STOP, np.round(np.arange(0.0, STOP + h / 2, h), 12), parameters)
+    return reference, (time.perf_counter() - start) / STOP
+
+
+def run(ssp: Path, parameters: dict, reference: dict, master: str, h: float) -> dict:
+    every = int(round(h / min(EXPLICIT_STEPS)))
+    reference = {k: v[::every] for k, v in reference.items()}
     system = System.from_ssp(ssp, {f"tire.{k}": v for k, v in parameters.items()})
     start = time.perf_counter()
     try:
@@ -44,8 +50,7 @@ def run(ssp: Path, friction: str, parameters: dict, master: str, h: float) -> di
         wall, v_error, omega_error, diverged = time.perf_counter() - start, np.nan, np.nan, True
     finally:
         system.free()
-    return {"v": v_error, "omega": omega_error, "diverged": diverged, "wall": wall / STOP,
-            "reference_wall": reference_wall / STOP}
+    return {"v": v_error, "omega": omega_error, "diverged": diverged, "wall": wall / STOP}
 
 
 def cell(row: dict) -> str:
@@ -67,14 +72,13 @@ def main():
             print(f"\n{friction}, {set_name} parameters: max error of v, omega (% of v0, omega0); "
                   "wall time [s] per simulated second")
             print(f"{'master':<13} {'step [ms]':>9} {'v err':>10} {'omega err':>10}  {'wall/s':>8}")
-            reference_walls = []
+            reference, reference_wall = reference_run(friction, p)
             for master, steps in (("jacobi", EXPLICIT_STEPS), ("gauss-seidel", EXPLICIT_STEPS),
                                   ("implicit", IMPLICIT_STEPS)):
                 for h in steps:
-                    row = run(ssp, friction, p, master, h)
-                    reference_walls.append(row["reference_wall"])
+                    row = run(ssp, p, reference, master, h)
                     print(f"{master:<13} {h * 1e3:9.1f} {cell(row)}{row['wall']:8.3f}", flush=True)
-            print(f"{'monolithic':<13} {'Radau':>9} {'(reference)':>22}{np.median(reference_walls):8.3f}")
+            print(f"{'monolithic':<13} {'Radau':>9} {'(reference)':>22}{reference_wall:8.3f}")
 
 
 if __name__ == "__main__":

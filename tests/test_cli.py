@@ -31,31 +31,26 @@ def test_cosim_writes_every_output(ssp_paths, tmp_path):
     assert table.shape == (21,) and table["brakeT_brake"][-1] == pytest.approx(900 * 0.2 / 0.5)
 
 
+RUN = ["--step", "0.01", "--stop", "1", "--out", "r.csv"]
+
+
 @pytest.mark.parametrize("arguments, message", [
-    (["cosim", "missing.ssp", "--step", "0.01", "--stop", "1", "--out", "r.csv"], "no such file"),
-    (["cosim", "{ssp}", "--step", "0.01", "--stop", "1", "--out", "r.csv", "--set", "tire.nope=1"],
-     "unknown variable 'nope'"),
-    (["cosim", "{ssp}", "--step", "0.01", "--stop", "1", "--out", "r.csv", "--set", "car.mass=1"],
-     "unknown component 'car'"),
-    (["cosim", "{ssp}", "--step", "0.01", "--stop", "1", "--out", "r.csv", "--set", "tire.sigma0"],
-     "not component.variable=value"),
+    (["cosim", "missing.ssp", *RUN], "no such file"),
+    (["cosim", "{ssp}", *RUN, "--set", "tire.nope=1"], "unknown variable 'nope'"),
+    (["cosim", "{ssp}", *RUN, "--set", "car.mass=1"], "unknown component 'car'"),
+    (["cosim", "{ssp}", *RUN, "--set", "tire.sigma0"], "not component.variable=value"),
+    (["cosim", "{ssp}", *RUN, "--set", "tire.mu_c=-1"], "mu_c = -1.0 must be > 0"),
+    (["cosim", "{ssp}", *RUN, "--set", "wheel.m=-1"], "component wheel: initialization failed: m = -1.0 must be > 0"),
+    (["cosim", "{ssp}", *RUN, "--set", "tire.v=5"], "tire.v is connected to wheel.v"),
+    (["cosim", "{distributed}", *RUN, "--set", "tire.N=50.7"], "must be an integer"),
+    (["cosim", "{broken}", *RUN], "missing from the SSP"),
+    (["cosim", "{ssp}", "--master", "newton", *RUN], "invalid choice"),
     (["cosim", "{ssp}", "--step", "-1", "--stop", "1", "--out", "r.csv"], "must be > 0"),
     (["cosim", "{ssp}", "--step", "0.3", "--stop", "1", "--out", "r.csv"], "multiple of the step"),
-    (["cosim", "{ssp}", "--master", "newton", "--step", "0.01", "--stop", "1", "--out", "r.csv"],
-     "invalid choice"),
-    (["cosim", "{ssp}", "--step", "0.01", "--stop", "1", "--out", "r.csv", "--set", "tire.mu_c=-1"],
-     "mu_c = -1.0 must be > 0"),
-    (["cosim", "{broken}", "--step", "0.01", "--stop", "1", "--out", "r.csv"], "missing from the SSP"),
-    (["cosim", "{ssp}", "--step", "0.01", "--stop", "1", "--out", "/no/such/dir/r.csv", "--quiet"],
-     "No such file or directory"),
     (["cosim", "{ssp}", "--step", "0.01", "--stop", "inf", "--out", "r.csv"], "must be > 0 and finite"),
     (["cosim", "{ssp}", "--step", "1e-13", "--stop", "1000", "--out", "r.csv"], "use a larger step"),
-    (["cosim", "{ssp}", "--step", "0.01", "--stop", "1", "--out", "r.csv", "--set", "wheel.m=-1"],
-     "component wheel: initialization failed: m = -1.0 must be > 0"),
-    (["cosim", "{ssp}", "--step", "0.01", "--stop", "1", "--out", "r.csv", "--set", "tire.v=5"],
-     "tire.v is connected to wheel.v"),
-    (["cosim", "{distributed}", "--step", "0.01", "--stop", "1", "--out", "r.csv", "--set", "tire.N=50.7"],
-     "must be an integer"),
+    (["cosim", "{ssp}", "--step", "0.01", "--stop", "1", "--out", "/no/such/dir/r.csv", "--quiet"],
+     "No such file or directory"),
     (["container", "{broken_zip}", "--step", "1e-4", "--out", "c.fmu"], "not a valid SSP"),
 ])
 def test_errors_are_one_line_with_exit_code_2(ssp_paths, tmp_path, arguments, message):
