@@ -29,10 +29,16 @@ def run(ssp, master, h, stop=2.0, parameters=None, **options):
 def test_ssp_files_are_valid_and_run_in_fmpy(ssp_paths, friction):
     ssd = read_ssd(str(ssp_paths[friction]), validate=True)
     assert [e.name for e in ssd.system.elements] == ["brake", "wheel", "tire"]
-    result = simulate_ssp(str(ssp_paths[friction]), stop_time=0.3, step_size=1e-4)
-    # fmpy's own loop runs the system (its numbers are not checked here: it starts every
-    # connector at 0 and is a plain Jacobi loop)
-    assert np.all(np.isfinite(result["wheel.v"])) and 15.0 < result["wheel.v"][-1] < 20.0
+    h = 1e-4
+    result = simulate_ssp(str(ssp_paths[friction]), stop_time=0.3, step_size=h)
+    # fmpy's loop is Jacobi, starts every connector at 0 and labels the values after a step
+    # with the step's start time: compare at the step's end time with the reference
+    ours = run(ssp_paths[friction], "jacobi", h, stop=0.3)
+    reference = one_wheel_braking(friction, 0.3, ours["time"])
+    n = min(result.size, reference["time"].size - 1)
+    assert np.max(np.abs(result["wheel.v"][:n] - reference["v"][1:n + 1])) < 1e-3 * V0
+    assert np.max(np.abs(result["wheel.omega"][:n] - reference["omega"][1:n + 1])) < 1e-2 * OMEGA0
+    assert np.max(np.abs(result["wheel.omega"][:n] - ours["wheel.omega"][1:n + 1])) < 1e-3 * OMEGA0
 
 
 @pytest.mark.parametrize("friction, parameters", [(f, {}) for f in FRICTIONS] + [(f, STIFF) for f in FRICTIONS],

@@ -17,7 +17,10 @@ ONE_WHEEL_BRAKING_CONNECTIONS = (
 
 def write_ssp(path: Path, name: str, components: dict, connections, stop_time: float = 2.0) -> Path:
     """An SSP with the FMUs {component name: FMU path} under resources/ and the connections
-    [("component.output", "component.input"), ...]; every input and output becomes a connector."""
+    [("component.output", "component.input"), ...].  Every output and every connected input is
+    a connector: fmpy 0.3.32's get_connections feeds an unconnected input connector from the
+    previous connection it resolved (it would drive wheel.T_drive with tire.F_mean)."""
+    connected = {end for _, end in connections}
     root = Element(f"{{{SSD}}}SystemStructureDescription", version="1.0", name=name)
     system = SubElement(root, f"{{{SSD}}}System", name=name)
     elements = SubElement(system, f"{{{SSD}}}Elements")
@@ -26,7 +29,7 @@ def write_ssp(path: Path, name: str, components: dict, connections, stop_time: f
                              type="application/x-fmu-sharedlibrary", source=f"resources/{Path(fmu).name}")
         connectors = SubElement(element, f"{{{SSD}}}Connectors")
         for variable in read_model_description(str(fmu)).modelVariables:
-            if variable.causality in ("input", "output"):
+            if variable.causality == "output" or f"{component}.{variable.name}" in connected:
                 connector = SubElement(connectors, f"{{{SSD}}}Connector", name=variable.name,
                                        kind=variable.causality)
                 SubElement(connector, f"{{{SSC}}}{variable.type}")
