@@ -6,7 +6,6 @@ fmpy 0.3.32 writes the type of FMI 2.0 connections as "Real" where its container
 resources/container.json; fmpy's installed files are not touched.
 """
 import json
-import shutil
 import tempfile
 import zipfile
 from pathlib import Path

@@ -1,7 +1,7 @@
 """modelDescription.xml (FMI 2.0 Co-Simulation) generated from the interface declarations."""
 import uuid
 from datetime import datetime, timezone
-from xml.etree.ElementTree import Element, SubElement, tostring
+from xml.etree.ElementTree import Element, SubElement
 
 from . import __version__
 from .interface import FMUModel
@@ -91,6 +91,3 @@ def model_description(model: FMUModel, generation_tool: str, **cosimulation) -> 
             SubElement(initial, "Unknown", index=str(reference + 1))
     return root
 
-
-def model_description_text(model: FMUModel, generation_tool: str, **cosimulation) -> str:
-    return tostring(model_description(model, generation_tool, **cosimulation), encoding="unicode")
