@@ -29,14 +29,14 @@ def _check_finite(values: dict, t: float):
 
 def jacobi_step(system: System, t: float, h: float):
     """All components step in parallel with the inputs from the outputs at t."""
-    system.set_connected_inputs(system.output_values())
+    system.feed_inputs(system.output_values())
     system.do_step(t, h)
 
 
 def gauss_seidel_step(system: System, t: float, h: float):
     """Components step in SSP order, each with the newest outputs of the others."""
     for name in system.components:
-        system.set_connected_inputs(system.output_values(), name)
+        system.feed_inputs(system.output_values(), name)
         system.do_step(t, h, name)
 
 
@@ -64,8 +64,7 @@ class ImplicitMaster:
         start = self.system.get_state()
         try:
             try:
-                coarse = self._coarse_and_fine(t, h)
-                if coarse is None or self._error(coarse) <= 1.0:
+                if self._local_error(t, h, start) <= 1.0:
                     return
             except _NotConverged as failure:
                 if halvings >= self.max_halvings:
@@ -81,30 +80,22 @@ class ImplicitMaster:
         finally:
             self.system.free_state(start)
 
-    def _coarse_and_fine(self, t: float, h: float):
-        """One step of h, then (from the same start) two of h/2, which are kept; returns the
-        outputs of the single step (None without error control)."""
+    def _local_error(self, t: float, h: float, start) -> float:
+        """Step from the saved state `start` to t + h and return the local error estimate in units
+        of the tolerance (0 without error control): one step of h, then from `start` again two of
+        h/2, which are kept.  Second order: the half steps are about 3x more accurate than the
+        difference, max over the measured outputs of |one - two| / (3 * rtol * scale)."""
         if self.rtol is None:
             self._converged_step(t, h)
-            return None
-        self.start_values = self.system.output_values()
-        start = self.system.get_state()
-        try:
-            self._converged_step(t, h)
-            coarse = self.system.output_values()
-            self.system.set_state(start)
-        finally:
-            self.system.free_state(start)
+            return 0.0
+        initial = self.system.output_values()
+        self._converged_step(t, h)
+        coarse = self.system.output_values()
+        self.system.set_state(start)
         self._converged_step(t, h / 2)
         self._converged_step(t + h / 2, h / 2)
-        return coarse
-
-    def _error(self, coarse: dict) -> float:
-        """Max over the measured outputs of |one step - two half steps| / (3 * rtol * scale)."""
         fine = self.system.output_values()
-        # second order: the two half steps are about 3x more accurate than their difference
-        return max(abs(coarse[s] - fine[s])
-                   / (3.0 * self.rtol * max(abs(self.start_values[s]), abs(fine[s]), 1.0))
+        return max(abs(coarse[s] - fine[s]) / (3.0 * self.rtol * max(abs(initial[s]), abs(fine[s]), 1.0))
                    for s in self.sources)
 
     def _evaluate(self, state, start_values: dict, U: np.ndarray, t: float, h: float) -> np.ndarray:

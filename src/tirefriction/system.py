@@ -204,7 +204,7 @@ class System:
         while remaining:
             ready = [c for c in remaining if all(s[0] not in remaining for s in self._sources(c))]
             name = ready[0] if ready else remaining[0]  # a cycle: the first in SSP order
-            self._set_inputs(name, self.output_values())
+            self.feed_inputs(self.output_values(), name)
             component = self.components[name]
             logged = len(component.log)
             try:
@@ -213,8 +213,7 @@ class System:
                 component.usable = error.status < 4
                 raise CosimulationError(f"component {name}: {component.errors(logged) or error}") from error
             remaining.remove(name)
-        for name in self.components:
-            self._set_inputs(name, self.output_values())
+        self.feed_inputs(self.output_values())
 
     def _sources(self, component: str) -> list:
         return [c.source for c in self.connections if c.target[0] == component]
@@ -226,17 +225,15 @@ class System:
             values.update(zip(((component.name, o) for o in component.outputs), component.get(component.outputs)))
         return values
 
-    def _set_inputs(self, component: str, values: dict):
-        self.components[component].set({c.target[1]: values[c.source] for c in self.connections
-                                        if c.target[0] == component})
-
-    def set_connected_inputs(self, values: dict, component: str = None):
-        """Set the inputs of one component (or of all) from {(component, output): value}."""
+    def feed_inputs(self, output_values: dict, component: str = None):
+        """Set the connected inputs of one component (or of all) from the values of their source
+        outputs, {(component, output): value}."""
         for name in ([component] if component else self.components):
-            self._set_inputs(name, values)
+            self.components[name].set({c.target[1]: output_values[c.source] for c in self.connections
+                                       if c.target[0] == name})
 
     def set_inputs(self, values: dict):
-        """Set connected inputs directly: {(component, input): value}."""
+        """Set inputs to given values: {(component, input): value}."""
         for (component, name), value in values.items():
             self.components[component].set({name: value})
 
