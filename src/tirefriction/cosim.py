@@ -144,6 +144,7 @@ class ImplicitMaster:
         G = self._evaluate(state, start_values, U, t, h)
         if fresh_jacobian:
             self.jacobian = self._estimate_jacobian(state, start_values, U, G, t, h)
+            G = self._evaluate(state, start_values, U, t, h)  # leave the FMUs stepped with U
         for _ in range(self.max_iterations):
             residual = G - U
             if np.all(np.abs(residual) <= self.tolerance * np.maximum(np.abs(U), 1.0)):

@@ -5,6 +5,7 @@ parameters, consistent initialization, value access by name and FMU state save/r
 """
 import ctypes
 import itertools
+import math
 import os
 import shutil
 import sys
@@ -190,8 +191,10 @@ class System:
                 raise CosimulationError(f"{path} is neither a parameter nor an input")
             if (component, name) in connected:
                 raise CosimulationError(f"{path} is connected to {'.'.join(connected[component, name])}")
-            if variable.type == "Integer" and value != int(value):
-                raise CosimulationError(f"{path} = {value!r} must be an integer")
+            if not math.isfinite(value):
+                raise CosimulationError(f"{path} = {value!r} must be finite")
+            if variable.type == "Integer" and not (value == int(value) and -2**31 <= value < 2**31):
+                raise CosimulationError(f"{path} = {value!r} must be a 32-bit integer")
             grouped.setdefault(component, {})[name] = value
         for component in self.components.values():
             component.slave.instantiate(callbacks=CALLBACKS, loggingOn=True)
@@ -253,11 +256,12 @@ class System:
     def _call(self, name: str, function, *arguments):
         """An FMI call on a component; a failure marks a fatally failed instance unusable."""
         component = self.components[name]
+        logged = len(component.log)
         try:
             return function(*arguments)
         except FMICallException as error:
             component.usable = error.status < 4
-            raise CosimulationError(f"component {name}: {component.errors() or error}") from None
+            raise CosimulationError(f"component {name}: {component.errors(logged) or error}") from None
 
     def get_state(self) -> dict:
         return {name: self._call(name, c.slave.getFMUstate) for name, c in self.components.items()}
@@ -270,8 +274,8 @@ class System:
         """{component: bytes} of the whole system state, for a restart in another process."""
         serialized = {}
         for name, c in self.components.items():
-            state = c.slave.getFMUstate()
-            serialized[name] = bytes(c.slave.serializeFMUstate(state))
+            state = self._call(name, c.slave.getFMUstate)
+            serialized[name] = bytes(self._call(name, c.slave.serializeFMUstate, state))
             c.slave.freeFMUstate(state)
         return serialized
 
@@ -294,5 +298,6 @@ class System:
                 except FMICallException:  # not initialized: freeing is still allowed
                     pass
                 component.slave.freeInstance()
+                component.usable = False
             shutil.rmtree(component.unzip_directory, ignore_errors=True)
         shutil.rmtree(self.directory, ignore_errors=True)
