@@ -12,8 +12,10 @@ iteration does not converge, the macro step is split in halves (down to a limit,
 The communication points stay those of the macro step.
 """
 import math
+from functools import partial
 
 import numpy as np
+from tqdm import tqdm
 
 from .system import CosimulationError, StepRefused, System
 
@@ -56,8 +58,7 @@ class ImplicitMaster:
         # depends only on the FMU states, so a restart from a saved state repeats the same steps
         self.sources = sorted({c.source for c in system.connections if not c.carries_step_mean})
         self.jacobian = None  # dG/dU, kept from step to step
-        self.evaluations = 0  # interface evaluations (steps of every FMU), for the benchmark
-        self.halvings = 0  # macro-step halvings, for the benchmark
+        self.halvings = 0  # macro-step halvings so far (diagnostics)
 
     def step(self, t: float, h: float, halvings: int = 0):
         """Advance from t to t + h within the local error tolerance."""
@@ -101,7 +102,6 @@ class ImplicitMaster:
     def _evaluate(self, state, start_values: dict, U: np.ndarray, t: float, h: float) -> np.ndarray:
         """Roll back, step every component with the held inputs U, return G(U)."""
         system = self.system
-        self.evaluations += 1
         system.set_state(state)
         system.set_inputs(dict(zip(self.targets, U)))
         try:
@@ -148,8 +148,7 @@ class ImplicitMaster:
         for _ in range(self.max_iterations):
             residual = G - U
             if np.all(np.abs(residual) <= self.tolerance * np.maximum(np.abs(U), 1.0)):
-                self.system.set_inputs(dict(zip(self.targets, U)))  # the inputs the step used
-                return
+                return  # the last evaluation was at U
             try:
                 dU = np.linalg.solve(np.eye(U.size) - self.jacobian, residual)
             except np.linalg.LinAlgError:
@@ -175,18 +174,16 @@ def simulate(system: System, master: str, step: float, stop_time: float, start_t
     if steps < 1 or abs(start_time + steps * step - stop_time) > 1e-9 * max(1.0, abs(stop_time)):
         raise CosimulationError(f"stop time {stop_time!r} is not start time {start_time!r} plus a "
                                 f"positive multiple of the step {step!r}")
-    implicit = ImplicitMaster(system, rtol) if master == "implicit" else None
-    advance = implicit.step if implicit else (jacobi_step if master == "jacobi" else gauss_seidel_step)
+    if master == "implicit":
+        advance = ImplicitMaster(system, rtol).step
+    else:
+        advance = partial(jacobi_step if master == "jacobi" else gauss_seidel_step, system)
     names = list(system.output_values())
     rows = np.zeros(steps + 1, dtype=[("time", float)] + [(f"{c}.{n}", float) for c, n in names])
     rows[0] = (start_time, *system.output_values().values())
-    from tqdm import tqdm
     for k in tqdm(range(1, steps + 1), disable=not progress, unit="step", desc=master):
         t = start_time + (k - 1) * step  # no accumulated drift
-        if implicit:
-            advance(t, step)
-        else:
-            advance(system, t, step)
+        advance(t, step)
         values = system.output_values()
         _check_finite(values, t + step)
         rows[k] = (start_time + k * step, *values.values())

@@ -9,11 +9,11 @@ from dataclasses import dataclass
 from typing import Callable, Optional
 
 from .dahl import dahl_friction, dahl_step
-from .kinematics import relative_velocity, slip_ratio
-from .wheel import brake_ramp, one_wheel_step
 from .distributed import (distributed_lugre_friction, distributed_lugre_step, patch_at_rest,
                           patch_state_from_json, patch_state_to_json)
+from .kinematics import relative_velocity, slip_ratio
 from .lumped import lumped_lugre_friction, lumped_lugre_step
+from .wheel import brake_ramp, one_wheel_step
 
 
 @dataclass(frozen=True)
@@ -247,24 +247,25 @@ BRAKE_TORQUE = FMUModel(
 MODELS = {model.name: model for model in (DAHL, LUGRE_LUMPED, LUGRE_DISTRIBUTED, ONE_WHEEL, BRAKE_TORQUE)}
 
 
-def interface_table_markdown() -> str:
-    """The README's interface table of the friction FMUs, generated from the declarations."""
+def interface_table_markdown(models=tuple(FRICTION_MODELS.values())) -> str:
+    """A README interface table of the given FMUs, generated from the declarations."""
     rows = ["| variable | causality | unit | default | range | FMUs | description |",
             "|---|---|---|---|---|---|---|"]
     seen = {}
-    for model in FRICTION_MODELS.values():
+    for model in models:
         for variable in model.variables:
             seen.setdefault(variable, []).append(model.name)
-    for variable, models in seen.items():
+    for variable, names in seen.items():
         low = "" if variable.min is None else ("(" if variable.min_exclusive else "[") + f"{variable.min:g}"
         high = "" if variable.max is None else f"{variable.max:g}]"
         kind = variable.causality if variable.tunable else "parameter (fixed)"
         default = "" if variable.causality == "output" else f"{variable.start:g}"
-        where = "all" if len(models) == len(FRICTION_MODELS) else ", ".join(models)
+        where = "all" if len(names) == len(models) else ", ".join(names)
         rows.append(f"| `{variable.name}` | {kind} | {variable.unit} | {default} | "
                     f"{low + ', ' + high if low else ''} | {where} | {variable.description} |")
     return "\n".join(rows)
 
 
 if __name__ == "__main__":
-    print(interface_table_markdown())
+    print(interface_table_markdown(), end="\n\n")
+    print(interface_table_markdown((ONE_WHEEL, BRAKE_TORQUE)))
