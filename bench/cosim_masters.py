@@ -18,11 +18,12 @@ sys.path.insert(0, str(ROOT))
 from build_fmu import build_python_fmus, build_systems  # noqa: E402
 
 from tirefriction.cosim import simulate  # noqa: E402
+from tirefriction.interface import FRICTION_MODELS, STIFF_TIRE  # noqa: E402
 from tirefriction.monolithic import one_wheel_braking  # noqa: E402
 from tirefriction.system import CosimulationError, System, exit_process  # noqa: E402
 
 STOP, V0, OMEGA0 = 2.0, 20.0, 20.0 / 0.3
-PARAMETER_SETS = {"default": {}, "stiff": dict(sigma0=181.54, sigma1=0.7, mu_c=0.8, mu_s=1.55, v_s=6.57)}
+PARAMETER_SETS = {"default": {}, "stiff": STIFF_TIRE}
 EXPLICIT_STEPS = (1e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2)
 IMPLICIT_STEPS = (1e-2, 1e-3)
 
@@ -68,7 +69,7 @@ def main():
     for friction in ("Dahl", "LuGreLumped", "LuGreDistributed"):
         ssp = args.fmus / "ssp" / f"OneWheelBraking-{friction}.ssp"
         for set_name, parameters in PARAMETER_SETS.items():
-            p = {k: v for k, v in parameters.items() if friction != "Dahl" or k in ("sigma0", "mu_c")}
+            p = FRICTION_MODELS[friction].own_parameters(parameters)
             print(f"\n{friction}, {set_name} parameters: max error of v, omega (% of v0, omega0); "
                   "wall time [s] per simulated second")
             print(f"{'master':<13} {'step [ms]':>9} {'v err':>10} {'omega err':>10}  {'wall/s':>8}")

@@ -5,16 +5,17 @@ from fmpy.ssp.simulation import simulate_ssp
 from fmpy.ssp.ssd import read_ssd
 
 from tirefriction.cosim import ImplicitMaster, simulate, write_csv
+from tirefriction.interface import FRICTION_MODELS, STIFF_TIRE
 from tirefriction.monolithic import one_wheel_braking
 from tirefriction.system import CosimulationError, System
 
 FRICTIONS = ["Dahl", "LuGreLumped", "LuGreDistributed"]
-STIFF = dict(sigma0=181.54, sigma1=0.7, mu_c=0.8, mu_s=1.55, v_s=6.57)
+STIFF = STIFF_TIRE
 V0, OMEGA0 = 20.0, 20.0 / 0.3
 
 
 def tire_parameters(friction, parameters):
-    return {k: v for k, v in parameters.items() if friction != "Dahl" or k in ("sigma0", "mu_c")}
+    return FRICTION_MODELS[friction].own_parameters(parameters)
 
 
 def run(ssp, master, h, stop=2.0, parameters=None, **options):

@@ -9,11 +9,11 @@ from scipy.linalg import expm
 from tirefriction.distributed import (PatchState, distributed_lugre_friction,
                                       distributed_lugre_response_from_rest, distributed_lugre_steady_state,
                                       distributed_lugre_step, patch_at_rest)
-from tirefriction.interface import LUGRE_DISTRIBUTED
+from tirefriction.interface import LUGRE_DISTRIBUTED, STIFF_TIRE
 from tirefriction.kinematics import speeds_from_slip, stribeck
 
 DEFAULT = LUGRE_DISTRIBUTED.default_parameters()
-STIFF = dict(DEFAULT, sigma0=181.54, sigma1=0.7, mu_c=0.8, mu_s=1.55, v_s=6.57)
+STIFF = dict(DEFAULT, **STIFF_TIRE)
 SLIPS = [s for s in np.round(np.linspace(-0.9, 0.9, 19), 12) if s != 0.0]
 
 

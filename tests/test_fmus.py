@@ -11,11 +11,11 @@ from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 from fmu_runner import FMUInstance
 
-from tirefriction.interface import MODELS
+from tirefriction.interface import MODELS, STIFF_TIRE
 from tirefriction.kinematics import speeds_from_slip
 
 NAMES = ["Dahl", "LuGreLumped", "LuGreDistributed"]
-STIFF = dict(sigma0=181.54, sigma1=0.7, mu_c=0.8, mu_s=1.55, v_s=6.57)
+STIFF = STIFF_TIRE
 
 
 def held_inputs(seed, steps, n=30):
@@ -119,7 +119,7 @@ def test_distributed_step_response_converges(fmu_paths):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_large_steps_stiff_parameters_finite_and_bounded(fmu_paths, name):
-    parameters = {k: v for k, v in STIFF.items() if name != "Dahl" or k in ("sigma0", "mu_c")}
+    parameters = MODELS[name].own_parameters(STIFF)
     z_max = (0.8 if name == "Dahl" else 1.55) / 181.54  # mu_c/sigma0, mu_s/(theta*sigma0)
     fmu = FMUInstance(fmu_paths[name], parameters=parameters)
     for h, v, omega, Fn in held_inputs(5, [1e-6, 1.0, 10.0]):

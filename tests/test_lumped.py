@@ -3,11 +3,11 @@ import numpy as np
 import pytest
 import reference
 
-from tirefriction.interface import LUGRE_LUMPED
+from tirefriction.interface import LUGRE_LUMPED, STIFF_TIRE
 from tirefriction.lumped import lumped_lugre_friction, lumped_lugre_steady_state, lumped_lugre_step
 
 DEFAULT = LUGRE_LUMPED.default_parameters()
-STIFF = dict(DEFAULT, sigma0=181.54, sigma1=0.7, mu_c=0.8, mu_s=1.55, v_s=6.57, kappa=3.0)
+STIFF = dict(DEFAULT, **STIFF_TIRE, kappa=3.0)
 STEPS = [1e-6, 1e-4, 1e-3, 1e-2, 0.1, 1.0]
 
 

@@ -130,6 +130,11 @@ class FMUModel:
     def default_parameters(self) -> dict:
         return {p.name: (int(p.start) if p.type == "Integer" else p.start) for p in self.parameters}
 
+    def own_parameters(self, values: dict) -> dict:
+        """The entries of values that are parameters of this model."""
+        names = {p.name for p in self.parameters}
+        return {k: v for k, v in values.items() if k in names}
+
     def parameter_problems(self, values: dict) -> list:
         """Messages for every parameter outside its bounds (empty when all are valid)."""
         problems = [msg for p in self.parameters if (msg := p.bound_violation(values[p.name]))]
@@ -198,6 +203,9 @@ LUGRE_DISTRIBUTED = friction_model(
     state_to_json=patch_state_to_json, state_from_json=patch_state_from_json)
 
 FRICTION_MODELS = {model.name: model for model in (DAHL, LUGRE_LUMPED, LUGRE_DISTRIBUTED)}
+
+# The stiff, high-grip tire of the benchmark scenarios (besides the defaults)
+STIFF_TIRE = dict(sigma0=181.54, sigma1=0.7, mu_c=0.8, mu_s=1.55, v_s=6.57)
 
 
 def _wheel_step(state, inputs, t, h, p):
