@@ -1,5 +1,6 @@
 """Build the project's FMUs and systems: python build_fmu.py [--out DIR] writes
-DIR/python/<Name>.fmu and DIR/ssp/OneWheelBraking-<Friction>.ssp (default DIR: dist)."""
+DIR/python/<Name>.fmu (pythonfmu), DIR/native/<Name>.fmu (C, binaries for linux64 and, with
+mingw-w64 installed, win64) and DIR/ssp/OneWheelBraking-<Friction>[-native].ssp (default DIR: dist)."""
 import argparse
 import logging
 import shutil
@@ -11,6 +12,7 @@ from pythonfmu.builder import FmuBuilder
 
 ROOT = Path(__file__).resolve().parent
 PACKAGE = ROOT / "src" / "tirefriction"
+NATIVE_SOURCES = ROOT / "fmu_src" / "native"
 # Inside the FMUs the package has its own name, so that it never shadows (or is shadowed by) an
 # installed tirefriction of another version in the host process.
 FMU_PACKAGE = "tirefriction_fmu"
@@ -39,12 +41,19 @@ def build_python_fmus(out: Path) -> list[Path]:
             sys.path.remove(staging)
 
 
-def build_systems(out: Path, fmus: list[Path]) -> list[Path]:
+def build_native_fmus(out: Path, platforms=None) -> list[Path]:
+    """Build every native FMU into out/native/ (platforms: default every one with a compiler)."""
+    from tirefriction.interface import MODELS
+    from tirefriction.native import build_native_fmu
+    return [build_native_fmu(model, NATIVE_SOURCES, out / "native", platforms) for model in MODELS.values()]
+
+
+def build_systems(out: Path, fmus: list[Path], suffix: str = "") -> list[Path]:
     """The one-wheel braking system with each friction model, as SSP files in out/ssp/."""
     from tirefriction.interface import FRICTION_MODELS
     from tirefriction.ssp import write_one_wheel_braking
     by_name = {path.stem: path for path in fmus}
-    return [write_one_wheel_braking(out / "ssp", by_name, friction) for friction in FRICTION_MODELS]
+    return [write_one_wheel_braking(out / "ssp", by_name, friction, suffix) for friction in FRICTION_MODELS]
 
 
 def main(argv=None) -> int:
@@ -52,8 +61,8 @@ def main(argv=None) -> int:
     parser.add_argument("--out", type=Path, default=ROOT / "dist", help="output folder (default: dist)")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING)
-    fmus = build_python_fmus(args.out)
-    for path in fmus + build_systems(args.out, fmus):
+    python, native = build_python_fmus(args.out), build_native_fmus(args.out)
+    for path in python + native + build_systems(args.out, python) + build_systems(args.out, native, "-native"):
         print(path)
     return 0
 

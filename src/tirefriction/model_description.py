@@ -34,10 +34,15 @@ def _number(value) -> str:
     return repr(value) if isinstance(value, float) else str(value)
 
 
-def model_description(model: FMUModel, generation_tool: str, **cosimulation) -> Element:
-    """The <fmiModelDescription> element; cosimulation holds extra <CoSimulation> attributes."""
+def model_description(model: FMUModel, generation_tool: str, source_files: tuple = (),
+                      **cosimulation) -> Element:
+    """The <fmiModelDescription> element.
+
+    source_files: the C sources of a native FMU (<SourceFiles>, relative to sources/);
+    cosimulation: extra <CoSimulation> attributes.
+    """
     variables = model.variables
-    guid = uuid.uuid5(uuid.NAMESPACE_URL, f"tirefriction/{__version__}/{model.name}/"
+    guid = uuid.uuid5(uuid.NAMESPACE_URL, f"tirefriction/{__version__}/{model.name}/{generation_tool}/"
                       + repr([(v.name, v.causality, v.start, v.min, v.max) for v in variables]))
     root = Element("fmiModelDescription", {
         "fmiVersion": "2.0", "modelName": model.name, "guid": "{%s}" % guid,
@@ -45,11 +50,15 @@ def model_description(model: FMUModel, generation_tool: str, **cosimulation) -> 
         "generationTool": generation_tool,
         "generationDateAndTime": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "variableNamingConvention": "structured", "numberOfEventIndicators": "0"})
-    SubElement(root, "CoSimulation", {
+    capabilities = SubElement(root, "CoSimulation", {
         "modelIdentifier": model.name,
         "canHandleVariableCommunicationStepSize": "true",
         "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true",
         "canNotUseMemoryManagementFunctions": "true", **cosimulation})
+    if source_files:
+        files = SubElement(capabilities, "SourceFiles")
+        for name in source_files:
+            SubElement(files, "File", name=name)
 
     units = SubElement(root, "UnitDefinitions")
     for unit in sorted({v.unit for v in variables if v.unit != "1"}):

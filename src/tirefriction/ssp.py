@@ -47,8 +47,9 @@ def write_ssp(path: Path, name: str, components: dict, connections, stop_time: f
     return path
 
 
-def write_one_wheel_braking(out: Path, fmus: dict, friction: str) -> Path:
-    """out/OneWheelBraking-<friction>.ssp from the built FMUs {name: path}."""
-    return write_ssp(out / f"OneWheelBraking-{friction}.ssp", f"OneWheelBraking-{friction}",
+def write_one_wheel_braking(out: Path, fmus: dict, friction: str, suffix: str = "") -> Path:
+    """out/OneWheelBraking-<friction><suffix>.ssp from the built FMUs {name: path}."""
+    name = f"OneWheelBraking-{friction}{suffix}"
+    return write_ssp(out / f"{name}.ssp", name,
                      {"brake": fmus["BrakeTorque"], "wheel": fmus["OneWheel"], "tire": fmus[friction]},
                      ONE_WHEEL_BRAKING_CONNECTIONS)

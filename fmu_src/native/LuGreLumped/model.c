@@ -1,0 +1,38 @@
+/* Lumped LuGre friction with the Stribeck effect (tirefriction.lumped), normalized by Fn:
+ *   dz/dt = vr - a*z,  a = theta*sigma0*|vr|/g(vr) + kappa*|r*omega|  [1/s]
+ *   F/Fn  = sigma0*z + sigma1*dz/dt + sigma2*vr
+ * For held inputs a is constant: z(h) = z0*exp(-a*h) + vr*h*phi1(a*h), exactly. */
+#include <math.h>
+
+#include "config.h"
+#include "friction.h"
+#include "numerics.h"
+
+#define P(name) values[VR_##name]
+
+size_t law_state_size(const double *values) { (void)values; return 1; }
+
+size_t law_work_size(const double *values) { (void)values; return 0; }
+
+static double decay_rate(const double *values, double vr) {
+    return bristle_decay_rate(vr, P(sigma0), P(mu_c), P(mu_s), P(v_s), P(alpha), P(theta))
+           + P(kappa) * fabs(P(r) * P(omega));
+}
+
+double law_step(const double *values, double *state, double *work, double h) {
+    double vr = relative_velocity(P(v), P(omega), P(r)), a = decay_rate(values, vr), z = state[0];
+    double p1 = phi1(a * h);
+    double z_mean = z * p1 + vr * h * phi2(a * h);
+    (void)work;
+    state[0] = z * exp(-a * h) + vr * h * p1;
+    /* F/Fn is affine in z for held inputs: its step mean is its value at the mean of z */
+    return P(sigma0) * z_mean + P(sigma1) * (vr - a * z_mean) + P(sigma2) * vr;
+}
+
+void law_friction(const double *values, const double *state, double *work, double *z, double *mu) {
+    double vr = relative_velocity(P(v), P(omega), P(r));
+    double rate = vr - state[0] * decay_rate(values, vr);
+    (void)work;
+    *z = state[0];
+    *mu = P(sigma0) * state[0] + P(sigma1) * rate + P(sigma2) * vr;
+}

@@ -1,0 +1,648 @@
+/* The shared FMI 2.0 Co-Simulation layer of every native tirefriction FMU.
+ *
+ * It owns everything FMI: the call-sequence state machine, argument and value checks, logging
+ * with categories, get/set/serialize of the FMU state.  The model (model.h) only computes.
+ * config.h, generated from tirefriction.interface, declares the variables.
+ *
+ * Statuses: an illegal call or argument returns fmi2Error with a message and changes nothing;
+ * invalid parameters make fmi2ExitInitializationMode return fmi2Error (still in initialization
+ * mode: fix the value and call it again, or reset); a step with an input or tunable parameter
+ * out of its bounds returns fmi2Discard with the state unchanged; a degraded input regime
+ * (Fn < 0) returns fmi2Warning.  Errors are always logged; other messages when logging is on
+ * and their category is enabled.
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+#include "config.h"
+#include "model.h"
+
+static const Variable VARIABLES[N_VARIABLES] = VARIABLE_TABLE;
+
+typedef enum {
+    PHASE_INSTANTIATED = 1 << 0,
+    PHASE_INITIALIZATION = 1 << 1,
+    PHASE_STEP_COMPLETE = 1 << 2,
+    PHASE_TERMINATED = 1 << 3,
+} Phase;
+
+#define ANY_PHASE (PHASE_INSTANTIATED | PHASE_INITIALIZATION | PHASE_STEP_COMPLETE | PHASE_TERMINATED)
+#define INITIALIZED (PHASE_STEP_COMPLETE | PHASE_TERMINATED)
+
+typedef enum {
+    LOG_WARNING, LOG_DISCARD, LOG_ERROR, LOG_FATAL, LOG_ALL, N_LOG_CATEGORIES
+} LogCategory;
+
+static const char *const LOG_CATEGORY_NAMES[N_LOG_CATEGORIES] = {
+    "logStatusWarning", "logStatusDiscard", "logStatusError", "logStatusFatal", "logAll"};
+
+/* Everything that fmi2GetFMUstate saves, in one flat block (also the serialized form). */
+typedef struct {
+    char token[sizeof(INSTANTIATION_TOKEN)];
+    size_t size;  /* bytes of this block */
+    Phase phase;
+    double time, stop_time;
+    int stop_time_defined, warning_active, parameters_changed;
+    double values[N_VARIABLES];
+    size_t state_size;
+    double state[];  /* the model state */
+} Snapshot;
+
+typedef struct {
+    char *name;
+    fmi2CallbackLogger logger;
+    fmi2ComponentEnvironment environment;
+    int logging_on;
+    int categories[N_LOG_CATEGORIES];
+    Phase phase;
+    double time, stop_time;
+    int stop_time_defined, warning_active, parameters_changed;
+    double values[N_VARIABLES];
+    double *state, *work;
+    size_t state_size, work_size;
+} Instance;
+
+const char *format_number(double x, char buffer[32]) {
+    if (isnan(x)) return strcpy(buffer, "nan");
+    for (int digits = 15; digits <= 17; digits++) {
+        snprintf(buffer, 32, "%.*g", digits, x);
+        if (strtod(buffer, NULL) == x) break;
+    }
+    if (isfinite(x) && !strpbrk(buffer, ".e")) strcat(buffer, ".0");  /* like Python's repr */
+    return buffer;
+}
+
+static void log_message(Instance *instance, fmi2Status status, const char *format, ...) {
+    static const LogCategory by_status[] = {LOG_ALL, LOG_WARNING, LOG_DISCARD, LOG_ERROR, LOG_FATAL, LOG_ALL};
+    LogCategory category = by_status[status];
+    char message[1024];
+    va_list arguments;
+    int always = status == fmi2Error || status == fmi2Fatal;
+    if (!instance->logger) return;
+    if (!always && !(instance->logging_on && (instance->categories[category] || instance->categories[LOG_ALL])))
+        return;
+    va_start(arguments, format);
+    vsnprintf(message, sizeof(message), format, arguments);
+    va_end(arguments);
+    instance->logger(instance->environment, instance->name, status, LOG_CATEGORY_NAMES[category], "%s", message);
+}
+
+static const char *phase_name(Phase phase) {
+    switch (phase) {
+    case PHASE_INSTANTIATED: return "instantiated";
+    case PHASE_INITIALIZATION: return "in initialization mode";
+    case PHASE_STEP_COMPLETE: return "initialized";
+    default: return "terminated";
+    }
+}
+
+/* fmi2Error with a message unless the instance is in one of the phases. */
+static int illegal_call(Instance *instance, const char *function, int phases) {
+    if (instance->phase & phases) return 0;
+    log_message(instance, fmi2Error, "%s: illegal call sequence (the instance is %s)", function,
+                phase_name(instance->phase));
+    return 1;
+}
+
+#define BEGIN(function, phases)                                  \
+    Instance *instance = (Instance *)c;                          \
+    if (!instance) return fmi2Error;                             \
+    if (illegal_call(instance, function, phases)) return fmi2Error
+
+/* A message naming the variable and the bound its value breaks, or 0 when it is within them. */
+static int bound_violation(int reference, double value, char *message, size_t size) {
+    const Variable *v = &VARIABLES[reference];
+    char text[32];
+    const char *prefix = v->causality == CAUSALITY_INPUT ? "input " : "";
+    format_number(value, text);
+    if (!isfinite(value)) snprintf(message, size, "%s%s = %s must be finite", prefix, v->name, text);
+    else if (v->has_min && v->min_exclusive && !(value > v->min))
+        snprintf(message, size, "%s%s = %s must be > %g", prefix, v->name, text, v->min);
+    else if (v->has_min && !v->min_exclusive && !(value >= v->min))
+        snprintf(message, size, "%s%s = %s must be >= %g", prefix, v->name, text, v->min);
+    else if (v->has_max && !(value <= v->max))
+        snprintf(message, size, "%s%s = %s must be <= %g", prefix, v->name, text, v->max);
+    else return 0;
+    return 1;
+}
+
+/* Append text to a "; "-separated list of messages. */
+static void append_message(char *message, size_t size, const char *text) {
+    size_t used = strlen(message);
+    snprintf(message + used, size - used, "%s%s", used ? "; " : "", text);
+}
+
+/* Every input and parameter (parameters only when they changed) against its bounds, then the
+ * constraints between parameters: 1 with the messages, or 0 when all hold. */
+static int value_problems(Instance *instance, int parameters_too, char *message, size_t size) {
+    char problem[256];
+    message[0] = '\0';
+    for (int reference = 0; reference < N_VARIABLES; reference++) {
+        Causality causality = VARIABLES[reference].causality;
+        if (causality == CAUSALITY_OUTPUT || (causality == CAUSALITY_PARAMETER && !parameters_too)) continue;
+        if (bound_violation(reference, instance->values[reference], problem, sizeof(problem)))
+            append_message(message, size, problem);
+    }
+    if (!message[0] && parameters_too && model_cross_check(instance->values, problem, sizeof(problem)))
+        append_message(message, size, problem);
+    return message[0] != '\0';
+}
+
+static void free_model_data(Instance *instance) {
+    free(instance->state);
+    free(instance->work);
+    instance->state = instance->work = NULL;
+    instance->state_size = instance->work_size = 0;
+}
+
+/* Model state and scratch sized for the current parameters; 0 when out of memory. */
+static int allocate_model_data(Instance *instance, size_t state_size) {
+    size_t work_size = model_work_size(instance->values);
+    free_model_data(instance);
+    instance->state = calloc(state_size ? state_size : 1, sizeof(double));
+    instance->work = calloc(work_size ? work_size : 1, sizeof(double));
+    if (!instance->state || !instance->work) {
+        free_model_data(instance);
+        return 0;
+    }
+    instance->state_size = state_size;
+    instance->work_size = work_size;
+    return 1;
+}
+
+static void reset_instance(Instance *instance) {
+    free_model_data(instance);
+    instance->phase = PHASE_INSTANTIATED;
+    instance->time = 0.0;
+    instance->stop_time = 0.0;
+    instance->stop_time_defined = 0;
+    instance->warning_active = 0;
+    instance->parameters_changed = 1;
+    for (int reference = 0; reference < N_VARIABLES; reference++)
+        instance->values[reference] = VARIABLES[reference].start;
+}
+
+/* Log the input warning when it first appears; fmi2Warning while it holds. */
+static fmi2Status input_warning(Instance *instance) {
+    char message[256];
+    int active = model_input_warning(instance->values, message, sizeof(message));
+    if (active && !instance->warning_active) log_message(instance, fmi2Warning, "%s", message);
+    instance->warning_active = active;
+    return active ? fmi2Warning : fmi2OK;
+}
+
+/* ---------------------------------------------------------------- inquiry, logging, life cycle */
+
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+
+const char *fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
+                               const fmi2String categories[]) {
+    BEGIN("fmi2SetDebugLogging", ANY_PHASE);
+    if (nCategories > 0 && !categories) {
+        log_message(instance, fmi2Error, "fmi2SetDebugLogging: categories is NULL");
+        return fmi2Error;
+    }
+    for (size_t i = 0; i < nCategories; i++) {
+        int known = 0;
+        for (int k = 0; k < N_LOG_CATEGORIES; k++) known |= categories[i] && !strcmp(categories[i], LOG_CATEGORY_NAMES[k]);
+        if (!known) {
+            log_message(instance, fmi2Error, "fmi2SetDebugLogging: unknown log category '%s'",
+                        categories[i] ? categories[i] : "(null)");
+            return fmi2Error;
+        }
+    }
+    instance->logging_on = loggingOn != fmi2False;
+    for (int k = 0; k < N_LOG_CATEGORIES; k++) {
+        if (nCategories == 0) instance->categories[k] = instance->logging_on;
+        for (size_t i = 0; i < nCategories; i++)
+            if (!strcmp(categories[i], LOG_CATEGORY_NAMES[k])) instance->categories[k] = instance->logging_on;
+    }
+    return fmi2OK;
+}
+
+fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                              fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
+                              fmi2Boolean visible, fmi2Boolean loggingOn) {
+    Instance *instance;
+    fmi2CallbackLogger logger = functions ? functions->logger : NULL;
+    fmi2ComponentEnvironment environment = functions ? functions->componentEnvironment : NULL;
+    const char *problem = NULL;
+    (void)fmuResourceLocation, (void)visible;
+    if (!instanceName || !instanceName[0]) problem = "instanceName is missing";
+    else if (fmuType != fmi2CoSimulation) problem = "this FMU supports Co-Simulation only";
+    else if (!fmuGUID || strcmp(fmuGUID, INSTANTIATION_TOKEN))
+        problem = "fmuGUID does not match the GUID of this FMU's modelDescription.xml";
+    if (problem) {
+        if (logger) logger(environment, instanceName ? instanceName : "?", fmi2Error, "logStatusError",
+                           "fmi2Instantiate: %s", problem);
+        return NULL;
+    }
+    instance = calloc(1, sizeof(Instance));
+    if (!instance || !(instance->name = malloc(strlen(instanceName) + 1))) {
+        free(instance);
+        if (logger) logger(environment, instanceName, fmi2Error, "logStatusError", "fmi2Instantiate: out of memory");
+        return NULL;
+    }
+    strcpy(instance->name, instanceName);
+    instance->logger = logger;
+    instance->environment = environment;
+    instance->logging_on = loggingOn != fmi2False;
+    for (int k = 0; k < N_LOG_CATEGORIES; k++) instance->categories[k] = instance->logging_on;
+    reset_instance(instance);
+    return instance;
+}
+
+void fmi2FreeInstance(fmi2Component c) {
+    Instance *instance = (Instance *)c;
+    if (!instance) return;
+    free_model_data(instance);
+    free(instance->name);
+    free(instance);
+}
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
+    BEGIN("fmi2SetupExperiment", PHASE_INSTANTIATED);
+    (void)toleranceDefined, (void)tolerance;  /* every step is exact: there is no tolerance */
+    if (!isfinite(startTime) || (stopTimeDefined && !(stopTime >= startTime))) {
+        char start[32], stop[32];
+        log_message(instance, fmi2Error, "fmi2SetupExperiment: startTime = %s must be finite and "
+                    "stopTime = %s >= startTime", format_number(startTime, start), format_number(stopTime, stop));
+        return fmi2Error;
+    }
+    instance->time = startTime;
+    instance->stop_time = stopTime;
+    instance->stop_time_defined = stopTimeDefined != fmi2False;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
+    BEGIN("fmi2EnterInitializationMode", PHASE_INSTANTIATED);
+    instance->phase = PHASE_INITIALIZATION;
+    return fmi2OK;
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
+    char message[1024];
+    BEGIN("fmi2ExitInitializationMode", PHASE_INITIALIZATION);
+    if (value_problems(instance, 1, message, sizeof(message))) {
+        log_message(instance, fmi2Error, "initialization failed: %s", message);
+        return fmi2Error;
+    }
+    if (!allocate_model_data(instance, model_state_size(instance->values))) {
+        log_message(instance, fmi2Error, "initialization failed: out of memory");
+        return fmi2Error;
+    }
+    model_initial_state(instance->values, instance->state);
+    model_outputs(instance->values, instance->state, instance->work, instance->time);
+    instance->parameters_changed = 0;
+    instance->phase = PHASE_STEP_COMPLETE;
+    return input_warning(instance);
+}
+
+fmi2Status fmi2Terminate(fmi2Component c) {
+    BEGIN("fmi2Terminate", PHASE_STEP_COMPLETE);
+    instance->phase = PHASE_TERMINATED;
+    return fmi2OK;
+}
+
+fmi2Status fmi2Reset(fmi2Component c) {
+    BEGIN("fmi2Reset", ANY_PHASE);
+    reset_instance(instance);
+    return fmi2OK;
+}
+
+/* ---------------------------------------------------------------- values */
+
+/* fmi2Error unless every value reference is one of this FMU's variables of the given type. */
+static int bad_references(Instance *instance, const char *function, const fmi2ValueReference vr[],
+                          size_t nvr, const void *values, VariableType type) {
+    if (nvr > 0 && (!vr || !values)) {
+        log_message(instance, fmi2Error, "%s: NULL array with nvr = %zu", function, nvr);
+        return 1;
+    }
+    for (size_t i = 0; i < nvr; i++) {
+        if (vr[i] >= N_VARIABLES || VARIABLES[vr[i]].type != type) {
+            log_message(instance, fmi2Error, "%s: value reference %u is not a variable of this type", function, vr[i]);
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static fmi2Status get_values(fmi2Component c, const char *function, const fmi2ValueReference vr[],
+                             size_t nvr, void *out, VariableType type) {
+    BEGIN(function, PHASE_INITIALIZATION | INITIALIZED);
+    if (bad_references(instance, function, vr, nvr, out, type)) return fmi2Error;
+    for (size_t i = 0; i < nvr; i++) {
+        if (type == TYPE_REAL) ((fmi2Real *)out)[i] = instance->values[vr[i]];
+        else ((fmi2Integer *)out)[i] = (fmi2Integer)instance->values[vr[i]];
+    }
+    return fmi2OK;
+}
+
+/* Whether a variable may be set now: inputs and parameters before initialization ends, then
+ * inputs and tunable parameters.  Bounds are checked when they are used (initialization end,
+ * the next step), so that the host can set related values in any order. */
+static int cannot_set(Instance *instance, const char *function, fmi2ValueReference reference, double value) {
+    const Variable *v = &VARIABLES[reference];
+    if (v->causality == CAUSALITY_OUTPUT) {
+        log_message(instance, fmi2Error, "%s: %s is an output and cannot be set", function, v->name);
+        return 1;
+    }
+    if (v->causality == CAUSALITY_PARAMETER && !v->tunable && (instance->phase & INITIALIZED)
+        && value != instance->values[reference]) {
+        char text[32], now[32];
+        log_message(instance, fmi2Error, "%s: %s = %s is fixed: it cannot change after initialization (is %s)",
+                    function, v->name, format_number(value, text), format_number(instance->values[reference], now));
+        return 1;
+    }
+    return 0;
+}
+
+static fmi2Status set_values(fmi2Component c, const char *function, const fmi2ValueReference vr[],
+                             size_t nvr, const void *in, VariableType type) {
+    BEGIN(function, PHASE_INSTANTIATED | PHASE_INITIALIZATION | PHASE_STEP_COMPLETE);
+    if (bad_references(instance, function, vr, nvr, in, type)) return fmi2Error;
+    for (size_t i = 0; i < nvr; i++) {
+        double value = type == TYPE_REAL ? ((const fmi2Real *)in)[i] : (double)((const fmi2Integer *)in)[i];
+        if (cannot_set(instance, function, vr[i], value)) return fmi2Error;
+    }
+    for (size_t i = 0; i < nvr; i++) {
+        instance->values[vr[i]] = type == TYPE_REAL ? ((const fmi2Real *)in)[i] : (double)((const fmi2Integer *)in)[i];
+        instance->parameters_changed |= VARIABLES[vr[i]].causality == CAUSALITY_PARAMETER;
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    return get_values(c, "fmi2GetReal", vr, nvr, value, TYPE_REAL);
+}
+
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
+    return get_values(c, "fmi2GetInteger", vr, nvr, value, TYPE_INTEGER);
+}
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
+    return set_values(c, "fmi2SetReal", vr, nvr, value, TYPE_REAL);
+}
+
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
+    return set_values(c, "fmi2SetInteger", vr, nvr, value, TYPE_INTEGER);
+}
+
+/* No Boolean or String variables: only empty requests are legal. */
+static fmi2Status no_variables(fmi2Component c, const char *function, size_t nvr, int phases) {
+    BEGIN(function, phases);
+    if (nvr == 0) return fmi2OK;
+    log_message(instance, fmi2Error, "%s: this FMU has no variables of this type", function);
+    return fmi2Error;
+}
+
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
+    (void)vr, (void)value;
+    return no_variables(c, "fmi2GetBoolean", nvr, PHASE_INITIALIZATION | INITIALIZED);
+}
+
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
+    (void)vr, (void)value;
+    return no_variables(c, "fmi2GetString", nvr, PHASE_INITIALIZATION | INITIALIZED);
+}
+
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
+    (void)vr, (void)value;
+    return no_variables(c, "fmi2SetBoolean", nvr, PHASE_INSTANTIATED | PHASE_INITIALIZATION | PHASE_STEP_COMPLETE);
+}
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
+    (void)vr, (void)value;
+    return no_variables(c, "fmi2SetString", nvr, PHASE_INSTANTIATED | PHASE_INITIALIZATION | PHASE_STEP_COMPLETE);
+}
+
+/* ---------------------------------------------------------------- FMU state */
+
+static size_t snapshot_bytes(size_t state_size) { return sizeof(Snapshot) + state_size * sizeof(double); }
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
+    Snapshot *snapshot;
+    BEGIN("fmi2GetFMUstate", ANY_PHASE);
+    if (!FMUstate) {
+        log_message(instance, fmi2Error, "fmi2GetFMUstate: FMUstate is NULL");
+        return fmi2Error;
+    }
+    snapshot = realloc(*FMUstate, snapshot_bytes(instance->state_size));  /* reuses a given state */
+    if (!snapshot) {
+        log_message(instance, fmi2Error, "fmi2GetFMUstate: out of memory");
+        return fmi2Error;
+    }
+    memcpy(snapshot->token, INSTANTIATION_TOKEN, sizeof(INSTANTIATION_TOKEN));
+    snapshot->size = snapshot_bytes(instance->state_size);
+    snapshot->phase = instance->phase;
+    snapshot->time = instance->time;
+    snapshot->stop_time = instance->stop_time;
+    snapshot->stop_time_defined = instance->stop_time_defined;
+    snapshot->warning_active = instance->warning_active;
+    snapshot->parameters_changed = instance->parameters_changed;
+    memcpy(snapshot->values, instance->values, sizeof(instance->values));
+    snapshot->state_size = instance->state_size;
+    if (instance->state_size) memcpy(snapshot->state, instance->state, instance->state_size * sizeof(double));
+    *FMUstate = snapshot;
+    return fmi2OK;
+}
+
+/* 0 unless the block is a state of this FMU with consistent sizes. */
+static int valid_snapshot(const Snapshot *snapshot, size_t bytes) {
+    return bytes >= sizeof(Snapshot) && !memcmp(snapshot->token, INSTANTIATION_TOKEN, sizeof(INSTANTIATION_TOKEN))
+           && snapshot->size == bytes && snapshot->state_size <= (bytes - sizeof(Snapshot)) / sizeof(double)
+           && snapshot_bytes(snapshot->state_size) == bytes;
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
+    const Snapshot *snapshot = (const Snapshot *)FMUstate;
+    BEGIN("fmi2SetFMUstate", ANY_PHASE);
+    if (!snapshot || !valid_snapshot(snapshot, snapshot->size)) {
+        log_message(instance, fmi2Error, "fmi2SetFMUstate: not a state of this FMU");
+        return fmi2Error;
+    }
+    memcpy(instance->values, snapshot->values, sizeof(instance->values));
+    if (snapshot->phase & INITIALIZED) {
+        if (!allocate_model_data(instance, snapshot->state_size)) {
+            reset_instance(instance);
+            log_message(instance, fmi2Error, "fmi2SetFMUstate: out of memory; the instance was reset");
+            return fmi2Error;
+        }
+        if (snapshot->state_size) memcpy(instance->state, snapshot->state, snapshot->state_size * sizeof(double));
+    } else {
+        free_model_data(instance);
+    }
+    instance->phase = snapshot->phase;
+    instance->time = snapshot->time;
+    instance->stop_time = snapshot->stop_time;
+    instance->stop_time_defined = snapshot->stop_time_defined;
+    instance->warning_active = snapshot->warning_active;
+    instance->parameters_changed = snapshot->parameters_changed;
+    return fmi2OK;
+}
+
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
+    BEGIN("fmi2FreeFMUstate", ANY_PHASE);
+    if (FMUstate) {
+        free(*FMUstate);
+        *FMUstate = NULL;
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size) {
+    BEGIN("fmi2SerializedFMUstateSize", ANY_PHASE);
+    if (!FMUstate || !size) {
+        log_message(instance, fmi2Error, "fmi2SerializedFMUstateSize: NULL argument");
+        return fmi2Error;
+    }
+    *size = ((const Snapshot *)FMUstate)->size;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[], size_t size) {
+    BEGIN("fmi2SerializeFMUstate", ANY_PHASE);
+    if (!FMUstate || !serializedState || size < ((const Snapshot *)FMUstate)->size) {
+        log_message(instance, fmi2Error, "fmi2SerializeFMUstate: NULL argument or buffer too small");
+        return fmi2Error;
+    }
+    memcpy(serializedState, FMUstate, ((const Snapshot *)FMUstate)->size);
+    return fmi2OK;
+}
+
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
+                                   fmi2FMUstate *FMUstate) {
+    Snapshot *snapshot;
+    BEGIN("fmi2DeSerializeFMUstate", ANY_PHASE);
+    if (!serializedState || !FMUstate || size < sizeof(Snapshot)) {
+        log_message(instance, fmi2Error, "fmi2DeSerializeFMUstate: NULL argument or too few bytes");
+        return fmi2Error;
+    }
+    snapshot = malloc(size);
+    if (!snapshot) {
+        log_message(instance, fmi2Error, "fmi2DeSerializeFMUstate: out of memory");
+        return fmi2Error;
+    }
+    memcpy(snapshot, serializedState, size);  /* copied first: serializedState may be unaligned */
+    if (!valid_snapshot(snapshot, size)) {
+        free(snapshot);
+        log_message(instance, fmi2Error, "fmi2DeSerializeFMUstate: not a serialized state of this FMU "
+                    "(another FMU, version or platform)");
+        return fmi2Error;
+    }
+    free(*FMUstate);
+    *FMUstate = snapshot;
+    return fmi2OK;
+}
+
+/* ---------------------------------------------------------------- stepping */
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
+                      fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
+    double t = currentCommunicationPoint, h = communicationStepSize;
+    char message[1024], text[2][32];
+    BEGIN("fmi2DoStep", PHASE_STEP_COMPLETE);
+    (void)noSetFMUStatePriorToCurrentPoint;
+    if (!(h > 0.0 && isfinite(h))) {
+        log_message(instance, fmi2Error, "fmi2DoStep: communication step size %s must be > 0 and finite",
+                    format_number(h, text[0]));
+        return fmi2Error;
+    }
+    if (!(fabs(t - instance->time) <= 1e-9 * fmax(1.0, fabs(instance->time)))) {
+        log_message(instance, fmi2Error, "fmi2DoStep: currentCommunicationPoint = %s is not the time of "
+                    "the FMU, %s", format_number(t, text[0]), format_number(instance->time, text[1]));
+        return fmi2Error;
+    }
+    if (instance->stop_time_defined && t + h > instance->stop_time * (1 + 1e-12) + 1e-12) {
+        log_message(instance, fmi2Error, "fmi2DoStep: t = %s would pass the stop time %s given to "
+                    "fmi2SetupExperiment", format_number(t + h, text[0]), format_number(instance->stop_time, text[1]));
+        return fmi2Error;
+    }
+    if (value_problems(instance, instance->parameters_changed, message, sizeof(message))) {
+        log_message(instance, fmi2Discard, "step refused at t = %s, state unchanged: %s",
+                    format_number(t, text[0]), message);
+        return fmi2Discard;
+    }
+    instance->parameters_changed = 0;
+    model_step(instance->values, instance->state, instance->work, t, h);
+    instance->time = t + h;
+    return input_warning(instance);
+}
+
+fmi2Status fmi2CancelStep(fmi2Component c) {
+    BEGIN("fmi2CancelStep", PHASE_STEP_COMPLETE);
+    log_message(instance, fmi2Error, "fmi2CancelStep: fmi2DoStep never returns fmi2Pending");
+    return fmi2Error;
+}
+
+/* Status inquiry: only fmi2LastSuccessfulTime is defined (steps never run asynchronously). */
+static fmi2Status no_status(fmi2Component c, const char *function) {
+    BEGIN(function, INITIALIZED);
+    log_message(instance, fmi2Discard, "%s: no such status (steps are never asynchronous)", function);
+    return fmi2Discard;
+}
+
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
+    (void)s, (void)value;
+    return no_status(c, "fmi2GetStatus");
+}
+
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
+    Instance *instance = (Instance *)c;
+    if (instance && s == fmi2LastSuccessfulTime && value && (instance->phase & INITIALIZED)) {
+        *value = instance->time;
+        return fmi2OK;
+    }
+    return no_status(c, "fmi2GetRealStatus");
+}
+
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
+    (void)s, (void)value;
+    return no_status(c, "fmi2GetIntegerStatus");
+}
+
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
+    (void)s, (void)value;
+    return no_status(c, "fmi2GetBooleanStatus");
+}
+
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
+    (void)s, (void)value;
+    return no_status(c, "fmi2GetStringStatus");
+}
+
+/* ---------------------------------------------------------------- capabilities not provided */
+
+static fmi2Status unsupported(fmi2Component c, const char *function) {
+    BEGIN(function, ANY_PHASE);
+    log_message(instance, fmi2Error, "%s: not supported by this FMU (see its modelDescription.xml)", function);
+    return fmi2Error;
+}
+
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,
+                                        const fmi2ValueReference vKnown_ref[], size_t nKnown,
+                                        const fmi2Real dvKnown[], fmi2Real dvUnknown[]) {
+    (void)vUnknown_ref, (void)nUnknown, (void)vKnown_ref, (void)nKnown, (void)dvKnown, (void)dvUnknown;
+    return unsupported(c, "fmi2GetDirectionalDerivative");
+}
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                       const fmi2Integer order[], const fmi2Real value[]) {
+    (void)vr, (void)nvr, (void)order, (void)value;
+    return unsupported(c, "fmi2SetRealInputDerivatives");
+}
+
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                        const fmi2Integer order[], fmi2Real value[]) {
+    (void)vr, (void)nvr, (void)order, (void)value;
+    return unsupported(c, "fmi2GetRealOutputDerivatives");
+}

@@ -1,0 +1,17 @@
+/* A normalized friction law, as each friction model's model.c provides it; friction.c turns it
+ * into the model of a friction FMU (tirefriction.interface.friction_model). */
+#ifndef TIREFRICTION_FRICTION_H
+#define TIREFRICTION_FRICTION_H
+
+#include <stddef.h>
+
+size_t law_state_size(const double *values);
+size_t law_work_size(const double *values);
+
+/* Advance the state over h [s] with v, omega held; returns the mean of F/Fn over the step. */
+double law_step(const double *values, double *state, double *work, double h);
+
+/* The mean bristle deflection z [m] and F/Fn at a state with v, omega applied. */
+void law_friction(const double *values, const double *state, double *work, double *z, double *mu);
+
+#endif

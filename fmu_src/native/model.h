@@ -1,0 +1,49 @@
+/* The interface between the shared FMI 2.0 layer (fmi2_layer.c) and one model.
+ *
+ * Every variable value lives in one array, indexed by value reference (config.h, generated from
+ * tirefriction.interface, names them VR_<name> and describes them in VARIABLES).  A model keeps
+ * its state in `state` and may use `work` as scratch; their sizes depend only on the parameters.
+ */
+#ifndef TIREFRICTION_MODEL_H
+#define TIREFRICTION_MODEL_H
+
+#include <stddef.h>
+
+typedef enum { CAUSALITY_PARAMETER, CAUSALITY_INPUT, CAUSALITY_OUTPUT } Causality;
+typedef enum { TYPE_REAL, TYPE_INTEGER } VariableType;
+
+typedef struct {
+    const char *name;
+    Causality causality;
+    VariableType type;
+    int tunable;        /* parameters: may change after initialization */
+    double start;
+    int has_min, min_exclusive, has_max;
+    double min, max;
+} Variable;
+
+/* Sizes (in doubles) of the model state and scratch for these parameter values. */
+size_t model_state_size(const double *values);
+size_t model_work_size(const double *values);
+
+/* The state at the start of the simulation. */
+void model_initial_state(const double *values, double *state);
+
+/* A violated constraint between parameters (each one already within its bounds): writes a
+ * message and returns 1, else returns 0. */
+int model_cross_check(const double *values, char *message, size_t size);
+
+/* A degraded input regime (e.g. a lifted wheel): writes a warning and returns 1, else 0. */
+int model_input_warning(const double *values, char *message, size_t size);
+
+/* Every output at the current state and inputs, at time t [s] (step means as if h -> 0). */
+void model_outputs(double *values, const double *state, double *work, double t);
+
+/* Advance the state over a step h [s] from t with the inputs held; then write the outputs at
+ * t + h and the step means of the step. */
+void model_step(double *values, double *state, double *work, double t, double h);
+
+/* Number formatting shared by the messages: the shortest text that reads back as x. */
+const char *format_number(double x, char buffer[32]);
+
+#endif

@@ -1,0 +1,21 @@
+/* Elementary functions shared by the friction models (tirefriction.numerics and .kinematics). */
+#ifndef TIREFRICTION_NUMERICS_H
+#define TIREFRICTION_NUMERICS_H
+
+/* (1 - exp(-x))/x for x >= 0, phi1(0) = 1. */
+double phi1(double x);
+/* (x - 1 + exp(-x))/x^2 for x >= 0, phi2(0) = 1/2. */
+double phi2(double x);
+/* phi2(x)/phi1(x): the cell rule that is exact for profiles A + B*exp(-x*s). */
+double exponential_cell_weight(double x);
+/* vr = r*omega - v [m/s] */
+double relative_velocity(double v, double omega, double r);
+/* Braking (|r*omega| <= |v|): (v - r*omega)/v; driving: (r*omega - v)/(r*omega); 0 at standstill. */
+double slip_ratio(double v, double omega, double r);
+/* g(vr) = mu_c + (mu_s - mu_c)*exp(-|vr/v_s|^alpha) */
+double stribeck(double vr, double mu_c, double mu_s, double v_s, double alpha);
+/* theta*sigma0*|vr|/g(vr) [1/s] */
+double bristle_decay_rate(double vr, double sigma0, double mu_c, double mu_s, double v_s,
+                          double alpha, double theta);
+
+#endif
