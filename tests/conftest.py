@@ -8,7 +8,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # build_fmu.py
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # fmu_runner, reference
 
-from build_fmu import build_python_fmus, build_systems  # noqa: E402
+from build_fmu import build_native_fmus, build_python_fmus, build_systems  # noqa: E402
 from tirefriction.system import exit_process  # noqa: E402
 
 _EXIT_STATUS = []
@@ -26,18 +26,29 @@ def pytest_unconfigure(config):
         exit_process(_EXIT_STATUS[-1])
 
 
+BACKENDS = ["python", "native"]
+
+
 @pytest.fixture(scope="session")
 def dist(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("dist")
     build_systems(out, build_python_fmus(out))
+    build_systems(out, build_native_fmus(out), "-native")
     return out
 
 
-@pytest.fixture(scope="session")
-def fmu_paths(dist) -> dict:
-    return {path.stem: path for path in (dist / "python").glob("*.fmu")}
+@pytest.fixture(scope="session", params=BACKENDS)
+def backend(request) -> str:
+    """Every test that uses the FMUs runs with the pythonfmu ones and with the native ones."""
+    return request.param
 
 
 @pytest.fixture(scope="session")
-def ssp_paths(dist) -> dict:
-    return {path.stem.split("-")[1]: path for path in (dist / "ssp").glob("*.ssp")}
+def fmu_paths(dist, backend) -> dict:
+    return {path.stem: path for path in (dist / backend).glob("*.fmu")}
+
+
+@pytest.fixture(scope="session")
+def ssp_paths(dist, backend) -> dict:
+    return {path.stem.split("-")[1]: path for path in (dist / "ssp").glob("*.ssp")
+            if path.stem.endswith("-native") == (backend == "native")}

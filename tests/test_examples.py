@@ -12,8 +12,7 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
                                             ("lumped_lugre.py", "lumped_lugre.png"),
                                             ("steady_state_curves.py", "steady_state_curves.png"),
                                             ("cosim_braking.py", "cosim_braking.png")])
-def test_example_writes_png(fmu_paths, tmp_path, script, figure):
-    fmus = next(iter(fmu_paths.values())).parents[1]
-    subprocess.run([sys.executable, str(EXAMPLES / script), "--fmus", str(fmus), "--out", str(tmp_path)],
+def test_example_writes_png(dist, tmp_path, script, figure):
+    subprocess.run([sys.executable, str(EXAMPLES / script), "--fmus", str(dist), "--out", str(tmp_path)],
                    check=True, capture_output=True, cwd=EXAMPLES)
     assert (tmp_path / figure).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -16,6 +16,8 @@ from tirefriction.kinematics import speeds_from_slip
 
 NAMES = ["Dahl", "LuGreLumped", "LuGreDistributed"]
 STIFF = STIFF_TIRE
+# The status of a call with an illegal argument: fmi2Error, which pythonfmu cannot return
+ILLEGAL_ARGUMENT = {"python": "DISCARD", "native": "ERROR"}
 
 
 def held_inputs(seed, steps, n=30):
@@ -242,21 +244,21 @@ def test_non_finite_input_at_initialization_fails(fmu_paths, name):
     assert any("input v = nan" in message for _, _, message in fmu.log)
 
 
-def test_step_past_stop_time_refused(fmu_paths):
+def test_step_past_stop_time_refused(fmu_paths, backend):
     fmu = FMUInstance(fmu_paths["LuGreLumped"], initialize=False)
     fmu.slave.setupExperiment(startTime=0.0, stopTime=0.01)
     fmu.slave.enterInitializationMode()
     fmu.slave.exitInitializationMode()
     assert fmu.step_status(0.01, v=20.0, omega=60.0, Fn=3000.0) == "OK"
-    assert fmu.step_status(0.01) == "DISCARD"
+    assert fmu.step_status(0.01) == ILLEGAL_ARGUMENT[backend]
     assert any("stop time" in message for _, _, message in fmu.log)
     fmu.free()
 
 
 @pytest.mark.parametrize("h", [0.0, -1e-3, float("nan")])
-def test_bad_step_size_refused(fmu_paths, h):
+def test_bad_step_size_refused(fmu_paths, backend, h):
     fmu = FMUInstance(fmu_paths["LuGreLumped"])
-    assert fmu.step_status(h, v=20.0, omega=60.0, Fn=3000.0) == "DISCARD"
+    assert fmu.step_status(h, v=20.0, omega=60.0, Fn=3000.0) == ILLEGAL_ARGUMENT[backend]
     assert any("step size" in message for _, _, message in fmu.log)
     fmu.free()
 

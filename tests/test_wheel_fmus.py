@@ -30,9 +30,10 @@ def test_one_wheel_refuses_negative_brake_torque(fmu_paths):
 def test_one_wheel_state_round_trip(fmu_paths):
     wheel = FMUInstance(fmu_paths["OneWheel"])
     wheel.step(0.01, F=-1000.0, T_brake=500.0)
-    state = wheel.slave.getFMUstate()
+    state, time = wheel.slave.getFMUstate(), wheel.time
     first = [wheel.step(0.01, F=-1000.0 - k, T_brake=500.0) for k in range(5)]
     wheel.slave.setFMUstate(state)
+    wheel.time = time  # the FMU is back at the saved time
     assert [wheel.step(0.01, F=-1000.0 - k, T_brake=500.0) for k in range(5)] == first
     wheel.slave.freeFMUstate(state)
     wheel.free()
