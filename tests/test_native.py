@@ -1,0 +1,314 @@
+"""The native FMUs without Python: a C host runs them (shared test vectors from the Python models,
+FMI behaviour, a coupled run), under AddressSanitizer/UndefinedBehaviorSanitizer and valgrind;
+`fmpy compile` rebuilds them from their sources; the win64 binaries run under Wine."""
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import read_model_description, simulate_fmu
+
+sys.path.insert(0, str(Path(__file__).resolve().parent / "native_host"))
+import host  # noqa: E402
+from fmu_runner import FMUInstance  # noqa: E402
+
+from tirefriction.cosim import simulate  # noqa: E402
+from tirefriction.interface import MODELS, STIFF_TIRE  # noqa: E402
+from tirefriction.native import SHARED_SOURCES, compile_binary  # noqa: E402
+from tirefriction.system import System  # noqa: E402
+
+FRICTION = ["Dahl", "LuGreLumped", "LuGreDistributed"]
+RELATIVE = 1e-12  # agreement of native and Python on the shared vectors
+
+
+def friction_rows(seed: int, n: int = 40) -> list:
+    """(h, v, omega, Fn): braking, driving, reversals, standstill, locked, lifted, tiny and huge steps."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for _ in range(n):
+        v = rng.uniform(-5.0, 40.0)
+        rows.append((float(rng.choice([1e-6, 1e-3, 1e-2, 0.1, 1.0])), v, (v + rng.uniform(-30.0, 30.0)) / 0.3,
+                     rng.uniform(100.0, 6000.0)))
+    rows[5:5] = [(0.01, 0.0, 0.0, 3000.0), (0.01, 20.0, 0.0, 3000.0), (1e-3, 20.0, 1e-300, 3000.0),
+                 (0.01, 20.0, 60.0, -50.0), (10.0, 15.0, 40.0, 2000.0)]
+    return rows
+
+
+def wheel_rows(seed: int, n: int = 40) -> list:
+    """(h, F, T_drive, T_brake), including brake locks and releases."""
+    rng = np.random.default_rng(seed)
+    return [(float(rng.choice([1e-3, 1e-2, 0.1])), rng.uniform(-3000.0, 1000.0), rng.choice([0.0, 300.0]),
+             rng.choice([0.0, 500.0, 5000.0])) for _ in range(n)]
+
+
+CASES = [("Dahl", {}), ("Dahl", {"beta": 2.5}), ("Dahl", {"beta": 0.4}), ("Dahl", {"sigma0": 181.54, "mu_c": 0.8}),
+         ("LuGreLumped", {}), ("LuGreLumped", STIFF_TIRE), ("LuGreLumped", {"kappa": 2.0}),
+         ("LuGreDistributed", {}), ("LuGreDistributed", {"N": 7}), ("LuGreDistributed", dict(STIFF_TIRE, N=250)),
+         ("OneWheel", {}), ("OneWheel", {"v0": 5.0, "omega0": 0.0}), ("BrakeTorque", {"t_ramp": 0.3})]
+CASE_IDS = [f"{name}-{k}" for k, (name, _) in enumerate(CASES)]
+
+
+def rows_of(name: str, seed: int) -> list:
+    if name in FRICTION:
+        return friction_rows(seed)
+    if name == "OneWheel":
+        return wheel_rows(seed)
+    return [(0.07,)] * 20
+
+
+def python_outputs(name: str, parameters: dict, rows: list) -> np.ndarray:
+    """The Python models' outputs after each held-input step (the reference of the vectors)."""
+    model = MODELS[name]
+    p = dict(model.default_parameters(), **parameters)
+    state, t, outputs = model.initial_state(p), 0.0, []
+    for h, *inputs in rows:
+        held = dict(zip([v.name for v in model.inputs], inputs))
+        state, means = model.step(state, held, t, h, p)
+        t += h
+        result = dict(model.evaluate(state, held, t, p), **means)
+        outputs.append([result[v.name] for v in model.outputs])
+    return np.array(outputs)
+
+
+def vector_script(fmu: tuple, name: str, parameters: dict, rows: list, instances=("a",)) -> host.Script:
+    """Every instance runs the rows, interleaved step by step."""
+    script = host.Script().load(name, *fmu)
+    for instance in instances:
+        script.new(instance, name).initialize(**MODELS[name].own_parameters(parameters))
+    t = 0.0
+    for h, *inputs in rows:
+        for instance in instances:
+            script.use(instance).set(**dict(zip([v.name for v in MODELS[name].inputs], inputs)))
+            script.add("step", repr(t), repr(h), expect=None).outputs()
+        t += h
+    return script
+
+
+def assert_agree(got: np.ndarray, expected: np.ndarray, relative: float = RELATIVE):
+    """Elementwise relative agreement; near a zero crossing relative to the output's scale over the run."""
+    scale = np.max(np.abs(expected), axis=0)
+    assert got.shape == expected.shape
+    error = np.abs(got - expected) / np.maximum(np.abs(expected), scale)
+    error[:, scale == 0.0] = np.abs(got - expected)[:, scale == 0.0]
+    assert np.max(error) <= relative, f"worst relative difference {np.max(error):.3g}"
+
+
+@pytest.fixture(scope="session")
+def unpacked(dist, tmp_path_factory) -> dict:
+    """{name: (linux64 library, guid)} of the built native FMUs."""
+    root = tmp_path_factory.mktemp("native")
+    result = {}
+    for name in MODELS:
+        directory, guid = host.unpack(dist / "native" / f"{name}.fmu", root / name)
+        result[name] = (directory / "binaries" / "linux64" / f"{name}.so", guid)
+    return result
+
+
+@pytest.fixture(scope="session")
+def release_host(tmp_path_factory) -> Path:
+    return host.compile_host(tmp_path_factory.mktemp("host") / "fmi_host")
+
+
+@pytest.fixture(scope="session")
+def sanitized(tmp_path_factory, unpacked) -> tuple:
+    """(host, {name: (library, guid)}) built with AddressSanitizer and UndefinedBehaviorSanitizer."""
+    root = tmp_path_factory.mktemp("sanitized")
+    fmus = {}
+    for name, (library, guid) in unpacked.items():
+        sources = library.parents[2] / "sources"
+        fmus[name] = (compile_binary(sources, root / f"{name}.so", "gcc",
+                                     ("-std=c99", "-O1", "-fPIC", *host.WARNINGS, *host.SANITIZERS)), guid)
+    return host.compile_host(root / "fmi_host", flags=host.SANITIZERS), fmus
+
+
+@pytest.mark.parametrize("name, parameters", CASES, ids=CASE_IDS)
+def test_shared_vectors_native_host_and_python_agree(release_host, unpacked, name, parameters):
+    rows = rows_of(name, CASES.index((name, parameters)))
+    expected = python_outputs(name, parameters, rows)
+    result = host.run(release_host, vector_script(unpacked[name], name, parameters, rows))
+    assert_agree(np.array(host.values(result)), expected)
+
+
+@pytest.mark.parametrize("name, parameters", CASES[::3], ids=CASE_IDS[::3])
+def test_shared_vectors_through_fmpy_native_and_python_fmus(dist, name, parameters):
+    """The same vectors through fmpy: the native FMU against the Python model and the pythonfmu FMU."""
+    rows = rows_of(name, CASES.index((name, parameters)))
+    expected = python_outputs(name, parameters, rows)
+    inputs = [v.name for v in MODELS[name].inputs]
+    outputs = {}
+    for backend in ("native", "python"):
+        fmu = FMUInstance(dist / backend / f"{name}.fmu", instance_name=f"vectors-{backend}",
+                          parameters=MODELS[name].own_parameters(parameters))
+        outputs[backend] = np.array([list(fmu.step(h, **dict(zip(inputs, u))).values()) for h, *u in rows])
+        fmu.free()
+    assert_agree(outputs["native"], expected)
+    assert_agree(outputs["python"], expected, relative=0.0)
+
+
+def behaviour_script(fmu: tuple, name: str) -> host.Script:
+    """Illegal call sequences, bad input, warnings, state, reset, log categories, stop time."""
+    s = host.Script().load(name, *fmu).new("x", name)
+    s.add("step", "0.0", "0.01", expect="error")  # not initialized
+    s.add("exit", expect="error")  # not in initialization mode
+    s.add("setup", "0.0", "1.0").add("enter")
+    s.add("setup", "0.0", expect="error")
+    s.set(sigma0=-1.0).add("exit", expect="error")  # names sigma0 and its bound
+    s.set(sigma0=40.0).add("exit")  # fixed, initialization completes
+    s.set(expect="error", F=1.0)  # an output
+    if name == "LuGreDistributed":
+        s.set(expect="error", N=50)  # fixed after initialization
+    s.set(v=20.0, omega=60.0, Fn=3000.0).add("step", "0.0", "0.01").outputs()
+    s.add("step", "0.5", "0.01", expect="error")  # not the FMU's time
+    s.add("step", "0.01", "-0.01", expect="error")
+    s.set(v=float("nan")).add("step", "0.01", "0.01", expect="discard").outputs()  # unchanged
+    s.set(v=20.0, Fn=-100.0).add("step", "0.01", "0.01").add("status", "warning").outputs()
+    s.set(Fn=3000.0).add("save", 0).add("serialize", 0)
+    for k in range(3):
+        s.add("step", repr(0.02 + 0.01 * k), "0.01").outputs()
+    s.add("restore", 0)
+    for k in range(3):
+        s.add("step", repr(0.02 + 0.01 * k), "0.01").outputs()  # the same three rows again
+    s.add("garbage", 1, expect="error")
+    s.add("logging", 1, "nonsense", expect="error")
+    s.add("logging", 0).add("logging", 1, "logStatusError").set(Fn=-1.0).add("step", "0.05", "0.01").add("status", "warning")
+    s.set(Fn=3000.0).add("step", "0.06", "0.01")
+    s.add("logging", 1, "logStatusWarning").set(Fn=-2.0).add("step", "0.07", "0.01")  # this warning is logged
+    s.set(Fn=3000.0).add("step", "0.08", "0.01").add("step", "0.09", "0.91")
+    s.add("step", "1.0", "0.01", expect="error")  # past the stop time
+    s.add("reset").initialize(stop=1.0).set(v=20.0, omega=60.0, Fn=3000.0).add("step", "0.0", "0.01").outputs()
+    s.add("terminate").add("free")
+    return s
+
+
+def check_behaviour(result, name):
+    rows = host.values(result)
+    assert rows[0] == rows[1]  # the refused step changed nothing
+    assert rows[3:6] == rows[6:9]  # rolled back (through serialization): identical steps
+    assert rows[-1] == rows[0]  # reset: a fresh instance
+    assert rows[2][0] == 0.0  # Fn < 0: F = 0
+    log = "\n".join(host.log_lines(result))
+    for expected in ["fmi2DoStep: illegal call sequence", "initialization failed: sigma0 = -1.0 must be > 0",
+                     "F is an output", "is not the time of the FMU", "step size -0.01 must be > 0",
+                     "input v = nan must be finite", "Fn = -100.0 < 0", "unknown log category 'nonsense'",
+                     "not a serialized state of this FMU", "would pass the stop time"]:
+        assert expected in log, expected
+    assert "Fn = -1.0" not in log and "Fn = -2.0" in log  # only enabled categories
+
+
+@pytest.mark.parametrize("name", FRICTION)
+def test_fmi_behaviour_in_the_c_host(release_host, unpacked, name):
+    check_behaviour(host.run(release_host, behaviour_script(unpacked[name], name)), name)
+
+
+def coupled_script(fmus: dict, friction: str, h: float, steps: int) -> host.Script:
+    """Gauss-Seidel over brake -> wheel -> tire -> wheel, the order of tirefriction.cosim."""
+    s = host.Script()
+    for name in ("BrakeTorque", "OneWheel", friction):
+        s.load(name, *fmus[name])
+    s.new("brake", "BrakeTorque").initialize()
+    s.new("wheel", "OneWheel").initialize()
+    s.new("tire", friction).add("setup", "0.0").add("enter")
+    for variable in ("v", "omega", "Fn"):
+        s.copy("wheel", variable, variable)
+    s.add("exit").use("wheel").copy("brake", "T_brake", "T_brake").copy("tire", "F_mean", "F")
+    for k in range(steps):
+        t = repr(k * h)
+        s.use("brake").add("step", t, repr(h))
+        s.use("wheel").copy("brake", "T_brake", "T_brake").add("step", t, repr(h)).get("v", "omega")
+        s.use("tire")
+        for variable in ("v", "omega", "Fn"):
+            s.copy("wheel", variable, variable)
+        s.add("step", t, repr(h)).use("wheel").copy("tire", "F_mean", "F")
+    return s
+
+
+@pytest.mark.parametrize("friction", FRICTION)
+def test_coupled_run_in_the_c_host_matches_the_python_master(release_host, unpacked, ssp_paths_native, friction):
+    h, steps = 1e-3, 600
+    result = host.run(release_host, coupled_script(unpacked, friction, h, steps))
+    got = np.array(host.values(result, "wheel"))
+    system = System.from_ssp(ssp_paths_native[friction])
+    try:
+        reference = simulate(system, "gauss-seidel", h, steps * h, progress=False)
+    finally:
+        system.free()
+    expected = np.column_stack([reference["wheel.v"][1:], reference["wheel.omega"][1:]])
+    assert_agree(got, expected)
+    assert got[-1, 1] < 0.5 * got[0, 1]  # the wheel has been braked hard: a real coupled run
+
+
+@pytest.fixture(scope="session")
+def ssp_paths_native(dist) -> dict:
+    return {path.stem.split("-")[1]: path for path in (dist / "ssp").glob("*-native.ssp")}
+
+
+@pytest.mark.parametrize("name", FRICTION)
+def test_sanitizers_report_nothing(sanitized, name):
+    sanitized_host, fmus = sanitized
+    environment = host.SANITIZER_ENVIRONMENT
+    check_behaviour(host.run(sanitized_host, behaviour_script(fmus[name], name), environment), name)
+    parameters, rows = {}, friction_rows(7)
+    result = host.run(sanitized_host, vector_script(fmus[name], name, parameters, rows, ("a", "b", "c")), environment)
+    assert_agree(np.array(host.values(result, "b")), python_outputs(name, parameters, rows))
+    host.run(sanitized_host, coupled_script(fmus, name, 1e-3, 200), environment)
+
+
+@pytest.mark.skipif(not shutil.which("valgrind"), reason="valgrind is not installed (apt-get install valgrind)")
+@pytest.mark.parametrize("name", FRICTION)
+def test_valgrind_reports_no_leak_and_no_error(release_host, unpacked, name):
+    valgrind = ("valgrind", "--leak-check=full", "--show-leak-kinds=all", "--errors-for-leak-kinds=all",
+                "--error-exitcode=99", "--quiet")
+    check_behaviour(host.run(release_host, behaviour_script(unpacked[name], name), prefix=valgrind), name)
+    host.run(release_host, coupled_script(unpacked, name, 1e-3, 50), prefix=valgrind)
+
+
+@pytest.mark.skipif(not shutil.which("cmake"), reason="fmpy compile needs cmake")
+def test_fmpy_compile_rebuilds_from_the_sources(dist, tmp_path):
+    from fmpy.build import build_platform_binary
+    original = dist / "native" / "LuGreDistributed.fmu"
+    directory = tmp_path / "unpacked"
+    with zipfile.ZipFile(original) as archive:
+        archive.extractall(directory)
+    shutil.rmtree(directory / "binaries")
+    build_platform_binary(directory)
+    rebuilt = tmp_path / "LuGreDistributed.fmu"
+    with zipfile.ZipFile(rebuilt, "w") as archive:
+        for path in directory.rglob("*"):
+            archive.write(path, path.relative_to(directory).as_posix())
+    start = {"v": 20.0, "omega": 50.0, "Fn": 3000.0}
+    a = simulate_fmu(str(original), stop_time=0.3, output_interval=1e-3, start_values=start)
+    b = simulate_fmu(str(rebuilt), stop_time=0.3, output_interval=1e-3, start_values=start)
+    assert np.max(np.abs(a["F"] - b["F"])) <= RELATIVE * np.max(np.abs(a["F"]))
+
+
+def test_model_descriptions_of_both_backends_declare_the_same_variables(dist):
+    for name in MODELS:
+        native = read_model_description(str(dist / "native" / f"{name}.fmu"))
+        python = read_model_description(str(dist / "python" / f"{name}.fmu"))
+        describe = [lambda v: (v.name, v.valueReference, v.causality, v.variability, v.unit, v.start, v.min, v.max)]
+        assert list(map(describe[0], native.modelVariables)) == list(map(describe[0], python.modelVariables))
+        assert native.coSimulation.needsExecutionTool is False
+        assert native.guid != python.guid
+        sources = native.buildConfigurations[0].sourceFileSets[0].sourceFiles
+        assert {"fmi2_layer.c", "model.c"} <= set(sources) and set(SHARED_SOURCES) - set(sources) == {"model.h"}
+
+
+WINE = shutil.which("wine") or shutil.which("wine64")
+MINGW = shutil.which("x86_64-w64-mingw32-gcc")
+
+
+@pytest.mark.skipif(not (WINE and MINGW), reason="needs wine and mingw-w64 (apt-get install wine64 gcc-mingw-w64-x86-64)")
+def test_win64_binaries_under_wine(dist, tmp_path):
+    windows_host = host.compile_host(tmp_path / "fmi_host.exe", compiler=MINGW)
+    environment = {"WINEPREFIX": str(tmp_path / "wine"), "WINEDEBUG": "-all"}
+    for name in FRICTION:
+        directory, guid = host.unpack(dist / "native" / f"{name}.fmu", tmp_path / name)
+        dll = directory / "binaries" / "win64" / f"{name}.dll"
+        assert dll.exists()
+        rows = friction_rows(3, n=15)
+        script = vector_script(("Z:" + str(dll).replace("/", "\\"), guid), name, {}, rows)
+        result = host.run(windows_host, script, environment, prefix=(WINE,))
+        assert_agree(np.array(host.values(result)), python_outputs(name, {}, rows))
