@@ -148,3 +148,17 @@ def test_bad_system_inputs(ssp_paths, tmp_path):
         System.from_ssp(ssp_paths["Dahl"], {"tire.nope": 1.0})
     with pytest.raises(CosimulationError, match="sigma0 = -1.0 must be > 0"):
         System.from_ssp(ssp_paths["Dahl"], {"tire.sigma0": -1.0})
+
+
+@pytest.mark.parametrize("tire", ["native", "python"])
+def test_mixed_native_and_python_fmus(dist, tmp_path, tire):
+    """A native tire with the pythonfmu wheel and brake, and the other way round, in one system."""
+    from tirefriction.ssp import write_one_wheel_braking
+    wheel = "python" if tire == "native" else "native"
+    fmus = {name: dist / wheel / f"{name}.fmu" for name in ("OneWheel", "BrakeTorque")}
+    fmus["LuGreLumped"] = dist / tire / "LuGreLumped.fmu"
+    ssp = write_one_wheel_braking(tmp_path, fmus, "LuGreLumped", "-mixed")
+    result = run(ssp, "implicit", 0.01)
+    reference = one_wheel_braking("LuGreLumped", 2.0, result["time"])
+    assert np.max(np.abs(result["wheel.v"] - reference["v"])) <= 1e-3 * V0
+    assert np.max(np.abs(result["wheel.omega"] - reference["omega"])) <= 1e-2 * OMEGA0
