@@ -116,17 +116,17 @@ static int illegal_call(Instance *instance, const char *function, int phases) {
 /* A message naming the variable and the bound its value breaks, or 0 when it is within them. */
 static int bound_violation(int reference, double value, char *message, size_t size) {
     const Variable *v = &VARIABLES[reference];
+    const char *bound;
     char text[32];
-    const char *prefix = v->causality == CAUSALITY_INPUT ? "input " : "";
-    format_number(value, text);
-    if (!isfinite(value)) snprintf(message, size, "%s%s = %s must be finite", prefix, v->name, text);
-    else if (v->has_min && v->min_exclusive && !(value > v->min))
-        snprintf(message, size, "%s%s = %s must be > %g", prefix, v->name, text, v->min);
-    else if (v->has_min && !v->min_exclusive && !(value >= v->min))
-        snprintf(message, size, "%s%s = %s must be >= %g", prefix, v->name, text, v->min);
-    else if (v->has_max && !(value <= v->max))
-        snprintf(message, size, "%s%s = %s must be <= %g", prefix, v->name, text, v->max);
+    if (!isfinite(value)) bound = "finite";
+    else if (v->has_min && v->min_exclusive && !(value > v->min)) bound = ">";
+    else if (v->has_min && !v->min_exclusive && !(value >= v->min)) bound = ">=";
+    else if (v->has_max && !(value <= v->max)) bound = "<=";
     else return 0;
+    snprintf(message, size, "%s%s = %s must be %s", v->causality == CAUSALITY_INPUT ? "input " : "", v->name,
+             format_number(value, text), bound);
+    if (strcmp(bound, "finite"))
+        snprintf(message + strlen(message), size - strlen(message), " %g", bound[0] == '<' ? v->max : v->min);
     return 1;
 }
 

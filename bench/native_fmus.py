@@ -1,0 +1,132 @@
+"""Native FMUs against their floor, fmpy and pythonfmu (issue 4), all in the same run.
+
+1. ns per step of each native friction FMU from a C host (fmi2SetReal of v, omega, Fn,
+   fmi2DoStep, fmi2GetReal of F) beside the floor: the same model code called directly, no FMI
+   layer (bench/native_step.c, built with the FMU's own sources).  Medians of alternating runs.
+2. us per step of the same loop through fmpy (FMU2Slave) for the native and the pythonfmu FMUs.
+3. Co-simulation wall time per simulated second of OneWheelBraking (2 s) with native and with
+   pythonfmu FMUs, beside the monolithic solve_ivp reference (Radau, rtol 1e-10).
+Usage: python bench/native_fmus.py [--fmus dist] (builds the FMUs and SSPs if missing)
+"""
+import argparse
+import subprocess
+import sys
+import tempfile
+import time
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+from build_fmu import build_native_fmus, build_python_fmus, build_systems  # noqa: E402
+
+from tirefriction.cosim import simulate  # noqa: E402
+from tirefriction.interface import MODELS  # noqa: E402
+from tirefriction.monolithic import one_wheel_braking  # noqa: E402
+from tirefriction.native import RELEASE_FLAGS, fmi_headers_directory  # noqa: E402
+from tirefriction.system import CALLBACKS, System, exit_process  # noqa: E402
+
+FRICTION = ("Dahl", "LuGreLumped", "LuGreDistributed")
+CASES = (("Dahl", None), ("LuGreLumped", None), ("LuGreDistributed", 10), ("LuGreDistributed", 100))
+STOP = 2.0
+
+
+def c_host_timing(fmu: Path, cells, build: Path) -> tuple:
+    """(floor ns, FMU ns) per step from bench/native_step.c."""
+    from fmpy import read_model_description
+    unpacked = build / f"{fmu.stem}-unpacked"
+    with zipfile.ZipFile(fmu) as archive:
+        archive.extractall(unpacked)
+    sources = unpacked / "sources"
+    program = build / f"native_step_{fmu.stem}"
+    model_sources = [str(p) for p in sorted(sources.glob("*.c")) if p.name != "fmi2_layer.c"]
+    subprocess.run(["gcc", *RELEASE_FLAGS, "-I", str(sources), "-I", str(fmi_headers_directory()),
+                    str(ROOT / "bench" / "native_step.c"), *model_sources, "-o", str(program), "-ldl", "-lm"],
+                   check=True)
+    guid = read_model_description(str(fmu)).guid
+    steps = 20_000 if cells and cells >= 100 else 400_000
+    result = subprocess.run([str(program), str(unpacked / "binaries" / "linux64" / f"{fmu.stem}.so"), guid,
+                             str(steps), "15", str(cells or 0)], check=True, capture_output=True, text=True)
+    floor, native = map(float, result.stdout.split())
+    return floor, native
+
+
+def fmpy_timing(fmu: Path, cells, steps: int) -> float:
+    """us per step through fmpy's FMU2Slave (median of 5 runs)."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    description = read_model_description(str(fmu))
+    references = {v.name: v.valueReference for v in description.modelVariables}
+    slave = FMU2Slave(guid=description.guid, unzipDirectory=extract(str(fmu)),
+                      modelIdentifier=description.coSimulation.modelIdentifier, instanceName=f"bench-{fmu.parent.name}")
+    slave.instantiate(callbacks=CALLBACKS)
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    if cells:
+        slave.setInteger([references["N"]], [cells])
+    slave.exitInitializationMode()
+    inputs = [references["v"], references["omega"], references["Fn"]]
+    force = [references["F"]]
+    t, h, runs = 0.0, 1e-3, []
+    for _ in range(5):
+        start = time.perf_counter()
+        for k in range(steps):
+            slave.setReal(inputs, [20.0 + 0.01 * (k % 7), (20.0 - 0.2 * (k % 11)) / 0.3, 3000.0 + k % 13])
+            slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            slave.getReal(force)
+            t += h
+        runs.append((time.perf_counter() - start) / steps * 1e6)
+    slave.terminate()
+    slave.freeInstance()
+    return float(np.median(runs))
+
+
+def cosim_wall(ssp: Path, master: str, h: float) -> float:
+    system = System.from_ssp(ssp)
+    try:
+        start = time.perf_counter()
+        simulate(system, master, h, STOP)
+        return (time.perf_counter() - start) / STOP
+    finally:
+        system.free()
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--fmus", type=Path, default=ROOT / "dist")
+    args = parser.parse_args()
+    if not (args.fmus / "native").is_dir() or not (args.fmus / "python").is_dir():
+        build_systems(args.fmus, build_python_fmus(args.fmus))
+        build_systems(args.fmus, build_native_fmus(args.fmus), "-native")
+
+    print("ns per step (set v, omega, Fn; doStep; get F), h = 1 ms, braking inputs; medians")
+    print(f"{'FMU':<22} {'floor [ns]':>10} {'C host [ns]':>11} {'ratio':>6} {'fmpy native [us]':>16} "
+          f"{'fmpy pythonfmu [us]':>19} {'pythonfmu/native':>16}")
+    with tempfile.TemporaryDirectory() as build:
+        for name, cells in CASES:
+            label = name + (f" N={cells}" if cells else "")
+            floor, native = c_host_timing(args.fmus / "native" / f"{name}.fmu", cells, Path(build))
+            steps = 300 if cells and cells >= 100 else 3000
+            via_fmpy = fmpy_timing(args.fmus / "native" / f"{name}.fmu", cells, steps)
+            via_pythonfmu = fmpy_timing(args.fmus / "python" / f"{name}.fmu", cells, steps)
+            print(f"{label:<22} {floor:10.0f} {native:11.0f} {native / floor:6.2f} {via_fmpy:16.2f} "
+                  f"{via_pythonfmu:19.1f} {via_pythonfmu / via_fmpy:16.0f}", flush=True)
+
+    print(f"\nOneWheelBraking, {STOP:g} s: wall time [s] per simulated second")
+    print(f"{'friction':<18} {'master':<20} {'native':>8} {'pythonfmu':>10} {'monolithic':>11}")
+    for friction in FRICTION:
+        start = time.perf_counter()
+        one_wheel_braking(friction, STOP, np.round(np.arange(0.0, STOP + 5e-4, 1e-3), 12))
+        monolithic = (time.perf_counter() - start) / STOP
+        for master, h in (("implicit", 1e-2), ("gauss-seidel", 5e-4)):
+            native = cosim_wall(args.fmus / "ssp" / f"OneWheelBraking-{friction}-native.ssp", master, h)
+            python = cosim_wall(args.fmus / "ssp" / f"OneWheelBraking-{friction}.ssp", master, h)
+            print(f"{friction:<18} {master + f' {h * 1e3:g} ms':<20} {native:8.3f} {python:10.3f} {monolithic:11.3f}",
+                  flush=True)
+
+
+if __name__ == "__main__":
+    main()
+    exit_process(0)  # without pythonfmu's library destructors (see tirefriction.system)
