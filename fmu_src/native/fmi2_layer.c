@@ -40,14 +40,19 @@ typedef enum {
 static const char *const LOG_CATEGORY_NAMES[N_LOG_CATEGORIES] = {
     "logStatusWarning", "logStatusDiscard", "logStatusError", "logStatusFatal", "logAll"};
 
-/* Everything that fmi2GetFMUstate saves, in one flat block (also the serialized form). */
+/* Where an instance is: everything fmi2GetFMUstate saves besides the model state. */
 typedef struct {
-    char token[sizeof(INSTANTIATION_TOKEN)];
-    size_t size;  /* bytes of this block */
     Phase phase;
     double time, stop_time;
     int stop_time_defined, warning_active, parameters_changed;
     double values[N_VARIABLES];
+} Progress;
+
+/* A saved FMU state, in one flat block (also the serialized form). */
+typedef struct {
+    char token[sizeof(INSTANTIATION_TOKEN)];
+    size_t size;  /* bytes of this block */
+    Progress run;
     size_t state_size;
     double state[];  /* the model state */
 } Snapshot;
@@ -58,10 +63,7 @@ typedef struct {
     fmi2ComponentEnvironment environment;
     int logging_on;
     int categories[N_LOG_CATEGORIES];
-    Phase phase;
-    double time, stop_time;
-    int stop_time_defined, warning_active, parameters_changed;
-    double values[N_VARIABLES];
+    Progress run;
     double *state, *work;
     size_t state_size, work_size;
 } Instance;
@@ -102,9 +104,9 @@ static const char *phase_name(Phase phase) {
 
 /* fmi2Error with a message unless the instance is in one of the phases. */
 static int illegal_call(Instance *instance, const char *function, int phases) {
-    if (instance->phase & phases) return 0;
+    if (instance->run.phase & phases) return 0;
     log_message(instance, fmi2Error, "%s: illegal call sequence (the instance is %s)", function,
-                phase_name(instance->phase));
+                phase_name(instance->run.phase));
     return 1;
 }
 
@@ -144,11 +146,13 @@ static int value_problems(Instance *instance, int parameters_too, char *message,
     for (int reference = 0; reference < N_VARIABLES; reference++) {
         Causality causality = VARIABLES[reference].causality;
         if (causality == CAUSALITY_OUTPUT || (causality == CAUSALITY_PARAMETER && !parameters_too)) continue;
-        if (bound_violation(reference, instance->values[reference], problem, sizeof(problem)))
+        if (bound_violation(reference, instance->run.values[reference], problem, sizeof(problem)))
             append_message(message, size, problem);
     }
-    if (!message[0] && parameters_too && model_cross_check(instance->values, problem, sizeof(problem)))
+#if MODEL_CROSS_CHECKS
+    if (!message[0] && parameters_too && model_cross_check(instance->run.values, problem, sizeof(problem)))
         append_message(message, size, problem);
+#endif
     return message[0] != '\0';
 }
 
@@ -159,9 +163,9 @@ static void free_model_data(Instance *instance) {
     instance->state_size = instance->work_size = 0;
 }
 
-/* Model state and scratch sized for the current parameters; 0 when out of memory. */
-static int allocate_model_data(Instance *instance, size_t state_size) {
-    size_t work_size = model_work_size(instance->values);
+/* Model state and scratch sized for these parameter values; 0 when out of memory. */
+static int allocate_model_data(Instance *instance, const double *values) {
+    size_t state_size = model_state_size(values), work_size = model_work_size(values);
     free_model_data(instance);
     instance->state = calloc(state_size ? state_size : 1, sizeof(double));
     instance->work = calloc(work_size ? work_size : 1, sizeof(double));
@@ -176,23 +180,28 @@ static int allocate_model_data(Instance *instance, size_t state_size) {
 
 static void reset_instance(Instance *instance) {
     free_model_data(instance);
-    instance->phase = PHASE_INSTANTIATED;
-    instance->time = 0.0;
-    instance->stop_time = 0.0;
-    instance->stop_time_defined = 0;
-    instance->warning_active = 0;
-    instance->parameters_changed = 1;
+    instance->run.phase = PHASE_INSTANTIATED;
+    instance->run.time = 0.0;
+    instance->run.stop_time = 0.0;
+    instance->run.stop_time_defined = 0;
+    instance->run.warning_active = 0;
+    instance->run.parameters_changed = 1;
     for (int reference = 0; reference < N_VARIABLES; reference++)
-        instance->values[reference] = VARIABLES[reference].start;
+        instance->run.values[reference] = VARIABLES[reference].start;
 }
 
 /* Log the input warning when it first appears; fmi2Warning while it holds. */
 static fmi2Status input_warning(Instance *instance) {
+#if MODEL_INPUT_WARNING
     char message[256];
-    int active = model_input_warning(instance->values, message, sizeof(message));
-    if (active && !instance->warning_active) log_message(instance, fmi2Warning, "%s", message);
-    instance->warning_active = active;
+    int active = model_input_warning(instance->run.values, message, sizeof(message));
+    if (active && !instance->run.warning_active) log_message(instance, fmi2Warning, "%s", message);
+    instance->run.warning_active = active;
     return active ? fmi2Warning : fmi2OK;
+#else
+    (void)instance;
+    return fmi2OK;
+#endif
 }
 
 /* ---------------------------------------------------------------- inquiry, logging, life cycle */
@@ -276,15 +285,15 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
                     "stopTime = %s >= startTime", format_number(startTime, start), format_number(stopTime, stop));
         return fmi2Error;
     }
-    instance->time = startTime;
-    instance->stop_time = stopTime;
-    instance->stop_time_defined = stopTimeDefined != fmi2False;
+    instance->run.time = startTime;
+    instance->run.stop_time = stopTime;
+    instance->run.stop_time_defined = stopTimeDefined != fmi2False;
     return fmi2OK;
 }
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
     BEGIN("fmi2EnterInitializationMode", PHASE_INSTANTIATED);
-    instance->phase = PHASE_INITIALIZATION;
+    instance->run.phase = PHASE_INITIALIZATION;
     return fmi2OK;
 }
 
@@ -295,20 +304,20 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
         log_message(instance, fmi2Error, "initialization failed: %s", message);
         return fmi2Error;
     }
-    if (!allocate_model_data(instance, model_state_size(instance->values))) {
+    if (!allocate_model_data(instance, instance->run.values)) {
         log_message(instance, fmi2Error, "initialization failed: out of memory");
         return fmi2Error;
     }
-    model_initial_state(instance->values, instance->state);
-    model_outputs(instance->values, instance->state, instance->work, instance->time);
-    instance->parameters_changed = 0;
-    instance->phase = PHASE_STEP_COMPLETE;
+    model_initial_state(instance->run.values, instance->state);
+    model_outputs(instance->run.values, instance->state, instance->work, instance->run.time);
+    instance->run.parameters_changed = 0;
+    instance->run.phase = PHASE_STEP_COMPLETE;
     return input_warning(instance);
 }
 
 fmi2Status fmi2Terminate(fmi2Component c) {
     BEGIN("fmi2Terminate", PHASE_STEP_COMPLETE);
-    instance->phase = PHASE_TERMINATED;
+    instance->run.phase = PHASE_TERMINATED;
     return fmi2OK;
 }
 
@@ -341,8 +350,8 @@ static fmi2Status get_values(fmi2Component c, const char *function, const fmi2Va
     BEGIN(function, PHASE_INITIALIZATION | INITIALIZED);
     if (bad_references(instance, function, vr, nvr, out, type)) return fmi2Error;
     for (size_t i = 0; i < nvr; i++) {
-        if (type == TYPE_REAL) ((fmi2Real *)out)[i] = instance->values[vr[i]];
-        else ((fmi2Integer *)out)[i] = (fmi2Integer)instance->values[vr[i]];
+        if (type == TYPE_REAL) ((fmi2Real *)out)[i] = instance->run.values[vr[i]];
+        else ((fmi2Integer *)out)[i] = (fmi2Integer)instance->run.values[vr[i]];
     }
     return fmi2OK;
 }
@@ -356,11 +365,11 @@ static int cannot_set(Instance *instance, const char *function, fmi2ValueReferen
         log_message(instance, fmi2Error, "%s: %s is an output and cannot be set", function, v->name);
         return 1;
     }
-    if (v->causality == CAUSALITY_PARAMETER && !v->tunable && (instance->phase & INITIALIZED)
-        && value != instance->values[reference]) {
+    if (v->causality == CAUSALITY_PARAMETER && !v->tunable && (instance->run.phase & INITIALIZED)
+        && value != instance->run.values[reference]) {
         char text[32], now[32];
         log_message(instance, fmi2Error, "%s: %s = %s is fixed: it cannot change after initialization (is %s)",
-                    function, v->name, format_number(value, text), format_number(instance->values[reference], now));
+                    function, v->name, format_number(value, text), format_number(instance->run.values[reference], now));
         return 1;
     }
     return 0;
@@ -375,8 +384,8 @@ static fmi2Status set_values(fmi2Component c, const char *function, const fmi2Va
         if (cannot_set(instance, function, vr[i], value)) return fmi2Error;
     }
     for (size_t i = 0; i < nvr; i++) {
-        instance->values[vr[i]] = type == TYPE_REAL ? ((const fmi2Real *)in)[i] : (double)((const fmi2Integer *)in)[i];
-        instance->parameters_changed |= VARIABLES[vr[i]].causality == CAUSALITY_PARAMETER;
+        instance->run.values[vr[i]] = type == TYPE_REAL ? ((const fmi2Real *)in)[i] : (double)((const fmi2Integer *)in)[i];
+        instance->run.parameters_changed |= VARIABLES[vr[i]].causality == CAUSALITY_PARAMETER;
     }
     return fmi2OK;
 }
@@ -443,24 +452,27 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     }
     memcpy(snapshot->token, INSTANTIATION_TOKEN, sizeof(INSTANTIATION_TOKEN));
     snapshot->size = snapshot_bytes(instance->state_size);
-    snapshot->phase = instance->phase;
-    snapshot->time = instance->time;
-    snapshot->stop_time = instance->stop_time;
-    snapshot->stop_time_defined = instance->stop_time_defined;
-    snapshot->warning_active = instance->warning_active;
-    snapshot->parameters_changed = instance->parameters_changed;
-    memcpy(snapshot->values, instance->values, sizeof(instance->values));
+    snapshot->run = instance->run;
     snapshot->state_size = instance->state_size;
     if (instance->state_size) memcpy(snapshot->state, instance->state, instance->state_size * sizeof(double));
     *FMUstate = snapshot;
     return fmi2OK;
 }
 
-/* 0 unless the block is a state of this FMU with consistent sizes. */
+/* 0 unless the block is a state of this FMU with consistent sizes: its fixed parameters
+ * (which size the model state) within their bounds, its model state of the size they give. */
 static int valid_snapshot(const Snapshot *snapshot, size_t bytes) {
-    return bytes >= sizeof(Snapshot) && !memcmp(snapshot->token, INSTANTIATION_TOKEN, sizeof(INSTANTIATION_TOKEN))
-           && snapshot->size == bytes && snapshot->state_size <= (bytes - sizeof(Snapshot)) / sizeof(double)
-           && snapshot_bytes(snapshot->state_size) == bytes;
+    char unused[8];
+    if (bytes < sizeof(Snapshot) || memcmp(snapshot->token, INSTANTIATION_TOKEN, sizeof(INSTANTIATION_TOKEN))
+        || snapshot->size != bytes || snapshot->state_size > (bytes - sizeof(Snapshot)) / sizeof(double)
+        || snapshot_bytes(snapshot->state_size) != bytes)
+        return 0;
+    if (!(snapshot->run.phase & INITIALIZED)) return snapshot->state_size == 0;
+    for (int reference = 0; reference < N_VARIABLES; reference++)
+        if (VARIABLES[reference].causality == CAUSALITY_PARAMETER && !VARIABLES[reference].tunable
+            && bound_violation(reference, snapshot->run.values[reference], unused, sizeof(unused)))
+            return 0;
+    return snapshot->state_size == model_state_size(snapshot->run.values);
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
@@ -470,9 +482,8 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
         log_message(instance, fmi2Error, "fmi2SetFMUstate: not a state of this FMU");
         return fmi2Error;
     }
-    memcpy(instance->values, snapshot->values, sizeof(instance->values));
-    if (snapshot->phase & INITIALIZED) {
-        if (!allocate_model_data(instance, snapshot->state_size)) {
+    if (snapshot->run.phase & INITIALIZED) {
+        if (!allocate_model_data(instance, snapshot->run.values)) {
             reset_instance(instance);
             log_message(instance, fmi2Error, "fmi2SetFMUstate: out of memory; the instance was reset");
             return fmi2Error;
@@ -481,12 +492,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
     } else {
         free_model_data(instance);
     }
-    instance->phase = snapshot->phase;
-    instance->time = snapshot->time;
-    instance->stop_time = snapshot->stop_time;
-    instance->stop_time_defined = snapshot->stop_time_defined;
-    instance->warning_active = snapshot->warning_active;
-    instance->parameters_changed = snapshot->parameters_changed;
+    instance->run = snapshot->run;
     return fmi2OK;
 }
 
@@ -557,24 +563,24 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
                     format_number(h, text[0]));
         return fmi2Error;
     }
-    if (!(fabs(t - instance->time) <= 1e-9 * fmax(1.0, fabs(instance->time)))) {
+    if (!(fabs(t - instance->run.time) <= 1e-9 * fmax(1.0, fabs(instance->run.time)))) {
         log_message(instance, fmi2Error, "fmi2DoStep: currentCommunicationPoint = %s is not the time of "
-                    "the FMU, %s", format_number(t, text[0]), format_number(instance->time, text[1]));
+                    "the FMU, %s", format_number(t, text[0]), format_number(instance->run.time, text[1]));
         return fmi2Error;
     }
-    if (instance->stop_time_defined && t + h > instance->stop_time * (1 + 1e-12) + 1e-12) {
+    if (instance->run.stop_time_defined && t + h > instance->run.stop_time * (1 + 1e-12) + 1e-12) {
         log_message(instance, fmi2Error, "fmi2DoStep: t = %s would pass the stop time %s given to "
-                    "fmi2SetupExperiment", format_number(t + h, text[0]), format_number(instance->stop_time, text[1]));
+                    "fmi2SetupExperiment", format_number(t + h, text[0]), format_number(instance->run.stop_time, text[1]));
         return fmi2Error;
     }
-    if (value_problems(instance, instance->parameters_changed, message, sizeof(message))) {
+    if (value_problems(instance, instance->run.parameters_changed, message, sizeof(message))) {
         log_message(instance, fmi2Discard, "step refused at t = %s, state unchanged: %s",
                     format_number(t, text[0]), message);
         return fmi2Discard;
     }
-    instance->parameters_changed = 0;
-    model_step(instance->values, instance->state, instance->work, t, h);
-    instance->time = t + h;
+    instance->run.parameters_changed = 0;
+    model_step(instance->run.values, instance->state, instance->work, t, h);
+    instance->run.time = t + h;
     return input_warning(instance);
 }
 
@@ -598,8 +604,8 @@ fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *va
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
     Instance *instance = (Instance *)c;
-    if (instance && s == fmi2LastSuccessfulTime && value && (instance->phase & INITIALIZED)) {
-        *value = instance->time;
+    if (instance && s == fmi2LastSuccessfulTime && value && (instance->run.phase & INITIALIZED)) {
+        *value = instance->run.time;
         return fmi2OK;
     }
     return no_status(c, "fmi2GetRealStatus");

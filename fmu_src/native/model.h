@@ -29,11 +29,12 @@ size_t model_work_size(const double *values);
 /* The state at the start of the simulation. */
 void model_initial_state(const double *values, double *state);
 
-/* A violated constraint between parameters (each one already within its bounds): writes a
- * message and returns 1, else returns 0. */
+/* Only where config.h sets MODEL_CROSS_CHECKS: a violated constraint between parameters (each
+ * one already within its bounds) writes a message and returns 1, else 0. */
 int model_cross_check(const double *values, char *message, size_t size);
 
-/* A degraded input regime (e.g. a lifted wheel): writes a warning and returns 1, else 0. */
+/* Only where config.h sets MODEL_INPUT_WARNING: a degraded input regime (e.g. a lifted wheel)
+ * writes a warning and returns 1, else 0. */
 int model_input_warning(const double *values, char *message, size_t size);
 
 /* Every output at the current state and inputs, at time t [s] (step means as if h -> 0). */

@@ -127,6 +127,14 @@ class FMUModel:
     def variables(self) -> tuple:
         return self.inputs + self.outputs + self.parameters
 
+    @property
+    def has_cross_checks(self) -> bool:
+        return self.cross_checks is not _no_checks
+
+    @property
+    def has_input_warning(self) -> bool:
+        return self.input_warning is not _no_warning
+
     def default_parameters(self) -> dict:
         return {p.name: (int(p.start) if p.type == "Integer" else p.start) for p in self.parameters}
 

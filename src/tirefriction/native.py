@@ -44,7 +44,10 @@ def config_header(model: FMUModel, guid: str) -> str:
              "#ifndef TIREFRICTION_CONFIG_H", "#define TIREFRICTION_CONFIG_H", "",
              '#include "model.h"', "",
              f'#define INSTANTIATION_TOKEN "{guid}"',
-             f"#define N_VARIABLES {len(model.variables)}", ""]
+             f"#define N_VARIABLES {len(model.variables)}",
+             f"#define MODEL_CROSS_CHECKS {int(model.has_cross_checks)}  /* model.c has model_cross_check */",
+             f"#define MODEL_INPUT_WARNING {int(model.has_input_warning)}  /* model.c has model_input_warning */",
+             ""]
     rows = []
     for reference, v in enumerate(model.variables):
         lines.append(f"#define VR_{v.name} {reference}")

@@ -11,16 +11,6 @@ size_t model_work_size(const double *values) { (void)values; return 0; }
 
 void model_initial_state(const double *values, double *state) { (void)values, (void)state; }
 
-int model_cross_check(const double *values, char *message, size_t size) {
-    (void)values, (void)message, (void)size;
-    return 0;
-}
-
-int model_input_warning(const double *values, char *message, size_t size) {
-    (void)values, (void)message, (void)size;
-    return 0;
-}
-
 void model_outputs(double *values, const double *state, double *work, double t) {
     (void)state, (void)work;
     if (t <= P(t_start)) values[VR_T_brake] = 0.0;

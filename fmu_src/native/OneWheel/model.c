@@ -19,16 +19,6 @@ void model_initial_state(const double *values, double *state) {
     state[1] = P(omega0);
 }
 
-int model_cross_check(const double *values, char *message, size_t size) {
-    (void)values, (void)message, (void)size;
-    return 0;
-}
-
-int model_input_warning(const double *values, char *message, size_t size) {
-    (void)values, (void)message, (void)size;
-    return 0;
-}
-
 void model_outputs(double *values, const double *state, double *work, double t) {
     (void)work, (void)t;
     values[VR_v] = state[0];
