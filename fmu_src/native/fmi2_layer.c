@@ -115,16 +115,21 @@ static int illegal_call(Instance *instance, const char *function, int phases) {
     if (!instance) return fmi2Error;                             \
     if (illegal_call(instance, function, phases)) return fmi2Error
 
+/* Whether a value is finite and within the bounds of its variable. */
+static int within_bounds(const Variable *v, double value) {
+    return isfinite(value) && !(v->has_min && (v->min_exclusive ? !(value > v->min) : !(value >= v->min)))
+           && !(v->has_max && !(value <= v->max));
+}
+
 /* A message naming the variable and the bound its value breaks, or 0 when it is within them. */
 static int bound_violation(int reference, double value, char *message, size_t size) {
     const Variable *v = &VARIABLES[reference];
     const char *bound;
     char text[32];
+    if (within_bounds(v, value)) return 0;
     if (!isfinite(value)) bound = "finite";
-    else if (v->has_min && v->min_exclusive && !(value > v->min)) bound = ">";
-    else if (v->has_min && !v->min_exclusive && !(value >= v->min)) bound = ">=";
-    else if (v->has_max && !(value <= v->max)) bound = "<=";
-    else return 0;
+    else if (v->has_min && !(v->min_exclusive ? value > v->min : value >= v->min)) bound = v->min_exclusive ? ">" : ">=";
+    else bound = "<=";
     snprintf(message, size, "%s%s = %s must be %s", v->causality == CAUSALITY_INPUT ? "input " : "", v->name,
              format_number(value, text), bound);
     if (strcmp(bound, "finite"))
@@ -138,22 +143,35 @@ static void append_message(char *message, size_t size, const char *text) {
     snprintf(message + used, size - used, "%s%s", used ? "; " : "", text);
 }
 
-/* Every input and parameter (parameters only when they changed) against its bounds, then the
- * constraints between parameters: 1 with the messages, or 0 when all hold. */
-static int value_problems(Instance *instance, int parameters_too, char *message, size_t size) {
+/* The messages of every value out of its bounds among the first `end` variables, then of the
+ * constraints between parameters (when they are checked); 1 if there is any. */
+static int describe_problems(Instance *instance, int end, int cross_checks, char *message, size_t size) {
     char problem[256];
     message[0] = '\0';
-    for (int reference = 0; reference < N_VARIABLES; reference++) {
-        Causality causality = VARIABLES[reference].causality;
-        if (causality == CAUSALITY_OUTPUT || (causality == CAUSALITY_PARAMETER && !parameters_too)) continue;
+    for (int reference = 0; reference < end; reference++) {
+        if (VARIABLES[reference].causality == CAUSALITY_OUTPUT) continue;
         if (bound_violation(reference, instance->run.values[reference], problem, sizeof(problem)))
             append_message(message, size, problem);
     }
 #if MODEL_CROSS_CHECKS
-    if (!message[0] && parameters_too && model_cross_check(instance->run.values, problem, sizeof(problem)))
+    if (!message[0] && cross_checks && model_cross_check(instance->run.values, problem, sizeof(problem)))
         append_message(message, size, problem);
+#else
+    (void)cross_checks;
 #endif
     return message[0] != '\0';
+}
+
+/* Every input and parameter (parameters only when they changed) against its bounds, then the
+ * constraints between parameters: 1 with the messages, or 0 when all hold. */
+static int value_problems(Instance *instance, int parameters_too, char *message, size_t size) {
+    const int end = parameters_too ? N_VARIABLES : N_INPUTS;
+    int all_within = 1;
+    for (int reference = 0; reference < end; reference++)  /* the fast path of every step */
+        all_within &= VARIABLES[reference].causality == CAUSALITY_OUTPUT
+                      || within_bounds(&VARIABLES[reference], instance->run.values[reference]);
+    if (all_within && !(parameters_too && MODEL_CROSS_CHECKS)) return 0;
+    return describe_problems(instance, end, parameters_too, message, size);
 }
 
 static void free_model_data(Instance *instance) {
@@ -361,6 +379,7 @@ static fmi2Status get_values(fmi2Component c, const char *function, const fmi2Va
  * the next step), so that the host can set related values in any order. */
 static int cannot_set(Instance *instance, const char *function, fmi2ValueReference reference, double value) {
     const Variable *v = &VARIABLES[reference];
+    if (v->causality == CAUSALITY_INPUT) return 0;
     if (v->causality == CAUSALITY_OUTPUT) {
         log_message(instance, fmi2Error, "%s: %s is an output and cannot be set", function, v->name);
         return 1;

@@ -45,6 +45,7 @@ def config_header(model: FMUModel, guid: str) -> str:
              '#include "model.h"', "",
              f'#define INSTANTIATION_TOKEN "{guid}"',
              f"#define N_VARIABLES {len(model.variables)}",
+             f"#define N_INPUTS {len(model.inputs)}  /* the inputs come first */",
              f"#define MODEL_CROSS_CHECKS {int(model.has_cross_checks)}  /* model.c has model_cross_check */",
              f"#define MODEL_INPUT_WARNING {int(model.has_input_warning)}  /* model.c has model_input_warning */",
              ""]
