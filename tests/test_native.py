@@ -88,11 +88,12 @@ def vector_script(fmu: tuple, name: str, parameters: dict, rows: list, instances
 
 
 def assert_agree(got: np.ndarray, expected: np.ndarray, relative: float = RELATIVE):
-    """Elementwise relative agreement; near a zero crossing relative to the output's scale over the run."""
+    """Elementwise relative agreement; where an output crosses zero, relative to 1e-6 of its
+    largest value over the run (an output that is 0 throughout must be 0)."""
     scale = np.max(np.abs(expected), axis=0)
     assert got.shape == expected.shape
-    error = np.abs(got - expected) / np.maximum(np.abs(expected), scale)
-    error[:, scale == 0.0] = np.abs(got - expected)[:, scale == 0.0]
+    floor = np.where(scale > 0.0, 1e-6 * scale, 1.0)
+    error = np.abs(got - expected) / np.maximum(np.abs(expected), floor)
     assert np.max(error) <= relative, f"worst relative difference {np.max(error):.3g}"
 
 
@@ -173,7 +174,7 @@ def behaviour_script(fmu: tuple, name: str) -> host.Script:
         s.add("step", repr(0.02 + 0.01 * k), "0.01").outputs()  # the same three rows again
     s.add("garbage", 1, expect="error")
     s.add("logging", 1, "nonsense", expect="error")
-    s.add("logging", 0).add("logging", 1, "logStatusError").set(Fn=-1.0).add("step", "0.05", "0.01").add("status", "warning")
+    s.add("logging", 1, "logStatusError").set(Fn=-1.0).add("step", "0.05", "0.01").add("status", "warning")
     s.set(Fn=3000.0).add("step", "0.06", "0.01")
     s.add("logging", 1, "logStatusWarning").set(Fn=-2.0).add("step", "0.07", "0.01")  # this warning is logged
     s.set(Fn=3000.0).add("step", "0.08", "0.01").add("step", "0.09", "0.91")
@@ -312,3 +313,19 @@ def test_win64_binaries_under_wine(dist, tmp_path):
         script = vector_script(("Z:" + str(dll).replace("/", "\\"), guid), name, {}, rows)
         result = host.run(windows_host, script, environment, prefix=(WINE,))
         assert_agree(np.array(host.values(result)), python_outputs(name, {}, rows))
+
+
+def test_outputs_in_initialization_mode_and_fmpy_stops_at_a_refused_input(dist):
+    """Outputs read in initialization mode are those of the initial state; after a refused step
+    fmi2Terminated tells fmpy to stop at the last successful time."""
+    wheel = FMUInstance(dist / "native" / "OneWheel.fmu", initialize=False)
+    wheel.slave.setupExperiment(startTime=0.0)
+    wheel.slave.enterInitializationMode()
+    wheel.set(v0=12.0, omega0=40.0)
+    assert wheel.get("v", "omega", "Fn") == [12.0, 40.0, 350.0 * 9.81]
+    wheel.slave.exitInitializationMode()
+    wheel.free()
+    inputs = np.array([(0.0, 20.0), (0.5, 20.0), (0.5, 2000.0), (1.0, 2000.0)], dtype=[("time", float), ("v", float)])
+    result = simulate_fmu(str(dist / "native" / "LuGreLumped.fmu"), stop_time=1.0, output_interval=1e-2,
+                          input=inputs, start_values={"omega": 60.0, "Fn": 3000.0})
+    assert result["time"][-1] == pytest.approx(0.5, abs=0.011)

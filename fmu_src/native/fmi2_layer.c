@@ -44,7 +44,7 @@ static const char *const LOG_CATEGORY_NAMES[N_LOG_CATEGORIES] = {
 typedef struct {
     Phase phase;
     double time, stop_time;
-    int stop_time_defined, warning_active, parameters_changed;
+    int stop_time_defined, warning_active, parameters_changed, last_step_discarded;
     double values[N_VARIABLES];
 } Progress;
 
@@ -244,9 +244,10 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nC
             return fmi2Error;
         }
     }
+    /* on: the given categories only (all when none is given); off: none */
     instance->logging_on = loggingOn != fmi2False;
     for (int k = 0; k < N_LOG_CATEGORIES; k++) {
-        if (nCategories == 0) instance->categories[k] = instance->logging_on;
+        instance->categories[k] = instance->logging_on && nCategories == 0;
         for (size_t i = 0; i < nCategories; i++)
             if (!strcmp(categories[i], LOG_CATEGORY_NAMES[k])) instance->categories[k] = instance->logging_on;
     }
@@ -365,8 +366,16 @@ static int bad_references(Instance *instance, const char *function, const fmi2Va
 
 static fmi2Status get_values(fmi2Component c, const char *function, const fmi2ValueReference vr[],
                              size_t nvr, void *out, VariableType type) {
+    char unused[1024];
     BEGIN(function, PHASE_INITIALIZATION | INITIALIZED);
     if (bad_references(instance, function, vr, nvr, out, type)) return fmi2Error;
+    /* initialization mode: the outputs at the initial state of the values set so far (start
+     * values of the outputs while some value is out of its bounds) */
+    if (instance->run.phase == PHASE_INITIALIZATION && !value_problems(instance, 1, unused, sizeof(unused))
+        && allocate_model_data(instance, instance->run.values)) {
+        model_initial_state(instance->run.values, instance->state);
+        model_outputs(instance->run.values, instance->state, instance->work, instance->run.time);
+    }
     for (size_t i = 0; i < nvr; i++) {
         if (type == TYPE_REAL) ((fmi2Real *)out)[i] = instance->run.values[vr[i]];
         else ((fmi2Integer *)out)[i] = (fmi2Integer)instance->run.values[vr[i]];
@@ -469,6 +478,7 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
         log_message(instance, fmi2Error, "fmi2GetFMUstate: out of memory");
         return fmi2Error;
     }
+    memset(snapshot, 0, snapshot_bytes(instance->state_size));  /* no stale bytes in the padding */
     memcpy(snapshot->token, INSTANTIATION_TOKEN, sizeof(INSTANTIATION_TOKEN));
     snapshot->size = snapshot_bytes(instance->state_size);
     snapshot->run = instance->run;
@@ -486,6 +496,10 @@ static int valid_snapshot(const Snapshot *snapshot, size_t bytes) {
         || snapshot->size != bytes || snapshot->state_size > (bytes - sizeof(Snapshot)) / sizeof(double)
         || snapshot_bytes(snapshot->state_size) != bytes)
         return 0;
+    switch (snapshot->run.phase) {
+    case PHASE_INSTANTIATED: case PHASE_INITIALIZATION: case PHASE_STEP_COMPLETE: case PHASE_TERMINATED: break;
+    default: return 0;
+    }
     if (!(snapshot->run.phase & INITIALIZED)) return snapshot->state_size == 0;
     for (int reference = 0; reference < N_VARIABLES; reference++)
         if (VARIABLES[reference].causality == CAUSALITY_PARAMETER && !VARIABLES[reference].tunable
@@ -512,6 +526,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
         free_model_data(instance);
     }
     instance->run = snapshot->run;
+    instance->run.parameters_changed = 1;  /* checked again at the next step: bytes may come from a file */
     return fmi2OK;
 }
 
@@ -595,9 +610,10 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     if (value_problems(instance, instance->run.parameters_changed, message, sizeof(message))) {
         log_message(instance, fmi2Discard, "step refused at t = %s, state unchanged: %s",
                     format_number(t, text[0]), message);
+        instance->run.last_step_discarded = 1;
         return fmi2Discard;
     }
-    instance->run.parameters_changed = 0;
+    instance->run.parameters_changed = instance->run.last_step_discarded = 0;
     model_step(instance->run.values, instance->state, instance->work, t, h);
     instance->run.time = t + h;
     return input_warning(instance);
@@ -635,8 +651,14 @@ fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Int
     return no_status(c, "fmi2GetIntegerStatus");
 }
 
+/* fmi2Terminated: after a refused step the FMU cannot go on with these inputs, so a master
+ * that asks (fmpy does) stops at fmi2LastSuccessfulTime instead of retrying the same step. */
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
-    (void)s, (void)value;
+    Instance *instance = (Instance *)c;
+    if (instance && s == fmi2Terminated && value && (instance->run.phase & INITIALIZED)) {
+        *value = instance->run.last_step_discarded ? fmi2True : fmi2False;
+        return fmi2OK;
+    }
     return no_status(c, "fmi2GetBooleanStatus");
 }
 

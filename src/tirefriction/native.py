@@ -19,7 +19,8 @@ FRICTION_SOURCES = ("friction.c", "friction.h", "numerics.c", "numerics.h")
 SHARED_SOURCES = ("fmi2_layer.c", "model.h")
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 WARNINGS = ("-Wall", "-Wextra", "-Werror")
-RELEASE_FLAGS = ("-std=c99", "-O2", "-fvisibility=hidden") + WARNINGS
+# no fused multiply-add: the same rounding as the Python models on every platform
+RELEASE_FLAGS = ("-std=c99", "-O2", "-ffp-contract=off", "-fvisibility=hidden") + WARNINGS
 # Compilers of the platforms, "binaries/<platform>/<identifier><suffix>": (compiler, suffix, extra flags)
 PLATFORMS = {
     "linux64": ("gcc", ".so", ("-fPIC",)),
