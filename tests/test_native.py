@@ -47,6 +47,7 @@ def wheel_rows(seed: int, n: int = 40) -> list:
 CASES = [("Dahl", {}), ("Dahl", {"beta": 2.5}), ("Dahl", {"beta": 0.4}), ("Dahl", {"sigma0": 181.54, "mu_c": 0.8}),
          ("LuGreLumped", {}), ("LuGreLumped", STIFF_TIRE), ("LuGreLumped", {"kappa": 2.0}),
          ("LuGreDistributed", {}), ("LuGreDistributed", {"N": 7}), ("LuGreDistributed", dict(STIFF_TIRE, N=250)),
+         ("LuGreDistributed", {"N": 10000}),
          ("OneWheel", {}), ("OneWheel", {"v0": 5.0, "omega0": 0.0}), ("BrakeTorque", {"t_ramp": 0.3})]
 CASE_IDS = [f"{name}-{k}" for k, (name, _) in enumerate(CASES)]
 

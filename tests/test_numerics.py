@@ -1,8 +1,9 @@
-"""phi1, phi2 and the exponential cell weight against 40-digit evaluations of their definitions."""
+"""phi1, phi2, the exponential cell weight and the Poisson probability against 40-digit evaluations of their definitions."""
 import mpmath as mp
+import numpy as np
 import pytest
 
-from tirefriction.numerics import exponential_cell_weight, phi1, phi2
+from tirefriction.numerics import exponential_cell_weight, phi1, phi2, poisson_pmf
 
 ARGUMENTS = [0.0, 1e-300, 1e-12, 1e-6, 1e-3, 0.05, 0.0999, 0.1, 0.1001, 0.5, 1.0, 3.0, 30.0, 1e3, 1e8, 1e300]
 
@@ -30,3 +31,19 @@ def test_limits_at_infinity():
     assert phi1(float("inf")) == 0.0
     assert phi2(float("inf")) == 0.0
     assert exponential_cell_weight(float("inf")) == 1.0
+
+
+@pytest.mark.parametrize("x", [1e-5, 0.3, 7.5, 99.9, 1e3, 9999.5])
+def test_poisson_pmf_against_mpmath(x):
+    """Loader's form: relative error of a few ulp of the deviance terms k*|ln(k/x)| + x + k
+    (rounding of the exponent), about 1e-16 near the mode."""
+    k = np.unique(np.concatenate([np.arange(60), np.linspace(0, 3 * x + 100, 200).astype(int)]))
+    got = poisson_pmf(k, x)
+    for kk, value in zip(k, got):
+        exact = mp.exp(int(kk) * mp.log(x) - x - mp.loggamma(int(kk) + 1))
+        if exact < 1e-300:
+            assert value < 1e-290
+            continue
+        terms = int(kk) * abs(np.log(kk / x)) + x + kk if kk > 0 else x
+        tolerance = 1e-15 + 4 * 2.2e-16 * terms
+        assert abs(value - float(exact)) <= tolerance * float(exact), (kk, value, exact)

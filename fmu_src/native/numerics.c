@@ -1,4 +1,5 @@
 /* C port of tirefriction.numerics and tirefriction.kinematics (same formulas, same branches). */
+#include <float.h>
 #include <math.h>
 
 #include "numerics.h"
@@ -47,4 +48,40 @@ double stribeck(double vr, double mu_c, double mu_s, double v_s, double alpha) {
 double bristle_decay_rate(double vr, double sigma0, double mu_c, double mu_s, double v_s,
                           double alpha, double theta) {
     return theta * sigma0 * fabs(vr) / stribeck(vr, mu_c, mu_s, v_s, alpha);
+}
+
+/* ln(n!) - ((n + 1/2)*ln(n) - n + ln(sqrt(2*pi))) for n = 1..15 */
+static const double STIRLING_ERRORS[16] = {
+    0.0, 0.08106146679532726, 0.0413406959554093, 0.02767792568499834, 0.020790672103765093,
+    0.016644691189821193, 0.013876128823070748, 0.01189670994589177, 0.010411265261972096,
+    0.009255462182712733, 0.00833056343336287, 0.007573675487951841, 0.00694284010720953,
+    0.006408994188004207, 0.0059513701127588475, 0.005554733551962801};
+
+static double stirling_error(double n) {
+    const double s0 = 1.0 / 12.0, s1 = 1.0 / 360.0, s2 = 1.0 / 1260.0, s3 = 1.0 / 1680.0, s4 = 1.0 / 1188.0;
+    double nn = n * n;
+    if (n <= 15.0) return STIRLING_ERRORS[(int)n];
+    if (n > 500.0) return (s0 - s1 / nn) / n;
+    if (n > 80.0) return (s0 - (s1 - s2 / nn) / nn) / n;
+    if (n > 35.0) return (s0 - (s1 - (s2 - s3 / nn) / nn) / nn) / n;
+    return (s0 - (s1 - (s2 - (s3 - s4 / nn) / nn) / nn) / nn) / n;
+}
+
+/* k*ln(k/x) + x - k, without cancellation near k = x (Loader's bd0) */
+static double deviance(double k, double x) {
+    if (fabs(k - x) < 0.1 * (k + x)) {
+        double v = (k - x) / (k + x), s = (k - x) * v, term = 2.0 * k * v;
+        for (int j = 1; j < 16; j++) {  /* |v| < 0.1: terms fall by 100 per iteration */
+            term = term * v * v;
+            s = s + term / (2 * j + 1);
+        }
+        return s;
+    }
+    return k * log(k / x) + x - k;
+}
+
+double poisson_pmf(double k, double x) {
+    if (k == 0.0) return exp(-x);
+    if (x < k * DBL_MIN) return 0.0;
+    return exp(-stirling_error(k) - deviance(k, x)) / sqrt(6.283185307179586 * k)  /* 2*pi*k */;
 }

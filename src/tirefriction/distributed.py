@@ -20,10 +20,10 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from scipy.special import gammainc, gammaln
+from scipy.special import gammainc
 
 from .kinematics import bristle_decay_rate, relative_velocity, stribeck
-from .numerics import exponential_cell_weight, phi1, phi2
+from .numerics import exponential_cell_weight, phi1, phi2, poisson_pmf
 
 
 class PatchState(NamedTuple):
@@ -95,7 +95,7 @@ def distributed_lugre_step(state: PatchState, v: float, omega: float, h: float, 
     decay = a0 + b
     if b * h > 0.0:
         # exp(A*h) = exp(-a0*h) * sum_k Poisson(k; b*h) * shift^k, and its mean over the step
-        end_weights = np.exp(-decay * h + k * math.log(b * h) - gammaln(k + 1))
+        end_weights = math.exp(-a0 * h) * poisson_pmf(k, b * h)
         mean_weights = np.exp(k * math.log(b / decay)) * gammainc(k + 1, decay * h) / (decay * h)
     else:  # (nearly) locked wheel: no transport, every node relaxes on its own
         end_weights = np.zeros(N)

@@ -3,9 +3,13 @@
 phi1(x) = (1 - exp(-x)) / x and phi2(x) = (x - 1 + exp(-x)) / x**2 are the
 exponential-integrator functions: for dz/dt = b - a*z held over a step h,
 z(h) = z0*exp(-a*h) + b*h*phi1(a*h) and the mean of z over the step is
-z0*phi1(a*h) + b*h*phi2(a*h).  Both are computed without cancellation, to a few ulp.
+z0*phi1(a*h) + b*h*phi2(a*h).  Both are computed without cancellation, to a few ulp, as is the
+Poisson probability of the distributed patch's exact step.
 """
 import math
+import sys
+
+import numpy as np
 
 # Taylor coefficients (-1)**k / (k+2)! of phi2; 18 terms: truncation < 1e-17 for x < 1
 _PHI2_SERIES = tuple((-1) ** k / math.factorial(k + 2) for k in range(18))
@@ -39,3 +43,49 @@ def exponential_cell_weight(x: float) -> float:
     if math.isinf(x):
         return 1.0
     return phi2(x) / phi1(x)
+
+
+# Stirling-formula error ln(n!) - ((n + 1/2)*ln(n) - n + ln(sqrt(2*pi))) for n = 1..15 (40-digit mpmath)
+_STIRLING_ERRORS = (0.08106146679532726, 0.0413406959554093, 0.02767792568499834, 0.020790672103765093,
+                    0.016644691189821193, 0.013876128823070748, 0.01189670994589177, 0.010411265261972096,
+                    0.009255462182712733, 0.00833056343336287, 0.007573675487951841, 0.00694284010720953,
+                    0.006408994188004207, 0.0059513701127588475, 0.005554733551962801)
+_STIRLING_SERIES = (1.0 / 12.0, 1.0 / 360.0, 1.0 / 1260.0, 1.0 / 1680.0, 1.0 / 1188.0)
+
+
+def _stirling_error(n):
+    """ln(n!) - ((n + 1/2)*ln(n) - n + ln(sqrt(2*pi))) for integers n >= 1 (table, then the asymptotic series)."""
+    n = np.asarray(n, dtype=float)
+    s0, s1, s2, s3, s4 = _STIRLING_SERIES
+    nn = n * n
+    with np.errstate(divide="ignore", invalid="ignore"):
+        series = np.where(n > 500, (s0 - s1 / nn) / n,
+                          np.where(n > 80, (s0 - (s1 - s2 / nn) / nn) / n,
+                                   np.where(n > 35, (s0 - (s1 - (s2 - s3 / nn) / nn) / nn) / n,
+                                            (s0 - (s1 - (s2 - (s3 - s4 / nn) / nn) / nn) / nn) / n)))
+    table = np.array((0.0,) + _STIRLING_ERRORS)[np.clip(n, 0, 15).astype(int)]
+    return np.where(n <= 15, table, series)
+
+
+def _deviance(k, x: float):
+    """k*ln(k/x) + x - k, without cancellation near k = x (Loader's bd0)."""
+    k = np.asarray(k, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        far = k * np.log(k / x) + x - k
+        v = (k - x) / (k + x)
+        s = (k - x) * v
+        term = 2.0 * k * v
+        for j in range(1, 16):  # |v| < 0.1: terms fall by 100 per iteration, below rounding after 9
+            term = term * v * v
+            s = s + term / (2 * j + 1)
+    return np.where(np.abs(k - x) < 0.1 * (k + x), s, far)
+
+
+def poisson_pmf(k, x: float):
+    """x**k*exp(-x)/k! for integers k >= 0 and x > 0, accurate to a few ulp for every k and x
+    (Loader 2000, "Fast and accurate computation of binomial probabilities"): the direct
+    exp(k*ln(x) - x - ln(k!)) loses |k*ln(x)| ulp, about 1e-11 at k = 1e4."""
+    k = np.asarray(k, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        loader = np.exp(-_stirling_error(k) - _deviance(k, x)) / np.sqrt(2.0 * np.pi * k)
+    return np.where(k == 0, math.exp(-x), np.where(x < k * sys.float_info.min, 0.0, loader))

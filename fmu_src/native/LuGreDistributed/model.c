@@ -48,11 +48,11 @@ static double patch_mean(const double *z, size_t n, double lam) {
  * the Poisson tail sum_{j > k} x^j*exp(-x)/j!.  Where it is below 1/2 it is summed from above
  * (no cancellation), else it is 1 - the Poisson sum up to k. */
 static void poisson_tails(double x, size_t n, double *tail) {
-    double log_x = log(x), below = 0.0, above = 0.0;
+    double below = 0.0, above = 0.0;
     size_t top;
     int needs_upper = 0;
     for (size_t k = 0; k < n; k++) {
-        below += exp(k * log_x - x - lgamma(k + 1.0));
+        below += poisson_pmf((double)k, x);
         tail[k] = 1.0 - below;
         needs_upper |= below > 0.5;
     }
@@ -61,7 +61,7 @@ static void poisson_tails(double x, size_t n, double *tail) {
      * faster than geometrically */
     top = n + 60 + (size_t)(10.0 * sqrt(x + 1.0) + x);
     for (size_t j = top; j > 0; j--) {
-        above += exp(j * log_x - x - lgamma(j + 1.0));  /* above = sum over i >= j */
+        above += poisson_pmf((double)j, x);  /* above = sum over i >= j */
         if (j - 1 < n && tail[j - 1] < 0.5) tail[j - 1] = above;
     }
 }
@@ -103,10 +103,10 @@ double law_step(const double *values, double *state, double *work, double h) {
         z_ss[j] = rates.a0 == 0.0 ? 0.0 : (rates.vr / rates.a0) * -expm1(-rates.lam * (j + 1.0));
     if (rates.b * h > 0.0) {
         /* exp(A*h) = exp(-a0*h)*sum_k Poisson(k; b*h)*shift^k, and its mean over the step */
-        double log_bh = log(rates.b * h), log_ratio = log(rates.b / decay);
+        double log_ratio = log(rates.b / decay), relaxation = exp(-rates.a0 * h);
         poisson_tails(decay * h, n, mean_weights);
         for (size_t k = 0; k < n; k++) {
-            end_weights[k] = exp(-decay * h + k * log_bh - lgamma(k + 1.0));
+            end_weights[k] = relaxation * poisson_pmf((double)k, rates.b * h);
             mean_weights[k] = exp(k * log_ratio) * mean_weights[k] / (decay * h);
         }
     } else {  /* (nearly) locked wheel: no transport, every node relaxes on its own */
