@@ -76,3 +76,13 @@ def test_standstill_and_reversal():
     assert (z, mu_mean) == (0.005, DEFAULT["sigma0"] * 0.005)
     z, _ = dahl_step(0.0125, 10.0, 0.0, 1e3, **DEFAULT)  # from +saturation to -saturation
     assert z == pytest.approx(-0.0125, rel=1e-14)
+
+
+@pytest.mark.parametrize("beta", [0.4, 1.0, 2.0, 2.5])
+@pytest.mark.parametrize("h", [1e300, 1.7e308])
+def test_step_longer_than_overflow_saturates(beta, h):
+    """k*h overflows: the limit of the exact step, z = mu_c/sigma0*sgn(vr), end value and mean."""
+    p = dict(DEFAULT, beta=beta)
+    z, mu_mean = dahl_step(0.0, 20.0, 50.0, h, **p)
+    assert dahl_friction(z, 20.0, 50.0, **p)[1] == pytest.approx(-p["mu_c"], rel=1e-12)
+    assert mu_mean == pytest.approx(-p["mu_c"], rel=1e-12)

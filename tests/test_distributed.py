@@ -145,3 +145,12 @@ def test_single_cell():
     p = dict(DEFAULT, N=1)
     mu, _ = friction_after([(10.0, 20.0, 60.0)], p)
     assert mu == pytest.approx(distributed_lugre_steady_state(20.0, 60.0, **p), rel=1e-12)
+
+
+@pytest.mark.parametrize("h", [1e300, 1.7e308])
+def test_step_longer_than_overflow_reaches_steady_state(h):
+    """b*h and a0*h overflow: the Poisson weights vanish and the patch takes its steady profile."""
+    state, mu_mean = distributed_lugre_step(patch_at_rest(DEFAULT["N"]), 20.0, 50.0, h, **DEFAULT)
+    steady = distributed_lugre_steady_state(20.0, 50.0, **DEFAULT)
+    assert distributed_lugre_friction(state, 20.0, 50.0, **DEFAULT)[1] == pytest.approx(steady, rel=1e-12)
+    assert mu_mean == pytest.approx(steady, rel=1e-12)

@@ -76,3 +76,13 @@ def test_steady_state_closed_form():
         z, _ = lumped_lugre_step(0.0, v, omega, 100.0, **STIFF)
         assert lumped_lugre_friction(z, v, omega, **STIFF)[1] == pytest.approx(
             lumped_lugre_steady_state(v, omega, **STIFF), rel=1e-12)
+
+
+@pytest.mark.parametrize("h", [1e300, 1e306, 1.7e308])
+def test_step_longer_than_overflow_reaches_steady_state(h):
+    """a*h overflows: the limit of the exact step, z = vr/a, for the end value and the mean."""
+    v, omega = 20.0, 50.0
+    z, mu_mean = lumped_lugre_step(0.0, v, omega, h, **DEFAULT)
+    steady = lumped_lugre_steady_state(v, omega, **DEFAULT)
+    assert lumped_lugre_friction(z, v, omega, **DEFAULT)[1] == pytest.approx(steady, rel=1e-12)
+    assert mu_mean == pytest.approx(steady, rel=1e-12)

@@ -27,6 +27,15 @@ double phi2(double x) {
     return (1.0 - phi1(x)) / x;
 }
 
+void relaxation_integrals(double a, double h, double *end_weight, double *mean_weight) {
+    if (isinf(a * h)) {
+        *end_weight = *mean_weight = 1.0 / a;
+        return;
+    }
+    *end_weight = h * phi1(a * h);
+    *mean_weight = h * phi2(a * h);
+}
+
 double exponential_cell_weight(double x) {
     if (isinf(x)) return 1.0;
     return phi2(x) / phi1(x);
@@ -81,6 +90,7 @@ static double deviance(double k, double x) {
 }
 
 double poisson_pmf(double k, double x) {
+    if (isinf(x)) return 0.0;
     if (k == 0.0) return exp(-x);
     if (x < k * DBL_MIN) return 0.0;
     return exp(-stirling_error(k) - deviance(k, x)) / sqrt(6.283185307179586 * k)  /* 2*pi*k */;

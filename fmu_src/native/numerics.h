@@ -6,6 +6,8 @@
 double phi1(double x);
 /* (x - 1 + exp(-x))/x^2 for x >= 0, phi2(0) = 1/2. */
 double phi2(double x);
+/* h*phi1(a*h) and h*phi2(a*h) [s] for a >= 0; 1/a both where a*h overflows. */
+void relaxation_integrals(double a, double h, double *end_weight, double *mean_weight);
 /* phi2(x)/phi1(x): the cell rule that is exact for profiles A + B*exp(-x*s). */
 double exponential_cell_weight(double x);
 /* vr = r*omega - v [m/s] */

@@ -27,6 +27,8 @@ _GL_WEIGHTS = 0.5 * _GL_WEIGHTS
 
 def _decay_deficit(y: float, beta: float) -> float:
     """1 - D(1), where D(tau) = w(tau*h)/w0 and y = k*h*|w0|**(beta-1)."""
+    if math.isinf(y):  # a step long beyond overflow: w has reached 0
+        return 1.0
     if beta == 1.0:
         return -math.expm1(-y)
     c = (beta - 1.0) * y
@@ -37,6 +39,8 @@ def _decay_deficit(y: float, beta: float) -> float:
 
 def _mean_decay_deficit(y: float, beta: float) -> float:
     """1 - mean over the step of D(tau) (see _decay_deficit)."""
+    if math.isinf(y):
+        return 1.0
     if beta == 1.0:
         return y * phi2(y)
     c = (beta - 1.0) * y

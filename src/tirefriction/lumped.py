@@ -9,7 +9,7 @@ solves it exactly: z(h) = z0*exp(-a*h) + vr*h*phi1(a*h).
 import math
 
 from .kinematics import bristle_decay_rate, relative_velocity
-from .numerics import phi1, phi2
+from .numerics import phi1, relaxation_integrals
 
 
 def lumped_decay_rate(v: float, omega: float, *, sigma0: float, mu_c: float, mu_s: float,
@@ -29,9 +29,9 @@ def lumped_lugre_step(z: float, v: float, omega: float, h: float, *, sigma0: flo
     vr = relative_velocity(v, omega, r)
     a = lumped_decay_rate(v, omega, sigma0=sigma0, mu_c=mu_c, mu_s=mu_s, v_s=v_s,
                           alpha=alpha, theta=theta, kappa=kappa, r=r)
-    p1 = phi1(a * h)
-    z_end = z * math.exp(-a * h) + vr * h * p1
-    z_mean = z * p1 + vr * h * phi2(a * h)
+    end_weight, mean_weight = relaxation_integrals(a, h)
+    z_end = z * math.exp(-a * h) + vr * end_weight
+    z_mean = z * phi1(a * h) + vr * mean_weight
     # F/Fn is affine in z for held inputs, so its step mean is its value at the mean of z
     return z_end, sigma0 * z_mean + sigma1 * (vr - a * z_mean) + sigma2 * vr
 

@@ -34,6 +34,14 @@ def phi2(x: float) -> float:
     return (1.0 - phi1(x)) / x  # no cancellation: phi1(x) <= 0.64 here
 
 
+def relaxation_integrals(a: float, h: float) -> tuple[float, float]:
+    """(h*phi1(a*h), h*phi2(a*h)) [s] for a >= 0: the weights of b in the end value and the mean of
+    dz/dt = b - a*z over a step h; (1/a, 1/a) in the limit a*h -> infinity, where a*h overflows."""
+    if math.isinf(a * h):
+        return 1.0 / a, 1.0 / a
+    return h * phi1(a * h), h * phi2(a * h)
+
+
 def exponential_cell_weight(x: float) -> float:
     """Mean over [0, 1] of w(s) = (1 - exp(-x*s)) / (1 - exp(-x)), i.e. phi2(x)/phi1(x).
 
@@ -88,4 +96,6 @@ def poisson_pmf(k, x: float):
     k = np.asarray(k, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         loader = np.exp(-_stirling_error(k) - _deviance(k, x)) / np.sqrt(2.0 * np.pi * k)
+    if math.isinf(x):
+        return np.zeros(k.shape)
     return np.where(k == 0, math.exp(-x), np.where(x < k * sys.float_info.min, 0.0, loader))

@@ -31,6 +31,7 @@ size_t law_work_size(const double *values) { (void)values; return 0; }
 /* 1 - D(1), where D(tau) = w(tau*h)/w0 and y = k*h*|w0|^(beta-1) */
 static double decay_deficit(double y, double beta) {
     double c;
+    if (isinf(y)) return 1.0;  /* a step long beyond overflow: w has reached 0 */
     if (beta == 1.0) return -expm1(-y);
     c = (beta - 1.0) * y;
     if (c <= -1.0) return 1.0;  /* beta < 1: w reached 0 within the step */
@@ -40,6 +41,7 @@ static double decay_deficit(double y, double beta) {
 /* 1 - mean over the step of D(tau) */
 static double mean_decay_deficit(double y, double beta) {
     double c, exponent;
+    if (isinf(y)) return 1.0;
     if (beta == 1.0) return y * phi2(y);
     c = (beta - 1.0) * y;
     if (y < 0.1 && fabs(c) < 0.5) {

@@ -1,7 +1,8 @@
 /* Lumped LuGre friction with the Stribeck effect (tirefriction.lumped), normalized by Fn:
  *   dz/dt = vr - a*z,  a = theta*sigma0*|vr|/g(vr) + kappa*|r*omega|  [1/s]
  *   F/Fn  = sigma0*z + sigma1*dz/dt + sigma2*vr
- * For held inputs a is constant: z(h) = z0*exp(-a*h) + vr*h*phi1(a*h), exactly. */
+ * For held inputs a is constant: z(h) = z0*exp(-a*h) + vr*h*phi1(a*h), exactly (vr/a once a*h
+ * overflows). */
 #include <math.h>
 
 #include "config.h"
@@ -21,10 +22,11 @@ static double decay_rate(const double *values, double vr) {
 
 double law_step(const double *values, double *state, double *work, double h) {
     double vr = relative_velocity(P(v), P(omega), P(r)), a = decay_rate(values, vr), z = state[0];
-    double p1 = phi1(a * h);
-    double z_mean = z * p1 + vr * h * phi2(a * h);
+    double end_weight, mean_weight, z_mean;
     (void)work;
-    state[0] = z * exp(-a * h) + vr * h * p1;
+    relaxation_integrals(a, h, &end_weight, &mean_weight);
+    z_mean = z * phi1(a * h) + vr * mean_weight;
+    state[0] = z * exp(-a * h) + vr * end_weight;
     /* F/Fn is affine in z for held inputs: its step mean is its value at the mean of z */
     return P(sigma0) * z_mean + P(sigma1) * (vr - a * z_mean) + P(sigma2) * vr;
 }
