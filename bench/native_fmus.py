@@ -23,7 +23,6 @@ sys.path.insert(0, str(ROOT))
 from build_fmu import build_native_fmus, build_python_fmus, build_systems  # noqa: E402
 
 from tirefriction.cosim import simulate  # noqa: E402
-from tirefriction.interface import MODELS  # noqa: E402
 from tirefriction.monolithic import one_wheel_braking  # noqa: E402
 from tirefriction.native import RELEASE_FLAGS, fmi_headers_directory  # noqa: E402
 from tirefriction.system import CALLBACKS, System, exit_process  # noqa: E402

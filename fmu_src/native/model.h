@@ -9,6 +9,8 @@
 
 #include <stddef.h>
 
+#include "rounding.h"
+
 typedef enum { CAUSALITY_PARAMETER, CAUSALITY_INPUT, CAUSALITY_OUTPUT } Causality;
 typedef enum { TYPE_REAL, TYPE_INTEGER } VariableType;
 

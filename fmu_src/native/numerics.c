@@ -1,4 +1,6 @@
 /* C port of tirefriction.numerics and tirefriction.kinematics (same formulas, same branches). */
+#include "rounding.h"
+
 #include <float.h>
 #include <math.h>
 

@@ -16,7 +16,7 @@ from . import __version__
 from .interface import FRICTION_MODELS, FMUModel
 
 FRICTION_SOURCES = ("friction.c", "friction.h", "numerics.c", "numerics.h")
-SHARED_SOURCES = ("fmi2_layer.c", "model.h")
+SHARED_SOURCES = ("fmi2_layer.c", "model.h", "rounding.h")
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 WARNINGS = ("-Wall", "-Wextra", "-Werror")
 # no fused multiply-add: the same rounding as the Python models on every platform
