@@ -42,9 +42,15 @@ def build_python_fmus(out: Path) -> list[Path]:
 
 
 def build_native_fmus(out: Path, platforms=None) -> list[Path]:
-    """Build every native FMU into out/native/ (platforms: default every one with a compiler)."""
+    """Build every native FMU into out/native/ (platforms: default every one with a compiler);
+    none, with a warning, when there is no compiler for this machine's platform."""
     from tirefriction.interface import MODELS
-    from tirefriction.native import build_native_fmu
+    from tirefriction.native import HOST_PLATFORM, PLATFORMS, available_platforms, build_native_fmu
+    platforms = available_platforms() if platforms is None else platforms
+    if HOST_PLATFORM not in platforms:
+        logging.warning("native FMUs not built: no %s compiler (%s) on this machine", HOST_PLATFORM,
+                        PLATFORMS[HOST_PLATFORM][0])
+        return []
     return [build_native_fmu(model, NATIVE_SOURCES, out / "native", platforms) for model in MODELS.values()]
 
 

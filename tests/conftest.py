@@ -38,8 +38,10 @@ def dist(tmp_path_factory) -> Path:
 
 
 @pytest.fixture(scope="session", params=BACKENDS)
-def backend(request) -> str:
+def backend(request, dist) -> str:
     """Every test that uses the FMUs runs with the pythonfmu ones and with the native ones."""
+    if not (dist / request.param).is_dir():
+        pytest.skip(f"no {request.param} FMUs: build_fmu.py could not build them here (see its warning)")
     return request.param
 
 

@@ -154,6 +154,8 @@ def test_bad_system_inputs(ssp_paths, tmp_path):
 def test_mixed_native_and_python_fmus(dist, tmp_path, tire):
     """A native tire with the pythonfmu wheel and brake, and the other way round, in one system."""
     from tirefriction.ssp import write_one_wheel_braking
+    if not (dist / "native").is_dir():
+        pytest.skip("no native FMUs: build_fmu.py could not build them here")
     wheel = "python" if tire == "native" else "native"
     fmus = {name: dist / wheel / f"{name}.fmu" for name in ("OneWheel", "BrakeTorque")}
     fmus["LuGreLumped"] = dist / tire / "LuGreLumped.fmu"

@@ -19,6 +19,9 @@ from tirefriction.interface import MODELS, STIFF_TIRE  # noqa: E402
 from tirefriction.native import compile_binary  # noqa: E402
 from tirefriction.system import System  # noqa: E402
 
+pytestmark = pytest.mark.skipif(not (shutil.which("gcc") and sys.platform.startswith("linux")),
+                                reason="the native FMUs and the C host are built with gcc on Linux")
+
 FRICTION = ["Dahl", "LuGreLumped", "LuGreDistributed"]
 RELATIVE = 1e-12  # agreement of native and Python on the shared vectors
 

@@ -7,6 +7,7 @@ config.h, the FMI 2.0 headers and, for the friction models, friction.c and numer
 """
 import shutil
 import subprocess
+import sys
 import zipfile
 from pathlib import Path
 from typing import Optional, Sequence
@@ -26,6 +27,7 @@ PLATFORMS = {
     "linux64": ("gcc", ".so", ("-fPIC",)),
     "win64": ("x86_64-w64-mingw32-gcc", ".dll", ("-static-libgcc",)),
 }
+HOST_PLATFORM = "linux64"  # the platform whose binaries the build machine can run
 
 
 def fmi_headers_directory() -> Path:
@@ -102,8 +104,9 @@ def compile_binary(sources: Path, output: Path, compiler: str = "gcc",
 
 
 def available_platforms() -> list:
-    """The platforms whose compiler is installed (linux64 needs gcc; win64 mingw-w64)."""
-    return [name for name, (compiler, _, _) in PLATFORMS.items() if shutil.which(compiler)]
+    """The platforms whose compiler is installed: linux64 (gcc on Linux) and win64 (mingw-w64)."""
+    return [name for name, (compiler, _, _) in PLATFORMS.items()
+            if shutil.which(compiler) and (name != "linux64" or sys.platform.startswith("linux"))]
 
 
 def build_native_fmu(model: FMUModel, source_root: Path, destination: Path,
