@@ -41,12 +41,12 @@ def build_python_fmus(out: Path) -> list[Path]:
             sys.path.remove(staging)
 
 
-def build_native_fmus(out: Path, platforms=None) -> list[Path]:
-    """Build every native FMU into out/native/ (platforms: default every one with a compiler);
-    none, with a warning, when there is no compiler for this machine's platform."""
+def build_native_fmus(out: Path) -> list[Path]:
+    """Build every native FMU into out/native/ for every platform with a compiler; none, with a
+    warning, when there is no compiler for this machine's platform."""
     from tirefriction.interface import MODELS
     from tirefriction.native import HOST_PLATFORM, PLATFORMS, available_platforms, build_native_fmu
-    platforms = available_platforms() if platforms is None else platforms
+    platforms = available_platforms()
     if HOST_PLATFORM not in platforms:
         logging.warning("native FMUs not built: no %s compiler (%s) on this machine", HOST_PLATFORM,
                         PLATFORMS[HOST_PLATFORM][0])
@@ -55,9 +55,12 @@ def build_native_fmus(out: Path, platforms=None) -> list[Path]:
 
 
 def build_systems(out: Path, fmus: list[Path], suffix: str = "") -> list[Path]:
-    """The one-wheel braking system with each friction model, as SSP files in out/ssp/."""
+    """The one-wheel braking system with each friction model, as SSP files in out/ssp/ (none
+    without FMUs)."""
     from tirefriction.interface import FRICTION_MODELS
     from tirefriction.ssp import write_one_wheel_braking
+    if not fmus:
+        return []
     by_name = {path.stem: path for path in fmus}
     return [write_one_wheel_braking(out / "ssp", by_name, friction, suffix) for friction in FRICTION_MODELS]
 

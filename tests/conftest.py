@@ -33,7 +33,7 @@ BACKENDS = ["python", "native"]
 def dist(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("dist")
     build_systems(out, build_python_fmus(out))
-    build_systems(out, build_native_fmus(out), "-native")
+    build_systems(out, build_native_fmus(out), "-native")  # none without gcc: their tests skip
     return out
 
 

@@ -169,10 +169,12 @@ def test_non_finite_input_refused_state_unchanged(fmu_paths, name, variable, val
     fmu = FMUInstance(fmu_paths[name], instance_name="bad")
     good = dict(v=20.0, omega=60.0, Fn=3000.0)
     fmu.step(0.01, **good)
-    before = fmu.outputs()
+    before, saved = fmu.outputs(), fmu.slave.getFMUstate()
     assert fmu.step_status(0.01, **dict(good, **{variable: value})) == "DISCARD"
     assert fmu.outputs() == before
     assert any(status == "DISCARD" and f"input {variable} =" in message for status, _, message in fmu.log)
+    fmu.slave.setFMUstate(saved)  # after fmi2Discard FMI 2.0 allows a restore (or a reset), not a step
+    fmu.slave.freeFMUstate(saved)
     after = fmu.step(0.01, **good)
 
     clean = FMUInstance(fmu_paths[name], instance_name="clean")

@@ -85,7 +85,7 @@ def vector_script(fmu: tuple, name: str, parameters: dict, rows: list, instances
     for h, *inputs in rows:
         for instance in instances:
             script.use(instance).set(**dict(zip([v.name for v in MODELS[name].inputs], inputs)))
-            script.add("step", repr(t), repr(h), expect=None).outputs()
+            script.add("step", repr(t), repr(h)).outputs()
         t += h
     return script
 
@@ -159,6 +159,8 @@ def behaviour_script(fmu: tuple, name: str) -> host.Script:
     s.add("exit", expect="error")  # not in initialization mode
     s.add("setup", "0.0", "1.0").add("enter")
     s.add("setup", "0.0", expect="error")
+    s.get("F").add("save", 3).add("restore", 3)  # a state of initialization mode
+    s.add("set", 999, "1.0", expect="error")  # no such value reference
     s.set(sigma0=-1.0).add("exit", expect="error")  # names sigma0 and its bound
     s.set(sigma0=40.0).add("exit")  # fixed, initialization completes
     s.set(expect="error", F=1.0)  # an output
@@ -167,8 +169,9 @@ def behaviour_script(fmu: tuple, name: str) -> host.Script:
     s.set(v=20.0, omega=60.0, Fn=3000.0).add("step", "0.0", "0.01").outputs()
     s.add("step", "0.5", "0.01", expect="error")  # not the FMU's time
     s.add("step", "0.01", "-0.01", expect="error")
-    s.set(v=float("nan")).add("step", "0.01", "0.01", expect="discard").outputs()  # unchanged
-    s.set(v=20.0, Fn=-100.0).add("step", "0.01", "0.01").add("status", "warning").outputs()
+    s.add("save", 2).set(v=float("nan")).add("step", "0.01", "0.01", expect="discard").outputs()  # unchanged
+    s.set(expect="error", v=20.0).add("step", "0.01", "0.01", expect="error")  # stepFailed: restore first
+    s.add("restore", 2).set(v=20.0, Fn=-100.0).add("step", "0.01", "0.01").add("status", "warning").outputs()
     s.set(Fn=3000.0).add("save", 0).add("serialize", 0)
     for k in range(3):
         s.add("step", repr(0.02 + 0.01 * k), "0.01").outputs()
@@ -187,14 +190,16 @@ def behaviour_script(fmu: tuple, name: str) -> host.Script:
     return s
 
 
-def check_behaviour(result, name):
-    rows = host.values(result)
+def check_behaviour(result):
+    initialization, *rows = host.values(result)
+    assert initialization == [0.0]  # F of the bristles at rest, nothing moving
     assert rows[0] == rows[1]  # the refused step changed nothing
     assert rows[3:6] == rows[6:9]  # rolled back (through serialization): identical steps
     assert rows[-1] == rows[0]  # reset: a fresh instance
     assert rows[2][0] == 0.0  # Fn < 0: F = 0
     log = "\n".join(host.log_lines(result))
     for expected in ["fmi2DoStep: illegal call sequence", "initialization failed: sigma0 = -1.0 must be > 0",
+                     "value reference 999 is not a variable", "stopped by a refused step",
                      "F is an output", "is not the time of the FMU", "step size -0.01 must be > 0",
                      "input v = nan must be finite", "Fn = -100.0 < 0", "unknown log category 'nonsense'",
                      "not a serialized state of this FMU", "would pass the stop time"]:
@@ -204,7 +209,7 @@ def check_behaviour(result, name):
 
 @pytest.mark.parametrize("name", FRICTION)
 def test_fmi_behaviour_in_the_c_host(release_host, unpacked, name):
-    check_behaviour(host.run(release_host, behaviour_script(unpacked[name], name)), name)
+    check_behaviour(host.run(release_host, behaviour_script(unpacked[name], name)))
 
 
 def coupled_script(fmus: dict, friction: str, h: float, steps: int) -> host.Script:
@@ -230,11 +235,12 @@ def coupled_script(fmus: dict, friction: str, h: float, steps: int) -> host.Scri
 
 
 @pytest.mark.parametrize("friction", FRICTION)
-def test_coupled_run_in_the_c_host_matches_the_python_master(release_host, unpacked, ssp_paths_native, friction):
+def test_coupled_run_in_the_c_host_matches_the_python_master(release_host, unpacked, dist, friction):
+    """The native FMUs coupled in the C host against the Python master with the pythonfmu FMUs."""
     h, steps = 1e-3, 600
     result = host.run(release_host, coupled_script(unpacked, friction, h, steps))
     got = np.array(host.values(result, "wheel"))
-    system = System.from_ssp(ssp_paths_native[friction])
+    system = System.from_ssp(dist / "ssp" / f"OneWheelBraking-{friction}.ssp")
     try:
         reference = simulate(system, "gauss-seidel", h, steps * h, progress=False)
     finally:
@@ -244,16 +250,11 @@ def test_coupled_run_in_the_c_host_matches_the_python_master(release_host, unpac
     assert got[-1, 1] < 0.5 * got[0, 1]  # the wheel has been braked hard: a real coupled run
 
 
-@pytest.fixture(scope="session")
-def ssp_paths_native(dist) -> dict:
-    return {path.stem.split("-")[1]: path for path in (dist / "ssp").glob("*-native.ssp")}
-
-
 @pytest.mark.parametrize("name", FRICTION)
 def test_sanitizers_report_nothing(sanitized, name):
     sanitized_host, fmus = sanitized
     environment = host.SANITIZER_ENVIRONMENT
-    check_behaviour(host.run(sanitized_host, behaviour_script(fmus[name], name), environment), name)
+    check_behaviour(host.run(sanitized_host, behaviour_script(fmus[name], name), environment))
     parameters, rows = {}, friction_rows(7)
     result = host.run(sanitized_host, vector_script(fmus[name], name, parameters, rows, ("a", "b", "c")), environment)
     assert_agree(np.array(host.values(result, "b")), python_outputs(name, parameters, rows))
@@ -265,7 +266,7 @@ def test_sanitizers_report_nothing(sanitized, name):
 def test_valgrind_reports_no_leak_and_no_error(release_host, unpacked, name):
     valgrind = ("valgrind", "--leak-check=full", "--show-leak-kinds=all", "--errors-for-leak-kinds=all",
                 "--error-exitcode=99", "--quiet")
-    check_behaviour(host.run(release_host, behaviour_script(unpacked[name], name), prefix=valgrind), name)
+    check_behaviour(host.run(release_host, behaviour_script(unpacked[name], name), prefix=valgrind))
     host.run(release_host, coupled_script(unpacked, name, 1e-3, 50), prefix=valgrind)
 
 
@@ -292,27 +293,28 @@ def test_model_descriptions_of_both_backends_declare_the_same_variables(dist):
     for name in MODELS:
         native = read_model_description(str(dist / "native" / f"{name}.fmu"))
         python = read_model_description(str(dist / "python" / f"{name}.fmu"))
-        describe = [lambda v: (v.name, v.valueReference, v.causality, v.variability, v.unit, v.start, v.min, v.max)]
-        assert list(map(describe[0], native.modelVariables)) == list(map(describe[0], python.modelVariables))
+        def declared(v):
+            return v.name, v.valueReference, v.causality, v.variability, v.unit, v.start, v.min, v.max
+        assert list(map(declared, native.modelVariables)) == list(map(declared, python.modelVariables))
         assert native.coSimulation.needsExecutionTool is False
         assert native.guid != python.guid
         sources = native.buildConfigurations[0].sourceFileSets[0].sourceFiles
         assert {"fmi2_layer.c", "model.c"} <= set(sources) and all(f.endswith(".c") for f in sources)
 
 
-WINE = shutil.which("wine") or shutil.which("wine64")
+WINE = shutil.which("wine")
 MINGW = shutil.which("x86_64-w64-mingw32-gcc")
 
 
-@pytest.mark.skipif(not (WINE and MINGW), reason="needs wine and mingw-w64 (apt-get install wine64 gcc-mingw-w64-x86-64)")
+@pytest.mark.skipif(not (WINE and MINGW), reason="needs Wine and mingw-w64 (apt-get install wine gcc-mingw-w64-x86-64)")
 def test_win64_binaries_under_wine(dist, tmp_path):
     windows_host = host.compile_host(tmp_path / "fmi_host.exe", compiler=MINGW)
     environment = {"WINEPREFIX": str(tmp_path / "wine"), "WINEDEBUG": "-all"}
-    for name in FRICTION:
+    for name in MODELS:
         directory, guid = host.unpack(dist / "native" / f"{name}.fmu", tmp_path / name)
         dll = directory / "binaries" / "win64" / f"{name}.dll"
         assert dll.exists()
-        rows = friction_rows(3, n=15)
+        rows = rows_of(name, 3)
         script = vector_script(("Z:" + str(dll).replace("/", "\\"), guid), name, {}, rows)
         result = host.run(windows_host, script, environment, prefix=(WINE,))
         assert_agree(np.array(host.values(result)), python_outputs(name, {}, rows))

@@ -7,10 +7,12 @@
  * Statuses: an illegal call or argument returns fmi2Error with a message and changes nothing;
  * invalid parameters make fmi2ExitInitializationMode return fmi2Error (still in initialization
  * mode: fix the value and call it again, or reset); a step with an input or tunable parameter
- * out of its bounds returns fmi2Discard with the state unchanged; a degraded input regime
+ * out of its bounds returns fmi2Discard with the state unchanged, and the instance is in the
+ * stepFailed state of FMI 2.0 until fmi2SetFMUstate or fmi2Reset; a degraded input regime
  * (Fn < 0) returns fmi2Warning.  Errors are always logged; other messages when logging is on
  * and their category is enabled.
  */
+#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -28,23 +30,19 @@ typedef enum {
     PHASE_INITIALIZATION = 1 << 1,
     PHASE_STEP_COMPLETE = 1 << 2,
     PHASE_TERMINATED = 1 << 3,
+    PHASE_STEP_FAILED = 1 << 4,  /* after fmi2Discard: only reads, state functions, terminate, reset */
 } Phase;
 
-#define ANY_PHASE (PHASE_INSTANTIATED | PHASE_INITIALIZATION | PHASE_STEP_COMPLETE | PHASE_TERMINATED)
-#define INITIALIZED (PHASE_STEP_COMPLETE | PHASE_TERMINATED)
+#define INITIALIZED (PHASE_STEP_COMPLETE | PHASE_STEP_FAILED | PHASE_TERMINATED)
+#define ANY_PHASE (PHASE_INSTANTIATED | PHASE_INITIALIZATION | INITIALIZED)
 
-typedef enum {
-    LOG_WARNING, LOG_DISCARD, LOG_ERROR, LOG_FATAL, LOG_ALL, N_LOG_CATEGORIES
-} LogCategory;
-
-static const char *const LOG_CATEGORY_NAMES[N_LOG_CATEGORIES] = {
-    "logStatusWarning", "logStatusDiscard", "logStatusError", "logStatusFatal", "logAll"};
+static const char *const LOG_CATEGORY_NAMES[N_LOG_CATEGORIES] = LOG_CATEGORY_TABLE;
 
 /* Where an instance is: everything fmi2GetFMUstate saves besides the model state. */
 typedef struct {
     Phase phase;
     double time, stop_time;
-    int stop_time_defined, warning_active, parameters_changed, last_step_discarded;
+    int stop_time_defined, warning_active, parameters_changed;
     double values[N_VARIABLES];
 } Progress;
 
@@ -79,13 +77,14 @@ const char *format_number(double x, char buffer[32]) {
 }
 
 static void log_message(Instance *instance, fmi2Status status, const char *format, ...) {
-    static const LogCategory by_status[] = {LOG_ALL, LOG_WARNING, LOG_DISCARD, LOG_ERROR, LOG_FATAL, LOG_ALL};
-    LogCategory category = by_status[status];
+    static const int by_status[] = {LOG_logAll, LOG_logStatusWarning, LOG_logStatusDiscard, LOG_logStatusError,
+                                    LOG_logStatusFatal, LOG_logAll};
+    int category = by_status[status];
     char message[1024];
     va_list arguments;
     int always = status == fmi2Error || status == fmi2Fatal;
     if (!instance->logger) return;
-    if (!always && !(instance->logging_on && (instance->categories[category] || instance->categories[LOG_ALL])))
+    if (!always && !(instance->logging_on && (instance->categories[category] || instance->categories[LOG_logAll])))
         return;
     va_start(arguments, format);
     vsnprintf(message, sizeof(message), format, arguments);
@@ -98,6 +97,7 @@ static const char *phase_name(Phase phase) {
     case PHASE_INSTANTIATED: return "instantiated";
     case PHASE_INITIALIZATION: return "in initialization mode";
     case PHASE_STEP_COMPLETE: return "initialized";
+    case PHASE_STEP_FAILED: return "stopped by a refused step: restore a saved state or reset";
     default: return "terminated";
     }
 }
@@ -198,11 +198,8 @@ static int allocate_model_data(Instance *instance, const double *values) {
 
 static void reset_instance(Instance *instance) {
     free_model_data(instance);
+    memset(&instance->run, 0, sizeof(instance->run));
     instance->run.phase = PHASE_INSTANTIATED;
-    instance->run.time = 0.0;
-    instance->run.stop_time = 0.0;
-    instance->run.stop_time_defined = 0;
-    instance->run.warning_active = 0;
     instance->run.parameters_changed = 1;
     for (int reference = 0; reference < N_VARIABLES; reference++)
         instance->run.values[reference] = VARIABLES[reference].start;
@@ -335,7 +332,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
 }
 
 fmi2Status fmi2Terminate(fmi2Component c) {
-    BEGIN("fmi2Terminate", PHASE_STEP_COMPLETE);
+    BEGIN("fmi2Terminate", PHASE_STEP_COMPLETE | PHASE_STEP_FAILED);
     instance->run.phase = PHASE_TERMINATED;
     return fmi2OK;
 }
@@ -468,22 +465,25 @@ static size_t snapshot_bytes(size_t state_size) { return sizeof(Snapshot) + stat
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     Snapshot *snapshot;
+    size_t state_size;
     BEGIN("fmi2GetFMUstate", ANY_PHASE);
     if (!FMUstate) {
         log_message(instance, fmi2Error, "fmi2GetFMUstate: FMUstate is NULL");
         return fmi2Error;
     }
-    snapshot = realloc(*FMUstate, snapshot_bytes(instance->state_size));  /* reuses a given state */
+    /* before initialization ends the model state is only scratch of the initialization-mode outputs */
+    state_size = (instance->run.phase & INITIALIZED) ? instance->state_size : 0;
+    snapshot = realloc(*FMUstate, snapshot_bytes(state_size));  /* reuses a given state */
     if (!snapshot) {
         log_message(instance, fmi2Error, "fmi2GetFMUstate: out of memory");
         return fmi2Error;
     }
-    memset(snapshot, 0, snapshot_bytes(instance->state_size));  /* no stale bytes in the padding */
+    memset(snapshot, 0, snapshot_bytes(state_size));  /* no stale bytes in the padding */
     memcpy(snapshot->token, INSTANTIATION_TOKEN, sizeof(INSTANTIATION_TOKEN));
-    snapshot->size = snapshot_bytes(instance->state_size);
+    snapshot->size = snapshot_bytes(state_size);
     snapshot->run = instance->run;
-    snapshot->state_size = instance->state_size;
-    if (instance->state_size) memcpy(snapshot->state, instance->state, instance->state_size * sizeof(double));
+    snapshot->state_size = state_size;
+    if (state_size) memcpy(snapshot->state, instance->state, state_size * sizeof(double));
     *FMUstate = snapshot;
     return fmi2OK;
 }
@@ -497,7 +497,8 @@ static int valid_snapshot(const Snapshot *snapshot, size_t bytes) {
         || snapshot_bytes(snapshot->state_size) != bytes)
         return 0;
     switch (snapshot->run.phase) {
-    case PHASE_INSTANTIATED: case PHASE_INITIALIZATION: case PHASE_STEP_COMPLETE: case PHASE_TERMINATED: break;
+    case PHASE_INSTANTIATED: case PHASE_INITIALIZATION: case PHASE_STEP_COMPLETE: case PHASE_STEP_FAILED:
+    case PHASE_TERMINATED: break;
     default: return 0;
     }
     if (!(snapshot->run.phase & INITIALIZED)) return snapshot->state_size == 0;
@@ -597,7 +598,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
                     format_number(h, text[0]));
         return fmi2Error;
     }
-    if (!(fabs(t - instance->run.time) <= 1e-9 * fmax(1.0, fabs(instance->run.time)))) {
+    if (!(fabs(t - instance->run.time) <= 64 * DBL_EPSILON * fmax(1.0, fabs(instance->run.time)))) {
         log_message(instance, fmi2Error, "fmi2DoStep: currentCommunicationPoint = %s is not the time of "
                     "the FMU, %s", format_number(t, text[0]), format_number(instance->run.time, text[1]));
         return fmi2Error;
@@ -610,10 +611,10 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     if (value_problems(instance, instance->run.parameters_changed, message, sizeof(message))) {
         log_message(instance, fmi2Discard, "step refused at t = %s, state unchanged: %s",
                     format_number(t, text[0]), message);
-        instance->run.last_step_discarded = 1;
+        instance->run.phase = PHASE_STEP_FAILED;
         return fmi2Discard;
     }
-    instance->run.parameters_changed = instance->run.last_step_discarded = 0;
+    instance->run.parameters_changed = 0;
     model_step(instance->run.values, instance->state, instance->work, t, h);
     instance->run.time = t + h;
     return input_warning(instance);
@@ -651,12 +652,12 @@ fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Int
     return no_status(c, "fmi2GetIntegerStatus");
 }
 
-/* fmi2Terminated: after a refused step the FMU cannot go on with these inputs, so a master
- * that asks (fmpy does) stops at fmi2LastSuccessfulTime instead of retrying the same step. */
+/* fmi2Terminated: true after a refused step (stepFailed), so a master that asks (fmpy does)
+ * stops at fmi2LastSuccessfulTime. */
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
     Instance *instance = (Instance *)c;
     if (instance && s == fmi2Terminated && value && (instance->run.phase & INITIALIZED)) {
-        *value = instance->run.last_step_discarded ? fmi2True : fmi2False;
+        *value = instance->run.phase == PHASE_STEP_FAILED ? fmi2True : fmi2False;
         return fmi2OK;
     }
     return no_status(c, "fmi2GetBooleanStatus");

@@ -5,16 +5,18 @@ Sources of an FMU (all under sources/, listed as FMI 2.0 SourceFiles so that `fm
 rebuilds it): fmi2_layer.c (the FMI layer), model.h, the model's model.c, the generated
 config.h, the FMI 2.0 headers and, for the friction models, friction.c and numerics.c.
 """
+import platform
 import shutil
 import subprocess
 import sys
 import zipfile
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import Sequence
 from xml.etree.ElementTree import ElementTree, indent
 
 from . import __version__
 from .interface import FRICTION_MODELS, FMUModel
+from .model_description import LOG_CATEGORIES, model_description
 
 FRICTION_SOURCES = ("friction.c", "friction.h", "numerics.c", "numerics.h")
 SHARED_SOURCES = ("fmi2_layer.c", "model.h", "rounding.h")
@@ -61,7 +63,12 @@ def config_header(model: FMUModel, guid: str) -> str:
                     f"{_c_number(v.start)}, {int(v.min is not None)}, {int(v.min_exclusive)}, "
                     f"{int(v.max is not None)}, {_c_number(v.min or 0.0)}, {_c_number(v.max or 0.0)}}}")
     lines += ["", "/* name, causality, type, tunable, start, has_min, min_exclusive, has_max, min, max */",
-              "#define VARIABLE_TABLE { \\", ", \\\n".join(rows) + " \\", "}", "", "#endif", ""]
+              "#define VARIABLE_TABLE { \\", ", \\\n".join(rows) + " \\", "}", "",
+              "/* the log categories of modelDescription.xml, LOG_<name> indexing LOG_CATEGORY_TABLE */",
+              f"#define N_LOG_CATEGORIES {len(LOG_CATEGORIES)}"]
+    lines += [f"#define LOG_{name} {index}" for index, name in enumerate(LOG_CATEGORIES)]
+    lines += ["#define LOG_CATEGORY_TABLE {" + ", ".join(f'"{name}"' for name in LOG_CATEGORIES) + "}",
+              "", "#endif", ""]
     return "\n".join(lines)
 
 
@@ -71,9 +78,9 @@ def source_names(model: FMUModel) -> tuple:
     return SHARED_SOURCES + friction + ("model.c", "config.h") + FMI_HEADERS
 
 
-def write_sources(model: FMUModel, source_root: Path, destination: Path) -> str:
-    """Copy the model's C sources into destination, write config.h; returns the modelDescription XML."""
-    from .model_description import model_description
+def write_sources(model: FMUModel, source_root: Path, destination: Path) -> None:
+    """Copy the model's C sources into destination, write config.h and, beside destination,
+    modelDescription.xml."""
     destination.mkdir(parents=True, exist_ok=True)
     names = source_names(model)
     root = model_description(model, f"tirefriction {__version__} native C",
@@ -88,13 +95,10 @@ def write_sources(model: FMUModel, source_root: Path, destination: Path) -> str:
         elif name != "config.h":
             shutil.copy(source_root / name, destination / name)
     (destination / "config.h").write_text(config_header(model, root.get("guid")))
-    xml = destination.parent / "modelDescription.xml"
-    ElementTree(root).write(xml, encoding="UTF-8", xml_declaration=True)
-    return xml.read_text()
+    ElementTree(root).write(destination.parent / "modelDescription.xml", encoding="UTF-8", xml_declaration=True)
 
 
-def compile_binary(sources: Path, output: Path, compiler: str = "gcc",
-                   flags: Sequence[str] = RELEASE_FLAGS + ("-fPIC",)) -> Path:
+def compile_binary(sources: Path, output: Path, compiler: str, flags: Sequence[str]) -> Path:
     """Compile the .c files of sources into the shared library output (linked with libm only)."""
     output.parent.mkdir(parents=True, exist_ok=True)
     command = [compiler, *flags, "-shared", "-I", str(sources), *sorted(map(str, sources.glob("*.c"))),
@@ -104,21 +108,21 @@ def compile_binary(sources: Path, output: Path, compiler: str = "gcc",
 
 
 def available_platforms() -> list:
-    """The platforms whose compiler is installed: linux64 (gcc on Linux) and win64 (mingw-w64)."""
+    """The platforms whose compiler is installed: linux64 (gcc on x86-64 Linux) and win64 (mingw-w64)."""
+    native_linux64 = sys.platform.startswith("linux") and platform.machine() == "x86_64"
     return [name for name, (compiler, _, _) in PLATFORMS.items()
-            if shutil.which(compiler) and (name != "linux64" or sys.platform.startswith("linux"))]
+            if shutil.which(compiler) and (name != "linux64" or native_linux64)]
 
 
-def build_native_fmu(model: FMUModel, source_root: Path, destination: Path,
-                     platforms: Optional[Sequence[str]] = None) -> Path:
-    """destination/<Name>.fmu with sources and a binary for each platform (default: all available)."""
+def build_native_fmu(model: FMUModel, source_root: Path, destination: Path, platforms: Sequence[str]) -> Path:
+    """destination/<Name>.fmu with its sources and a binary for each of the platforms."""
     import tempfile
     with tempfile.TemporaryDirectory() as staging:
         unpacked = Path(staging)
         write_sources(model, source_root, unpacked / "sources")
-        for platform in platforms if platforms is not None else available_platforms():
-            compiler, suffix, extra = PLATFORMS[platform]
-            compile_binary(unpacked / "sources", unpacked / "binaries" / platform / f"{model.name}{suffix}",
+        for name in platforms:
+            compiler, suffix, extra = PLATFORMS[name]
+            compile_binary(unpacked / "sources", unpacked / "binaries" / name / f"{model.name}{suffix}",
                            compiler, RELEASE_FLAGS + extra)
         destination.mkdir(parents=True, exist_ok=True)
         fmu = destination / f"{model.name}.fmu"
