@@ -320,16 +320,8 @@ def test_win64_binaries_under_wine(dist, tmp_path):
         assert_agree(np.array(host.values(result)), python_outputs(name, {}, rows))
 
 
-def test_outputs_in_initialization_mode_and_fmpy_stops_at_a_refused_input(dist):
-    """Outputs read in initialization mode are those of the initial state; after a refused step
-    fmi2Terminated tells fmpy to stop at the last successful time."""
-    wheel = FMUInstance(dist / "native" / "OneWheel.fmu", initialize=False)
-    wheel.slave.setupExperiment(startTime=0.0)
-    wheel.slave.enterInitializationMode()
-    wheel.set(v0=12.0, omega0=40.0)
-    assert wheel.get("v", "omega", "Fn") == [12.0, 40.0, 350.0 * 9.81]
-    wheel.slave.exitInitializationMode()
-    wheel.free()
+def test_fmpy_stops_at_a_refused_input(dist):
+    """After a refused step fmi2Terminated tells fmpy to stop at the last successful time."""
     inputs = np.array([(0.0, 20.0), (0.5, 20.0), (0.5, 2000.0), (1.0, 2000.0)], dtype=[("time", float), ("v", float)])
     result = simulate_fmu(str(dist / "native" / "LuGreLumped.fmu"), stop_time=1.0, output_interval=1e-2,
                           input=inputs, start_values={"omega": 60.0, "Fn": 3000.0})

@@ -53,3 +53,21 @@ def test_one_wheel_invalid_parameter(fmu_paths, parameter, value):
     with pytest.raises(FMICallException):
         wheel.initialize({parameter: value}, {})
     assert any(parameter in message and "> 0" in message for _, _, message in wheel.log)
+
+
+def test_outputs_in_initialization_mode_are_those_of_the_initial_state(fmu_paths):
+    wheel = FMUInstance(fmu_paths["OneWheel"], initialize=False)
+    wheel.slave.setupExperiment(startTime=0.0)
+    wheel.slave.enterInitializationMode()
+    wheel.set(v0=12.0, omega0=40.0)
+    assert wheel.get("v", "omega", "Fn") == [12.0, 40.0, 350.0 * 9.81]
+    wheel.slave.exitInitializationMode()
+    wheel.free()
+    tire = FMUInstance(fmu_paths["LuGreLumped"], initialize=False)
+    tire.slave.setupExperiment(startTime=0.0)
+    tire.slave.enterInitializationMode()
+    tire.set(v=20.0, omega=60.0, Fn=3000.0, sigma1=2.0)
+    # bristles at rest: F = Fn*(sigma1*dz/dt + sigma2*vr), dz/dt = vr = 0.3*60 - 20
+    assert tire.get("F", "vr")[0] == pytest.approx(3000.0 * (2.0 + 0.0018) * -2.0, rel=1e-14)
+    tire.slave.exitInitializationMode()
+    tire.free()

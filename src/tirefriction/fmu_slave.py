@@ -37,8 +37,9 @@ class ModelSlave(Fmi2Slave):
         for variable in self.model.variables:
             setattr(self, variable.name, variable.start)
             kind = Integer if variable.type == "Integer" else Real
+            getter = (lambda name=variable.name: self._output(name)) if variable.causality == "output" else None
             self.register_variable(kind(variable.name, causality=Fmi2Causality[variable.causality],
-                                        variability=Fmi2Variability[variable.variability]))
+                                        variability=Fmi2Variability[variable.variability], getter=getter))
         self.state = None  # model state, created when initialization ends
         self.initialized = False
         self.fixed = {}  # values of the fixed parameters at initialization
@@ -75,6 +76,17 @@ class ModelSlave(Fmi2Slave):
         self.fixed = {p.name: parameters[p.name] for p in self.model.parameters if not p.tunable}
         self.initialized = True
         self._update_outputs({})
+
+    def _output(self, name: str) -> float:
+        """An output; before initialization ends, its value at the initial state of the values
+        set so far (its start value while one of them is out of its bounds)."""
+        if self.initialized:
+            return getattr(self, name)
+        parameters = self.parameters()
+        if self.model.parameter_problems(parameters) or self.input_problems():
+            return getattr(self, name)
+        state = self.model.initial_state(parameters)
+        return self.model.evaluate(state, self.inputs(), self.time, parameters)[name]
 
     def _refuse(self, message: str) -> bool:
         self.log(message, Fmi2Status.discard)
