@@ -2,13 +2,18 @@
 
 1. ns per step of each native friction FMU from a C host (fmi2SetReal of v, omega, Fn,
    fmi2DoStep, fmi2GetReal of F) beside the floor: the same model code called directly, no FMI
-   layer (bench/native_step.c, built with the FMU's own sources).  Medians of alternating runs.
+   layer (bench/native_step.c, built with the FMU's own sources).  Medians of alternating runs;
+   with valgrind installed also the instructions per step (callgrind), which do not depend on
+   the load of the machine.
 2. us per step of the same loop through fmpy (FMU2Slave) for the native and the pythonfmu FMUs.
 3. Co-simulation wall time per simulated second of OneWheelBraking (2 s) with native and with
    pythonfmu FMUs, beside the monolithic solve_ivp reference (Radau, rtol 1e-10).
 Usage: python bench/native_fmus.py [--fmus dist] (builds the FMUs and SSPs if missing)
 """
 import argparse
+import math
+import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -33,7 +38,8 @@ STOP = 2.0
 
 
 def c_host_timing(fmu: Path, cells, build: Path) -> tuple:
-    """(floor ns, FMU ns) per step from bench/native_step.c."""
+    """(floor ns, FMU ns, floor instructions, FMU instructions) per step from bench/native_step.c
+    (instructions nan without valgrind)."""
     from fmpy import read_model_description
     unpacked = build / f"{fmu.stem}-unpacked"
     with zipfile.ZipFile(fmu) as archive:
@@ -49,7 +55,21 @@ def c_host_timing(fmu: Path, cells, build: Path) -> tuple:
     result = subprocess.run([str(program), str(unpacked / "binaries" / "linux64" / f"{fmu.stem}.so"), guid,
                              str(steps), "15", str(cells or 0)], check=True, capture_output=True, text=True)
     floor, native = map(float, result.stdout.split())
-    return floor, native
+    library = unpacked / "binaries" / "linux64" / f"{fmu.stem}.so"
+    return (floor, native, *(instructions_per_step(program, library, guid, cells, mode) for mode in ("floor", "fmu")))
+
+
+def instructions_per_step(program: Path, library: Path, guid: str, cells, mode: str) -> float:
+    """Instructions per step of one loop of native_step: the difference of two callgrind counts."""
+    if not shutil.which("valgrind"):
+        return math.nan
+    counts = []
+    for steps in (2000, 4000):
+        result = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", str(program),
+                                 str(library), guid, str(steps), "1", str(cells or 0), mode],
+                                check=True, capture_output=True, text=True)
+        counts.append(int(re.search(r"Collected : (\d+)", result.stderr).group(1)))
+    return (counts[1] - counts[0]) / 2000
 
 
 def fmpy_timing(fmu: Path, cells, steps: int) -> float:
@@ -101,16 +121,19 @@ def main():
         build_systems(args.fmus, build_native_fmus(args.fmus), "-native")
 
     print("ns per step (set v, omega, Fn; doStep; get F), h = 1 ms, braking inputs; medians")
-    print(f"{'FMU':<22} {'floor [ns]':>10} {'C host [ns]':>11} {'ratio':>6} {'fmpy native [us]':>16} "
-          f"{'fmpy pythonfmu [us]':>19} {'pythonfmu/native':>16}")
+    print(f"{'FMU':<22} {'floor [ns]':>10} {'C host [ns]':>11} {'ratio':>6} {'floor [instr]':>13} "
+          f"{'C host [instr]':>14} {'ratio':>6} {'fmpy native [us]':>16} {'fmpy pythonfmu [us]':>19} "
+          f"{'pythonfmu/native':>16}")
     with tempfile.TemporaryDirectory() as build:
         for name, cells in CASES:
             label = name + (f" N={cells}" if cells else "")
-            floor, native = c_host_timing(args.fmus / "native" / f"{name}.fmu", cells, Path(build))
+            floor, native, floor_count, native_count = c_host_timing(args.fmus / "native" / f"{name}.fmu", cells,
+                                                                     Path(build))
             steps = 300 if cells and cells >= 100 else 3000
             via_fmpy = fmpy_timing(args.fmus / "native" / f"{name}.fmu", cells, steps)
             via_pythonfmu = fmpy_timing(args.fmus / "python" / f"{name}.fmu", cells, steps)
-            print(f"{label:<22} {floor:10.0f} {native:11.0f} {native / floor:6.2f} {via_fmpy:16.2f} "
+            print(f"{label:<22} {floor:10.0f} {native:11.0f} {native / floor:6.2f} {floor_count:13.0f} "
+                  f"{native_count:14.0f} {native_count / floor_count:6.2f} {via_fmpy:16.2f} "
                   f"{via_pythonfmu:19.1f} {via_pythonfmu / via_fmpy:16.0f}", flush=True)
 
     print(f"\nOneWheelBraking, {STOP:g} s: wall time [s] per simulated second")

@@ -1,8 +1,9 @@
 /* ns per step of one native friction FMU: through its FMI 2.0 interface (dlopen, fmi2SetReal of
  * v, omega, Fn, fmi2DoStep, fmi2GetReal of F) beside the floor, the same model code called
  * directly with no FMI layer (this file is compiled with the FMU's own model sources).
- * The two loops alternate, repeats times; prints the medians: "floor_ns fmu_ns".
- * Usage: native_step <library> <guid> <steps> <repeats> [N] */
+ * The two loops alternate, repeats times; prints the medians: "floor_ns fmu_ns".  With the
+ * mode "floor" or "fmu" only that loop runs (for counting instructions with callgrind).
+ * Usage: native_step <library> <guid> <steps> <repeats> [N [both|floor|fmu]] */
 #define _POSIX_C_SOURCE 200809L  /* clock_gettime, dlopen */
 
 #include <dlfcn.h>
@@ -54,7 +55,7 @@ int main(int argc, char **argv) {
     const fmi2ValueReference input_references[3] = {VR_v, VR_omega, VR_Fn}, force = VR_F;
     double values[N_VARIABLES], *state, *work, h = 1e-3, sink = 0.0, fmu_time = 0.0;
     long steps;
-    int repeats, cells;
+    int repeats, cells, run_floor, run_fmu;
     void *library;
     fmi2Component fmu;
     fmi2SetRealTYPE *set_real;
@@ -64,6 +65,8 @@ int main(int argc, char **argv) {
     steps = atol(argv[3]);
     repeats = atoi(argv[4]);
     cells = argc > 5 ? atoi(argv[5]) : 0;
+    run_floor = argc <= 6 || strcmp(argv[6], "fmu");
+    run_fmu = argc <= 6 || strcmp(argv[6], "floor");
     (void)cells;  /* used by the distributed model only */
     if (repeats > 64) repeats = 64;
     for (int k = 0; k < INPUTS; k++) {  /* braking with a little noise: a realistic, varying input */
@@ -103,7 +106,7 @@ int main(int argc, char **argv) {
 
     for (int r = 0; r < repeats; r++) {
         double start = seconds(), t = 0.0;
-        for (long k = 0; k < steps; k++, t += h) {
+        for (long k = 0; k < steps * run_floor; k++, t += h) {
             const double *u = inputs[k % INPUTS];
             values[VR_v] = u[0], values[VR_omega] = u[1], values[VR_Fn] = u[2];
             model_step(values, state, work, t, h);
@@ -111,7 +114,7 @@ int main(int argc, char **argv) {
         }
         floor_ns[r] = (seconds() - start) / steps * 1e9;
         start = seconds();
-        for (long k = 0; k < steps; k++, fmu_time += h) {
+        for (long k = 0; k < steps * run_fmu; k++, fmu_time += h) {
             fmi2Real F;
             if (set_real(fmu, input_references, 3, inputs[k % INPUTS]) > fmi2Warning
                 || do_step(fmu, fmu_time, h, fmi2True) > fmi2Warning || get_real(fmu, &force, 1, &F) > fmi2Warning)

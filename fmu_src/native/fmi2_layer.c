@@ -117,8 +117,7 @@ static int illegal_call(Instance *instance, const char *function, int phases) {
 
 /* Whether a value is finite and within the bounds of its variable. */
 static int within_bounds(const Variable *v, double value) {
-    return isfinite(value) && !(v->has_min && (v->min_exclusive ? !(value > v->min) : !(value >= v->min)))
-           && !(v->has_max && !(value <= v->max));
+    return value >= v->lowest && value <= v->highest;  /* false for NaN and infinities */
 }
 
 /* A message naming the variable and the bound its value breaks, or 0 when it is within them. */
@@ -346,7 +345,7 @@ fmi2Status fmi2Reset(fmi2Component c) {
 /* ---------------------------------------------------------------- values */
 
 /* fmi2Error unless every value reference is one of this FMU's variables of the given type. */
-static int bad_references(Instance *instance, const char *function, const fmi2ValueReference vr[],
+static inline int bad_references(Instance *instance, const char *function, const fmi2ValueReference vr[],
                           size_t nvr, const void *values, VariableType type) {
     if (nvr > 0 && (!vr || !values)) {
         log_message(instance, fmi2Error, "%s: NULL array with nvr = %zu", function, nvr);
@@ -385,7 +384,6 @@ static fmi2Status get_values(fmi2Component c, const char *function, const fmi2Va
  * the next step), so that the host can set related values in any order. */
 static int cannot_set(Instance *instance, const char *function, fmi2ValueReference reference, double value) {
     const Variable *v = &VARIABLES[reference];
-    if (v->causality == CAUSALITY_INPUT) return 0;
     if (v->causality == CAUSALITY_OUTPUT) {
         log_message(instance, fmi2Error, "%s: %s is an output and cannot be set", function, v->name);
         return 1;
@@ -402,16 +400,21 @@ static int cannot_set(Instance *instance, const char *function, fmi2ValueReferen
 
 static fmi2Status set_values(fmi2Component c, const char *function, const fmi2ValueReference vr[],
                              size_t nvr, const void *in, VariableType type) {
+    int parameters = 0;
     BEGIN(function, PHASE_INSTANTIATED | PHASE_INITIALIZATION | PHASE_STEP_COMPLETE);
     if (bad_references(instance, function, vr, nvr, in, type)) return fmi2Error;
-    for (size_t i = 0; i < nvr; i++) {
-        double value = type == TYPE_REAL ? ((const fmi2Real *)in)[i] : (double)((const fmi2Integer *)in)[i];
-        if (cannot_set(instance, function, vr[i], value)) return fmi2Error;
+    for (size_t i = 0; i < nvr; i++) {  /* every value first: all of them are set, or none */
+        if (VARIABLES[vr[i]].causality == CAUSALITY_INPUT) continue;
+        if (cannot_set(instance, function, vr[i], type == TYPE_REAL ? ((const fmi2Real *)in)[i]
+                                                                     : ((const fmi2Integer *)in)[i]))
+            return fmi2Error;
+        parameters = 1;
     }
-    for (size_t i = 0; i < nvr; i++) {
-        instance->run.values[vr[i]] = type == TYPE_REAL ? ((const fmi2Real *)in)[i] : (double)((const fmi2Integer *)in)[i];
-        instance->run.parameters_changed |= VARIABLES[vr[i]].causality == CAUSALITY_PARAMETER;
-    }
+    if (type == TYPE_REAL)
+        for (size_t i = 0; i < nvr; i++) instance->run.values[vr[i]] = ((const fmi2Real *)in)[i];
+    else
+        for (size_t i = 0; i < nvr; i++) instance->run.values[vr[i]] = ((const fmi2Integer *)in)[i];
+    instance->run.parameters_changed |= parameters;
     return fmi2OK;
 }
 
@@ -589,7 +592,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
-    double t = currentCommunicationPoint, h = communicationStepSize;
+    double t = currentCommunicationPoint, h = communicationStepSize, time_scale;
     char message[1024], text[2][32];
     BEGIN("fmi2DoStep", PHASE_STEP_COMPLETE);
     (void)noSetFMUStatePriorToCurrentPoint;
@@ -598,7 +601,8 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
                     format_number(h, text[0]));
         return fmi2Error;
     }
-    if (!(fabs(t - instance->run.time) <= 64 * DBL_EPSILON * fmax(1.0, fabs(instance->run.time)))) {
+    time_scale = fabs(instance->run.time) > 1.0 ? fabs(instance->run.time) : 1.0;
+    if (!(fabs(t - instance->run.time) <= 64 * DBL_EPSILON * time_scale)) {  /* a few rounding errors */
         log_message(instance, fmi2Error, "fmi2DoStep: currentCommunicationPoint = %s is not the time of "
                     "the FMU, %s", format_number(t, text[0]), format_number(instance->run.time, text[1]));
         return fmi2Error;

@@ -5,6 +5,7 @@ Sources of an FMU (all under sources/, listed as FMI 2.0 SourceFiles so that `fm
 rebuilds it): fmi2_layer.c (the FMI layer), model.h, the model's model.c, the generated
 config.h, the FMI 2.0 headers and, for the friction models, friction.c and numerics.c.
 """
+import math
 import platform
 import shutil
 import subprocess
@@ -59,10 +60,14 @@ def config_header(model: FMUModel, guid: str) -> str:
         lines.append(f"#define VR_{v.name} {reference}")
         causality = {"input": "CAUSALITY_INPUT", "output": "CAUSALITY_OUTPUT",
                      "parameter": "CAUSALITY_PARAMETER"}[v.causality]
+        lowest = -sys.float_info.max if v.min is None else (
+            math.nextafter(v.min, math.inf) if v.min_exclusive else v.min)
+        highest = sys.float_info.max if v.max is None else v.max
         rows.append(f'    {{"{v.name}", {causality}, TYPE_{v.type.upper()}, {int(v.tunable)}, '
                     f"{_c_number(v.start)}, {int(v.min is not None)}, {int(v.min_exclusive)}, "
-                    f"{int(v.max is not None)}, {_c_number(v.min or 0.0)}, {_c_number(v.max or 0.0)}}}")
-    lines += ["", "/* name, causality, type, tunable, start, has_min, min_exclusive, has_max, min, max */",
+                    f"{int(v.max is not None)}, {_c_number(v.min or 0.0)}, {_c_number(v.max or 0.0)}, "
+                    f"{_c_number(lowest)}, {_c_number(highest)}}}")
+    lines += ["", "/* name, causality, type, tunable, start, has_min, min_exclusive, has_max, min, max, lowest, highest */",
               "#define VARIABLE_TABLE { \\", ", \\\n".join(rows) + " \\", "}", "",
               "/* the log categories of modelDescription.xml, LOG_<name> indexing LOG_CATEGORY_TABLE */",
               f"#define N_LOG_CATEGORIES {len(LOG_CATEGORIES)}"]
