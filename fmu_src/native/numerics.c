@@ -68,13 +68,11 @@ static const double STIRLING_ERRORS[16] = {
     0.009255462182712733, 0.00833056343336287, 0.007573675487951841, 0.00694284010720953,
     0.006408994188004207, 0.0059513701127588475, 0.005554733551962801};
 
+/* the table up to 15, then five terms of the asymptotic series (below 1e-16 of the sum after) */
 static double stirling_error(double n) {
     const double s0 = 1.0 / 12.0, s1 = 1.0 / 360.0, s2 = 1.0 / 1260.0, s3 = 1.0 / 1680.0, s4 = 1.0 / 1188.0;
     double nn = n * n;
     if (n <= 15.0) return STIRLING_ERRORS[(int)n];
-    if (n > 500.0) return (s0 - s1 / nn) / n;
-    if (n > 80.0) return (s0 - (s1 - s2 / nn) / nn) / n;
-    if (n > 35.0) return (s0 - (s1 - (s2 - s3 / nn) / nn) / nn) / n;
     return (s0 - (s1 - (s2 - (s3 - s4 / nn) / nn) / nn) / nn) / n;
 }
 
@@ -83,8 +81,11 @@ static double deviance(double k, double x) {
     if (fabs(k - x) < 0.1 * (k + x)) {
         double v = (k - x) / (k + x), s = (k - x) * v, term = 2.0 * k * v;
         for (int j = 1; j < 16; j++) {  /* |v| < 0.1: terms fall by 100 per iteration */
+            double following;
             term = term * v * v;
-            s = s + term / (2 * j + 1);
+            following = s + term / (2 * j + 1);
+            if (following == s) break;
+            s = following;
         }
         return s;
     }

@@ -61,41 +61,49 @@ _STIRLING_ERRORS = (0.08106146679532726, 0.0413406959554093, 0.02767792568499834
 _STIRLING_SERIES = (1.0 / 12.0, 1.0 / 360.0, 1.0 / 1260.0, 1.0 / 1680.0, 1.0 / 1188.0)
 
 
-def _stirling_error(n):
-    """ln(n!) - ((n + 1/2)*ln(n) - n + ln(sqrt(2*pi))) for integers n >= 1 (table, then the asymptotic series)."""
-    n = np.asarray(n, dtype=float)
+def _stirling_error(n: np.ndarray) -> np.ndarray:
+    """ln(n!) - ((n + 1/2)*ln(n) - n + ln(sqrt(2*pi))) for integers n >= 0: the table up to 15, then
+    five terms of the asymptotic series (the next one is below 1e-16 of the sum from n = 16 on)."""
     s0, s1, s2, s3, s4 = _STIRLING_SERIES
-    nn = n * n
-    with np.errstate(divide="ignore", invalid="ignore"):
-        series = np.where(n > 500, (s0 - s1 / nn) / n,
-                          np.where(n > 80, (s0 - (s1 - s2 / nn) / nn) / n,
-                                   np.where(n > 35, (s0 - (s1 - (s2 - s3 / nn) / nn) / nn) / n,
-                                            (s0 - (s1 - (s2 - (s3 - s4 / nn) / nn) / nn) / nn) / n)))
-    table = np.array((0.0,) + _STIRLING_ERRORS)[np.clip(n, 0, 15).astype(int)]
-    return np.where(n <= 15, table, series)
+    large = np.maximum(n, 16.0)
+    nn = large * large
+    series = (s0 - (s1 - (s2 - (s3 - s4 / nn) / nn) / nn) / nn) / large
+    return np.where(n <= 15, np.array((0.0,) + _STIRLING_ERRORS)[np.minimum(n, 15).astype(int)], series)
 
 
-def _deviance(k, x: float):
-    """k*ln(k/x) + x - k, without cancellation near k = x (Loader's bd0)."""
+def _deviance_near(k: float, x: float) -> float:
+    """k*ln(k/x) + x - k for |k - x| < 0.1*(k + x), as the series of Loader's bd0 in
+    v = (k - x)/(k + x): (k - x)*v + 2*k*sum_j v**(2j+1)/(2j+1), no cancellation."""
+    v = (k - x) / (k + x)
+    s = (k - x) * v
+    term = 2.0 * k * v
+    for j in range(1, 16):  # |v| < 0.1: the terms fall by 100 per iteration, below rounding after 9
+        term = term * v * v
+        following = s + term / (2 * j + 1)
+        if following == s:
+            break
+        s = following
+    return s
+
+
+def _deviance(k: np.ndarray, x: float) -> np.ndarray:
+    """k*ln(k/x) + x - k for k >= 1, without cancellation near k = x (Loader's bd0)."""
+    result = k * np.log(k / x) + x - k
+    near = np.flatnonzero(np.abs(k - x) < 0.1 * (k + x))
+    result[near] = [_deviance_near(float(k[i]), x) for i in near]
+    return result
+
+
+def poisson_pmf(k: np.ndarray, x: float) -> np.ndarray:
+    """x**k*exp(-x)/k! for integers k >= 0 and x > 0, accurate to a few ulp of its exponent for
+    every k and x (Loader 2000, "Fast and accurate computation of binomial probabilities"): the
+    direct exp(k*ln(x) - x - ln(k!)) loses |k*ln(x)| ulp, about 1e-11 at k = 1e4."""
     k = np.asarray(k, dtype=float)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        far = k * np.log(k / x) + x - k
-        v = (k - x) / (k + x)
-        s = (k - x) * v
-        term = 2.0 * k * v
-        for j in range(1, 16):  # |v| < 0.1: terms fall by 100 per iteration, below rounding after 9
-            term = term * v * v
-            s = s + term / (2 * j + 1)
-    return np.where(np.abs(k - x) < 0.1 * (k + x), s, far)
-
-
-def poisson_pmf(k, x: float):
-    """x**k*exp(-x)/k! for integers k >= 0 and x > 0, accurate to a few ulp for every k and x
-    (Loader 2000, "Fast and accurate computation of binomial probabilities"): the direct
-    exp(k*ln(x) - x - ln(k!)) loses |k*ln(x)| ulp, about 1e-11 at k = 1e4."""
-    k = np.asarray(k, dtype=float)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        loader = np.exp(-_stirling_error(k) - _deviance(k, x)) / np.sqrt(2.0 * np.pi * k)
+    result = np.zeros(k.shape)
     if math.isinf(x):
-        return np.zeros(k.shape)
-    return np.where(k == 0, math.exp(-x), np.where(x < k * sys.float_info.min, 0.0, loader))
+        return result
+    result[k == 0] = math.exp(-x)
+    positive = (k > 0) & (x >= k * sys.float_info.min)
+    kp = k[positive]
+    result[positive] = np.exp(-_stirling_error(kp) - _deviance(kp, x)) / np.sqrt(2.0 * np.pi * kp)
+    return result
