@@ -69,5 +69,8 @@ def test_outputs_in_initialization_mode_are_those_of_the_initial_state(fmu_paths
     tire.set(v=20.0, omega=60.0, Fn=3000.0, sigma1=2.0)
     # bristles at rest: F = Fn*(sigma1*dz/dt + sigma2*vr), dz/dt = vr = 0.3*60 - 20
     assert tire.get("F", "vr")[0] == pytest.approx(3000.0 * (2.0 + 0.0018) * -2.0, rel=1e-14)
+    tire.set(sigma0=-1.0)  # out of its bounds: the outputs' start values
+    assert tire.get("F", "vr") == [0.0, 0.0]
+    tire.set(sigma0=40.0)
     tire.slave.exitInitializationMode()
     tire.free()

@@ -116,8 +116,8 @@ static int illegal_call(Instance *instance, const char *function, int phases) {
     if (illegal_call(instance, function, phases)) return fmi2Error
 
 /* Whether a value is finite and within the bounds of its variable. */
-static int within_bounds(const Variable *v, double value) {
-    return value >= v->lowest && value <= v->highest;  /* false for NaN and infinities */
+static int within_bounds(const Variable *v, double value) {  /* false for NaN and infinities */
+    return (v->min_exclusive ? value > v->lowest : value >= v->lowest) && value <= v->highest;
 }
 
 /* A message naming the variable and the bound its value breaks, or 0 when it is within them. */
@@ -367,10 +367,15 @@ static fmi2Status get_values(fmi2Component c, const char *function, const fmi2Va
     if (bad_references(instance, function, vr, nvr, out, type)) return fmi2Error;
     /* initialization mode: the outputs at the initial state of the values set so far (start
      * values of the outputs while some value is out of its bounds) */
-    if (instance->run.phase == PHASE_INITIALIZATION && !value_problems(instance, 1, unused, sizeof(unused))
-        && allocate_model_data(instance, instance->run.values)) {
-        model_initial_state(instance->run.values, instance->state);
-        model_outputs(instance->run.values, instance->state, instance->work, instance->run.time);
+    if (instance->run.phase == PHASE_INITIALIZATION) {
+        if (!value_problems(instance, 1, unused, sizeof(unused)) && allocate_model_data(instance, instance->run.values)) {
+            model_initial_state(instance->run.values, instance->state);
+            model_outputs(instance->run.values, instance->state, instance->work, instance->run.time);
+        } else {
+            for (int reference = 0; reference < N_VARIABLES; reference++)
+                if (VARIABLES[reference].causality == CAUSALITY_OUTPUT)
+                    instance->run.values[reference] = VARIABLES[reference].start;
+        }
     }
     for (size_t i = 0; i < nvr; i++) {
         if (type == TYPE_REAL) ((fmi2Real *)out)[i] = instance->run.values[vr[i]];

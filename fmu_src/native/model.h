@@ -22,7 +22,7 @@ typedef struct {
     double start;
     int has_min, min_exclusive, has_max;
     double min, max;
-    double lowest, highest;  /* the smallest and largest valid value (finite), for a fast check */
+    double lowest, highest;  /* min (exclusive or not) and max, -+DBL_MAX without: a fast check */
 } Variable;
 
 /* Sizes (in doubles) of the model state and scratch for these parameter values. */

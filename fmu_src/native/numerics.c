@@ -89,7 +89,7 @@ static double deviance(double k, double x) {
         }
         return s;
     }
-    return k * log(k / x) + x - k;
+    return k * (k < 0.5 * x ? log(k / x) : log1p((k - x) / x)) + (x - k);  /* ln(k/x), accurately */
 }
 
 double poisson_pmf(double k, double x) {

@@ -19,7 +19,8 @@ double stribeck(double vr, double mu_c, double mu_s, double v_s, double alpha);
 /* theta*sigma0*|vr|/g(vr) [1/s] */
 double bristle_decay_rate(double vr, double sigma0, double mu_c, double mu_s, double v_s,
                           double alpha, double theta);
-/* x^k*exp(-x)/k! for integers k >= 0 and x > 0, to a few ulp (Loader's saddle-point form). */
+/* x^k*exp(-x)/k! for integers k >= 0 and x > 0 (Loader's saddle-point form): a few ulp near the
+ * mode, about |k - x| ulp in the tails. */
 double poisson_pmf(double k, double x);
 
 #endif

@@ -5,7 +5,6 @@ Sources of an FMU (all under sources/, listed as FMI 2.0 SourceFiles so that `fm
 rebuilds it): fmi2_layer.c (the FMI layer), model.h, the model's model.c, the generated
 config.h, the FMI 2.0 headers and, for the friction models, friction.c and numerics.c.
 """
-import math
 import platform
 import shutil
 import subprocess
@@ -60,8 +59,7 @@ def config_header(model: FMUModel, guid: str) -> str:
         lines.append(f"#define VR_{v.name} {reference}")
         causality = {"input": "CAUSALITY_INPUT", "output": "CAUSALITY_OUTPUT",
                      "parameter": "CAUSALITY_PARAMETER"}[v.causality]
-        lowest = -sys.float_info.max if v.min is None else (
-            math.nextafter(v.min, math.inf) if v.min_exclusive else v.min)
+        lowest = -sys.float_info.max if v.min is None else v.min
         highest = sys.float_info.max if v.max is None else v.max
         rows.append(f'    {{"{v.name}", {causality}, TYPE_{v.type.upper()}, {int(v.tunable)}, '
                     f"{_c_number(v.start)}, {int(v.min is not None)}, {int(v.min_exclusive)}, "

@@ -88,16 +88,18 @@ def _deviance_near(k: float, x: float) -> float:
 
 def _deviance(k: np.ndarray, x: float) -> np.ndarray:
     """k*ln(k/x) + x - k for k >= 1, without cancellation near k = x (Loader's bd0)."""
-    result = k * np.log(k / x) + x - k
+    with np.errstate(divide="ignore"):  # log of 0 where k/x underflows: a zero probability
+        logarithm = np.where(k < 0.5 * x, np.log(k / x), np.log1p((k - x) / x))  # ln(k/x), accurately
+    result = k * logarithm + (x - k)
     near = np.flatnonzero(np.abs(k - x) < 0.1 * (k + x))
     result[near] = [_deviance_near(float(k[i]), x) for i in near]
     return result
 
 
 def poisson_pmf(k: np.ndarray, x: float) -> np.ndarray:
-    """x**k*exp(-x)/k! for integers k >= 0 and x > 0, accurate to a few ulp of its exponent for
-    every k and x (Loader 2000, "Fast and accurate computation of binomial probabilities"): the
-    direct exp(k*ln(x) - x - ln(k!)) loses |k*ln(x)| ulp, about 1e-11 at k = 1e4."""
+    """x**k*exp(-x)/k! for integers k >= 0 and x > 0 (Loader 2000, "Fast and accurate computation
+    of binomial probabilities"): relative error a few ulp near the mode, about |k - x| ulp in the
+    tails; the direct exp(k*ln(x) - x - ln(k!)) loses |k*ln(x)| ulp, about 1e-11 at k = 1e4."""
     k = np.asarray(k, dtype=float)
     result = np.zeros(k.shape)
     if math.isinf(x):
