@@ -290,11 +290,11 @@ def test_fmpy_compile_rebuilds_from_the_sources(dist, tmp_path):
 
 
 def test_model_descriptions_of_both_backends_declare_the_same_variables(dist):
+    def declared(v):
+        return v.name, v.valueReference, v.causality, v.variability, v.unit, v.start, v.min, v.max
     for name in MODELS:
         native = read_model_description(str(dist / "native" / f"{name}.fmu"))
         python = read_model_description(str(dist / "python" / f"{name}.fmu"))
-        def declared(v):
-            return v.name, v.valueReference, v.causality, v.variability, v.unit, v.start, v.min, v.max
         assert list(map(declared, native.modelVariables)) == list(map(declared, python.modelVariables))
         assert native.coSimulation.needsExecutionTool is False
         assert native.guid != python.guid

@@ -63,7 +63,7 @@ typedef struct {
     int categories[N_LOG_CATEGORIES];
     Progress run;
     double *state, *work;
-    size_t state_size, work_size;
+    size_t state_size;  /* doubles in state (work is scratch: its size is only needed to allocate it) */
 } Instance;
 
 const char *format_number(double x, char buffer[32]) {
@@ -115,9 +115,14 @@ static int illegal_call(Instance *instance, const char *function, int phases) {
     if (!instance) return fmi2Error;                             \
     if (illegal_call(instance, function, phases)) return fmi2Error
 
-/* Whether a value is finite and within the bounds of its variable. */
-static int within_bounds(const Variable *v, double value) {  /* false for NaN and infinities */
-    return (v->min_exclusive ? value > v->lowest : value >= v->lowest) && value <= v->highest;
+static int above_minimum(const Variable *v, double value) {
+    return v->min_exclusive ? value > v->lowest : value >= v->lowest;
+}
+
+/* Whether a value is finite and within the bounds of its variable (false for NaN and infinities:
+ * every bound is finite). */
+static int within_bounds(const Variable *v, double value) {
+    return above_minimum(v, value) && value <= v->highest;
 }
 
 /* A message naming the variable and the bound its value breaks, or 0 when it is within them. */
@@ -127,12 +132,12 @@ static int bound_violation(int reference, double value, char *message, size_t si
     char text[32];
     if (within_bounds(v, value)) return 0;
     if (!isfinite(value)) bound = "finite";
-    else if (v->has_min && !(v->min_exclusive ? value > v->min : value >= v->min)) bound = v->min_exclusive ? ">" : ">=";
+    else if (!above_minimum(v, value)) bound = v->min_exclusive ? ">" : ">=";
     else bound = "<=";
     snprintf(message, size, "%s%s = %s must be %s", v->causality == CAUSALITY_INPUT ? "input " : "", v->name,
              format_number(value, text), bound);
     if (strcmp(bound, "finite"))
-        snprintf(message + strlen(message), size - strlen(message), " %g", bound[0] == '<' ? v->max : v->min);
+        snprintf(message + strlen(message), size - strlen(message), " %g", bound[0] == '<' ? v->highest : v->lowest);
     return 1;
 }
 
@@ -177,7 +182,7 @@ static void free_model_data(Instance *instance) {
     free(instance->state);
     free(instance->work);
     instance->state = instance->work = NULL;
-    instance->state_size = instance->work_size = 0;
+    instance->state_size = 0;
 }
 
 /* Model state and scratch sized for these parameter values; 0 when out of memory. */
@@ -191,7 +196,6 @@ static int allocate_model_data(Instance *instance, const double *values) {
         return 0;
     }
     instance->state_size = state_size;
-    instance->work_size = work_size;
     return 1;
 }
 
@@ -499,7 +503,6 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
 /* 0 unless the block is a state of this FMU with consistent sizes: its fixed parameters
  * (which size the model state) within their bounds, its model state of the size they give. */
 static int valid_snapshot(const Snapshot *snapshot, size_t bytes) {
-    char unused[8];
     if (bytes < sizeof(Snapshot) || memcmp(snapshot->token, INSTANTIATION_TOKEN, sizeof(INSTANTIATION_TOKEN))
         || snapshot->size != bytes || snapshot->state_size > (bytes - sizeof(Snapshot)) / sizeof(double)
         || snapshot_bytes(snapshot->state_size) != bytes)
@@ -512,7 +515,7 @@ static int valid_snapshot(const Snapshot *snapshot, size_t bytes) {
     if (!(snapshot->run.phase & INITIALIZED)) return snapshot->state_size == 0;
     for (int reference = 0; reference < N_VARIABLES; reference++)
         if (VARIABLES[reference].causality == CAUSALITY_PARAMETER && !VARIABLES[reference].tunable
-            && bound_violation(reference, snapshot->run.values[reference], unused, sizeof(unused)))
+            && !within_bounds(&VARIABLES[reference], snapshot->run.values[reference]))
             return 0;
     return snapshot->state_size == model_state_size(snapshot->run.values);
 }

@@ -20,9 +20,8 @@ typedef struct {
     VariableType type;
     int tunable;        /* parameters: may change after initialization */
     double start;
-    int has_min, min_exclusive, has_max;
-    double min, max;
-    double lowest, highest;  /* min (exclusive or not) and max, -+DBL_MAX without: a fast check */
+    double lowest, highest;  /* the bounds; -DBL_MAX and DBL_MAX where there is none */
+    int min_exclusive;       /* valid values are > lowest instead of >= lowest */
 } Variable;
 
 /* Sizes (in doubles) of the model state and scratch for these parameter values. */

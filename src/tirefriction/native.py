@@ -2,8 +2,8 @@
 compiled with the shared FMI 2.0 layer of fmu_src/native/ into self-contained FMUs.
 
 Sources of an FMU (all under sources/, listed as FMI 2.0 SourceFiles so that `fmpy compile`
-rebuilds it): fmi2_layer.c (the FMI layer), model.h, the model's model.c, the generated
-config.h, the FMI 2.0 headers and, for the friction models, friction.c and numerics.c.
+rebuilds it): fmi2_layer.c (the FMI layer), model.h, rounding.h, the model's model.c, the
+generated config.h, the FMI 2.0 headers and, for the friction models, friction.c and numerics.c.
 """
 import platform
 import shutil
@@ -62,10 +62,8 @@ def config_header(model: FMUModel, guid: str) -> str:
         lowest = -sys.float_info.max if v.min is None else v.min
         highest = sys.float_info.max if v.max is None else v.max
         rows.append(f'    {{"{v.name}", {causality}, TYPE_{v.type.upper()}, {int(v.tunable)}, '
-                    f"{_c_number(v.start)}, {int(v.min is not None)}, {int(v.min_exclusive)}, "
-                    f"{int(v.max is not None)}, {_c_number(v.min or 0.0)}, {_c_number(v.max or 0.0)}, "
-                    f"{_c_number(lowest)}, {_c_number(highest)}}}")
-    lines += ["", "/* name, causality, type, tunable, start, has_min, min_exclusive, has_max, min, max, lowest, highest */",
+                    f"{_c_number(v.start)}, {_c_number(lowest)}, {_c_number(highest)}, {int(v.min_exclusive)}}}")
+    lines += ["", "/* name, causality, type, tunable, start, lowest, highest, min_exclusive */",
               "#define VARIABLE_TABLE { \\", ", \\\n".join(rows) + " \\", "}", "",
               "/* the log categories of modelDescription.xml, LOG_<name> indexing LOG_CATEGORY_TABLE */",
               f"#define N_LOG_CATEGORIES {len(LOG_CATEGORIES)}"]
