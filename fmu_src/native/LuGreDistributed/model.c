@@ -4,7 +4,7 @@
  * with c = |r*omega| and a0 = theta*sigma0*|vr|/g(vr).  For held inputs the matrix is lower
  * bidiagonal Toeplitz: exp(A*t) is a convolution with Poisson weights, so the step is exact in
  * time.  State: z_1..z_N and lam of the step that produced them (it selects the cell rule of
- * the patch mean).  Work: 4*N doubles. */
+ * the patch mean).  Work: 5*N doubles. */
 #include <math.h>
 #include <stddef.h>
 
@@ -19,7 +19,7 @@ typedef struct { double vr, a0, b, lam; } PatchRates;
 
 size_t law_state_size(const double *values) { return CELLS(values) + 1; }
 
-size_t law_work_size(const double *values) { return 4 * CELLS(values); }
+size_t law_work_size(const double *values) { return 5 * CELLS(values); }
 
 static PatchRates patch_rates(const double *values) {
     PatchRates rates;
@@ -66,15 +66,15 @@ static void poisson_tails(double x, size_t n, double *tail) {
     }
 }
 
-/* out_j = z_ss_j + sum_{i <= j} weights_i*(z_{j-i} - z_ss_{j-i}); out may be z (j descends) */
-static void convolve_deviation(const double *weights, const double *z, const double *z_ss,
+/* out_j = z_ss_j + sum_{i <= j} weights_i*deviation_{j-i} */
+static void convolve_deviation(const double *weights, const double *deviation, const double *z_ss,
                                size_t n, double *out) {
     size_t used = n;
     while (used > 1 && weights[used - 1] == 0.0) used--;  /* weights that underflowed */
-    for (size_t j = n; j-- > 0;) {
+    for (size_t j = 0; j < n; j++) {
         double sum = 0.0;
         size_t last = j < used ? j : used - 1;
-        for (size_t i = 0; i <= last; i++) sum += weights[i] * (z[j - i] - z_ss[j - i]);
+        for (size_t i = 0; i <= last; i++) sum += weights[i] * deviation[j - i];
         out[j] = z_ss[j] + sum;
     }
 }
@@ -97,10 +97,12 @@ double law_step(const double *values, double *state, double *work, double h) {
     size_t n = CELLS(values);
     PatchRates rates = patch_rates(values);
     double *z = state, *z_ss = work, *end_weights = work + n, *mean_weights = work + 2 * n;
-    double *z_mean = work + 3 * n, decay = rates.a0 + rates.b, z_mean_value, mu_mean;
+    double *z_mean = work + 3 * n, *deviation = work + 4 * n, decay = rates.a0 + rates.b, z_mean_value, mu_mean;
     if (rates.a0 == 0.0 && rates.b == 0.0) return P(sigma0) * patch_mean(z, n, state[n]);
-    for (size_t j = 0; j < n; j++)
+    for (size_t j = 0; j < n; j++) {
         z_ss[j] = rates.a0 == 0.0 ? 0.0 : (rates.vr / rates.a0) * -expm1(-rates.lam * (j + 1.0));
+        deviation[j] = z[j] - z_ss[j];
+    }
     if (rates.b * h > 0.0) {
         /* exp(A*h) = exp(-a0*h)*sum_k Poisson(k; b*h)*shift^k, and its mean over the step */
         double log_ratio = log(rates.b / decay), relaxation = exp(-rates.a0 * h);
@@ -114,8 +116,8 @@ double law_step(const double *values, double *state, double *work, double h) {
         end_weights[0] = exp(-decay * h);
         mean_weights[0] = phi1(decay * h);
     }
-    convolve_deviation(mean_weights, z, z_ss, n, z_mean);
-    convolve_deviation(end_weights, z, z_ss, n, z);
+    convolve_deviation(mean_weights, deviation, z_ss, n, z_mean);
+    convolve_deviation(end_weights, deviation, z_ss, n, z);
     state[n] = rates.lam;
     /* F/Fn is affine in the profile for held inputs: its step mean is its value at the mean profile */
     patch_friction(values, rates, z_mean, rates.lam, end_weights, &z_mean_value, &mu_mean);
