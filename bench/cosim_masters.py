@@ -7,15 +7,13 @@ wall time (on the 0.1 ms output grid), all in the same run.  "diverged": the run
 Usage: python bench/cosim_masters.py [--fmus dist] (builds the FMUs and SSPs if missing)
 """
 import argparse
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-from build_fmu import build_python_fmus, build_systems  # noqa: E402
+from tirefriction.build import build_python_fmus, build_systems  # noqa: E402
 
 from tirefriction.cosim import simulate  # noqa: E402
 from tirefriction.interface import FRICTION_MODELS, STIFF_TIRE  # noqa: E402

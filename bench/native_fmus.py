@@ -15,7 +15,6 @@ import math
 import re
 import shutil
 import subprocess
-import sys
 import tempfile
 import time
 import zipfile
@@ -24,8 +23,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-from build_fmu import build_native_fmus, build_python_fmus, build_systems  # noqa: E402
+from tirefriction.build import build_native_fmus, build_python_fmus, build_systems  # noqa: E402
 
 from tirefriction.cosim import simulate  # noqa: E402
 from tirefriction.monolithic import one_wheel_braking  # noqa: E402
@@ -118,7 +116,7 @@ def main():
     args = parser.parse_args()
     if not (args.fmus / "native").is_dir() or not (args.fmus / "python").is_dir():
         build_systems(args.fmus, build_python_fmus(args.fmus))
-        build_systems(args.fmus, build_native_fmus(args.fmus), "-native")
+        build_systems(args.fmus, build_native_fmus(args.fmus), "native")
 
     print("ns per step (set v, omega, Fn; doStep; get F), h = 1 ms, braking inputs; medians")
     print(f"{'FMU':<22} {'floor [ns]':>10} {'C host [ns]':>11} {'ratio':>6} {'floor [instr]':>13} "

@@ -1,6 +1,5 @@
 """Helpers shared by the example scripts: build the FMUs if needed, simulate with fmpy, save PNGs."""
 import argparse
-import sys
 from pathlib import Path
 
 import matplotlib
@@ -11,8 +10,7 @@ import numpy as np  # noqa: E402
 from fmpy import simulate_fmu  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-from build_fmu import build_python_fmus, build_systems  # noqa: E402
+from tirefriction.build import build_python_fmus, build_systems  # noqa: E402
 
 
 def parse_arguments(description: str) -> argparse.Namespace:

@@ -4,11 +4,9 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))  # build_fmu.py
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # fmu_runner, reference
 
-from build_fmu import build_native_fmus, build_python_fmus, build_systems  # noqa: E402
+from tirefriction.build import build_native_fmus, build_python_fmus, build_systems  # noqa: E402
 from tirefriction.system import exit_process  # noqa: E402
 
 _EXIT_STATUS = []
@@ -33,7 +31,7 @@ BACKENDS = ["python", "native"]
 def dist(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("dist")
     build_systems(out, build_python_fmus(out))
-    build_systems(out, build_native_fmus(out), "-native")  # none without gcc: their tests skip
+    build_systems(out, build_native_fmus(out), "native")  # none without gcc: their tests skip
     return out
 
 

@@ -159,7 +159,7 @@ def test_mixed_native_and_python_fmus(dist, tmp_path, tire):
     wheel = "python" if tire == "native" else "native"
     fmus = {name: dist / wheel / f"{name}.fmu" for name in ("OneWheel", "BrakeTorque")}
     fmus["LuGreLumped"] = dist / tire / "LuGreLumped.fmu"
-    ssp = write_one_wheel_braking(tmp_path, fmus, "LuGreLumped", "-mixed")
+    ssp = write_one_wheel_braking(tmp_path, fmus, "LuGreLumped", "mixed")
     result = run(ssp, "implicit", 0.01)
     reference = one_wheel_braking("LuGreLumped", 2.0, result["time"])
     assert np.max(np.abs(result["wheel.v"] - reference["v"])) <= 1e-3 * V0

@@ -2,12 +2,14 @@
 
 tirefriction cosim SYSTEM.ssp --master M --step H --stop T [--set c.v=x ...] --out F.csv
 tirefriction container SYSTEM.ssp --step H --out SYSTEM.fmu
+tirefriction build [--out DIR]
 """
 import argparse
 import math
 import sys
 from pathlib import Path
 
+from . import __version__
 from .cosim import MASTERS, simulate, write_csv
 from .system import CosimulationError, System, exit_process
 
@@ -39,7 +41,8 @@ def _positive(text: str) -> float:
 
 
 def parser() -> argparse.ArgumentParser:
-    main = _Parser(prog="tirefriction", description="Tire friction FMUs: co-simulation tools")
+    main = _Parser(prog="tirefriction", description="Tire friction FMUs: build them, co-simulate systems of them")
+    main.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     commands = main.add_subparsers(dest="command", required=True, parser_class=_Parser)
     cosim = commands.add_parser("cosim", help="co-simulate an SSP system")
     cosim.add_argument("system", help="SSP file (e.g. dist/ssp/OneWheelBraking-LuGreLumped.ssp)")
@@ -57,6 +60,9 @@ def parser() -> argparse.ArgumentParser:
     container.add_argument("--step", type=_positive, required=True,
                            help="fixed internal step of the container's Jacobi master [s]")
     container.add_argument("--out", required=True, help="FMU file to write")
+    build = commands.add_parser("build", help="build every FMU and SSP system of the project")
+    build.add_argument("--out", type=Path, default=Path("dist"),
+                       help="output folder: python/, native/ and ssp/ inside (default: dist)")
     return main
 
 
@@ -78,11 +84,21 @@ def _container(args) -> str:
     return str(write_container_fmu(Path(args.system), Path(args.out), args.step))
 
 
+def _build(args) -> str:
+    import logging
+    from .build import build_all
+    logging.basicConfig(level=logging.WARNING, format="%(levelname)s: %(message)s")
+    return "\n".join(map(str, build_all(args.out)))
+
+
+COMMANDS = {"cosim": _cosim, "container": _container, "build": _build}
+
+
 def main(argv=None) -> int:
     """Run a command; errors are one line on stderr and exit code 2."""
     args = parser().parse_args(argv)
     try:
-        print((_container if args.command == "container" else _cosim)(args))
+        print(COMMANDS[args.command](args))
     except (CosimulationError, OSError) as error:
         sys.stderr.write(f"tirefriction: error: {error}\n")
         return 2

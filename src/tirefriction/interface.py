@@ -5,7 +5,7 @@ parameter checks and every modelDescription.xml are generated from these declara
 Defaults are those of Canudas de Wit & Tsiotras (CDC 1999, Table 1).
 """
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable, Optional
 
 from .dahl import dahl_friction, dahl_step
@@ -109,6 +109,9 @@ class FMUModel:
     initial_state(parameters) -> the state at the start; state_to_json/state_from_json for FMU states
     cross_checks(parameters) -> messages for constraints between parameters
     input_warning(inputs) -> a warning to log when the inputs enter a degraded regime, or None
+    initial_dependencies: {output: names of the inputs and parameters its value in
+    initialization mode depends on} (ModelStructure/InitialUnknowns).  After initialization no
+    output depends on an input: outputs are the values at the end of the last step.
     """
     name: str
     description: str
@@ -122,6 +125,16 @@ class FMUModel:
     state_from_json: Callable = _no_state
     cross_checks: Callable = _no_checks
     input_warning: Callable = _no_warning
+    initial_dependencies: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        knowns = {v.name for v in self.inputs + self.parameters}
+        for output in self.outputs:
+            if output.name not in self.initial_dependencies:
+                raise ValueError(f"{self.name}.{output.name}: its initial dependencies are not declared")
+            unknown = set(self.initial_dependencies[output.name]) - knowns
+            if unknown:
+                raise ValueError(f"{self.name}.{output.name} depends on unknown variables {sorted(unknown)}")
 
     @property
     def variables(self) -> tuple:
@@ -162,13 +175,16 @@ def _lifted_wheel(inputs: dict) -> Optional[str]:
 
 
 def friction_model(name: str, description: str, parameters: tuple, step: Callable,
-                   friction: Callable, initial_state: Callable = lambda parameters: 0.0,
+                   friction: Callable, initial_force_dependencies: tuple,
+                   initial_state: Callable = lambda parameters: 0.0,
                    state_to_json: Callable = float, state_from_json: Callable = float) -> FMUModel:
     """The FMU model of a normalized friction law.
 
     step(state, v, omega, h, **parameters) -> (state, mean F/Fn over the step) and
     friction(state, v, omega, **parameters) -> (mean deflection z [m], F/Fn).
     F = max(Fn, 0) * F/Fn: a lifted wheel (Fn < 0) transmits no force.
+    initial_force_dependencies: the inputs and parameters F, F_mean and mu depend on at the
+    initial state (bristles at rest, z = 0).
     """
     def evaluate(state, inputs, t, p):
         v, omega, load = inputs["v"], inputs["omega"], max(inputs["Fn"], 0.0)
@@ -180,8 +196,12 @@ def friction_model(name: str, description: str, parameters: tuple, step: Callabl
         state, mu_mean = step(state, inputs["v"], inputs["omega"], h, **p)
         return state, {"F_mean": max(inputs["Fn"], 0.0) * mu_mean}
 
+    kinematic = ("v", "omega", "r")
+    dependencies = {"F": initial_force_dependencies, "F_mean": initial_force_dependencies,
+                    "mu": initial_force_dependencies, "vr": kinematic, "slip": kinematic, "z": ()}
     return FMUModel(name, description, INPUTS, OUTPUTS, parameters, step_held, evaluate,
-                    initial_state, state_to_json, state_from_json, _stribeck_order, _lifted_wheel)
+                    initial_state, state_to_json, state_from_json, _stribeck_order, _lifted_wheel,
+                    dependencies)
 
 
 DAHL = friction_model(
@@ -189,7 +209,8 @@ DAHL = friction_model(
     (SIGMA0, MU_C,
      _positive("beta", "1", "Shape exponent of the stress-strain curve", 1.0, 10.0),
      R),
-    dahl_step, dahl_friction)
+    dahl_step, dahl_friction,
+    initial_force_dependencies=())  # F = Fn*sigma0*z = 0 at rest
 
 LUGRE_LUMPED = friction_model(
     "LuGreLumped", "Lumped LuGre tire friction model with Stribeck effect",
@@ -197,7 +218,9 @@ LUGRE_LUMPED = friction_model(
         Variable("kappa", "parameter", "1/m", "Average-lumped patch term (adds kappa*abs(r*omega)*z to the decay)", 0.0,
                  min=0.0, max=1e4),
         R),
-    lumped_lugre_step, lumped_lugre_friction)
+    lumped_lugre_step, lumped_lugre_friction,
+    # at rest dz/dt = vr: F = Fn*(sigma1 + sigma2)*vr
+    initial_force_dependencies=("v", "omega", "Fn", "sigma1", "sigma2", "r"))
 
 LUGRE_DISTRIBUTED = friction_model(
     "LuGreDistributed", "Distributed LuGre tire friction model over the contact patch",
@@ -207,6 +230,8 @@ LUGRE_DISTRIBUTED = friction_model(
                  type="Integer", tunable=False),
         R),
     distributed_lugre_step, distributed_lugre_friction,
+    # at rest dz/dt = vr everywhere: F = Fn*(sigma1 + sigma2)*vr, as a mean over the N nodes
+    initial_force_dependencies=("v", "omega", "Fn", "sigma1", "sigma2", "r", "N"),
     initial_state=lambda parameters: patch_at_rest(int(parameters["N"])),
     state_to_json=patch_state_to_json, state_from_json=patch_state_from_json)
 
@@ -244,7 +269,8 @@ ONE_WHEEL = FMUModel(
               "set it with v0)", 20.0 / 0.3, min=-1e4, max=1e4, tunable=False)),
     _wheel_step, _wheel_outputs,
     initial_state=lambda p: (p["v0"], p["omega0"]),
-    state_to_json=list, state_from_json=tuple)
+    state_to_json=list, state_from_json=tuple,
+    initial_dependencies={"v": ("v0",), "omega": ("omega0",), "Fn": ("m", "g")})
 
 
 def _brake_outputs(state, inputs, t, p):
@@ -258,7 +284,8 @@ BRAKE_TORQUE = FMUModel(
     (Variable("t_start", "parameter", "s", "Start of the ramp", 0.0, min=0.0, max=1e6),
      Variable("t_ramp", "parameter", "s", "Duration of the ramp (0: a step)", 0.5, min=0.0, max=1e6),
      Variable("T_max", "parameter", "N.m", "Final brake torque", 1200.0, min=0.0, max=1e6)),
-    lambda state, inputs, t, h, p: (state, {}), _brake_outputs)
+    lambda state, inputs, t, h, p: (state, {}), _brake_outputs,
+    initial_dependencies={"T_brake": ("t_start", "t_ramp", "T_max")})
 
 MODELS = {model.name: model for model in (DAHL, LUGRE_LUMPED, LUGRE_DISTRIBUTED, ONE_WHEEL, BRAKE_TORQUE)}
 

@@ -90,13 +90,15 @@ def model_description(model: FMUModel, generation_tool: str, source_files: tuple
             typed["start"] = _number(v.start)
         SubElement(scalar, v.type, typed)
 
-    # Outputs are values of the last completed step: none feeds through from an input.
+    # Outputs are values of the last completed step: none feeds through from an input.  In
+    # initialization mode they depend on the knowns (inputs, parameters) the model declares.
+    index = {v.name: str(reference + 1) for reference, v in enumerate(variables)}
     structure = SubElement(root, "ModelStructure")
     outputs = SubElement(structure, "Outputs")
     initial = SubElement(structure, "InitialUnknowns")
-    for reference, v in enumerate(variables):
-        if v.causality == "output":
-            SubElement(outputs, "Unknown", index=str(reference + 1), dependencies="")
-            SubElement(initial, "Unknown", index=str(reference + 1))
+    for v in model.outputs:
+        SubElement(outputs, "Unknown", index=index[v.name], dependencies="")
+        knowns = sorted(model.initial_dependencies[v.name], key=lambda name: int(index[name]))
+        SubElement(initial, "Unknown", index=index[v.name], dependencies=" ".join(index[k] for k in knowns))
     return root
 

@@ -1,0 +1,81 @@
+"""Build the project's FMUs and systems into a folder (`tirefriction build`, `python build_fmu.py`).
+
+OUT/python/<Name>.fmu (pythonfmu), OUT/native/<Name>.fmu (C: binaries for linux64 and, with
+mingw-w64 installed, win64) and OUT/ssp/OneWheelBraking-<Friction>[-native].ssp.  The FMU sources
+(fmu_src/ of the repository) are installed with the package as tirefriction.fmu_src, so an
+installed package builds the same FMUs as a checkout.
+"""
+import importlib.util
+import logging
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+from .interface import FRICTION_MODELS, MODELS
+from .native import HOST_PLATFORM, PLATFORMS, available_platforms, build_native_fmu
+from .ssp import write_one_wheel_braking
+
+PACKAGE = Path(__file__).resolve().parent
+# Inside the FMUs the package has its own name, so that it never shadows (or is shadowed by) an
+# installed tirefriction of another version in the host process.
+FMU_PACKAGE = "tirefriction_fmu"
+# the pythonfmu script of each model (it only names the model)
+PYTHON_FMU_SCRIPTS = {
+    "Dahl": "tirefriction_dahl_fmu.py",
+    "LuGreLumped": "tirefriction_lugre_lumped_fmu.py",
+    "LuGreDistributed": "tirefriction_lugre_distributed_fmu.py",
+    "OneWheel": "tirefriction_one_wheel_fmu.py",
+    "BrakeTorque": "tirefriction_brake_torque_fmu.py",
+}
+
+
+def fmu_sources() -> Path:
+    """The folder of the FMU sources: fmu_src/ of the checkout (editable install) or of the
+    installed package."""
+    spec = importlib.util.find_spec("tirefriction.fmu_src")
+    return Path(next(iter(spec.submodule_search_locations)))
+
+
+def build_python_fmus(out: Path) -> list[Path]:
+    """Build every pythonfmu FMU into out/python/ and return their paths."""
+    from pythonfmu.builder import FmuBuilder
+    destination = out / "python"
+    destination.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as staging:
+        package = Path(staging) / FMU_PACKAGE
+        shutil.copytree(PACKAGE, package, ignore=shutil.ignore_patterns("__pycache__", "fmu_src"))
+        sys.path.insert(0, staging)  # the scripts import the package at build time
+        try:
+            return [FmuBuilder.build_FMU(fmu_sources() / script, dest=destination / f"{name}.fmu",
+                                         project_files=[package])
+                    for name, script in PYTHON_FMU_SCRIPTS.items()]
+        finally:
+            sys.path.remove(staging)
+
+
+def build_native_fmus(out: Path) -> list[Path]:
+    """Build every native FMU into out/native/ for every platform with a compiler; none, with a
+    warning, when there is no compiler for this machine's platform."""
+    platforms = available_platforms()
+    if HOST_PLATFORM not in platforms:
+        logging.warning("native FMUs not built: no %s compiler (%s) on this machine", HOST_PLATFORM,
+                        PLATFORMS[HOST_PLATFORM][0])
+        return []
+    return [build_native_fmu(model, fmu_sources() / "native", out / "native", platforms)
+            for model in MODELS.values()]
+
+
+def build_systems(out: Path, fmus: list[Path], variant: str = "") -> list[Path]:
+    """The one-wheel braking system with each friction model, as SSP files in out/ssp/ (none
+    without FMUs)."""
+    if not fmus:
+        return []
+    by_name = {path.stem: path for path in fmus}
+    return [write_one_wheel_braking(out / "ssp", by_name, friction, variant) for friction in FRICTION_MODELS]
+
+
+def build_all(out: Path) -> list[Path]:
+    """Every FMU and system into out; the paths written."""
+    python, native = build_python_fmus(out), build_native_fmus(out)
+    return python + native + build_systems(out, python) + build_systems(out, native, "native")
