@@ -55,6 +55,7 @@ RUN = ["--step", "0.01", "--stop", "1", "--out", "r.csv"]
     (["cosim", "{ssp}", "--step", "0.01", "--stop", "1", "--out", "/no/such/dir/r.csv", "--quiet"],
      "No such file or directory"),
     (["container", "{broken_zip}", "--step", "1e-4", "--out", "c.fmu"], "not a valid SSP"),
+    (["build", "--out", "{broken_zip}/dist"], "Not a directory"),
 ])
 def test_errors_are_one_line_with_exit_code_2(ssp_paths, tmp_path, arguments, message):
     broken = tmp_path / "broken.ssp"
@@ -70,6 +71,14 @@ def test_errors_are_one_line_with_exit_code_2(ssp_paths, tmp_path, arguments, me
     assert done.returncode == 2
     assert message in done.stderr
     assert len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr
+
+
+def test_version_and_help():
+    from tirefriction import __version__
+    done = tirefriction("--version")
+    assert done.returncode == 0 and done.stdout.strip() == f"tirefriction {__version__}"
+    done = tirefriction("--help")
+    assert done.returncode == 0 and all(command in done.stdout for command in ("cosim", "container", "build"))
 
 
 def test_container_fmu(ssp_paths, tmp_path):

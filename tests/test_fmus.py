@@ -257,6 +257,29 @@ def test_step_past_stop_time_refused(fmu_paths, backend):
     fmu.free()
 
 
+@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("h", [1e-3, 1e-2])
+def test_host_time_arithmetic_and_a_sliver_step_to_the_stop_time(fmu_paths, name, h):
+    """Hosts that add the step to a running time (ecos, OMSimulator): 2000 steps of 1 ms end
+    1.1e-13 s before 2 s, and the host takes a last sliver step to the stop time; 200 steps of
+    10 ms end 1.3e-15 s after it.  Every communication point is accepted.  F_mean over the
+    sliver (here with new inputs: omega jumps) is exact for its held inputs, so it is the force
+    at that instant with those inputs: it differs from F at the sliver's end by at most
+    |dF/dt|*h (about 4e6 N/s * 1.1e-13 s = 4e-7 N here) plus rounding."""
+    fmu = FMUInstance(fmu_paths[name], initialize=False)
+    stop = 2.0
+    fmu.slave.setupExperiment(startTime=0.0, stopTime=stop)
+    fmu.slave.enterInitializationMode()
+    fmu.slave.exitInitializationMode()
+    for k in range(round(stop / h)):
+        fmu.step(h, v=20.0, omega=60.0 + 4.0 * math.sin(k * h * 2.0), Fn=3000.0)
+    assert abs(fmu.time - stop) < 1e-12
+    if fmu.time < stop:
+        sliver = fmu.step(stop - fmu.time, omega=50.0)
+        assert abs(sliver["F_mean"] - sliver["F"]) <= 1e-6 + 1e-12 * abs(sliver["F"])
+    fmu.free()
+
+
 @pytest.mark.parametrize("h", [0.0, -1e-3, float("nan")])
 def test_bad_step_size_refused(fmu_paths, backend, h):
     fmu = FMUInstance(fmu_paths["LuGreLumped"])

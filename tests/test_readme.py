@@ -1,10 +1,11 @@
-"""The README's interface tables are the ones generated from the declarations."""
+"""The README's interface and model-structure tables are the ones generated from the declarations."""
 from pathlib import Path
 
-from tirefriction.interface import BRAKE_TORQUE, ONE_WHEEL, interface_table_markdown
+from tirefriction.interface import BRAKE_TORQUE, ONE_WHEEL, initial_dependencies_markdown, interface_table_markdown
 
 
 def test_readme_interface_tables_are_current():
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     assert interface_table_markdown() in readme
     assert interface_table_markdown((ONE_WHEEL, BRAKE_TORQUE)) in readme
+    assert initial_dependencies_markdown() in readme

@@ -309,6 +309,20 @@ def interface_table_markdown(models=tuple(FRICTION_MODELS.values())) -> str:
     return "\n".join(rows)
 
 
+def initial_dependencies_markdown(models=tuple(MODELS.values())) -> str:
+    """A README table of what each output depends on in initialization mode (InitialUnknowns)."""
+    rows = ["| FMU | outputs | depend in initialization mode on |", "|---|---|---|"]
+    for model in models:
+        grouped = {}  # outputs with the same knowns share a row
+        for output in model.outputs:
+            grouped.setdefault(tuple(model.initial_dependencies[output.name]), []).append(output.name)
+        for knowns, outputs in grouped.items():
+            rows.append(f"| {model.name} | {', '.join(f'`{o}`' for o in outputs)} | "
+                        f"{', '.join(f'`{k}`' for k in knowns) if knowns else 'no input or parameter'} |")
+    return "\n".join(rows)
+
+
 if __name__ == "__main__":
     print(interface_table_markdown(), end="\n\n")
-    print(interface_table_markdown((ONE_WHEEL, BRAKE_TORQUE)))
+    print(interface_table_markdown((ONE_WHEEL, BRAKE_TORQUE)), end="\n\n")
+    print(initial_dependencies_markdown())

@@ -1,0 +1,145 @@
+"""The FMUs and SSP systems in third-party FMI tools, unchanged: libcosim (libcosimpy), ecos (ecospy)
+and fmu-manipulation-toolbox (fmutool -check, fmucontainer).
+
+libcosim, ecos and fmucontainer's container all step the FMUs in parallel with the outputs of
+the previous communication point (Jacobi), as the project's jacobi master does, so at the same
+step they must give the same trajectories.  What may differ is the time the hosts pass: libcosim
+counts integer nanoseconds, ecos adds the step to a running time (1.99999999999980 at 2 s), the
+project uses t0 + k*h.  Those differences (<= 2e-13 s) move the brake ramp by <= 5e-10 N*m, so a
+relative tolerance of 1e-9 of each signal's range is wide enough and still catches any real
+difference in initialization or coupling.
+"""
+import functools
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.validation import validate_fmu
+
+from tirefriction.cosim import simulate
+from tirefriction.system import System
+
+HOSTS_SCRIPT = Path(__file__).parent / "hosts" / "third_party.py"
+FRICTIONS = ["Dahl", "LuGreLumped", "LuGreDistributed"]
+STEP, STOP = 1e-4, 2.0
+SIGNALS = ["brake.T_brake", "wheel.v", "wheel.omega", "tire.F", "tire.F_mean", "tire.z"]
+RTOL = 1e-9
+
+
+def importable(module: str) -> str:
+    """'' if module imports in a fresh interpreter, else why not (the last line of the error)."""
+    done = subprocess.run([sys.executable, "-c", f"import {module}"], capture_output=True, text=True)
+    return "" if done.returncode == 0 else (done.stderr.strip().splitlines() or ["failed"])[-1]
+
+
+@functools.lru_cache(maxsize=None)
+def host_missing(module: str) -> str:
+    return importable(module)
+
+
+def require(module: str, package: str):
+    problem = host_missing(module)
+    if problem:
+        pytest.skip(f"{package} not usable here ({problem}); install the test extra "
+                    "(and Debian's libtbb12 for ecospy)")
+
+
+@pytest.fixture(scope="module")
+def native_ssp(dist):
+    if not (dist / "native").is_dir():
+        pytest.skip("no native FMUs: build_fmu.py could not build them here")
+    return {friction: dist / "ssp" / f"OneWheelBraking-{friction}-native.ssp" for friction in FRICTIONS}
+
+
+@pytest.fixture(scope="module")
+def jacobi(native_ssp):
+    """The project's jacobi master on each native system, computed once."""
+    results = {}
+
+    def result(friction):
+        if friction not in results:
+            system = System.from_ssp(native_ssp[friction])
+            try:
+                results[friction] = simulate(system, "jacobi", STEP, STOP, progress=False)
+            finally:
+                system.free()
+        return results[friction]
+    return result
+
+
+def assert_same_trajectories(got: np.ndarray, ours: np.ndarray, names: list):
+    """got[:, 0] the host's time after each step, got[:, 1:] the names; ours: the master's result
+    (row 0 is the start)."""
+    assert got.shape == (ours.size - 1, len(names) + 1)
+    assert np.max(np.abs(got[:, 0] - ours["time"][1:])) <= 1e-12 * STOP
+    for column, name in enumerate(names, start=1):
+        expected = ours[name][1:]
+        error = np.max(np.abs(got[:, column] - expected))
+        assert error <= RTOL * np.max(np.abs(expected)), f"{name}: max difference {error:.3g}"
+
+
+@pytest.mark.parametrize("host, module, package", [("libcosim", "libcosimpy", "libcosimpy"),
+                                                   ("ecos", "ecospy", "ecospy")])
+@pytest.mark.parametrize("friction", FRICTIONS)
+def test_ssp_runs_unchanged_in_the_host_and_matches_the_jacobi_master(native_ssp, jacobi, tmp_path,
+                                                                      host, module, package, friction):
+    require(module, package)
+    out = tmp_path / f"{host}.npy"
+    done = subprocess.run([sys.executable, str(HOSTS_SCRIPT), host, str(native_ssp[friction]), repr(STEP),
+                           repr(STOP), str(out), *SIGNALS], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr[-2000:]
+    got = np.load(out)
+    assert_same_trajectories(got, jacobi(friction), SIGNALS)
+    assert got[-1, SIGNALS.index("wheel.omega") + 1] < 0.5 * got[0, SIGNALS.index("wheel.omega") + 1]
+
+
+def fmutool(*arguments) -> subprocess.CompletedProcess:
+    return subprocess.run([str(Path(sys.executable).parent / arguments[0]), *arguments[1:]],
+                          capture_output=True, text=True)
+
+
+@pytest.mark.parametrize("name", ["Dahl", "LuGreLumped", "LuGreDistributed", "OneWheel", "BrakeTorque"])
+def test_fmu_manipulation_toolbox_checker_passes(fmu_paths, name):
+    require("fmu_manipulation_toolbox", "fmu-manipulation-toolbox")
+    done = fmutool("fmutool", "-input", str(fmu_paths[name]), "-check")
+    log = done.stdout + done.stderr
+    assert done.returncode == 0, log
+    assert "This FMU seems to be compliant with FMI-2.0." in log
+    assert "No semantic error against the FMI-2 standard." in log
+    assert "WARNING" not in log and "ERROR" not in log, log
+
+
+@pytest.mark.parametrize("variant", ["python", "native"])
+@pytest.mark.parametrize("friction", FRICTIONS)
+def test_fmucontainer_builds_from_the_ssp_and_its_container_matches_the_jacobi_master(
+        dist, request, tmp_path, friction, variant):
+    """Built from every SSP file; the container of a native system also run (one of pythonfmu
+    FMUs runs only where their Python runs: not in this test's process)."""
+    require("fmu_manipulation_toolbox", "fmu-manipulation-toolbox")
+    source = request.getfixturevalue("native_ssp")[friction] if variant == "native" else \
+        dist / "ssp" / f"OneWheelBraking-{friction}.ssp"
+    ssp = tmp_path / "OneWheelBraking.ssp"
+    ssp.write_bytes(source.read_bytes())
+    done = subprocess.run([str(Path(sys.executable).parent / "fmucontainer"), "-container", f"{ssp.name}:{STEP!r}"],
+                          cwd=tmp_path, capture_output=True, text=True)
+    log = done.stdout + done.stderr
+    container = tmp_path / "OneWheelBraking.fmu"
+    assert done.returncode == 0 and container.is_file(), log
+    # fmucontainer 2.0 warns about every loop of links between FMUs whatever their ModelStructure
+    # says (the wheel's initial outputs depend on no input); the only error is the wheel's
+    # unconnected T_drive (it keeps its start value 0)
+    assert [line for line in log.splitlines() if line.startswith("ERROR")] == \
+        ["ERROR    | Input 'Port OneWheel.fmu/T_drive' is not connected"]
+    assert validate_fmu(str(container)) == []
+    if variant == "python":
+        return
+    # the container exposes the links as locals named after the embedded FMUs
+    tire = friction.lower()
+    names = {"brake.T_brake": "braketorque.T_brake", "wheel.v": "onewheel.v", "wheel.omega": "onewheel.omega",
+             "tire.F_mean": f"{tire}.F_mean"}
+    result = simulate_fmu(str(container), stop_time=STOP, output_interval=STEP, output=list(names.values()))
+    got = np.column_stack([result["time"][1:]] + [result[n][1:] for n in names.values()])
+    assert_same_trajectories(got, request.getfixturevalue("jacobi")(friction), list(names))

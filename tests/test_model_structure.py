@@ -1,0 +1,101 @@
+"""ModelStructure of every FMU against its behaviour: perturb each known and see which outputs move.
+
+FMI 2.0: an output in <InitialUnknowns> may depend (in initialization mode) only on the knowns
+(inputs, parameters) its `dependencies` list; an output in <Outputs> with dependencies="" does
+not feed through from any input after initialization.  The declared input dependencies must
+also be real (each one moves the output), so that hosts see no algebraic loop that is not there.
+"""
+import pytest
+from fmpy import read_model_description
+
+from fmu_runner import FMUInstance
+from tirefriction.interface import MODELS
+
+# a generic operating point (no output is zero by accident): braking, 0.25 s into the brake ramp
+START_TIME = 0.25
+INPUTS = {"v": 20.0, "omega": 60.0, "Fn": 3000.0, "F": -1500.0, "T_drive": 40.0, "T_brake": 300.0}
+
+
+def perturbations(variable) -> list:
+    """Other values inside the variable's bounds (and inside mu_s >= mu_c); an input also
+    changes its sign (mu = F/Fn depends on Fn only through its sign)."""
+    value = INPUTS.get(variable.name, variable.start)
+    if variable.type == "Integer":
+        return [37]
+    if value == 0.0:
+        return [0.1]
+    return [value * 1.25] + ([-value] if variable.causality == "input" and variable.min < 0.0 else [])
+
+
+def declared(path):
+    """{output name: (names of its initial dependencies, names of its output dependencies)}."""
+    description = read_model_description(str(path))
+    initial = {u.variable.name: {d.name for d in u.dependencies} for u in description.initialUnknowns}
+    return {u.variable.name: (initial[u.variable.name], {d.name for d in u.dependencies})
+            for u in description.outputs}
+
+
+def instance_at_operating_point(path, model, initialize: bool):
+    instance = FMUInstance(path, "structure", initialize=False)
+    instance.slave.setupExperiment(startTime=START_TIME)
+    instance.slave.enterInitializationMode()
+    instance.set(**{v.name: INPUTS[v.name] for v in model.inputs})
+    if initialize:
+        instance.slave.exitInitializationMode()
+        instance.time = START_TIME
+        instance.step(1e-3)
+    return instance
+
+
+def moved_outputs(instance, variable, before: dict) -> set:
+    """The outputs that change when variable is perturbed (then restored)."""
+    (original,) = instance.get(variable.name)
+    moved = set()
+    for value in perturbations(variable):
+        instance.set(**{variable.name: value})
+        after = instance.outputs()
+        moved |= {name for name in before if after[name] != before[name]}
+    instance.set(**{variable.name: original})
+    assert instance.outputs() == before
+    return moved
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_initial_unknowns_have_the_dependencies_they_really_have(fmu_paths, name):
+    model = MODELS[name]
+    dependencies = declared(fmu_paths[name])
+    assert set(dependencies) == {v.name for v in model.outputs}
+    instance = instance_at_operating_point(fmu_paths[name], model, initialize=False)
+    try:
+        before = instance.outputs()
+        for variable in model.inputs + model.parameters:
+            for output in moved_outputs(instance, variable, before):
+                assert variable.name in dependencies[output][0], \
+                    f"{name}.{output} changes with {variable.name} in initialization mode, not declared"
+            for output, (initial, _) in dependencies.items():
+                if variable.causality == "input" and variable.name in initial:
+                    assert output in moved_outputs(instance, variable, before), \
+                        f"{name}.{output} declared to depend on the input {variable.name}, but it does not"
+    finally:
+        instance.slave.exitInitializationMode()
+        instance.free()
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_no_output_feeds_through_after_initialization(fmu_paths, name):
+    model = MODELS[name]
+    dependencies = declared(fmu_paths[name])
+    assert all(outputs == set() for _, outputs in dependencies.values())
+    instance = instance_at_operating_point(fmu_paths[name], model, initialize=True)
+    try:
+        before = instance.outputs()
+        for variable in model.inputs + tuple(p for p in model.parameters if p.tunable):
+            assert moved_outputs(instance, variable, before) == set(), variable.name
+    finally:
+        instance.free()
+
+
+def test_the_wheel_breaks_the_loop_at_initialization(fmu_paths):
+    """OneWheel's outputs start from its parameters: the tire/wheel loop is no algebraic loop."""
+    initial = {output: knowns for output, (knowns, _) in declared(fmu_paths["OneWheel"]).items()}
+    assert initial == {"v": {"v0"}, "omega": {"omega0"}, "Fn": {"m", "g"}}
