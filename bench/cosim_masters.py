@@ -12,13 +12,13 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-from tirefriction.build import build_python_fmus, build_systems  # noqa: E402
+from tirefriction.build import build_python_fmus, build_systems
+from tirefriction.cosim import simulate
+from tirefriction.interface import FRICTION_MODELS, STIFF_TIRE
+from tirefriction.monolithic import one_wheel_braking
+from tirefriction.system import CosimulationError, System, exit_process
 
-from tirefriction.cosim import simulate  # noqa: E402
-from tirefriction.interface import FRICTION_MODELS, STIFF_TIRE  # noqa: E402
-from tirefriction.monolithic import one_wheel_braking  # noqa: E402
-from tirefriction.system import CosimulationError, System, exit_process  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 STOP, V0, OMEGA0 = 2.0, 20.0, 20.0 / 0.3
 PARAMETER_SETS = {"default": {}, "stiff": STIFF_TIRE}

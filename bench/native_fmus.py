@@ -22,13 +22,13 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-from tirefriction.build import build_native_fmus, build_python_fmus, build_systems  # noqa: E402
+from tirefriction.build import build_native_fmus, build_python_fmus, build_systems
+from tirefriction.cosim import simulate
+from tirefriction.monolithic import one_wheel_braking
+from tirefriction.native import RELEASE_FLAGS, fmi_headers_directory
+from tirefriction.system import CALLBACKS, System, exit_process
 
-from tirefriction.cosim import simulate  # noqa: E402
-from tirefriction.monolithic import one_wheel_braking  # noqa: E402
-from tirefriction.native import RELEASE_FLAGS, fmi_headers_directory  # noqa: E402
-from tirefriction.system import CALLBACKS, System, exit_process  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 FRICTION = ("Dahl", "LuGreLumped", "LuGreDistributed")
 CASES = (("Dahl", None), ("LuGreLumped", None), ("LuGreDistributed", 10), ("LuGreDistributed", 100))

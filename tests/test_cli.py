@@ -1,4 +1,5 @@
 """The tirefriction command line: a co-simulation to CSV, a container FMU, one-line errors."""
+import os
 import subprocess
 import sys
 import zipfile
@@ -13,9 +14,9 @@ from tirefriction.cosim import simulate
 from tirefriction.system import System
 
 
-def tirefriction(*args):
+def tirefriction(*args, **options):
     return subprocess.run([sys.executable, "-m", "tirefriction.cli", *map(str, args)],
-                          capture_output=True, text=True, cwd=Path(__file__).parent)
+                          capture_output=True, text=True, cwd=Path(__file__).parent, **options)
 
 
 def test_cosim_writes_every_output(ssp_paths, tmp_path):
@@ -79,6 +80,18 @@ def test_version_and_help():
     assert done.returncode == 0 and done.stdout.strip() == f"tirefriction {__version__}"
     done = tirefriction("--help")
     assert done.returncode == 0 and all(command in done.stdout for command in ("cosim", "container", "build"))
+
+
+def test_build_with_a_broken_compiler_is_a_one_line_error(tmp_path):
+    fake = tmp_path / "bin" / "gcc"
+    fake.parent.mkdir()
+    fake.write_text("#!/bin/sh\necho 'model.c:1:1: error: no compiler here' >&2\nexit 1\n")
+    fake.chmod(0o755)
+    done = tirefriction("build", "--out", tmp_path / "dist", env={**os.environ, "PATH": str(fake.parent)})
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.strip().splitlines() == \
+        ["tirefriction: error: gcc failed on Dahl.so (1): model.c:1:1: error: no compiler here"]
+    assert "Traceback" not in done.stderr
 
 
 def test_container_fmu(ssp_paths, tmp_path):

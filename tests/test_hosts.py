@@ -6,10 +6,12 @@ the previous communication point (Jacobi), as the project's jacobi master does, 
 step they must give the same trajectories.  What may differ is the time the hosts pass: libcosim
 counts integer nanoseconds, ecos adds the step to a running time (1.99999999999980 at 2 s), the
 project uses t0 + k*h.  Those differences (<= 2e-13 s) move the brake ramp by <= 5e-10 N*m, so a
-relative tolerance of 1e-9 of each signal's range is wide enough and still catches any real
+tolerance of 1e-9 of each signal's largest magnitude is wide enough and still catches any real
 difference in initialization or coupling.
 """
 import functools
+import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -20,24 +22,21 @@ from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
 from tirefriction.cosim import simulate
+from tirefriction.interface import FRICTION_MODELS, MODELS
 from tirefriction.system import System
 
 HOSTS_SCRIPT = Path(__file__).parent / "hosts" / "third_party.py"
-FRICTIONS = ["Dahl", "LuGreLumped", "LuGreDistributed"]
+FRICTIONS = list(FRICTION_MODELS)
 STEP, STOP = 1e-4, 2.0
 SIGNALS = ["brake.T_brake", "wheel.v", "wheel.omega", "tire.F", "tire.F_mean", "tire.z"]
 RTOL = 1e-9
 
 
-def importable(module: str) -> str:
+@functools.lru_cache(maxsize=None)
+def host_missing(module: str) -> str:
     """'' if module imports in a fresh interpreter, else why not (the last line of the error)."""
     done = subprocess.run([sys.executable, "-c", f"import {module}"], capture_output=True, text=True)
     return "" if done.returncode == 0 else (done.stderr.strip().splitlines() or ["failed"])[-1]
-
-
-@functools.lru_cache(maxsize=None)
-def host_missing(module: str) -> str:
-    return importable(module)
 
 
 def require(module: str, package: str):
@@ -45,6 +44,15 @@ def require(module: str, package: str):
     if problem:
         pytest.skip(f"{package} not usable here ({problem}); install the test extra "
                     "(and Debian's libtbb12 for ecospy)")
+
+
+def toolbox_command(name: str) -> str:
+    """The path of a fmu-manipulation-toolbox command (fmutool, fmucontainer), or a skip."""
+    require("fmu_manipulation_toolbox", "fmu-manipulation-toolbox")
+    path = shutil.which(name, path=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
+    if path is None:
+        pytest.skip(f"fmu-manipulation-toolbox's {name} command is not on the PATH")
+    return path
 
 
 @pytest.fixture(scope="module")
@@ -96,15 +104,10 @@ def test_ssp_runs_unchanged_in_the_host_and_matches_the_jacobi_master(native_ssp
     assert got[-1, SIGNALS.index("wheel.omega") + 1] < 0.5 * got[0, SIGNALS.index("wheel.omega") + 1]
 
 
-def fmutool(*arguments) -> subprocess.CompletedProcess:
-    return subprocess.run([str(Path(sys.executable).parent / arguments[0]), *arguments[1:]],
-                          capture_output=True, text=True)
-
-
-@pytest.mark.parametrize("name", ["Dahl", "LuGreLumped", "LuGreDistributed", "OneWheel", "BrakeTorque"])
+@pytest.mark.parametrize("name", MODELS)
 def test_fmu_manipulation_toolbox_checker_passes(fmu_paths, name):
-    require("fmu_manipulation_toolbox", "fmu-manipulation-toolbox")
-    done = fmutool("fmutool", "-input", str(fmu_paths[name]), "-check")
+    done = subprocess.run([toolbox_command("fmutool"), "-input", str(fmu_paths[name]), "-check"],
+                          capture_output=True, text=True)
     log = done.stdout + done.stderr
     assert done.returncode == 0, log
     assert "This FMU seems to be compliant with FMI-2.0." in log
@@ -116,15 +119,16 @@ def test_fmu_manipulation_toolbox_checker_passes(fmu_paths, name):
 @pytest.mark.parametrize("friction", FRICTIONS)
 def test_fmucontainer_builds_from_the_ssp_and_its_container_matches_the_jacobi_master(
         dist, request, tmp_path, friction, variant):
-    """Built from every SSP file; the container of a native system also run (one of pythonfmu
-    FMUs runs only where their Python runs: not in this test's process)."""
-    require("fmu_manipulation_toolbox", "fmu-manipulation-toolbox")
+    """Built from every SSP file (renamed OneWheelBraking.ssp: the container's model identifier is
+    the file name, and FMI wants a C identifier), run by fmpy, against the Jacobi master on the
+    same SSP."""
+    fmucontainer = toolbox_command("fmucontainer")
     source = request.getfixturevalue("native_ssp")[friction] if variant == "native" else \
         dist / "ssp" / f"OneWheelBraking-{friction}.ssp"
     ssp = tmp_path / "OneWheelBraking.ssp"
     ssp.write_bytes(source.read_bytes())
-    done = subprocess.run([str(Path(sys.executable).parent / "fmucontainer"), "-container", f"{ssp.name}:{STEP!r}"],
-                          cwd=tmp_path, capture_output=True, text=True)
+    done = subprocess.run([fmucontainer, "-container", f"{ssp.name}:{STEP!r}"], cwd=tmp_path,
+                          capture_output=True, text=True)
     log = done.stdout + done.stderr
     container = tmp_path / "OneWheelBraking.fmu"
     assert done.returncode == 0 and container.is_file(), log
@@ -134,12 +138,19 @@ def test_fmucontainer_builds_from_the_ssp_and_its_container_matches_the_jacobi_m
     assert [line for line in log.splitlines() if line.startswith("ERROR")] == \
         ["ERROR    | Input 'Port OneWheel.fmu/T_drive' is not connected"]
     assert validate_fmu(str(container)) == []
-    if variant == "python":
-        return
-    # the container exposes the links as locals named after the embedded FMUs
+    # the container exposes the links as locals named after the embedded FMUs; its default stop
+    # time comes from the first FMU (BrakeTorque: 1 s), not from the SSP
     tire = friction.lower()
     names = {"brake.T_brake": "braketorque.T_brake", "wheel.v": "onewheel.v", "wheel.omega": "onewheel.omega",
              "tire.F_mean": f"{tire}.F_mean"}
-    result = simulate_fmu(str(container), stop_time=STOP, output_interval=STEP, output=list(names.values()))
+    if variant == "native":
+        stop, ours = STOP, request.getfixturevalue("jacobi")(friction)
+    else:  # pythonfmu steps cost ~50 us: a shorter run
+        stop, system = 0.5, System.from_ssp(source)
+        try:
+            ours = simulate(system, "jacobi", STEP, stop, progress=False)
+        finally:
+            system.free()
+    result = simulate_fmu(str(container), stop_time=stop, output_interval=STEP, output=list(names.values()))
     got = np.column_stack([result["time"][1:]] + [result[n][1:] for n in names.values()])
-    assert_same_trajectories(got, request.getfixturevalue("jacobi")(friction), list(names))
+    assert_same_trajectories(got, ours, list(names))

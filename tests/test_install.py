@@ -1,9 +1,12 @@
 """The package as users install it: the built wheel alone in a fresh virtual environment, used
 outside the repository (needs the package registry for the dependencies, as pip always does)."""
 import os
+import re
+import shutil
 import subprocess
 import sys
 import venv
+from importlib.metadata import requires, version
 from pathlib import Path
 
 import numpy as np
@@ -14,6 +17,9 @@ from tirefriction.cosim import simulate
 from tirefriction.system import System
 
 ROOT = Path(__file__).resolve().parents[1]
+# what a checkout may hold beside the sources: nothing of it may reach the wheel
+NOT_SOURCES = shutil.ignore_patterns(".git", ".ci", "build", "dist", "*.egg-info", "__pycache__", ".pytest_cache",
+                                     ".venv", "*.csv", "*.fmu")
 
 
 def run(command, cwd, **options):
@@ -22,15 +28,34 @@ def run(command, cwd, **options):
     return done.stdout
 
 
+def base_dependency_pins() -> str:
+    """The versions of this environment for the package's base dependencies, so that the fresh
+    environment computes with the same numpy and scipy."""
+    names = [re.match(r"[A-Za-z0-9_.-]+", r).group() for r in requires("tirefriction") if "extra ==" not in r]
+    return "\n".join(f"{name}=={version(name)}" for name in names) + "\n"
+
+
+def test_every_native_model_folder_is_packaged():
+    tomllib = pytest.importorskip("tomllib", reason="tomllib needs Python 3.11")
+    packages = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"]
+    folders = {f"tirefriction.fmu_src.native.{p.name}" for p in (ROOT / "fmu_src" / "native").iterdir() if p.is_dir()}
+    assert folders <= set(packages)
+
+
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory):
-    """(the tirefriction command of a fresh environment with only the wheel installed, a work folder)."""
+    """(the tirefriction command of a fresh environment with only the wheel installed, a work folder).
+    The wheel is built from a clean copy of the sources: a build/ folder left in the checkout by
+    an earlier build would otherwise fill in files that the package data misses."""
     work = tmp_path_factory.mktemp("install")
-    run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "--wheel-dir", work / "wheel", ROOT], work)
+    shutil.copytree(ROOT, work / "source", ignore=NOT_SOURCES)
+    run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "--wheel-dir", work / "wheel",
+         work / "source"], work)
     (wheel,) = (work / "wheel").glob("tirefriction-*.whl")
+    (work / "pins.txt").write_text(base_dependency_pins())
     venv.create(work / "env", with_pip=True)
     bin_dir = work / "env" / ("Scripts" if os.name == "nt" else "bin")
-    run([bin_dir / "python", "-m", "pip", "install", "--quiet", wheel], work)
+    run([bin_dir / "python", "-m", "pip", "install", "--quiet", "--constraint", work / "pins.txt", wheel], work)
     return bin_dir / "tirefriction", work
 
 
@@ -42,12 +67,15 @@ def test_the_installed_command_builds_and_cosimulates(installed, dist):
     built = run([tirefriction, "build", "--out", "fmus"], work).split()
     expected = sorted(p.relative_to(dist).as_posix() for p in dist.rglob("*") if p.suffix in (".fmu", ".ssp"))
     assert sorted(Path(p).relative_to("fmus").as_posix() for p in built) == expected
-    for ssp in ("OneWheelBraking-LuGreDistributed-native.ssp", "OneWheelBraking-LuGreLumped.ssp"):
+    systems = ["OneWheelBraking-LuGreLumped.ssp"]
+    if (dist / "native").is_dir():  # none without gcc
+        systems.append("OneWheelBraking-LuGreDistributed-native.ssp")
+    for ssp in systems:
         run([tirefriction, "cosim", work / "fmus" / "ssp" / ssp, "--master", "implicit", "--step", "0.01",
              "--stop", "0.5", "--quiet", "--out", "result.csv"], work)
         header = (work / "result.csv").read_text().splitlines()[0].split(",")
         got = dict(zip(header, np.loadtxt(work / "result.csv", delimiter=",", skiprows=1).T))
-        # the same FMUs built from the checkout, run here: the same numbers
+        # the same FMUs built from the checkout, run here with the same numpy and scipy: the same numbers
         system = System.from_ssp(dist / "ssp" / ssp)
         try:
             expected = simulate(system, "implicit", 0.01, 0.5, progress=False)

@@ -2,8 +2,8 @@
 
 FMI 2.0: an output in <InitialUnknowns> may depend (in initialization mode) only on the knowns
 (inputs, parameters) its `dependencies` list; an output in <Outputs> with dependencies="" does
-not feed through from any input after initialization.  The declared input dependencies must
-also be real (each one moves the output), so that hosts see no algebraic loop that is not there.
+not feed through from any input after initialization.  The declared dependencies must also be
+real (each one moves the output), so that hosts see no algebraic loop that is not there.
 """
 import pytest
 from fmpy import read_model_description
@@ -17,14 +17,17 @@ INPUTS = {"v": 20.0, "omega": 60.0, "Fn": 3000.0, "F": -1500.0, "T_drive": 40.0,
 
 
 def perturbations(variable) -> list:
-    """Other values inside the variable's bounds (and inside mu_s >= mu_c); an input also
-    changes its sign (mu = F/Fn depends on Fn only through its sign)."""
+    """Other values inside the variable's bounds (mu_s >= mu_c holds too: mu_c 0.5 -> 0.625 stays
+    below mu_s 0.9); an input also changes its sign (mu = F/Fn depends on Fn only through its sign)."""
     value = INPUTS.get(variable.name, variable.start)
     if variable.type == "Integer":
-        return [37]
-    if value == 0.0:
-        return [0.1]
-    return [value * 1.25] + ([-value] if variable.causality == "input" and variable.min < 0.0 else [])
+        values = [37]
+    elif value == 0.0:
+        values = [0.1]
+    else:
+        values = [value * 1.25] + ([-value] if variable.causality == "input" and variable.min < 0.0 else [])
+    assert all(variable.bound_violation(v) is None for v in values), variable.name
+    return values
 
 
 def declared(path):
@@ -73,9 +76,9 @@ def test_initial_unknowns_have_the_dependencies_they_really_have(fmu_paths, name
                 assert variable.name in dependencies[output][0], \
                     f"{name}.{output} changes with {variable.name} in initialization mode, not declared"
             for output, (initial, _) in dependencies.items():
-                if variable.causality == "input" and variable.name in initial:
+                if variable.name in initial:
                     assert output in moved_outputs(instance, variable, before), \
-                        f"{name}.{output} declared to depend on the input {variable.name}, but it does not"
+                        f"{name}.{output} declared to depend on {variable.name}, but it does not"
     finally:
         instance.slave.exitInitializationMode()
         instance.free()
@@ -97,5 +100,6 @@ def test_no_output_feeds_through_after_initialization(fmu_paths, name):
 
 def test_the_wheel_breaks_the_loop_at_initialization(fmu_paths):
     """OneWheel's outputs start from its parameters: the tire/wheel loop is no algebraic loop."""
-    initial = {output: knowns for output, (knowns, _) in declared(fmu_paths["OneWheel"]).items()}
-    assert initial == {"v": {"v0"}, "omega": {"omega0"}, "Fn": {"m", "g"}}
+    description = read_model_description(str(fmu_paths["OneWheel"]))
+    assert description.initialUnknowns
+    assert all(d.causality == "parameter" for u in description.initialUnknowns for d in u.dependencies)

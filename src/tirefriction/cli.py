@@ -11,6 +11,7 @@ from pathlib import Path
 
 from . import __version__
 from .cosim import MASTERS, simulate, write_csv
+from .native import BuildError
 from .system import CosimulationError, System, exit_process
 
 
@@ -99,7 +100,7 @@ def main(argv=None) -> int:
     args = parser().parse_args(argv)
     try:
         print(COMMANDS[args.command](args))
-    except (CosimulationError, OSError) as error:
+    except (CosimulationError, BuildError, OSError) as error:
         sys.stderr.write(f"tirefriction: error: {error}\n")
         return 2
     return 0

@@ -129,9 +129,10 @@ class FMUModel:
 
     def __post_init__(self):
         knowns = {v.name for v in self.inputs + self.parameters}
+        if set(self.initial_dependencies) != {v.name for v in self.outputs}:
+            raise ValueError(f"{self.name}: initial dependencies declared for {sorted(self.initial_dependencies)}, "
+                             f"not for the outputs {[v.name for v in self.outputs]}")
         for output in self.outputs:
-            if output.name not in self.initial_dependencies:
-                raise ValueError(f"{self.name}.{output.name}: its initial dependencies are not declared")
             unknown = set(self.initial_dependencies[output.name]) - knowns
             if unknown:
                 raise ValueError(f"{self.name}.{output.name} depends on unknown variables {sorted(unknown)}")
@@ -230,7 +231,8 @@ LUGRE_DISTRIBUTED = friction_model(
                  type="Integer", tunable=False),
         R),
     distributed_lugre_step, distributed_lugre_friction,
-    # at rest dz/dt = vr everywhere: F = Fn*(sigma1 + sigma2)*vr, as a mean over the N nodes
+    # at rest z = 0 and dz/dt = vr at every node, but the patch mean's cell rule also counts the
+    # leading edge, held at z = 0 (dz/dt = 0): F = Fn*(sigma1*(1 - 1/(2N)) + sigma2)*vr
     initial_force_dependencies=("v", "omega", "Fn", "sigma1", "sigma2", "r", "N"),
     initial_state=lambda parameters: patch_at_rest(int(parameters["N"])),
     state_to_json=patch_state_to_json, state_from_json=patch_state_from_json)

@@ -99,12 +99,20 @@ def write_sources(model: FMUModel, source_root: Path, destination: Path) -> None
     ElementTree(root).write(destination.parent / "modelDescription.xml", encoding="UTF-8", xml_declaration=True)
 
 
+class BuildError(Exception):
+    """A native FMU that does not compile (the compiler's first error line)."""
+
+
 def compile_binary(sources: Path, output: Path, compiler: str, flags: Sequence[str]) -> Path:
     """Compile the .c files of sources into the shared library output (linked with libm only)."""
     output.parent.mkdir(parents=True, exist_ok=True)
     command = [compiler, *flags, "-shared", "-I", str(sources), *sorted(map(str, sources.glob("*.c"))),
                "-o", str(output), "-lm"]
-    subprocess.run(command, check=True, capture_output=True, text=True)
+    done = subprocess.run(command, capture_output=True, text=True)
+    if done.returncode != 0:
+        lines = done.stderr.splitlines()
+        first_error = next((line for line in lines if "error" in line), lines[0] if lines else "")
+        raise BuildError(f"{compiler} failed on {output.name} ({done.returncode}): {first_error.strip()}")
     return output
 
 

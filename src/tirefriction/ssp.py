@@ -5,6 +5,7 @@ ecos and OMSimulator look elements up by their prefixed names, so any other pref
 valid XML, is refused by them.  System and element names are identifiers (letters, digits,
 underscores), which OMSimulator requires.
 """
+import dataclasses
 import re
 import zipfile
 from dataclasses import dataclass
@@ -32,6 +33,11 @@ class SystemDeclaration:
         for name in (self.name, *self.components):
             if not IDENTIFIER.match(name):
                 raise ValueError(f"system or component name {name!r} is not an identifier")
+        for end in (end for connection in self.connections for end in connection):
+            component, dot, variable = end.partition(".")
+            if component not in self.components or not dot or not variable:
+                raise ValueError(f"system {self.name}: connection end {end!r} is not component.variable "
+                                 f"of a declared component ({', '.join(self.components)})")
 
 
 def one_wheel_braking(friction: str) -> SystemDeclaration:
@@ -48,7 +54,7 @@ def _ssd(tag: str) -> str:
     return f"{{{SSD}}}{tag}"
 
 
-def system_structure(system: SystemDeclaration, fmus: dict, name: str) -> etree._Element:
+def system_structure(system: SystemDeclaration, fmus: dict) -> etree._Element:
     """The <ssd:SystemStructureDescription> of the system with the FMUs {model name: path}.
 
     Connectors: every output and every connected input of each component.  Unconnected inputs
@@ -56,8 +62,8 @@ def system_structure(system: SystemDeclaration, fmus: dict, name: str) -> etree.
     an unconnected input connector from the previous connection it resolved (it would drive
     wheel.T_drive with tire.F_mean); parameters are set by name in every host."""
     connected = {end for _, end in system.connections}
-    root = etree.Element(_ssd("SystemStructureDescription"), nsmap=NAMESPACES, version="1.0", name=name)
-    structure = etree.SubElement(root, _ssd("System"), name=name)
+    root = etree.Element(_ssd("SystemStructureDescription"), nsmap=NAMESPACES, version="1.0", name=system.name)
+    structure = etree.SubElement(root, _ssd("System"), name=system.name)
     elements = etree.SubElement(structure, _ssd("Elements"))
     for component, model in system.components.items():
         fmu = Path(fmus[model])
@@ -71,20 +77,17 @@ def system_structure(system: SystemDeclaration, fmus: dict, name: str) -> etree.
                 etree.SubElement(connector, f"{{{SSC}}}{variable.type}")
     links = etree.SubElement(structure, _ssd("Connections"))
     for start, end in system.connections:
-        (start_element, start_connector), (end_element, end_connector) = start.split("."), end.split(".")
+        (start_element, start_connector), (end_element, end_connector) = start.split(".", 1), end.split(".", 1)
         etree.SubElement(links, _ssd("Connection"), startElement=start_element, startConnector=start_connector,
                          endElement=end_element, endConnector=end_connector)
     etree.SubElement(root, _ssd("DefaultExperiment"), startTime="0.0", stopTime=repr(system.stop_time))
     return root
 
 
-def write_ssp(path: Path, system: SystemDeclaration, fmus: dict, name: str = None) -> Path:
+def write_ssp(path: Path, system: SystemDeclaration, fmus: dict) -> Path:
     """path (an .ssp) with the system's SystemStructure.ssd and its FMUs {model name: path}
-    under resources/; name: the system's name in the file (default: the declaration's)."""
-    name = name or system.name
-    if not IDENTIFIER.match(name):
-        raise ValueError(f"system name {name!r} is not an identifier")
-    ssd = etree.tostring(system_structure(system, fmus, name), xml_declaration=True, encoding="UTF-8",
+    under resources/."""
+    ssd = etree.tostring(system_structure(system, fmus), xml_declaration=True, encoding="UTF-8",
                          pretty_print=True)
     path.parent.mkdir(parents=True, exist_ok=True)
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as archive:
@@ -98,5 +101,7 @@ def write_one_wheel_braking(out: Path, fmus: dict, friction: str, variant: str =
     """out/OneWheelBraking-<friction>[-<variant>].ssp (system OneWheelBraking_<friction>[_<variant>])
     from the built FMUs {model name: path}."""
     system = one_wheel_braking(friction)
+    if variant:
+        system = dataclasses.replace(system, name=f"{system.name}_{variant}")
     stem = "-".join(filter(None, ("OneWheelBraking", friction, variant)))
-    return write_ssp(out / f"{stem}.ssp", system, fmus, "_".join(filter(None, (system.name, variant))))
+    return write_ssp(out / f"{stem}.ssp", system, fmus)
