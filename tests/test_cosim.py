@@ -146,7 +146,7 @@ def test_bad_system_inputs(ssp_paths, tmp_path):
         System.from_ssp(tmp_path / "bad.ssp")
     with pytest.raises(CosimulationError, match="unknown variable 'nope'"):
         System.from_ssp(ssp_paths["Dahl"], {"tire.nope": 1.0})
-    with pytest.raises(CosimulationError, match="sigma0 = -1.0 must be > 0"):
+    with pytest.raises(CosimulationError, match="sigma0 = -1.0 must be >= 0.001"):
         System.from_ssp(ssp_paths["Dahl"], {"tire.sigma0": -1.0})
 
 

@@ -194,9 +194,13 @@ def test_negative_normal_load(fmu_paths, name):
     fmu.free()
 
 
-INVALID = [("sigma0", 0.0, "> 0"), ("sigma0", -40.0, "> 0"), ("mu_c", 0.0, "> 0"),
-           ("mu_s", 0.4, ">= mu_c"), ("v_s", 0.0, "> 0"), ("alpha", 0.0, "> 0"), ("L", 0.0, "> 0"),
-           ("N", 0, ">= 1"), ("theta", 0.0, "> 0"), ("r", 0.0, "> 0"), ("beta", 0.0, "> 0"),
+# the values below the smallest physical ones include those that broke the arithmetic while
+# they were allowed (a fuzzer found F = -inf at sigma0 = 1e-310, NaN at mu_c = 1e-305, L or
+# theta = 5e-324)
+INVALID = [("sigma0", 0.0, ">= 0.001"), ("sigma0", -40.0, ">= 0.001"), ("sigma0", 1e-310, ">= 0.001"),
+           ("mu_c", 0.0, ">= 0.001"), ("mu_c", 1e-305, ">= 0.001"), ("mu_s", 0.4, ">= mu_c"),
+           ("v_s", 0.0, ">= 0.001"), ("alpha", 0.0, ">= 0.01"), ("L", 5e-324, ">= 0.001"),
+           ("N", 0, ">= 1"), ("theta", 5e-324, ">= 0.001"), ("r", 0.0, ">= 0.01"), ("beta", 0.0, ">= 0.01"),
            ("sigma1", -1.0, ">= 0"), ("sigma0", float("nan"), "finite")]
 
 

@@ -198,11 +198,11 @@ def check_behaviour(result):
     assert rows[-1] == rows[0]  # reset: a fresh instance
     assert rows[2][0] == 0.0  # Fn < 0: F = 0
     log = "\n".join(host.log_lines(result))
-    for expected in ["fmi2DoStep: illegal call sequence", "initialization failed: sigma0 = -1.0 must be > 0",
+    for expected in ["fmi2DoStep: illegal call sequence", "initialization failed: sigma0 = -1.0 must be >= 0.001",
                      "value reference 999 is not a variable", "stopped by a refused step",
                      "F is an output", "is not the time of the FMU", "step size -0.01 must be > 0",
                      "input v = nan must be finite", "Fn = -100.0 < 0", "unknown log category 'nonsense'",
-                     "not a serialized state of this FMU", "would pass the stop time"]:
+                     "not a state of this FMU", "would pass the stop time"]:
         assert expected in log, expected
     assert "Fn = -1.0" not in log and "Fn = -2.0" in log  # only enabled categories
 

@@ -46,13 +46,16 @@ def test_brake_torque_ramp_and_state(fmu_paths):
     brake.free()
 
 
-@pytest.mark.parametrize("parameter, value", [("m", 0.0), ("J", -1.0), ("g", 0.0)])
-def test_one_wheel_invalid_parameter(fmu_paths, parameter, value):
+@pytest.mark.parametrize("parameter, value, bound", [("m", 0.0, ">= 0.1"), ("m", 5e-324, ">= 0.1"),
+                                                     ("J", -1.0, ">= 0.001"), ("J", 1e-310, ">= 0.001"),
+                                                     ("g", 0.0, ">= 0.1")])
+def test_one_wheel_invalid_parameter(fmu_paths, parameter, value, bound):
+    """Below the smallest physical values, including those a fuzzer found to give v or omega = inf."""
     from fmpy.fmi1 import FMICallException
     wheel = FMUInstance(fmu_paths["OneWheel"], initialize=False)
     with pytest.raises(FMICallException):
         wheel.initialize({parameter: value}, {})
-    assert any(parameter in message and "> 0" in message for _, _, message in wheel.log)
+    assert any(f"{parameter} = " in message and f"must be {bound}" in message for _, _, message in wheel.log)
 
 
 def test_outputs_in_initialization_mode_are_those_of_the_initial_state(fmu_paths):

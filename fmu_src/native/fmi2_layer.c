@@ -63,7 +63,8 @@ typedef struct {
     int categories[N_LOG_CATEGORIES];
     Progress run;
     double *state, *work;
-    size_t state_size;  /* doubles in state (work is scratch: its size is only needed to allocate it) */
+    double *backup;     /* the state before the step in progress, to take back a step with non-finite outputs */
+    size_t state_size;  /* doubles in state and backup (work is scratch: its size is only needed to allocate it) */
 } Instance;
 
 const char *format_number(double x, char buffer[32]) {
@@ -115,14 +116,10 @@ static int illegal_call(Instance *instance, const char *function, int phases) {
     if (!instance) return fmi2Error;                             \
     if (illegal_call(instance, function, phases)) return fmi2Error
 
-static int above_minimum(const Variable *v, double value) {
-    return v->min_exclusive ? value > v->lowest : value >= v->lowest;
-}
-
 /* Whether a value is finite and within the bounds of its variable (false for NaN and infinities:
  * every bound is finite). */
 static int within_bounds(const Variable *v, double value) {
-    return above_minimum(v, value) && value <= v->highest;
+    return value >= v->lowest && value <= v->highest;
 }
 
 /* A message naming the variable and the bound its value breaks, or 0 when it is within them. */
@@ -132,13 +129,32 @@ static int bound_violation(int reference, double value, char *message, size_t si
     char text[32];
     if (within_bounds(v, value)) return 0;
     if (!isfinite(value)) bound = "finite";
-    else if (!above_minimum(v, value)) bound = v->min_exclusive ? ">" : ">=";
+    else if (!(value >= v->lowest)) bound = ">=";
     else bound = "<=";
     snprintf(message, size, "%s%s = %s must be %s", v->causality == CAUSALITY_INPUT ? "input " : "", v->name,
              format_number(value, text), bound);
     if (strcmp(bound, "finite"))
         snprintf(message + strlen(message), size - strlen(message), " %g", bound[0] == '<' ? v->highest : v->lowest);
     return 1;
+}
+
+/* Whether x[0..n) are all finite. */
+static int all_finite(const double *x, size_t n) {
+    int finite = 1;
+    for (size_t i = 0; i < n; i++) finite &= isfinite(x[i]) != 0;
+    return finite;
+}
+
+/* "the outputs F = nan, ... are not finite" for the outputs just computed. */
+static void non_finite_outputs(Instance *instance, char *message, size_t size) {
+    char text[32];
+    snprintf(message, size, "the outputs");
+    for (int reference = N_INPUTS; reference < N_INPUTS + N_OUTPUTS; reference++)
+        if (!isfinite(instance->run.values[reference]))
+            snprintf(message + strlen(message), size - strlen(message), " %s = %s", VARIABLES[reference].name,
+                     format_number(instance->run.values[reference], text));
+    snprintf(message + strlen(message), size - strlen(message), " are not finite (the parameters or the "
+             "step size are beyond what the arithmetic of this model can represent)");
 }
 
 /* Append text to a "; "-separated list of messages. */
@@ -181,7 +197,8 @@ static int value_problems(Instance *instance, int parameters_too, char *message,
 static void free_model_data(Instance *instance) {
     free(instance->state);
     free(instance->work);
-    instance->state = instance->work = NULL;
+    free(instance->backup);
+    instance->state = instance->work = instance->backup = NULL;
     instance->state_size = 0;
 }
 
@@ -191,7 +208,8 @@ static int allocate_model_data(Instance *instance, const double *values) {
     free_model_data(instance);
     instance->state = calloc(state_size ? state_size : 1, sizeof(double));
     instance->work = calloc(work_size ? work_size : 1, sizeof(double));
-    if (!instance->state || !instance->work) {
+    instance->backup = calloc(state_size ? state_size : 1, sizeof(double));
+    if (!instance->state || !instance->work || !instance->backup) {
         free_model_data(instance);
         return 0;
     }
@@ -329,6 +347,12 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     }
     model_initial_state(instance->run.values, instance->state);
     model_outputs(instance->run.values, instance->state, instance->work, instance->run.time);
+    if (!all_finite(&instance->run.values[N_INPUTS], N_OUTPUTS)) {
+        non_finite_outputs(instance, message, sizeof(message));
+        free_model_data(instance);
+        log_message(instance, fmi2Error, "initialization failed: %s", message);
+        return fmi2Error;
+    }
     instance->run.parameters_changed = 0;
     instance->run.phase = PHASE_STEP_COMPLETE;
     return input_warning(instance);
@@ -500,31 +524,44 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     return fmi2OK;
 }
 
-/* 0 unless the block is a state of this FMU with consistent sizes: its fixed parameters
- * (which size the model state) within their bounds, its model state of the size they give. */
-static int valid_snapshot(const Snapshot *snapshot, size_t bytes) {
+/* NULL if the block is a state of this FMU: its token, consistent sizes, a phase, a finite time
+ * (and stop time), its fixed parameters (which size the model state) within their bounds, a
+ * model state of the size they give, finite outputs and a finite model state; else what is
+ * wrong.  Inputs and tunable parameters are checked at the next step, as when a host sets them. */
+static const char *snapshot_problem(const Snapshot *snapshot, size_t bytes) {
     if (bytes < sizeof(Snapshot) || memcmp(snapshot->token, INSTANTIATION_TOKEN, sizeof(INSTANTIATION_TOKEN))
         || snapshot->size != bytes || snapshot->state_size > (bytes - sizeof(Snapshot)) / sizeof(double)
         || snapshot_bytes(snapshot->state_size) != bytes)
-        return 0;
+        return "not a state of this FMU (another FMU, version or platform)";
     switch (snapshot->run.phase) {
     case PHASE_INSTANTIATED: case PHASE_INITIALIZATION: case PHASE_STEP_COMPLETE: case PHASE_STEP_FAILED:
     case PHASE_TERMINATED: break;
-    default: return 0;
+    default: return "not a state of this FMU (no such phase)";
     }
-    if (!(snapshot->run.phase & INITIALIZED)) return snapshot->state_size == 0;
+    if (!isfinite(snapshot->run.time) || (snapshot->run.stop_time_defined && !isfinite(snapshot->run.stop_time)))
+        return "its time or stop time is not finite";
+    if (!all_finite(&snapshot->run.values[N_INPUTS], N_OUTPUTS)) return "an output is not finite";
+    if (!(snapshot->run.phase & INITIALIZED))
+        return snapshot->state_size == 0 ? NULL : "not a state of this FMU (a model state before initialization)";
     for (int reference = 0; reference < N_VARIABLES; reference++)
         if (VARIABLES[reference].causality == CAUSALITY_PARAMETER && !VARIABLES[reference].tunable
             && !within_bounds(&VARIABLES[reference], snapshot->run.values[reference]))
-            return 0;
-    return snapshot->state_size == model_state_size(snapshot->run.values);
+            return "a fixed parameter is out of its bounds";
+    if (snapshot->state_size != model_state_size(snapshot->run.values))
+        return "not a state of this FMU (model state of another size)";
+    return all_finite(snapshot->state, snapshot->state_size) ? NULL : "its model state is not finite";
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
     const Snapshot *snapshot = (const Snapshot *)FMUstate;
+    const char *problem;
     BEGIN("fmi2SetFMUstate", ANY_PHASE);
-    if (!snapshot || !valid_snapshot(snapshot, snapshot->size)) {
-        log_message(instance, fmi2Error, "fmi2SetFMUstate: not a state of this FMU");
+    if (!snapshot) {
+        log_message(instance, fmi2Error, "fmi2SetFMUstate: FMUstate is NULL");
+        return fmi2Error;
+    }
+    if ((problem = snapshot_problem(snapshot, snapshot->size))) {
+        log_message(instance, fmi2Error, "fmi2SetFMUstate: %s; nothing changed", problem);
         return fmi2Error;
     }
     if (snapshot->run.phase & INITIALIZED) {
@@ -574,6 +611,7 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byt
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
                                    fmi2FMUstate *FMUstate) {
     Snapshot *snapshot;
+    const char *problem;
     BEGIN("fmi2DeSerializeFMUstate", ANY_PHASE);
     if (!serializedState || !FMUstate || size < sizeof(Snapshot)) {
         log_message(instance, fmi2Error, "fmi2DeSerializeFMUstate: NULL argument or too few bytes");
@@ -585,10 +623,9 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
         return fmi2Error;
     }
     memcpy(snapshot, serializedState, size);  /* copied first: serializedState may be unaligned */
-    if (!valid_snapshot(snapshot, size)) {
+    if ((problem = snapshot_problem(snapshot, size))) {
         free(snapshot);
-        log_message(instance, fmi2Error, "fmi2DeSerializeFMUstate: not a serialized state of this FMU "
-                    "(another FMU, version or platform)");
+        log_message(instance, fmi2Error, "fmi2DeSerializeFMUstate: %s", problem);
         return fmi2Error;
     }
     free(*FMUstate);
@@ -600,7 +637,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
-    double t = currentCommunicationPoint, h = communicationStepSize, time_scale;
+    double t = currentCommunicationPoint, h = communicationStepSize, time_scale, stop, outputs[N_OUTPUTS];
     char message[1024], text[2][32];
     BEGIN("fmi2DoStep", PHASE_STEP_COMPLETE);
     (void)noSetFMUStatePriorToCurrentPoint;
@@ -615,9 +652,16 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
                     "the FMU, %s", format_number(t, text[0]), format_number(instance->run.time, text[1]));
         return fmi2Error;
     }
-    if (instance->run.stop_time_defined && t + h > instance->run.stop_time * (1 + 1e-12) + 1e-12) {
+    if (!isfinite(t + h)) {
+        log_message(instance, fmi2Error, "fmi2DoStep: the step would end at t + h = %s, not a finite time",
+                    format_number(t + h, text[0]));
+        return fmi2Error;
+    }
+    /* a few rounding errors of a host's running time past the stop time are accepted, for any sign */
+    stop = instance->run.stop_time;
+    if (instance->run.stop_time_defined && t + h > stop + 1e-12 * (fabs(stop) > 1.0 ? fabs(stop) : 1.0)) {
         log_message(instance, fmi2Error, "fmi2DoStep: t = %s would pass the stop time %s given to "
-                    "fmi2SetupExperiment", format_number(t + h, text[0]), format_number(instance->run.stop_time, text[1]));
+                    "fmi2SetupExperiment", format_number(t + h, text[0]), format_number(stop, text[1]));
         return fmi2Error;
     }
     if (value_problems(instance, instance->run.parameters_changed, message, sizeof(message))) {
@@ -627,7 +671,18 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
         return fmi2Discard;
     }
     instance->run.parameters_changed = 0;
+    memcpy(outputs, &instance->run.values[N_INPUTS], sizeof(outputs));
+    memcpy(instance->backup, instance->state, instance->state_size * sizeof(double));
     model_step(instance->run.values, instance->state, instance->work, t, h);
+    if (!all_finite(&instance->run.values[N_INPUTS], N_OUTPUTS)) {  /* the last line of defence */
+        non_finite_outputs(instance, message, sizeof(message));
+        memcpy(&instance->run.values[N_INPUTS], outputs, sizeof(outputs));
+        memcpy(instance->state, instance->backup, instance->state_size * sizeof(double));
+        log_message(instance, fmi2Discard, "step refused at t = %s with h = %s, state unchanged: %s",
+                    format_number(t, text[0]), format_number(h, text[1]), message);
+        instance->run.phase = PHASE_STEP_FAILED;
+        return fmi2Discard;
+    }
     instance->run.time = t + h;
     return input_warning(instance);
 }

@@ -20,8 +20,7 @@ typedef struct {
     VariableType type;
     int tunable;        /* parameters: may change after initialization */
     double start;
-    double lowest, highest;  /* the bounds; -DBL_MAX and DBL_MAX where there is none */
-    int min_exclusive;       /* valid values are > lowest instead of >= lowest */
+    double lowest, highest;  /* the (inclusive) bounds; -DBL_MAX and DBL_MAX where there is none */
 } Variable;
 
 /* Sizes (in doubles) of the model state and scratch for these parameter values. */

@@ -22,6 +22,15 @@ from .model_description import model_description
 _SCRIPT_GLOBALS_REFERENCES = []
 
 
+def _flattened(data) -> list:
+    """The numbers of a model state in its JSON form (None, a number or nested lists of numbers)."""
+    if data is None:
+        return []
+    if isinstance(data, (list, tuple)):
+        return [x for item in data for x in _flattened(item)]
+    return [data]
+
+
 class ModelSlave(Fmi2Slave):
     """Base class of the project's pythonfmu FMUs; a subclass sets `model`."""
     model: FMUModel
@@ -72,10 +81,17 @@ class ModelSlave(Fmi2Slave):
             message = "initialization failed: " + "; ".join(problems)
             self.log(message, Fmi2Status.error)
             raise ValueError(message)  # pythonfmu reports fmi2Fatal: initialization fails
-        self.state = self.model.initial_state(parameters)
+        state = self.model.initial_state(parameters)
+        outputs = self._outputs_at(state, self.time, {})
+        bad = [f"{name} = {value!r}" for name, value in outputs.items() if not math.isfinite(value)]
+        if bad:
+            message = f"initialization failed: the outputs {' '.join(bad)} are not finite"
+            self.log(message, Fmi2Status.error)
+            raise ValueError(message)
+        self.state = state
         self.fixed = {p.name: parameters[p.name] for p in self.model.parameters if not p.tunable}
         self.initialized = True
-        self._update_outputs({})
+        self._set_outputs(outputs)
 
     def _output(self, name: str) -> float:
         """An output; before initialization ends, its value at the initial state of the values
@@ -97,7 +113,10 @@ class ModelSlave(Fmi2Slave):
             return self._refuse(f"step refused at t = {current_time!r}: communication step size "
                                 f"{step_size!r} must be > 0 and finite")
         end = current_time + step_size
-        if self.stop_time is not None and end > self.stop_time * (1 + 1e-12) + 1e-12:
+        if not math.isfinite(end):
+            return self._refuse(f"step refused: it would end at t + h = {end!r}, not a finite time")
+        # a few rounding errors of a host's running time past the stop time are accepted, for any sign
+        if self.stop_time is not None and end > self.stop_time + 1e-12 * max(abs(self.stop_time), 1.0):
             return self._refuse(f"step refused: t = {end!r} would pass the stop time "
                                 f"{self.stop_time!r} given to fmi2SetupExperiment")
         parameters = self.parameters()
@@ -108,19 +127,27 @@ class ModelSlave(Fmi2Slave):
         if problems:
             return self._refuse(f"step refused at t = {current_time!r}, state unchanged: "
                                 + "; ".join(problems))
-        self.state, step_means = self.model.step(self.state, self.inputs(), current_time, step_size,
-                                                 parameters)
-        self.time = end
-        self._update_outputs(step_means)
+        state, step_means = self.model.step(self.state, self.inputs(), current_time, step_size, parameters)
+        outputs = self._outputs_at(state, end, step_means)
+        bad = [f"{name} = {value!r}" for name, value in outputs.items() if not math.isfinite(value)]
+        if bad:  # the last line of defence: never a non-finite output with fmi2OK
+            return self._refuse(f"step refused at t = {current_time!r} with h = {step_size!r}, state unchanged: "
+                                f"the outputs {' '.join(bad)} are not finite (the parameters or the step size "
+                                "are beyond what the arithmetic of this model can represent)")
+        self.state, self.time = state, end
+        self._set_outputs(outputs)
         return True
 
-    def _update_outputs(self, step_means: dict):
-        """Outputs at the current state, time and held inputs, with the step means of the last step."""
-        inputs = self.inputs()
-        outputs = self.model.evaluate(self.state, inputs, self.time, self.parameters())
+    def _outputs_at(self, state, t: float, step_means: dict) -> dict:
+        """Outputs at a state, time and the held inputs, with the step means of the last step."""
+        outputs = self.model.evaluate(state, self.inputs(), t, self.parameters())
         outputs.update(step_means)
+        return outputs
+
+    def _set_outputs(self, outputs: dict):
         for name, value in outputs.items():
             setattr(self, name, value)
+        inputs = self.inputs()
         warning = self.model.input_warning(inputs)
         if warning and not self.warning:
             self.log(warning, Fmi2Status.warning)
@@ -135,6 +162,15 @@ class ModelSlave(Fmi2Slave):
         return state
 
     def _set_fmu_state(self, state: Dict[str, Any]):
+        """Restore a state; one with non-finite values (bytes from a file) fails with fmi2Fatal,
+        the only failure pythonfmu reports here, and changes nothing."""
+        numbers = [state[v.name] for v in self.model.outputs] + [state["time"]]
+        if state["initialized"]:
+            numbers += _flattened(state["state"])
+        if not all(isinstance(x, (int, float)) and math.isfinite(x) for x in numbers):
+            message = "fmi2SetFMUstate: the state has non-finite values; nothing changed"
+            self.log(message, Fmi2Status.error)
+            raise ValueError(message)
         for name, value in state.items():
             setattr(self, name, value)
         if self.initialized:

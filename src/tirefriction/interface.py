@@ -18,7 +18,7 @@ from .wheel import brake_ramp, one_wheel_step
 
 @dataclass(frozen=True)
 class Variable:
-    """One FMI scalar variable. Bounds are inclusive unless min_exclusive is set."""
+    """One FMI scalar variable; its bounds are inclusive."""
     name: str
     causality: str  # "input", "output" or "parameter"
     unit: str  # "1" for dimensionless
@@ -26,7 +26,6 @@ class Variable:
     start: float = 0.0
     min: Optional[float] = None
     max: Optional[float] = None
-    min_exclusive: bool = False
     type: str = "Real"  # "Real" or "Integer"
     tunable: bool = True
 
@@ -42,19 +41,18 @@ class Variable:
             return f"{self.name} = {value!r} must be an integer"
         if not math.isfinite(value):
             return f"{self.name} = {value!r} must be finite"
-        if self.min is not None:
-            if self.min_exclusive and not value > self.min:
-                return f"{self.name} = {value!r} must be > {self.min:g}"
-            if not self.min_exclusive and not value >= self.min:
-                return f"{self.name} = {value!r} must be >= {self.min:g}"
+        if self.min is not None and not value >= self.min:
+            return f"{self.name} = {value!r} must be >= {self.min:g}"
         if self.max is not None and not value <= self.max:
             return f"{self.name} = {value!r} must be <= {self.max:g}"
         return None
 
 
-def _positive(name, unit, description, start, max_value):
-    return Variable(name, "parameter", unit, description, start, min=0.0, max=max_value,
-                    min_exclusive=True)
+def _parameter(name, unit, description, start, low, high):
+    """A tunable parameter in [low, high]: a physical quantity that must be positive gets a
+    smallest value no real tire or wheel goes below, so that the arithmetic cannot underflow to 0
+    or overflow (a bristle bound mu_s/(theta*sigma0), a decay rate theta*sigma0*|vr|/g)."""
+    return Variable(name, "parameter", unit, description, start, min=low, max=high)
 
 
 INPUTS = (
@@ -73,18 +71,17 @@ OUTPUTS = (
     Variable("z", "output", "m", "Mean bristle deflection over the contact patch"),
 )
 
-SIGMA0 = _positive("sigma0", "1/m", "Normalized rubber longitudinal stiffness", 40.0, 1e7)
-MU_C = _positive("mu_c", "1", "Normalized Coulomb friction", 0.5, 10.0)
-R = _positive("r", "m", "Effective tire radius", 0.3, 10.0)
+SIGMA0 = _parameter("sigma0", "1/m", "Normalized rubber longitudinal stiffness", 40.0, 1e-3, 1e7)
+MU_C = _parameter("mu_c", "1", "Normalized Coulomb friction", 0.5, 1e-3, 10.0)
+R = _parameter("r", "m", "Effective tire radius", 0.3, 1e-2, 10.0)
 STRIBECK_PARAMETERS = (
     Variable("sigma1", "parameter", "s/m", "Normalized rubber longitudinal damping", 4.9487, min=0.0, max=1e5),
     Variable("sigma2", "parameter", "s/m", "Normalized viscous relative damping", 0.0018, min=0.0, max=1e3),
     MU_C,
-    Variable("mu_s", "parameter", "1", "Normalized static friction (>= mu_c)", 0.9, min=0.0, max=10.0,
-             min_exclusive=True),
-    _positive("v_s", "m/s", "Stribeck relative velocity", 12.5, 1e4),
-    _positive("alpha", "1", "Stribeck exponent", 0.5, 10.0),
-    _positive("theta", "1", "Road condition factor (1: dry reference road)", 1.0, 1e3),
+    _parameter("mu_s", "1", "Normalized static friction (>= mu_c)", 0.9, 1e-3, 10.0),
+    _parameter("v_s", "m/s", "Stribeck relative velocity", 12.5, 1e-3, 1e4),
+    _parameter("alpha", "1", "Stribeck exponent", 0.5, 1e-2, 10.0),
+    _parameter("theta", "1", "Road condition factor (1: dry reference road)", 1.0, 1e-3, 1e3),
 )
 
 
@@ -208,7 +205,7 @@ def friction_model(name: str, description: str, parameters: tuple, step: Callabl
 DAHL = friction_model(
     "Dahl", "Dahl friction model (normalized by the normal load)",
     (SIGMA0, MU_C,
-     _positive("beta", "1", "Shape exponent of the stress-strain curve", 1.0, 10.0),
+     _parameter("beta", "1", "Shape exponent of the stress-strain curve", 1.0, 1e-2, 10.0),
      R),
     dahl_step, dahl_friction,
     initial_force_dependencies=())  # F = Fn*sigma0*z = 0 at rest
@@ -226,7 +223,7 @@ LUGRE_LUMPED = friction_model(
 LUGRE_DISTRIBUTED = friction_model(
     "LuGreDistributed", "Distributed LuGre tire friction model over the contact patch",
     (SIGMA0,) + STRIBECK_PARAMETERS + (
-        _positive("L", "m", "Contact patch length", 0.25, 10.0),
+        _parameter("L", "m", "Contact patch length", 0.25, 1e-3, 10.0),
         Variable("N", "parameter", "1", "Number of cells over the patch", 100, min=1, max=10000,
                  type="Integer", tunable=False),
         R),
@@ -262,10 +259,10 @@ ONE_WHEEL = FMUModel(
     (Variable("v", "output", "m/s", "Vehicle speed"),
      Variable("omega", "output", "rad/s", "Wheel angular velocity"),
      Variable("Fn", "output", "N", "Normal load m*g")),
-    (_positive("m", "kg", "Quarter-vehicle mass", 350.0, 1e5),
-     _positive("J", "kg.m2", "Wheel moment of inertia", 1.0, 1e3),
+    (_parameter("m", "kg", "Quarter-vehicle mass", 350.0, 0.1, 1e5),
+     _parameter("J", "kg.m2", "Wheel moment of inertia", 1.0, 1e-3, 1e3),
      R,
-     _positive("g", "m/s2", "Gravitational acceleration", 9.81, 100.0),
+     _parameter("g", "m/s2", "Gravitational acceleration", 9.81, 0.1, 100.0),
      Variable("v0", "parameter", "m/s", "Initial vehicle speed", 20.0, min=-1e3, max=1e3, tunable=False),
      Variable("omega0", "parameter", "rad/s", "Initial wheel speed (default: v0/r of the defaults; "
               "set it with v0)", 20.0 / 0.3, min=-1e4, max=1e4, tunable=False)),
@@ -301,7 +298,7 @@ def interface_table_markdown(models=tuple(FRICTION_MODELS.values())) -> str:
         for variable in model.variables:
             seen.setdefault(variable, []).append(model.name)
     for variable, names in seen.items():
-        low = "" if variable.min is None else ("(" if variable.min_exclusive else "[") + f"{variable.min:g}"
+        low = "" if variable.min is None else f"[{variable.min:g}"
         high = "" if variable.max is None else f"{variable.max:g}]"
         kind = variable.causality if variable.tunable else "parameter (fixed)"
         default = "" if variable.causality == "output" else f"{variable.start:g}"

@@ -51,6 +51,7 @@ def config_header(model: FMUModel, guid: str) -> str:
              f'#define INSTANTIATION_TOKEN "{guid}"',
              f"#define N_VARIABLES {len(model.variables)}",
              f"#define N_INPUTS {len(model.inputs)}  /* the inputs come first */",
+             f"#define N_OUTPUTS {len(model.outputs)}  /* then the outputs */",
              f"#define MODEL_CROSS_CHECKS {int(model.has_cross_checks)}  /* model.c has model_cross_check */",
              f"#define MODEL_INPUT_WARNING {int(model.has_input_warning)}  /* model.c has model_input_warning */",
              ""]
@@ -62,8 +63,8 @@ def config_header(model: FMUModel, guid: str) -> str:
         lowest = -sys.float_info.max if v.min is None else v.min
         highest = sys.float_info.max if v.max is None else v.max
         rows.append(f'    {{"{v.name}", {causality}, TYPE_{v.type.upper()}, {int(v.tunable)}, '
-                    f"{_c_number(v.start)}, {_c_number(lowest)}, {_c_number(highest)}, {int(v.min_exclusive)}}}")
-    lines += ["", "/* name, causality, type, tunable, start, lowest, highest, min_exclusive */",
+                    f"{_c_number(v.start)}, {_c_number(lowest)}, {_c_number(highest)}}}")
+    lines += ["", "/* name, causality, type, tunable, start, lowest, highest */",
               "#define VARIABLE_TABLE { \\", ", \\\n".join(rows) + " \\", "}", "",
               "/* the log categories of modelDescription.xml, LOG_<name> indexing LOG_CATEGORY_TABLE */",
               f"#define N_LOG_CATEGORIES {len(LOG_CATEGORIES)}"]

@@ -18,7 +18,7 @@ def one_wheel_step(v: float, omega: float, F: float, T_drive: float, T_brake: fl
     if omega != 0.0:
         alpha = (free_torque - math.copysign(T_brake, omega)) / J
         omega_end = omega + alpha * h
-        if omega_end * omega > 0.0:
+        if omega_end != 0.0 and (omega_end > 0.0) == (omega > 0.0):  # no sign change (a product underflows)
             return v_end, omega_end
         h_stopped = h + omega / alpha  # the wheel reaches omega = 0 at h + omega/alpha > 0
     else:

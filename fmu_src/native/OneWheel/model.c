@@ -32,7 +32,7 @@ void model_step(double *values, double *state, double *work, double t, double h)
     if (omega != 0.0) {
         double alpha = (free_torque - copysign(P(T_brake), omega)) / P(J);
         double omega_end = omega + alpha * h;
-        if (omega_end * omega > 0.0) {
+        if (omega_end != 0.0 && (omega_end > 0.0) == (omega > 0.0)) {  /* no sign change (not a product: it underflows) */
             state[1] = omega_end;
             model_outputs(values, state, work, t + h);
             return;

@@ -1,0 +1,121 @@
+"""Never a silent wrong number: the cases an independent FMI fuzzer found, through both backends.
+
+Times of any sign and magnitude, step ends that overflow, steps whose outputs would not be
+finite, and serialized states with a poisoned value.  A refused step leaves the state as it was.
+"""
+import json
+import math
+import struct
+
+import pytest
+from fmpy.fmi1 import FMICallException
+
+from fmu_runner import FMUInstance
+from tirefriction.interface import FRICTION_MODELS, MODELS
+from tirefriction.wheel import one_wheel_step
+
+FRICTIONS = list(FRICTION_MODELS)
+# a refused step: pythonfmu can only return fmi2Discard where FMI asks for fmi2Error
+ILLEGAL_ARGUMENT = {"python": "DISCARD", "native": "ERROR"}
+BRAKING = dict(v=20.0, omega=60.0, Fn=3000.0)
+
+
+def inputs_of(name):
+    return BRAKING if name in FRICTION_MODELS else {}
+
+
+def started(path, start: float, stop: float = None) -> FMUInstance:
+    fmu = FMUInstance(path, initialize=False)
+    if stop is None:
+        fmu.slave.setupExperiment(startTime=start)
+    else:
+        fmu.slave.setupExperiment(startTime=start, stopTime=stop)
+    fmu.slave.enterInitializationMode()
+    fmu.slave.exitInitializationMode()
+    fmu.time = start
+    return fmu
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_negative_stop_times(fmu_paths, name):
+    """The stop-time tolerance is relative to |stop|: it never becomes negative."""
+    fmu = started(fmu_paths[name], -3.0, -2.0)
+    assert fmu.step_status(1.0, **inputs_of(name)) in ("OK", "WARNING")
+    fmu.free()
+    fmu = started(fmu_paths[name], -1e6, -999999.0)
+    assert fmu.step_status(1.0 - 1e-7, **inputs_of(name)) in ("OK", "WARNING")
+    fmu.free()
+
+
+@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("start, h", [(0.0, 1.797e308), (1e308, 1e308)])
+def test_a_step_that_would_end_at_an_infinite_time_is_refused(fmu_paths, backend, name, start, h):
+    fmu = started(fmu_paths[name], start)
+    before = fmu.outputs()
+    if start == 0.0:  # the first step is legal (time 1.797e308), the second would overflow
+        assert fmu.step_status(h, **inputs_of(name)) in ("OK", "WARNING", "DISCARD")
+        before = fmu.outputs()
+    assert fmu.step_status(h, **inputs_of(name)) == ILLEGAL_ARGUMENT[backend]
+    assert any("not a finite time" in message for _, _, message in fmu.log)
+    assert fmu.outputs() == before
+    fmu.free()
+
+
+def test_a_step_whose_outputs_would_not_be_finite_is_refused_with_the_state_unchanged(fmu_paths):
+    """F = 1e7 N on a 350 kg wheel for 1e308 s: v would be infinite."""
+    wheel = started(fmu_paths["OneWheel"], 0.0)
+    wheel.step(1e-3, F=-2000.0, T_brake=100.0)
+    before = wheel.outputs()
+    assert wheel.step_status(1e308, F=1e7) == "DISCARD"
+    assert wheel.outputs() == before
+    assert any("the outputs v = inf" in message and "not finite" in message for _, _, message in wheel.log)
+    wheel.free()
+
+
+def test_a_nearly_stopped_wheel_without_torque_keeps_its_speed():
+    """|omega| below 1.5e-162 made omega*omega_end underflow to 0, then 0*inf = NaN."""
+    for omega in (1e-170, -1e-170, 5e-324):
+        assert one_wheel_step(20.0, omega, 0.0, 0.0, 0.0, 1e-3, m=350.0, J=1.0, r=0.3) == (20.0, omega)
+
+
+def test_the_wheel_fmu_with_a_tiny_initial_speed(fmu_paths):
+    wheel = FMUInstance(fmu_paths["OneWheel"], parameters={"omega0": 1e-170})
+    assert wheel.step(1e-3)["omega"] == 1e-170
+    wheel.free()
+
+
+def poisoned(serialized: bytes, backend: str) -> bytes:
+    """The serialized state with its last model number replaced by NaN (sizes and GUID intact)."""
+    if backend == "native":  # the model state is the last block of doubles
+        return serialized[:-8] + struct.pack("d", math.nan)
+    state = json.loads(serialized.decode())
+    if isinstance(state["state"], list):  # a patch profile [[z_1..z_N], lam] or (v, omega)
+        target = state["state"][0] if isinstance(state["state"][0], list) else state["state"]
+        target[-1] = math.nan
+    else:
+        state["state"] = math.nan
+    return json.dumps(state).encode()
+
+
+@pytest.mark.parametrize("name", ["Dahl", "LuGreDistributed", "OneWheel"])
+def test_a_poisoned_serialized_state_is_refused(fmu_paths, backend, name):
+    fmu = started(fmu_paths[name], 0.0)
+    for _ in range(5):
+        fmu.step(1e-3, **(inputs_of(name) or {"F": -2000.0, "T_brake": 100.0}))
+    state = fmu.slave.getFMUstate()
+    serialized = bytes(fmu.slave.serializeFMUstate(state))
+    fmu.slave.freeFMUstate(state)
+    before = fmu.outputs()
+    if backend == "native":  # fmi2Error at fmi2DeSerializeFMUstate, the instance goes on
+        with pytest.raises(FMICallException) as refused:
+            fmu.slave.deSerializeFMUstate(poisoned(serialized, backend))
+        assert refused.value.status == 3
+        assert any("model state is not finite" in message for _, _, message in fmu.log)
+        assert fmu.outputs() == before
+        assert fmu.step_status(1e-3, **inputs_of(name)) in ("OK", "WARNING")
+    else:  # pythonfmu restores in fmi2SetFMUstate, where an exception can only be fmi2Fatal
+        restored = fmu.slave.deSerializeFMUstate(poisoned(serialized, backend))
+        with pytest.raises(FMICallException) as refused:
+            fmu.slave.setFMUstate(restored)
+        assert refused.value.status == 4
+        assert any("non-finite values; nothing changed" in message for _, _, message in fmu.log)
