@@ -119,3 +119,17 @@ def test_a_poisoned_serialized_state_is_refused(fmu_paths, backend, name):
             fmu.slave.setFMUstate(restored)
         assert refused.value.status == 4
         assert any("non-finite values; nothing changed" in message for _, _, message in fmu.log)
+
+
+@pytest.mark.parametrize("omega", [1.2598673968951787e-321, 1e-310, 5e-324])
+def test_the_patch_at_a_subnormal_wheel_speed(fmu_paths, omega):
+    """Found by the project's fuzzer: a0*cell/c underflowed to lam = 0, then b = a0/0 = inf and
+    the force inf*0 = NaN.  lam is a0/c*cell now, and takes the upwind limit where it underflows."""
+    fmu = FMUInstance(fmu_paths["LuGreDistributed"], parameters={"N": 9999}, initialize=False)
+    fmu.slave.setupExperiment(startTime=0.0)
+    fmu.slave.enterInitializationMode()
+    fmu.set(v=0.0, omega=omega, Fn=3000.0)
+    assert all(math.isfinite(x) for x in fmu.outputs().values())
+    fmu.slave.exitInitializationMode()
+    assert all(math.isfinite(x) for x in fmu.step(1e-3, v=0.0, omega=omega, Fn=3000.0).values())
+    fmu.free()

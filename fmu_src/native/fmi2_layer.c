@@ -316,10 +316,11 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
     BEGIN("fmi2SetupExperiment", PHASE_INSTANTIATED);
     (void)toleranceDefined, (void)tolerance;  /* every step is exact: there is no tolerance */
-    if (!isfinite(startTime) || (stopTimeDefined && !(stopTime >= startTime))) {
+    if (!isfinite(startTime) || (stopTimeDefined && !(stopTime >= startTime && isfinite(stopTime)))) {
         char start[32], stop[32];
         log_message(instance, fmi2Error, "fmi2SetupExperiment: startTime = %s must be finite and "
-                    "stopTime = %s >= startTime", format_number(startTime, start), format_number(stopTime, stop));
+                    "stopTime = %s finite and >= startTime", format_number(startTime, start),
+                    format_number(stopTime, stop));
         return fmi2Error;
     }
     instance->run.time = startTime;
@@ -549,7 +550,11 @@ static const char *snapshot_problem(const Snapshot *snapshot, size_t bytes) {
             return "a fixed parameter is out of its bounds";
     if (snapshot->state_size != model_state_size(snapshot->run.values))
         return "not a state of this FMU (model state of another size)";
+#if MODEL_STATE_CHECK
+    return model_state_valid(snapshot->run.values, snapshot->state) ? NULL : "its model state is not finite";
+#else
     return all_finite(snapshot->state, snapshot->state_size) ? NULL : "its model state is not finite";
+#endif
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {

@@ -38,6 +38,10 @@ int model_cross_check(const double *values, char *message, size_t size);
  * writes a warning and returns 1, else 0. */
 int model_input_warning(const double *values, char *message, size_t size);
 
+/* Only where config.h sets MODEL_STATE_CHECK (else every state value must be finite): whether a
+ * restored model state is one the model can have. */
+int model_state_valid(const double *values, const double *state);
+
 /* Every output at the current state and inputs, at time t [s] (step means as if h -> 0). */
 void model_outputs(double *values, const double *state, double *work, double t);
 

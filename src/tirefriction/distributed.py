@@ -48,6 +48,16 @@ def patch_state_from_json(data: list) -> PatchState:
     return PatchState(np.array(data[0], dtype=float), float(data[1]))
 
 
+def patch_state_valid(data) -> bool:
+    """A restored state (JSON form): finite deflections and a cell shape lam >= 0 (infinite for a
+    locked wheel)."""
+    try:
+        z, lam = np.array(data[0], dtype=float), float(data[1])
+    except (TypeError, ValueError, IndexError):
+        return False
+    return bool(np.all(np.isfinite(z))) and lam >= 0.0
+
+
 def _patch_rates(v: float, omega: float, N: int, sigma0: float, mu_c: float, mu_s: float,
                  v_s: float, alpha: float, theta: float, L: float, r: float):
     """(vr, a0, b, lam) of the semi-discrete system for held inputs."""
@@ -57,7 +67,9 @@ def _patch_rates(v: float, omega: float, N: int, sigma0: float, mu_c: float, mu_
     cell = L / N
     if a0 == 0.0:
         return vr, a0, c / cell, 0.0
-    lam = a0 * cell / c if c > 0.0 else math.inf
+    lam = a0 / c * cell if c > 0.0 else math.inf  # a0/c first: both may be subnormal
+    if lam == 0.0:  # lam underflowed: b takes its limit, the plain upwind c/cell
+        return vr, a0, c / cell, 0.0
     # b = a0/(exp(lam) - 1), written so that it underflows to 0 instead of overflowing
     return vr, a0, a0 * math.exp(-lam) / -math.expm1(-lam), lam
 

@@ -11,7 +11,7 @@ from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Integer, Real
 
-from .interface import FMUModel
+from .interface import FMUModel, finite_state
 from .model_description import model_description
 
 # pythonfmu 0.7's C++ wrapper (findClass, run by every fmi2Instantiate) re-executes the FMU
@@ -20,15 +20,6 @@ from .model_description import model_description
 # in the process crashes.  Every execution of the script defines its slave class, so
 # __init_subclass__ takes one reference back each time (a few bytes per instance).
 _SCRIPT_GLOBALS_REFERENCES = []
-
-
-def _flattened(data) -> list:
-    """The numbers of a model state in its JSON form (None, a number or nested lists of numbers)."""
-    if data is None:
-        return []
-    if isinstance(data, (list, tuple)):
-        return [x for item in data for x in _flattened(item)]
-    return [data]
 
 
 class ModelSlave(Fmi2Slave):
@@ -164,10 +155,8 @@ class ModelSlave(Fmi2Slave):
     def _set_fmu_state(self, state: Dict[str, Any]):
         """Restore a state; one with non-finite values (bytes from a file) fails with fmi2Fatal,
         the only failure pythonfmu reports here, and changes nothing."""
-        numbers = [state[v.name] for v in self.model.outputs] + [state["time"]]
-        if state["initialized"]:
-            numbers += _flattened(state["state"])
-        if not all(isinstance(x, (int, float)) and math.isfinite(x) for x in numbers):
+        if not (finite_state([state[v.name] for v in self.model.outputs] + [state["time"]])
+                and (not state["initialized"] or self.model.state_is_valid(state["state"]))):
             message = "fmi2SetFMUstate: the state has non-finite values; nothing changed"
             self.log(message, Fmi2Status.error)
             raise ValueError(message)

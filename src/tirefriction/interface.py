@@ -10,7 +10,7 @@ from typing import Callable, Optional
 
 from .dahl import dahl_friction, dahl_step
 from .distributed import (distributed_lugre_friction, distributed_lugre_step, patch_at_rest,
-                          patch_state_from_json, patch_state_to_json)
+                          patch_state_from_json, patch_state_to_json, patch_state_valid)
 from .kinematics import relative_velocity, slip_ratio
 from .lumped import lumped_lugre_friction, lumped_lugre_step
 from .wheel import brake_ramp, one_wheel_step
@@ -97,6 +97,20 @@ def _no_warning(inputs: dict) -> Optional[str]:
     return None
 
 
+def _numbers(data) -> list:
+    """The numbers of a model state in its JSON form (None, a number or nested lists of numbers)."""
+    if data is None:
+        return []
+    if isinstance(data, (list, tuple)):
+        return [x for item in data for x in _numbers(item)]
+    return [data]
+
+
+def finite_state(data) -> bool:
+    """Whether every number of a model state (its JSON form) is finite."""
+    return all(isinstance(x, (int, float)) and math.isfinite(x) for x in _numbers(data))
+
+
 @dataclass(frozen=True)
 class FMUModel:
     """Everything an FMU needs to know about a model; the FMI layer is generic over this.
@@ -106,6 +120,7 @@ class FMUModel:
     initial_state(parameters) -> the state at the start; state_to_json/state_from_json for FMU states
     cross_checks(parameters) -> messages for constraints between parameters
     input_warning(inputs) -> a warning to log when the inputs enter a degraded regime, or None
+    state_is_valid(state in its JSON form) -> whether a restored state is one the model can have
     initial_dependencies: {output: names of the inputs and parameters its value in
     initialization mode depends on} (ModelStructure/InitialUnknowns).  After initialization no
     output depends on an input: outputs are the values at the end of the last step.
@@ -123,6 +138,7 @@ class FMUModel:
     cross_checks: Callable = _no_checks
     input_warning: Callable = _no_warning
     initial_dependencies: dict = field(default_factory=dict)
+    state_is_valid: Callable = finite_state
 
     def __post_init__(self):
         knowns = {v.name for v in self.inputs + self.parameters}
@@ -145,6 +161,10 @@ class FMUModel:
     @property
     def has_input_warning(self) -> bool:
         return self.input_warning is not _no_warning
+
+    @property
+    def has_state_check(self) -> bool:
+        return self.state_is_valid is not finite_state
 
     def default_parameters(self) -> dict:
         return {p.name: (int(p.start) if p.type == "Integer" else p.start) for p in self.parameters}
@@ -175,7 +195,8 @@ def _lifted_wheel(inputs: dict) -> Optional[str]:
 def friction_model(name: str, description: str, parameters: tuple, step: Callable,
                    friction: Callable, initial_force_dependencies: tuple,
                    initial_state: Callable = lambda parameters: 0.0,
-                   state_to_json: Callable = float, state_from_json: Callable = float) -> FMUModel:
+                   state_to_json: Callable = float, state_from_json: Callable = float,
+                   state_is_valid: Callable = finite_state) -> FMUModel:
     """The FMU model of a normalized friction law.
 
     step(state, v, omega, h, **parameters) -> (state, mean F/Fn over the step) and
@@ -199,7 +220,7 @@ def friction_model(name: str, description: str, parameters: tuple, step: Callabl
                     "mu": initial_force_dependencies, "vr": kinematic, "slip": kinematic, "z": ()}
     return FMUModel(name, description, INPUTS, OUTPUTS, parameters, step_held, evaluate,
                     initial_state, state_to_json, state_from_json, _stribeck_order, _lifted_wheel,
-                    dependencies)
+                    dependencies, state_is_valid)
 
 
 DAHL = friction_model(
@@ -232,7 +253,8 @@ LUGRE_DISTRIBUTED = friction_model(
     # leading edge, held at z = 0 (dz/dt = 0): F = Fn*(sigma1*(1 - 1/(2N)) + sigma2)*vr
     initial_force_dependencies=("v", "omega", "Fn", "sigma1", "sigma2", "r", "N"),
     initial_state=lambda parameters: patch_at_rest(int(parameters["N"])),
-    state_to_json=patch_state_to_json, state_from_json=patch_state_from_json)
+    state_to_json=patch_state_to_json, state_from_json=patch_state_from_json,
+    state_is_valid=patch_state_valid)
 
 FRICTION_MODELS = {model.name: model for model in (DAHL, LUGRE_LUMPED, LUGRE_DISTRIBUTED)}
 

@@ -48,12 +48,14 @@ def config_header(model: FMUModel, guid: str) -> str:
              " * tirefriction.interface: do not edit. */",
              "#ifndef TIREFRICTION_CONFIG_H", "#define TIREFRICTION_CONFIG_H", "",
              '#include "model.h"', "",
+             f'#define MODEL_NAME "{model.name}"',
              f'#define INSTANTIATION_TOKEN "{guid}"',
              f"#define N_VARIABLES {len(model.variables)}",
              f"#define N_INPUTS {len(model.inputs)}  /* the inputs come first */",
              f"#define N_OUTPUTS {len(model.outputs)}  /* then the outputs */",
              f"#define MODEL_CROSS_CHECKS {int(model.has_cross_checks)}  /* model.c has model_cross_check */",
              f"#define MODEL_INPUT_WARNING {int(model.has_input_warning)}  /* model.c has model_input_warning */",
+             f"#define MODEL_STATE_CHECK {int(model.has_state_check)}  /* model.c has model_state_valid */",
              ""]
     rows = []
     for reference, v in enumerate(model.variables):

@@ -31,10 +31,22 @@ static PatchRates patch_rates(const double *values) {
         rates.lam = 0.0;
         return rates;
     }
-    rates.lam = c > 0.0 ? rates.a0 * cell / c : INFINITY;
+    rates.lam = c > 0.0 ? rates.a0 / c * cell : INFINITY;  /* a0/c first: both may be subnormal */
+    if (rates.lam == 0.0) {  /* lam underflowed: b takes its limit, the plain upwind c/cell */
+        rates.b = c / cell;
+        return rates;
+    }
     /* b = a0/(exp(lam) - 1), written so that it underflows to 0 instead of overflowing */
     rates.b = rates.a0 * exp(-rates.lam) / -expm1(-rates.lam);
     return rates;
+}
+
+/* A restored state: finite deflections and a cell shape lam >= 0 (infinite for a locked wheel). */
+int model_state_valid(const double *values, const double *state) {
+    size_t n = CELLS(values);
+    int finite = 1;
+    for (size_t j = 0; j < n; j++) finite &= isfinite(state[j]) != 0;
+    return finite && state[n] >= 0.0;
 }
 
 /* Mean over the patch, exact for z = A + B*exp(-lam*zeta/cell) in each cell. */

@@ -1,0 +1,410 @@
+/* A seeded fuzzer of random FMI 2.0 call sequences against one native FMU, built together with the
+ * FMU's own sources (its config.h names the variables), normally with ASan and UBSan.
+ *
+ *   fmi_fuzz SEED SEQUENCES            run SEQUENCES sequences; exit 1 on the first broken invariant
+ *   fmi_fuzz SEED SEQUENCES K          print sequence K (the same one the run made) and run it alone
+ *
+ * A sequence is up to 40 calls of every Co-Simulation function with valid and invalid arguments:
+ * values inside and outside the declared bounds, extreme and non-finite ones, steps from 5e-324
+ * to 1.8e308 s and of every sign, times that are not the FMU's, state save/restore/serialize,
+ * serialized bytes with a byte or a double corrupted, reset, terminate.  After every call:
+ *   - the status is OK, Warning, Discard or Error (the native FMUs never return Fatal or Pending);
+ *   - an output read with fmi2OK is finite, and so is the FMU's time (fmi2LastSuccessfulTime);
+ *   - a step that ends at or before the stop time is never refused for passing it;
+ *   - a refused step (Discard or Error) leaves the outputs and the time as they were, bit for bit;
+ *   - a "replay" call checks rollback and migration: after fmi2GetFMUstate and a few steps,
+ *     fmi2SetFMUstate and the same steps give the same outputs bit for bit, and so does a second
+ *     instance restored from the serialized state.
+ * A broken invariant is reported with the sequence, minimized (calls removed while it still
+ * breaks), one call per line: a regression test to keep.
+ */
+#include <float.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+#include "config.h"
+
+static const Variable VARIABLES[N_VARIABLES] = VARIABLE_TABLE;
+
+enum { SETUP, ENTER, EXIT, SET, GET, STEP, SAVE, RESTORE, SERIALIZE, CORRUPT, RESET, TERMINATE, REPLAY, KINDS };
+static const char *const KIND_NAMES[KINDS] = {"setup", "enter", "exit", "set", "get", "step", "save", "restore",
+                                              "serialize", "corrupt", "reset", "terminate", "replay"};
+#define MAX_CALLS 40
+#define SLOTS 3
+
+typedef struct {
+    int kind, reference, slot, flag;  /* flag: stop time defined; corrupt: which bytes */
+    double a, b;                      /* setup: start, stop; set: value; step: time offset, h */
+} Call;
+
+typedef struct { Call calls[MAX_CALLS]; int n; } Sequence;
+
+/* ---------------------------------------------------------------- random numbers (splitmix64) */
+
+static uint64_t random_state;
+static uint64_t next_random(void) {
+    uint64_t z = (random_state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+static int below(int n) { return (int)(next_random() % (uint64_t)n); }
+static double uniform(void) { return (next_random() >> 11) * 0x1.0p-53; }
+
+static const double EXTREMES[] = {0.0, -0.0, 5e-324, -5e-324, DBL_MIN, 1e-300, 1e-162, 1e300, DBL_MAX, -DBL_MAX,
+                                  INFINITY, -INFINITY, NAN, 1.0, -1.0, 1e7, -1e7, 1e4, -1e4};
+#define N_EXTREMES (sizeof(EXTREMES) / sizeof(EXTREMES[0]))
+
+/* A value for a variable: mostly inside its bounds, sometimes at or beyond them, or extreme. */
+static double value_for(const Variable *v) {
+    double low = v->lowest > -1e9 ? v->lowest : -1e9, high = v->highest < 1e9 ? v->highest : 1e9;
+    switch (below(8)) {
+    case 0: return EXTREMES[below(N_EXTREMES)];
+    case 1: return below(2) ? v->lowest : v->highest;
+    case 2: return nextafter(below(2) ? v->lowest : v->highest, below(2) ? INFINITY : -INFINITY);
+    case 3: return v->start;
+    default:
+        if (v->type == TYPE_INTEGER) return floor(low + uniform() * (high < 300 ? high - low : 300 - low));
+        if (low > 0.0) return low * pow(high / low, uniform());  /* log-uniform over a positive range */
+        return low + uniform() * (high - low);
+    }
+}
+
+static const double STEPS[] = {1e-6, 1e-3, 1e-3, 1e-2, 0.1, 1.0, 1e3, 1e300, 1.797e308, 5e-324, DBL_MIN,
+                               0.0, -1e-3, NAN, INFINITY};
+#define N_STEPS (sizeof(STEPS) / sizeof(STEPS[0]))
+
+/* fmi2SetupExperiment: start 0 or extreme (negative and huge ones too), a stop time or none. */
+static void random_setup(Call *call) {
+    call->kind = SETUP;
+    call->a = below(3) ? 0.0 : EXTREMES[below(N_EXTREMES)];
+    call->b = call->a + (below(3) ? 1.0 + below(100) : EXTREMES[below(N_EXTREMES)]);
+    call->flag = below(2);
+}
+
+static Call random_call(void) {
+    Call call = {0};
+    int roll = below(100);
+    call.kind = roll < 4 ? SETUP : roll < 8 ? ENTER : roll < 14 ? EXIT : roll < 40 ? SET : roll < 45 ? GET
+              : roll < 75 ? STEP : roll < 80 ? SAVE : roll < 84 ? RESTORE : roll < 87 ? SERIALIZE
+              : roll < 90 ? CORRUPT : roll < 92 ? RESET : roll < 94 ? TERMINATE : REPLAY;
+    call.slot = below(SLOTS);
+    call.reference = below(N_VARIABLES + 1);  /* N_VARIABLES: an unknown value reference */
+    call.flag = below(4);
+    switch (call.kind) {
+    case SETUP: random_setup(&call); break;
+    case SET: call.a = call.reference < N_VARIABLES ? value_for(&VARIABLES[call.reference]) : 1.0; break;
+    case STEP:
+        call.a = below(10) ? 0.0 : (below(2) ? 1e-9 : -1.0);  /* the FMU's time, or not */
+        call.b = STEPS[below(N_STEPS)];
+        break;
+    case CORRUPT:  /* which byte (a fraction of the size) and how it changes, or which double */
+        call.a = uniform();
+        call.b = 1 + below(255);
+        break;
+    default: break;
+    }
+    return call;
+}
+
+static void print_call(FILE *out, const Call *c) {
+    fprintf(out, "  %s", KIND_NAMES[c->kind]);
+    switch (c->kind) {
+    case SETUP: fprintf(out, " start=%.17g stop=%.17g defined=%d", c->a, c->b, c->flag & 1); break;
+    case SET:
+        fprintf(out, " %s=%.17g", c->reference < N_VARIABLES ? VARIABLES[c->reference].name : "<unknown vr>", c->a);
+        break;
+    case STEP:
+        if (c->flag == 3) fprintf(out, " t=time%+.17g h=(stop time - time, else %.17g)", c->a, c->b);
+        else fprintf(out, " t=time%+.17g h=%.17g", c->a, c->b);
+        break;
+    case SAVE: case RESTORE: case SERIALIZE: fprintf(out, " slot=%d", c->slot); break;
+    case CORRUPT:
+        if (c->flag & 1) fprintf(out, " slot=%d double %d from the end -> nan", c->slot, 1 + (c->flag >> 1));
+        else fprintf(out, " slot=%d byte at %.3f of the size ^= %d", c->slot, c->a, (int)c->b);
+        break;
+    default: break;
+    }
+    fputc('\n', out);
+}
+
+/* ---------------------------------------------------------------- running a sequence */
+
+static char failure[2048], last_message[1024];
+static int quiet_log = 1;
+typedef struct { int defined; double stop; } Experiment;
+static Experiment experiment, slot_experiment[SLOTS];  /* the stop time in force, and in each saved state */
+static long calls_by_status[4], steps_by_status[4], replays;  /* what a run exercised */
+
+static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status, fmi2String category,
+                   fmi2String message, ...) {
+    va_list arguments;
+    (void)env, (void)name, (void)status, (void)category;
+    va_start(arguments, message);
+    vsnprintf(last_message, sizeof(last_message), message, arguments);
+    va_end(arguments);
+    if (!quiet_log) printf("    log: %s\n", last_message);
+}
+
+static const fmi2CallbackFunctions CALLBACKS = {logger, calloc, free, NULL, NULL};
+
+static int fail(const char *format, const char *detail) {
+    snprintf(failure, sizeof(failure), format, detail);
+    return 1;
+}
+
+static int valid_status(fmi2Status status) { return status >= fmi2OK && status <= fmi2Error; }
+
+/* The outputs (fmi2GetReal) into out; the status of the read. */
+static fmi2Status read_outputs(fmi2Component c, double *out) {
+    fmi2ValueReference references[N_OUTPUTS];
+    for (int i = 0; i < N_OUTPUTS; i++) references[i] = (fmi2ValueReference)(N_INPUTS + i);
+    return fmi2GetReal(c, references, N_OUTPUTS, out);
+}
+
+static int outputs_finite(fmi2Component c) {
+    double out[N_OUTPUTS];
+    if (read_outputs(c, out) != fmi2OK) return 1;
+    for (int i = 0; i < N_OUTPUTS; i++) {
+        if (!isfinite(out[i])) {  /* the failure names the output and every value that produced it */
+            size_t used;
+            fail("fmi2GetReal returned fmi2OK with a non-finite %s, at", VARIABLES[N_INPUTS + i].name);
+            for (fmi2ValueReference r = 0; r < N_VARIABLES; r++) {
+                double value;
+                if (VARIABLES[r].causality == CAUSALITY_OUTPUT || fmi2GetReal(c, &r, 1, &value) != fmi2OK) continue;
+                used = strlen(failure);
+                snprintf(failure + used, sizeof(failure) - used, " %s=%.17g", VARIABLES[r].name, value);
+            }
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static double fmu_time(fmi2Component c) {
+    double t = 0.0;
+    if (fmi2GetRealStatus(c, fmi2LastSuccessfulTime, &t) != fmi2OK) return 0.0;
+    return t;
+}
+
+/* Steps of 1 ms with the inputs as they are; 0 when one is refused. */
+static int steps(fmi2Component c, int n, double *outputs) {
+    double t = fmu_time(c);
+    for (int k = 0; k < n; k++, t += 1e-3) {
+        if (fmi2DoStep(c, t, 1e-3, fmi2True) > fmi2Warning) return 0;
+        if (read_outputs(c, &outputs[k * N_OUTPUTS]) != fmi2OK) return 0;
+    }
+    return 1;
+}
+
+/* Rollback and migration: the same steps from a saved state give the same outputs bit for bit. */
+static int replay(fmi2Component c) {
+    fmi2FMUstate saved = NULL, copy = NULL;
+    fmi2Component other;
+    double first[4 * N_OUTPUTS], again[4 * N_OUTPUTS];
+    size_t size;
+    fmi2Byte *bytes;
+    int ok = 1;
+    if (fmi2GetFMUstate(c, &saved) != fmi2OK) return 1;
+    if (fmi2SerializedFMUstateSize(c, saved, &size) != fmi2OK || !(bytes = malloc(size))) {
+        fmi2FreeFMUstate(c, &saved);
+        return !fail("%s", "fmi2SerializedFMUstateSize failed on a state just taken");
+    }
+    if (fmi2SerializeFMUstate(c, saved, bytes, size) != fmi2OK) ok = !fail("%s", "fmi2SerializeFMUstate failed");
+    if (ok && steps(c, 4, first)) {
+        if (fmi2SetFMUstate(c, saved) != fmi2OK) ok = !fail("%s", "fmi2SetFMUstate of a state just taken failed");
+        else if (!steps(c, 4, again) || memcmp(first, again, sizeof(first)))
+            ok = !fail("%s", "a rollback did not reproduce the outputs bit for bit");
+        other = ok ? fmi2Instantiate("other", fmi2CoSimulation, INSTANTIATION_TOKEN, "", &CALLBACKS, fmi2False,
+                                     fmi2False) : NULL;
+        if (other) {
+            if (fmi2DeSerializeFMUstate(other, bytes, size, &copy) != fmi2OK || fmi2SetFMUstate(other, copy) != fmi2OK)
+                ok = !fail("%s", "a serialized state did not restore in a second instance");
+            else if (!steps(other, 4, again) || memcmp(first, again, sizeof(first)))
+                ok = !fail("%s", "a migrated state did not reproduce the outputs bit for bit");
+            fmi2FreeFMUstate(other, &copy);
+            fmi2FreeInstance(other);
+        }
+        replays++;
+        if (ok && fmi2SetFMUstate(c, saved) != fmi2OK) ok = !fail("%s", "fmi2SetFMUstate failed");
+    }
+    free(bytes);
+    fmi2FreeFMUstate(c, &saved);
+    return ok;
+}
+
+/* One call and its invariants; 0 with `failure` set when one breaks. */
+static int perform(fmi2Component c, const Call *call, fmi2FMUstate slots[SLOTS]) {
+    fmi2Status status = fmi2OK;
+    fmi2ValueReference reference = (fmi2ValueReference)call->reference;
+    double before[N_OUTPUTS], after[N_OUTPUTS], t0, h;
+    fmi2Status read_before;
+    switch (call->kind) {
+    case SETUP:
+        status = fmi2SetupExperiment(c, fmi2False, 0.0, call->a, call->flag & 1, call->b);
+        if (status == fmi2OK) experiment.defined = call->flag & 1, experiment.stop = call->b;
+        break;
+    case ENTER: status = fmi2EnterInitializationMode(c); break;
+    case EXIT: status = fmi2ExitInitializationMode(c); break;
+    case SET:
+        if (call->reference < N_VARIABLES && VARIABLES[call->reference].type == TYPE_INTEGER) {
+            fmi2Integer value = isfinite(call->a) && fabs(call->a) < 2e9 ? (fmi2Integer)call->a : -1;
+            status = fmi2SetInteger(c, &reference, 1, &value);
+        } else {
+            status = fmi2SetReal(c, &reference, 1, &call->a);
+        }
+        break;
+    case GET: break;
+    case STEP:
+        read_before = read_outputs(c, before);
+        t0 = fmu_time(c);
+        h = call->flag == 3 && experiment.defined ? experiment.stop - t0 : call->b;  /* to the stop time */
+        last_message[0] = '\0';
+        status = fmi2DoStep(c, t0 + call->a, h, fmi2True);
+        if (status == fmi2Error && experiment.defined && strstr(last_message, "would pass the stop time")
+            && t0 + call->a + h <= experiment.stop)
+            return !fail("%s", "a step ending at or before the stop time was refused for passing it");
+        if ((status == fmi2Discard || status == fmi2Error) && read_before == fmi2OK) {
+            if (read_outputs(c, after) != fmi2OK || memcmp(before, after, sizeof(before)))
+                return !fail("%s", "a refused step changed the outputs");
+            if (fmu_time(c) != t0) return !fail("%s", "a refused step changed the time");
+        }
+        break;
+    case SAVE:
+        status = fmi2GetFMUstate(c, &slots[call->slot]);
+        if (status == fmi2OK) slot_experiment[call->slot] = experiment;
+        break;
+    case RESTORE:
+        if (slots[call->slot]) status = fmi2SetFMUstate(c, slots[call->slot]);
+        if (slots[call->slot] && status == fmi2OK) experiment = slot_experiment[call->slot];
+        break;
+    case SERIALIZE: case CORRUPT:
+        if (slots[call->slot]) {
+            size_t size;
+            fmi2Byte *bytes;
+            fmi2FMUstate copy = NULL;
+            if (fmi2SerializedFMUstateSize(c, slots[call->slot], &size) != fmi2OK || !(bytes = malloc(size)))
+                return !fail("%s", "fmi2SerializedFMUstateSize failed");
+            fmi2SerializeFMUstate(c, slots[call->slot], bytes, size);
+            if (call->kind == CORRUPT) {
+                if (call->flag & 1) {  /* the last or the last but one double (model state or a value) -> NaN */
+                    double nan_value = NAN;
+                    memcpy(bytes + size - sizeof(double) * (1 + (size_t)(call->flag >> 1)), &nan_value, sizeof(double));
+                } else {  /* one byte anywhere */
+                    bytes[(size_t)(call->a * (double)size)] ^= (fmi2Byte)call->b;
+                }
+            }
+            status = fmi2DeSerializeFMUstate(c, bytes, size, &copy);
+            if (status == fmi2OK) status = fmi2SetFMUstate(c, copy);
+            /* the instance now has the stop time of the state (unknown when the bytes were corrupted) */
+            if (status == fmi2OK) experiment = call->kind == CORRUPT ? (Experiment){0, 0.0} : slot_experiment[call->slot];
+            fmi2FreeFMUstate(c, &copy);
+            free(bytes);
+        }
+        break;
+    case RESET:
+        status = fmi2Reset(c);
+        experiment.defined = 0;
+        break;
+    case TERMINATE: status = fmi2Terminate(c); break;
+    case REPLAY: if (!replay(c)) return 0; break;
+    default: break;
+    }
+    if (!valid_status(status)) return !fail("%s", "a status that is not OK, Warning, Discard or Error");
+    calls_by_status[status]++;
+    if (call->kind == STEP) steps_by_status[status]++;
+    if (!isfinite(fmu_time(c))) return !fail("%s", "the FMU's time is not finite");
+    return outputs_finite(c);
+}
+
+/* Run a sequence in a fresh instance; 1 if every invariant holds. */
+static int run(const Sequence *sequence) {
+    fmi2FMUstate slots[SLOTS] = {NULL};
+    fmi2Component c = fmi2Instantiate("fuzz", fmi2CoSimulation, INSTANTIATION_TOKEN, "", &CALLBACKS, fmi2False,
+                                      fmi2True);
+    int ok = 1;
+    experiment.defined = 0;
+    memset(slot_experiment, 0, sizeof(slot_experiment));
+    if (!c) return !fail("%s", "fmi2Instantiate failed");
+    for (int i = 0; i < sequence->n && ok; i++) {
+        if (!quiet_log) print_call(stdout, &sequence->calls[i]);
+        ok = perform(c, &sequence->calls[i], slots);
+    }
+    for (int s = 0; s < SLOTS; s++) fmi2FreeFMUstate(c, &slots[s]);
+    fmi2FreeInstance(c);
+    return ok;
+}
+
+/* The sequence of index k of a run with this seed (independent of the others). */
+static void make_sequence(uint64_t seed, long k, Sequence *sequence) {
+    random_state = seed * 0x100000001B3ull + (uint64_t)k;
+    sequence->n = 5 + below(MAX_CALLS - 5);
+    for (int i = 0; i < sequence->n; i++) sequence->calls[i] = random_call();
+    /* three in four sequences start with a valid initialization, so that most calls are steps */
+    if (below(4) && sequence->n + 3 <= MAX_CALLS) {
+        Call start[3] = {{SETUP, 0, 0, 0, 0.0, 0.0}, {ENTER, 0, 0, 0, 0.0, 0.0}, {EXIT, 0, 0, 0, 0.0, 0.0}};
+        random_setup(&start[0]);
+        memmove(&sequence->calls[3], sequence->calls, sizeof(Call) * (size_t)sequence->n);
+        memcpy(sequence->calls, start, sizeof(start));
+        sequence->n += 3;
+    }
+}
+
+/* Remove calls while the sequence still breaks an invariant. */
+static void minimize(Sequence *sequence) {
+    int removed = 1;
+    char kept[sizeof(failure)];
+    strcpy(kept, failure);
+    while (removed) {
+        removed = 0;
+        for (int i = sequence->n - 1; i >= 0; i--) {
+            Sequence shorter = *sequence;
+            memmove(&shorter.calls[i], &shorter.calls[i + 1], sizeof(Call) * (size_t)(shorter.n - i - 1));
+            shorter.n--;
+            if (!run(&shorter)) {
+                *sequence = shorter;
+                strcpy(kept, failure);
+                removed = 1;
+            }
+        }
+    }
+    strcpy(failure, kept);
+}
+
+int main(int argc, char **argv) {
+    Sequence sequence;
+    uint64_t seed;
+    long count;
+    if (argc < 3) {
+        fprintf(stderr, "usage: %s SEED SEQUENCES [K]\n", argv[0]);
+        return 2;
+    }
+    seed = strtoull(argv[1], NULL, 10);
+    count = strtol(argv[2], NULL, 10);
+    if (argc == 4) {  /* one sequence, with every call and message */
+        make_sequence(seed, strtol(argv[3], NULL, 10), &sequence);
+        quiet_log = 0;
+        return run(&sequence) ? 0 : (printf("broken: %s\n", failure), 1);
+    }
+    for (long k = 0; k < count; k++) {
+        make_sequence(seed, k, &sequence);
+        if (!run(&sequence)) {
+            minimize(&sequence);
+            printf("%s fuzz seed %llu sequence %ld: %s; minimized:\n", MODEL_NAME, (unsigned long long)seed, k, failure);
+            for (int i = 0; i < sequence.n; i++) print_call(stdout, &sequence.calls[i]);
+            fflush(stdout);
+            return 1;
+        }
+    }
+    printf("%s fuzz seed %llu: %ld sequences, no invariant broken; calls OK %ld, Warning %ld, Discard %ld, "
+           "Error %ld; steps OK %ld, Warning %ld, Discard %ld, Error %ld; %ld replays\n", MODEL_NAME,
+           (unsigned long long)seed, count, calls_by_status[0], calls_by_status[1], calls_by_status[2],
+           calls_by_status[3], steps_by_status[0], steps_by_status[1], steps_by_status[2], steps_by_status[3],
+           replays);
+    return 0;
+}

@@ -1,0 +1,93 @@
+"""Property tests (Hypothesis) of the model functions over their whole declared ranges.
+
+- Exactness of held-input stepping: the steps solve the held-input equations exactly (the
+  semi-discrete patch too), so one step of h equals two steps of h/2 up to rounding.
+- Finiteness: any parameters and inputs inside their bounds and any step from 1 us to 1000 s give
+  finite states and outputs.
+- Symmetry: driving and braking mirror each other, (v, omega, z) -> (-v, -omega, -z) flips F.
+"""
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from tirefriction.distributed import PatchState
+from tirefriction.interface import FRICTION_MODELS, ONE_WHEEL
+
+SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+MAX_CELLS = 40  # the patch cost grows as N^2: the property does not depend on N
+
+
+def parameter_values(model):
+    """Every parameter of the model inside its declared bounds, with mu_s >= mu_c."""
+    def value(variable):
+        if variable.type == "Integer":
+            return st.integers(int(variable.min), min(int(variable.max), MAX_CELLS))
+        return st.floats(variable.min, variable.max, allow_nan=False)
+    parameters = st.fixed_dictionaries({p.name: value(p) for p in model.parameters})
+    return parameters.map(lambda p: dict(p, mu_s=max(p["mu_s"], p["mu_c"])) if "mu_s" in p else p)
+
+
+def inputs_of(model):
+    return st.fixed_dictionaries({v.name: st.floats(v.min, v.max, allow_nan=False) for v in model.inputs})
+
+
+STEPS = st.floats(1e-6, 1e3)
+
+
+def deflections(state) -> np.ndarray:
+    return np.atleast_1d(state.z if isinstance(state, PatchState) else np.asarray(state, dtype=float))
+
+
+def bristle_scale(p: dict) -> float:
+    """The largest steady |z| [m]: mu_s/(theta*sigma0) (mu_c/sigma0 for Dahl)."""
+    return p.get("mu_s", p["mu_c"]) / (p.get("theta", 1.0) * p["sigma0"])
+
+
+def stepped(model, p, inputs, h, steps=1, state=None):
+    state = model.initial_state(p) if state is None else state
+    for k in range(steps):
+        state, means = model.step(state, inputs, k * h, h, p)
+    return state, dict(model.evaluate(state, inputs, steps * h, p), **means)
+
+
+@pytest.mark.parametrize("name", FRICTION_MODELS)
+@SETTINGS
+@given(data=st.data(), h=STEPS)
+def test_two_half_steps_equal_one_step(name, data, h):
+    model = FRICTION_MODELS[name]
+    p, inputs = data.draw(parameter_values(model)), data.draw(inputs_of(model))
+    start, _ = stepped(model, p, inputs, 0.37 * h)  # a state away from rest
+    whole, _ = stepped(model, p, inputs, h, state=start)
+    halves, _ = stepped(model, p, inputs, h / 2, steps=2, state=start)
+    # exact solutions composed: the difference is rounding, a few ulp of the deflection scale
+    # per operation; 1e-9 leaves room for the N-term convolutions of the patch
+    assert np.allclose(deflections(whole), deflections(halves), rtol=1e-9, atol=1e-9 * bristle_scale(p))
+
+
+@pytest.mark.parametrize("model", list(FRICTION_MODELS.values()) + [ONE_WHEEL], ids=lambda m: m.name)
+@SETTINGS
+@given(data=st.data(), h=STEPS)
+def test_states_and_outputs_are_finite_inside_the_declared_ranges(model, data, h):
+    p, inputs = data.draw(parameter_values(model)), data.draw(inputs_of(model))
+    if model is ONE_WHEEL:  # the initial speeds are parameters; steps of bounded forces
+        h = min(h, 1.0)
+    state, outputs = stepped(model, p, inputs, h, steps=3)
+    assert all(math.isfinite(x) for x in outputs.values()), outputs
+    assert np.all(np.isfinite(deflections(state)))
+
+
+@pytest.mark.parametrize("name", FRICTION_MODELS)
+@SETTINGS
+@given(data=st.data(), h=STEPS)
+def test_driving_and_braking_mirror_each_other(name, data, h):
+    model = FRICTION_MODELS[name]
+    p, inputs = data.draw(parameter_values(model)), data.draw(inputs_of(model))
+    mirrored = dict(inputs, v=-inputs["v"], omega=-inputs["omega"])
+    state, outputs = stepped(model, p, inputs, h, steps=2)
+    mirror_state, mirror_outputs = stepped(model, p, mirrored, h, steps=2)
+    assert np.array_equal(deflections(mirror_state), -deflections(state))
+    for output in ("F", "F_mean", "mu", "vr", "z"):
+        assert mirror_outputs[output] == -outputs[output], output
