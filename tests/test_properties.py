@@ -34,6 +34,11 @@ def inputs_of(model):
     return st.fixed_dictionaries({v.name: st.floats(v.min, v.max, allow_nan=False) for v in model.inputs})
 
 
+def drawn(data, model) -> tuple:
+    """(parameters, held inputs) of a model, drawn inside their declared bounds."""
+    return data.draw(parameter_values(model)), data.draw(inputs_of(model))
+
+
 STEPS = st.floats(1e-6, 1e3)
 
 
@@ -58,7 +63,7 @@ def stepped(model, p, inputs, h, steps=1, state=None):
 @given(data=st.data(), h=STEPS)
 def test_two_half_steps_equal_one_step(name, data, h):
     model = FRICTION_MODELS[name]
-    p, inputs = data.draw(parameter_values(model)), data.draw(inputs_of(model))
+    p, inputs = drawn(data, model)
     start, _ = stepped(model, p, inputs, 0.37 * h)  # a state away from rest
     whole, _ = stepped(model, p, inputs, h, state=start)
     halves, _ = stepped(model, p, inputs, h / 2, steps=2, state=start)
@@ -71,9 +76,7 @@ def test_two_half_steps_equal_one_step(name, data, h):
 @SETTINGS
 @given(data=st.data(), h=STEPS)
 def test_states_and_outputs_are_finite_inside_the_declared_ranges(model, data, h):
-    p, inputs = data.draw(parameter_values(model)), data.draw(inputs_of(model))
-    if model is ONE_WHEEL:  # the initial speeds are parameters; steps of bounded forces
-        h = min(h, 1.0)
+    p, inputs = drawn(data, model)
     state, outputs = stepped(model, p, inputs, h, steps=3)
     assert all(math.isfinite(x) for x in outputs.values()), outputs
     assert np.all(np.isfinite(deflections(state)))
@@ -84,7 +87,7 @@ def test_states_and_outputs_are_finite_inside_the_declared_ranges(model, data, h
 @given(data=st.data(), h=STEPS)
 def test_driving_and_braking_mirror_each_other(name, data, h):
     model = FRICTION_MODELS[name]
-    p, inputs = data.draw(parameter_values(model)), data.draw(inputs_of(model))
+    p, inputs = drawn(data, model)
     mirrored = dict(inputs, v=-inputs["v"], omega=-inputs["omega"])
     state, outputs = stepped(model, p, inputs, h, steps=2)
     mirror_state, mirror_outputs = stepped(model, p, mirrored, h, steps=2)
