@@ -27,21 +27,22 @@ SEQUENCES = int(os.environ.get("TIREFRICTION_FUZZ_SEQUENCES", "20000"))
 SEED = int(os.environ.get("TIREFRICTION_FUZZ_SEED", "20261215"))
 
 
+def build_fuzzer(sources: Path, program: Path, flags=()) -> Path:
+    """The fuzzer with the FMU's sources; it includes the FMI layer itself (fmi2_layer.c)."""
+    model_sources = sorted(str(p) for p in sources.glob("*.c") if p.name != "fmi2_layer.c")
+    subprocess.run(["gcc", "-std=c99", "-O1", *host.WARNINGS, *flags, "-I", str(sources), *model_sources,
+                    str(FUZZER), "-o", str(program), "-lm"], check=True, capture_output=True, text=True)
+    return program
+
+
 @pytest.fixture(scope="module")
 def fuzzers(dist, tmp_path_factory) -> dict:
     """{name: the fuzzer built with the FMU's sources and the sanitizers}."""
     if not (dist / "native").is_dir():
         pytest.skip("no native FMUs: build_fmu.py could not build them here")
     root = tmp_path_factory.mktemp("fuzz")
-    programs = {}
-    for name in MODELS:
-        directory, _ = host.unpack(dist / "native" / f"{name}.fmu", root / name)
-        sources = directory / "sources"
-        programs[name] = root / f"fmi_fuzz_{name}"
-        subprocess.run(["gcc", "-std=c99", "-O1", *host.WARNINGS, *host.SANITIZERS, "-I", str(sources),
-                        *sorted(map(str, sources.glob("*.c"))), str(FUZZER), "-o", str(programs[name]), "-lm"],
-                       check=True, capture_output=True, text=True)
-    return programs
+    return {name: build_fuzzer(host.unpack(dist / "native" / f"{name}.fmu", root / name)[0] / "sources",
+                               root / f"fmi_fuzz_{name}", host.SANITIZERS) for name in MODELS}
 
 
 @pytest.mark.parametrize("name", MODELS)
@@ -56,22 +57,36 @@ def test_no_fuzzed_call_sequence_breaks_an_invariant(fuzzers, name):
     assert ok > SEQUENCES and discard > SEQUENCES / 100 and error > SEQUENCES and replays > SEQUENCES / 10
 
 
-def test_the_fuzzer_finds_a_planted_bug(fuzzers, tmp_path, dist):
-    """The harness itself: the FMU with the checks of restored states and of step outputs taken
-    out (the poisoned-state finding of issue 9) is caught, and the report is a minimized sequence."""
-    directory, _ = host.unpack(dist / "native" / "LuGreLumped.fmu", tmp_path / "planted")
-    sources = directory / "sources"
-    layer = sources / "fmi2_layer.c"
-    text = layer.read_text()
-    checks = ["if (!all_finite(&instance->run.values[N_INPUTS], N_OUTPUTS)) {  /* the last line of defence */",
-              'return all_finite(snapshot->state, snapshot->state_size) ? NULL : "its model state is not finite";']
-    assert all(check in text for check in checks)
-    layer.write_text(text.replace(checks[0], "if (0) {").replace(checks[1], "return NULL;"))
-    program = tmp_path / "fmi_fuzz_planted"
-    subprocess.run(["gcc", "-std=c99", "-O1", "-I", str(sources), *sorted(map(str, sources.glob("*.c"))),
-                    str(FUZZER), "-o", str(program), "-lm"], check=True, capture_output=True, text=True)
+# Fixes of issue 9 taken back one at a time: the fuzzer must find each (file, the fixed code, the bug).
+PLANTED = {
+    "restored poisoned state": ("LuGreLumped", "fmi2_layer.c",
+                                'return all_finite(snapshot->state, snapshot->state_size) ? NULL : "its model state is not finite";',
+                                "return NULL;", "a NaN in its model state was restored"),
+    "state kept after a refused step": ("OneWheel", "fmi2_layer.c",
+                                        "memcpy(instance->state, instance->backup, instance->state_size * sizeof(double));",
+                                        "", "a refused step changed"),
+    "underflowing sign test": ("OneWheel", "model.c", "if (omega_end != 0.0 && (omega_end > 0.0) == (omega > 0.0)) {",
+                               "if (omega_end * omega > 0.0) {", "refused for non-finite outputs inside the bounds"),
+    "negative stop-time tolerance": ("BrakeTorque", "fmi2_layer.c",
+                                     "t + h > stop + 1e-12 * (fabs(stop) > 1.0 ? fabs(stop) : 1.0)",
+                                     "t + h > stop * (1 + 1e-12) + 1e-12", "refused for passing it"),
+}
+
+
+@pytest.mark.parametrize("bug", PLANTED)
+def test_the_fuzzer_finds_a_planted_bug(dist, tmp_path, bug):
+    """The harness itself: with one fix of issue 9 taken back, it reports the broken invariant as a
+    minimized call sequence."""
+    name, source, fixed, broken, finding = PLANTED[bug]
+    if not (dist / "native").is_dir():
+        pytest.skip("no native FMUs: build_fmu.py could not build them here")
+    sources = host.unpack(dist / "native" / f"{name}.fmu", tmp_path / "planted")[0] / "sources"
+    text = (sources / source).read_text()
+    assert fixed in text
+    (sources / source).write_text(text.replace(fixed, broken))
+    program = build_fuzzer(sources, tmp_path / "fmi_fuzz_planted")
     done = subprocess.run([str(program), str(SEED), "20000"], capture_output=True, text=True, timeout=600)
     assert done.returncode == 1, done.stdout
     report = done.stdout.splitlines()
-    assert "non-finite" in report[0] and "minimized:" in report[0]
-    assert 2 <= len(report) - 1 <= 10  # a few calls, one per line
+    assert finding in report[0] and "minimized:" in report[0], report[0]
+    assert 1 <= len(report) - 1 <= 12  # a few calls, one per line

@@ -136,6 +136,45 @@ def test_shared_vectors_native_host_and_python_agree(release_host, unpacked, nam
     assert_agree(np.array(host.values(result)), expected)
 
 
+def extreme_parameters(rng, name: str) -> dict:
+    """Parameters drawn log-uniformly over their whole declared ranges (mu_s >= mu_c, N <= 300)."""
+    p = {}
+    for v in MODELS[name].parameters:
+        if v.type == "Integer":
+            p[v.name] = int(rng.integers(int(v.min), 301))
+        elif v.min > 0.0:
+            p[v.name] = float(v.min * (v.max / v.min) ** rng.uniform())
+        else:
+            p[v.name] = float(rng.choice([0.0, v.max * 10.0 ** rng.uniform(-12, 0)]))
+    if "mu_s" in p:
+        p["mu_s"] = max(p["mu_s"], p["mu_c"])
+    return p
+
+
+def extreme_rows(rng, n: int = 30) -> list:
+    """Held inputs with subnormal and tiny wheel speeds, near locks, standstill and huge steps."""
+    rows = []
+    for _ in range(n):
+        v = float(rng.choice([0.0, rng.uniform(-50.0, 50.0), 1e-300]))
+        omega = float(rng.choice([v / 0.3 * rng.uniform(0.5, 1.5), 1e-306, 5e-324, 2.2250738585072014e-308, 0.0]))
+        rows.append((float(rng.choice([1e-6, 1e-3, 1.0, 1e3, 1e300])), v, omega, float(rng.uniform(100.0, 6000.0))))
+    return rows
+
+
+@pytest.mark.parametrize("name", FRICTION)
+@pytest.mark.parametrize("seed", range(4))
+def test_extreme_cases_native_host_and_python_agree(release_host, unpacked, name, seed):
+    """A differential test over the corners the shared vectors miss: found the native patch's step
+    mean wrong by O(F) at a subnormal decay*h (the Poisson probability of k = 1 was 0 there)."""
+    rng = np.random.default_rng(100 + seed)
+    parameters = extreme_parameters(rng, name)
+    # braking first, then the wheel nearly stops: v = 0, omega = 1e-306
+    rows = [(1e-3, 20.0, 50.0, 3000.0)] * 20 + [(1e-3, 0.0, 1e-306, 3000.0)] + extreme_rows(rng)
+    expected = python_outputs(name, parameters, rows)
+    result = host.run(release_host, vector_script(unpacked[name], name, parameters, rows))
+    assert_agree(np.array(host.values(result)), expected, relative=1e-9)
+
+
 @pytest.mark.parametrize("name, parameters", CASES[::3], ids=CASE_IDS[::3])
 def test_shared_vectors_through_fmpy_native_and_python_fmus(dist, name, parameters):
     """The same vectors through fmpy: the native FMU against the Python model and the pythonfmu FMU."""

@@ -16,8 +16,9 @@ from hypothesis import strategies as st
 from tirefriction.distributed import PatchState
 from tirefriction.interface import FRICTION_MODELS, ONE_WHEEL
 
-SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-MAX_CELLS = 40  # the patch cost grows as N^2: the property does not depend on N
+# derandomized: every run draws the same examples (reproducible in CI)
+SETTINGS = settings(max_examples=150, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+MAX_CELLS = 40  # N up to 40 of its 10000: the patch costs O(N^2), and the properties do not depend on N
 
 
 def parameter_values(model):
@@ -67,9 +68,22 @@ def test_two_half_steps_equal_one_step(name, data, h):
     start, _ = stepped(model, p, inputs, 0.37 * h)  # a state away from rest
     whole, _ = stepped(model, p, inputs, h, state=start)
     halves, _ = stepped(model, p, inputs, h / 2, steps=2, state=start)
-    # exact solutions composed: the difference is rounding, a few ulp of the deflection scale
-    # per operation; 1e-9 leaves room for the N-term convolutions of the patch
-    assert np.allclose(deflections(whole), deflections(halves), rtol=1e-9, atol=1e-9 * bristle_scale(p))
+    # exact solutions composed: the difference is rounding, a few ulp of the deflection scale per
+    # operation and at most N = 40 terms in the patch's convolutions (measured: 4.7e-16)
+    assert np.allclose(deflections(whole), deflections(halves), rtol=1e-12, atol=1e-12 * bristle_scale(p))
+
+
+@SETTINGS
+@given(data=st.data(), h=st.floats(1e-6, 1.0))
+def test_two_half_steps_of_the_wheel_equal_one_step(data, h):
+    """The wheel's held step is exact too, locking and unlocking inside the step included."""
+    p, inputs = drawn(data, ONE_WHEEL)
+    (v, omega), _ = stepped(ONE_WHEEL, p, inputs, h)
+    (v2, omega2), _ = stepped(ONE_WHEEL, p, inputs, h / 2, steps=2)
+    # piecewise linear: rounding of a few operations relative to the speeds' scale
+    torque = abs(inputs["T_drive"]) + p["r"] * abs(inputs["F"]) + inputs["T_brake"]
+    scale = abs(p["v0"]) + abs(p["omega0"]) + (abs(inputs["F"]) / p["m"] + torque / p["J"]) * h
+    assert abs(v - v2) <= 1e-13 * scale and abs(omega - omega2) <= 1e-13 * scale
 
 
 @pytest.mark.parametrize("model", list(FRICTION_MODELS.values()) + [ONE_WHEEL], ids=lambda m: m.name)

@@ -110,7 +110,7 @@ def test_a_poisoned_serialized_state_is_refused(fmu_paths, backend, name):
         with pytest.raises(FMICallException) as refused:
             fmu.slave.deSerializeFMUstate(poisoned(serialized, backend))
         assert refused.value.status == 3
-        assert any("model state is not finite" in message for _, _, message in fmu.log)
+        assert any("model state is not" in message for _, _, message in fmu.log)
         assert fmu.outputs() == before
         assert fmu.step_status(1e-3, **inputs_of(name)) in ("OK", "WARNING")
     else:  # pythonfmu restores in fmi2SetFMUstate, where an exception can only be fmi2Fatal
@@ -125,11 +125,71 @@ def test_a_poisoned_serialized_state_is_refused(fmu_paths, backend, name):
 def test_the_patch_at_a_subnormal_wheel_speed(fmu_paths, omega):
     """Found by the project's fuzzer: a0*cell/c underflowed to lam = 0, then b = a0/0 = inf and
     the force inf*0 = NaN.  lam is a0/c*cell now, and takes the upwind limit where it underflows."""
-    fmu = FMUInstance(fmu_paths["LuGreDistributed"], parameters={"N": 9999}, initialize=False)
+    model = MODELS["LuGreDistributed"]
+    p = dict(model.default_parameters(), N=9999)
+    held = dict(v=0.0, omega=omega, Fn=3000.0)
+    fmu = FMUInstance(fmu_paths["LuGreDistributed"], initialize=False)
     fmu.slave.setupExperiment(startTime=0.0)
     fmu.slave.enterInitializationMode()
-    fmu.set(v=0.0, omega=omega, Fn=3000.0)
-    assert all(math.isfinite(x) for x in fmu.outputs().values())
+    fmu.set(N=9999, **held)
+    assert fmu.outputs() == pytest.approx(model.evaluate(model.initial_state(p), held, 0.0, p), rel=1e-12, abs=0)
     fmu.slave.exitInitializationMode()
-    assert all(math.isfinite(x) for x in fmu.step(1e-3, v=0.0, omega=omega, Fn=3000.0).values())
+    state, means = model.step(model.initial_state(p), held, 0.0, 1e-3, p)
+    expected = dict(model.evaluate(state, held, 1e-3, p), **means)
+    assert all(math.isfinite(x) for x in expected.values())
+    assert fmu.step(1e-3, **held) == pytest.approx(expected, rel=1e-12, abs=0)
+    fmu.free()
+
+
+def test_a_stop_time_that_is_not_a_number(fmu_paths, backend):
+    """Native: refused by fmi2SetupExperiment; pythonfmu (which cannot refuse it there): no step
+    is taken past it, since no time compares as before NaN."""
+    fmu = FMUInstance(fmu_paths["LuGreLumped"], initialize=False)
+    if backend == "native":
+        with pytest.raises(FMICallException):
+            fmu.slave.setupExperiment(startTime=0.0, stopTime=math.nan)
+        assert any("stopTime = nan finite" in message for _, _, message in fmu.log)
+    else:
+        fmu.slave.setupExperiment(startTime=0.0, stopTime=math.nan)
+        fmu.slave.enterInitializationMode()
+        fmu.slave.exitInitializationMode()
+        assert fmu.step_status(10.0, **BRAKING) == "DISCARD"
+
+
+def test_a_restored_patch_of_another_length_is_refused(fmu_paths, backend):
+    fmu = started(fmu_paths["LuGreDistributed"], 0.0)
+    fmu.step(1e-3, **BRAKING)
+    state = fmu.slave.getFMUstate()
+    serialized = bytes(fmu.slave.serializeFMUstate(state))
+    fmu.slave.freeFMUstate(state)
+    if backend == "native":  # a byte count that is no state of this FMU
+        with pytest.raises(FMICallException):
+            fmu.slave.deSerializeFMUstate(serialized[:-8])
+        fmu.free()
+        return
+    data = json.loads(serialized.decode())
+    data["state"][0] = data["state"][0][:1]  # one deflection for N = 100
+    restored = fmu.slave.deSerializeFMUstate(json.dumps(data).encode())
+    with pytest.raises(FMICallException):
+        fmu.slave.setFMUstate(restored)
+
+
+def test_a_restored_state_with_a_fractional_cell_count(fmu_paths, backend):
+    """N = 100.5 in the bytes: native refuses the state, pythonfmu the next step."""
+    fmu = started(fmu_paths["LuGreDistributed"], 0.0)
+    fmu.step(1e-3, **BRAKING)
+    state = fmu.slave.getFMUstate()
+    serialized = bytes(fmu.slave.serializeFMUstate(state))
+    fmu.slave.freeFMUstate(state)
+    if backend == "native":
+        assert serialized.count(struct.pack("d", 100.0)) == 1  # N, the only double equal to 100
+        with pytest.raises(FMICallException):
+            fmu.slave.deSerializeFMUstate(serialized.replace(struct.pack("d", 100.0), struct.pack("d", 100.5)))
+        assert any("not a 32-bit integer" in message for _, _, message in fmu.log)
+        assert fmu.step_status(1e-3, **BRAKING) == "OK"
+    else:
+        data = json.loads(serialized.decode())
+        data["N"] = 100.5
+        fmu.slave.setFMUstate(fmu.slave.deSerializeFMUstate(json.dumps(data).encode()))
+        assert fmu.step_status(1e-3, **BRAKING) == "DISCARD"
     fmu.free()

@@ -13,6 +13,7 @@
  * and their category is enabled.
  */
 #include <float.h>
+#include <limits.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -138,11 +139,15 @@ static int bound_violation(int reference, double value, char *message, size_t si
     return 1;
 }
 
-/* Whether x[0..n) are all finite. */
-static int all_finite(const double *x, size_t n) {
+int all_finite(const double *x, size_t n) {
     int finite = 1;
     for (size_t i = 0; i < n; i++) finite &= isfinite(x[i]) != 0;
     return finite;
+}
+
+static void output_start_values(Instance *instance) {
+    for (int reference = N_INPUTS; reference < N_INPUTS + N_OUTPUTS; reference++)
+        instance->run.values[reference] = VARIABLES[reference].start;
 }
 
 /* "the outputs F = nan, ... are not finite" for the outputs just computed. */
@@ -351,6 +356,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     if (!all_finite(&instance->run.values[N_INPUTS], N_OUTPUTS)) {
         non_finite_outputs(instance, message, sizeof(message));
         free_model_data(instance);
+        output_start_values(instance);
         log_message(instance, fmi2Error, "initialization failed: %s", message);
         return fmi2Error;
     }
@@ -395,15 +401,14 @@ static fmi2Status get_values(fmi2Component c, const char *function, const fmi2Va
     BEGIN(function, PHASE_INITIALIZATION | INITIALIZED);
     if (bad_references(instance, function, vr, nvr, out, type)) return fmi2Error;
     /* initialization mode: the outputs at the initial state of the values set so far (start
-     * values of the outputs while some value is out of its bounds) */
+     * values of the outputs while some value is out of its bounds, or where they are not finite) */
     if (instance->run.phase == PHASE_INITIALIZATION) {
         if (!value_problems(instance, 1, unused, sizeof(unused)) && allocate_model_data(instance, instance->run.values)) {
             model_initial_state(instance->run.values, instance->state);
             model_outputs(instance->run.values, instance->state, instance->work, instance->run.time);
+            if (!all_finite(&instance->run.values[N_INPUTS], N_OUTPUTS)) output_start_values(instance);
         } else {
-            for (int reference = 0; reference < N_VARIABLES; reference++)
-                if (VARIABLES[reference].causality == CAUSALITY_OUTPUT)
-                    instance->run.values[reference] = VARIABLES[reference].start;
+            output_start_values(instance);
         }
     }
     for (size_t i = 0; i < nvr; i++) {
@@ -542,6 +547,11 @@ static const char *snapshot_problem(const Snapshot *snapshot, size_t bytes) {
     if (!isfinite(snapshot->run.time) || (snapshot->run.stop_time_defined && !isfinite(snapshot->run.stop_time)))
         return "its time or stop time is not finite";
     if (!all_finite(&snapshot->run.values[N_INPUTS], N_OUTPUTS)) return "an output is not finite";
+    for (int reference = 0; reference < N_VARIABLES; reference++) {
+        double value = snapshot->run.values[reference];
+        if (VARIABLES[reference].type == TYPE_INTEGER && !(value == floor(value) && fabs(value) <= INT_MAX))
+            return "an Integer variable is not a 32-bit integer";
+    }
     if (!(snapshot->run.phase & INITIALIZED))
         return snapshot->state_size == 0 ? NULL : "not a state of this FMU (a model state before initialization)";
     for (int reference = 0; reference < N_VARIABLES; reference++)
@@ -551,7 +561,8 @@ static const char *snapshot_problem(const Snapshot *snapshot, size_t bytes) {
     if (snapshot->state_size != model_state_size(snapshot->run.values))
         return "not a state of this FMU (model state of another size)";
 #if MODEL_STATE_CHECK
-    return model_state_valid(snapshot->run.values, snapshot->state) ? NULL : "its model state is not finite";
+    return model_state_valid(snapshot->run.values, snapshot->state) ? NULL : "its model state is not one of this "
+                                                                             "model (not finite or out of range)";
 #else
     return all_finite(snapshot->state, snapshot->state_size) ? NULL : "its model state is not finite";
 #endif

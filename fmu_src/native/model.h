@@ -49,6 +49,9 @@ void model_outputs(double *values, const double *state, double *work, double t);
  * t + h and the step means of the step. */
 void model_step(double *values, double *state, double *work, double t, double h);
 
+/* Whether x[0..n) are all finite (shared by the layer and the models). */
+int all_finite(const double *x, size_t n);
+
 /* Number formatting shared by the messages: the shortest text that reads back as x. */
 const char *format_number(double x, char buffer[32]);
 

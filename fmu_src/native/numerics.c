@@ -95,6 +95,6 @@ static double deviance(double k, double x) {
 double poisson_pmf(double k, double x) {
     if (isinf(x)) return 0.0;
     if (k == 0.0) return exp(-x);
-    if (x < k * DBL_MIN) return 0.0;
+    if (x < k * DBL_MIN) return k == 1.0 ? x : 0.0;  /* x^k/k! underflows, but x*exp(-x) = x for x < DBL_MIN */
     return exp(-stirling_error(k) - deviance(k, x)) / sqrt(6.283185307179586 * k)  /* 2*pi*k */;
 }

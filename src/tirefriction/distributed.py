@@ -48,14 +48,14 @@ def patch_state_from_json(data: list) -> PatchState:
     return PatchState(np.array(data[0], dtype=float), float(data[1]))
 
 
-def patch_state_valid(data) -> bool:
-    """A restored state (JSON form): finite deflections and a cell shape lam >= 0 (infinite for a
-    locked wheel)."""
+def patch_state_valid(data, parameters: dict) -> bool:
+    """A restored state (JSON form): N finite deflections and a cell shape lam >= 0 (infinite for
+    a locked wheel)."""
     try:
-        z, lam = np.array(data[0], dtype=float), float(data[1])
-    except (TypeError, ValueError, IndexError):
+        z, lam, cells = np.array(data[0], dtype=float), float(data[1]), int(parameters["N"])
+    except (TypeError, ValueError, IndexError, OverflowError):
         return False
-    return bool(np.all(np.isfinite(z))) and lam >= 0.0
+    return z.shape == (cells,) and bool(np.all(np.isfinite(z))) and lam >= 0.0
 
 
 def _patch_rates(v: float, omega: float, N: int, sigma0: float, mu_c: float, mu_s: float,
@@ -109,6 +109,7 @@ def distributed_lugre_step(state: PatchState, v: float, omega: float, h: float, 
         # exp(A*h) = exp(-a0*h) * sum_k Poisson(k; b*h) * shift^k, and its mean over the step
         end_weights = math.exp(-a0 * h) * poisson_pmf(k, b * h)
         mean_weights = np.exp(k * math.log(b / decay)) * gammainc(k + 1, decay * h) / (decay * h)
+        mean_weights[0] = phi1(decay * h)  # = gammainc(1, x)/x, which scipy gives as 0 for a subnormal x
     else:  # (nearly) locked wheel: no transport, every node relaxes on its own
         end_weights = np.zeros(N)
         mean_weights = np.zeros(N)

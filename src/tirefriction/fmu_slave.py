@@ -22,6 +22,13 @@ from .model_description import model_description
 _SCRIPT_GLOBALS_REFERENCES = []
 
 
+def _non_finite(outputs: dict) -> str:
+    """'' if every output is finite, else a message naming the others (as the native FMUs say it)."""
+    bad = [f"{name} = {value!r}" for name, value in outputs.items() if not math.isfinite(value)]
+    return (f"the outputs {' '.join(bad)} are not finite (the parameters or the step size are beyond what "
+            "the arithmetic of this model can represent)") if bad else ""
+
+
 class ModelSlave(Fmi2Slave):
     """Base class of the project's pythonfmu FMUs; a subclass sets `model`."""
     model: FMUModel
@@ -74,9 +81,9 @@ class ModelSlave(Fmi2Slave):
             raise ValueError(message)  # pythonfmu reports fmi2Fatal: initialization fails
         state = self.model.initial_state(parameters)
         outputs = self._outputs_at(state, self.time, {})
-        bad = [f"{name} = {value!r}" for name, value in outputs.items() if not math.isfinite(value)]
-        if bad:
-            message = f"initialization failed: the outputs {' '.join(bad)} are not finite"
+        problem = _non_finite(outputs)
+        if problem:
+            message = f"initialization failed: {problem}"
             self.log(message, Fmi2Status.error)
             raise ValueError(message)
         self.state = state
@@ -86,14 +93,14 @@ class ModelSlave(Fmi2Slave):
 
     def _output(self, name: str) -> float:
         """An output; before initialization ends, its value at the initial state of the values
-        set so far (its start value while one of them is out of its bounds)."""
+        set so far (its start value while one of them is out of its bounds, or where it is not finite)."""
         if self.initialized:
             return getattr(self, name)
         parameters = self.parameters()
         if self.model.parameter_problems(parameters) or self.input_problems():
             return getattr(self, name)
-        state = self.model.initial_state(parameters)
-        return self.model.evaluate(state, self.inputs(), self.time, parameters)[name]
+        value = self.model.evaluate(self.model.initial_state(parameters), self.inputs(), self.time, parameters)[name]
+        return value if math.isfinite(value) else getattr(self, name)
 
     def _refuse(self, message: str) -> bool:
         self.log(message, Fmi2Status.discard)
@@ -107,7 +114,7 @@ class ModelSlave(Fmi2Slave):
         if not math.isfinite(end):
             return self._refuse(f"step refused: it would end at t + h = {end!r}, not a finite time")
         # a few rounding errors of a host's running time past the stop time are accepted, for any sign
-        if self.stop_time is not None and end > self.stop_time + 1e-12 * max(abs(self.stop_time), 1.0):
+        if self.stop_time is not None and not end <= self.stop_time + 1e-12 * max(abs(self.stop_time), 1.0):
             return self._refuse(f"step refused: t = {end!r} would pass the stop time "
                                 f"{self.stop_time!r} given to fmi2SetupExperiment")
         parameters = self.parameters()
@@ -120,11 +127,10 @@ class ModelSlave(Fmi2Slave):
                                 + "; ".join(problems))
         state, step_means = self.model.step(self.state, self.inputs(), current_time, step_size, parameters)
         outputs = self._outputs_at(state, end, step_means)
-        bad = [f"{name} = {value!r}" for name, value in outputs.items() if not math.isfinite(value)]
-        if bad:  # the last line of defence: never a non-finite output with fmi2OK
+        problem = _non_finite(outputs)
+        if problem:  # the last line of defence: never a non-finite output with fmi2OK
             return self._refuse(f"step refused at t = {current_time!r} with h = {step_size!r}, state unchanged: "
-                                f"the outputs {' '.join(bad)} are not finite (the parameters or the step size "
-                                "are beyond what the arithmetic of this model can represent)")
+                                f"{problem}")
         self.state, self.time = state, end
         self._set_outputs(outputs)
         return True
@@ -155,8 +161,10 @@ class ModelSlave(Fmi2Slave):
     def _set_fmu_state(self, state: Dict[str, Any]):
         """Restore a state; one with non-finite values (bytes from a file) fails with fmi2Fatal,
         the only failure pythonfmu reports here, and changes nothing."""
-        if not (finite_state([state[v.name] for v in self.model.outputs] + [state["time"]])
-                and (not state["initialized"] or self.model.state_is_valid(state["state"]))):
+        parameters = {p.name: state[p.name] for p in self.model.parameters}
+        times = [state["time"]] + ([] if state["stop_time"] is None else [state["stop_time"]])
+        if not (finite_state([state[v.name] for v in self.model.outputs] + times)
+                and (not state["initialized"] or self.model.state_is_valid(state["state"], parameters))):
             message = "fmi2SetFMUstate: the state has non-finite values; nothing changed"
             self.log(message, Fmi2Status.error)
             raise ValueError(message)

@@ -106,7 +106,7 @@ def _numbers(data) -> list:
     return [data]
 
 
-def finite_state(data) -> bool:
+def finite_state(data, parameters: dict = None) -> bool:
     """Whether every number of a model state (its JSON form) is finite."""
     return all(isinstance(x, (int, float)) and math.isfinite(x) for x in _numbers(data))
 
@@ -120,7 +120,7 @@ class FMUModel:
     initial_state(parameters) -> the state at the start; state_to_json/state_from_json for FMU states
     cross_checks(parameters) -> messages for constraints between parameters
     input_warning(inputs) -> a warning to log when the inputs enter a degraded regime, or None
-    state_is_valid(state in its JSON form) -> whether a restored state is one the model can have
+    state_is_valid(state in its JSON form, parameters) -> whether a restored state is one the model can have
     initial_dependencies: {output: names of the inputs and parameters its value in
     initialization mode depends on} (ModelStructure/InitialUnknowns).  After initialization no
     output depends on an input: outputs are the values at the end of the last step.

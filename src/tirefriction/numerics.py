@@ -105,6 +105,8 @@ def poisson_pmf(k: np.ndarray, x: float) -> np.ndarray:
     if math.isinf(x):
         return result
     result[k == 0] = math.exp(-x)
+    if x < sys.float_info.min:  # x^k/k! underflows for k >= 2, but x*exp(-x) = x
+        result[k == 1] = x
     positive = (k > 0) & (x >= k * sys.float_info.min)
     kp = k[positive]
     result[positive] = np.exp(-_stirling_error(kp) - _deviance(kp, x)) / np.sqrt(2.0 * np.pi * kp)

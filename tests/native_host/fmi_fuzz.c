@@ -1,17 +1,23 @@
 /* A seeded fuzzer of random FMI 2.0 call sequences against one native FMU, built together with the
- * FMU's own sources (its config.h names the variables), normally with ASan and UBSan.
+ * FMU's own sources, normally with ASan and UBSan.  It includes the FMI layer (fmi2_layer.c) so
+ * that it can also look at what FMI does not show: the model state of an instance.
  *
  *   fmi_fuzz SEED SEQUENCES            run SEQUENCES sequences; exit 1 on the first broken invariant
  *   fmi_fuzz SEED SEQUENCES K          print sequence K (the same one the run made) and run it alone
  *
- * A sequence is up to 40 calls of every Co-Simulation function with valid and invalid arguments:
+ * A sequence is up to 40 calls of the Co-Simulation functions with valid and invalid arguments:
  * values inside and outside the declared bounds, extreme and non-finite ones, steps from 5e-324
  * to 1.8e308 s and of every sign, times that are not the FMU's, state save/restore/serialize,
  * serialized bytes with a byte or a double corrupted, reset, terminate.  After every call:
  *   - the status is OK, Warning, Discard or Error (the native FMUs never return Fatal or Pending);
  *   - an output read with fmi2OK is finite, and so is the FMU's time (fmi2LastSuccessfulTime);
- *   - a step that ends at or before the stop time is never refused for passing it;
- *   - a refused step (Discard or Error) leaves the outputs and the time as they were, bit for bit;
+ *   - a step that ends at or before the stop time is never refused for passing it, and one that
+ *     ends past it is never taken;
+ *   - a refused step (Discard or Error) leaves every value, the time and the model state as they
+ *     were, bit for bit;
+ *   - outputs are refused as not finite only after a step longer than 1000 s or a restored state
+ *     with corrupted bytes (inside the bounds, the models' own arithmetic stays finite);
+ *   - a state that was not corrupted restores; one with a NaN in its model state does not;
  *   - a "replay" call checks rollback and migration: after fmi2GetFMUstate and a few steps,
  *     fmi2SetFMUstate and the same steps give the same outputs bit for bit, and so does a second
  *     instance restored from the serialized state.
@@ -26,16 +32,15 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "fmi2Functions.h"
-#include "config.h"
+#include "fmi2_layer.c"  /* the FMI layer itself: Instance, Snapshot and VARIABLES */
 
-static const Variable VARIABLES[N_VARIABLES] = VARIABLE_TABLE;
-
-enum { SETUP, ENTER, EXIT, SET, GET, STEP, SAVE, RESTORE, SERIALIZE, CORRUPT, RESET, TERMINATE, REPLAY, KINDS };
+enum { SETUP, ENTER, EXIT, SET, GET, STEP, SAVE, RESTORE, SERIALIZE, CORRUPT, RESET, TERMINATE, REPLAY, OTHER,
+       KINDS };
 static const char *const KIND_NAMES[KINDS] = {"setup", "enter", "exit", "set", "get", "step", "save", "restore",
-                                              "serialize", "corrupt", "reset", "terminate", "replay"};
+                                              "serialize", "corrupt", "reset", "terminate", "replay", "other"};
 #define MAX_CALLS 40
 #define SLOTS 3
+#define MAX_STATE 10001  /* doubles of the largest model state (the patch at N = 10000) */
 
 typedef struct {
     int kind, reference, slot, flag;  /* flag: stop time defined; corrupt: which bytes */
@@ -79,6 +84,41 @@ static const double STEPS[] = {1e-6, 1e-3, 1e-3, 1e-2, 0.1, 1.0, 1e3, 1e300, 1.7
                                0.0, -1e-3, NAN, INFINITY};
 #define N_STEPS (sizeof(STEPS) / sizeof(STEPS[0]))
 
+/* The calls no model variable decides: Integer reads, Boolean and String access (this FMU has no
+ * such variables), logging, status inquiries, the functions it does not provide. */
+static const char *const OTHER_NAMES[] = {"get-integer", "get-boolean", "set-boolean", "get-string", "set-string",
+                                          "logging", "logging-unknown-category", "get-status", "get-real-status",
+                                          "get-integer-status", "get-boolean-status", "get-string-status",
+                                          "cancel-step", "directional-derivative", "set-input-derivatives",
+                                          "get-output-derivatives"};
+#define OTHER_CALLS ((int)(sizeof(OTHER_NAMES) / sizeof(OTHER_NAMES[0])))
+
+static fmi2Status other_call(fmi2Component c, int which, fmi2ValueReference reference) {
+    fmi2Integer integer = 0, order = 1;
+    fmi2Boolean boolean = fmi2False;
+    fmi2String string = "", categories[2] = {"logAll", "nonsense"};
+    fmi2Status status = fmi2OK;
+    fmi2Real real = 0.0;
+    switch (which) {
+    case 0: return fmi2GetInteger(c, &reference, 1, &integer);
+    case 1: return fmi2GetBoolean(c, &reference, reference % 2, &boolean);
+    case 2: return fmi2SetBoolean(c, &reference, reference % 2, &boolean);
+    case 3: return fmi2GetString(c, &reference, reference % 2, &string);
+    case 4: return fmi2SetString(c, &reference, reference % 2, &string);
+    case 5: return fmi2SetDebugLogging(c, reference % 2, 1, categories);
+    case 6: return fmi2SetDebugLogging(c, fmi2True, 2, categories);
+    case 7: return fmi2GetStatus(c, fmi2DoStepStatus, &status);
+    case 8: return fmi2GetRealStatus(c, reference % 2 ? fmi2LastSuccessfulTime : fmi2DoStepStatus, &real);
+    case 9: return fmi2GetIntegerStatus(c, fmi2DoStepStatus, &integer);
+    case 10: return fmi2GetBooleanStatus(c, reference % 2 ? fmi2Terminated : fmi2DoStepStatus, &boolean);
+    case 11: return fmi2GetStringStatus(c, fmi2PendingStatus, &string);
+    case 12: return fmi2CancelStep(c);
+    case 13: return fmi2GetDirectionalDerivative(c, &reference, 1, &reference, 1, &real, &real);
+    case 14: return fmi2SetRealInputDerivatives(c, &reference, 1, &order, &real);
+    default: return fmi2GetRealOutputDerivatives(c, &reference, 1, &order, &real);
+    }
+}
+
 /* fmi2SetupExperiment: start 0 or extreme (negative and huge ones too), a stop time or none. */
 static void random_setup(Call *call) {
     call->kind = SETUP;
@@ -90,9 +130,9 @@ static void random_setup(Call *call) {
 static Call random_call(void) {
     Call call = {0};
     int roll = below(100);
-    call.kind = roll < 4 ? SETUP : roll < 8 ? ENTER : roll < 14 ? EXIT : roll < 40 ? SET : roll < 45 ? GET
-              : roll < 75 ? STEP : roll < 80 ? SAVE : roll < 84 ? RESTORE : roll < 87 ? SERIALIZE
-              : roll < 90 ? CORRUPT : roll < 92 ? RESET : roll < 94 ? TERMINATE : REPLAY;
+    call.kind = roll < 4 ? SETUP : roll < 8 ? ENTER : roll < 14 ? EXIT : roll < 38 ? SET : roll < 42 ? GET
+              : roll < 72 ? STEP : roll < 77 ? SAVE : roll < 81 ? RESTORE : roll < 84 ? SERIALIZE
+              : roll < 87 ? CORRUPT : roll < 89 ? RESET : roll < 91 ? TERMINATE : roll < 96 ? REPLAY : OTHER;
     call.slot = below(SLOTS);
     call.reference = below(N_VARIABLES + 1);  /* N_VARIABLES: an unknown value reference */
     call.flag = below(4);
@@ -107,6 +147,7 @@ static Call random_call(void) {
         call.a = uniform();
         call.b = 1 + below(255);
         break;
+    case OTHER: call.flag = below(OTHER_CALLS); break;
     default: break;
     }
     return call;
@@ -124,6 +165,7 @@ static void print_call(FILE *out, const Call *c) {
         else fprintf(out, " t=time%+.17g h=%.17g", c->a, c->b);
         break;
     case SAVE: case RESTORE: case SERIALIZE: fprintf(out, " slot=%d", c->slot); break;
+    case OTHER: fprintf(out, " %s", OTHER_NAMES[c->flag]); break;
     case CORRUPT:
         if (c->flag & 1) fprintf(out, " slot=%d double %d from the end -> nan", c->slot, 1 + (c->flag >> 1));
         else fprintf(out, " slot=%d byte at %.3f of the size ^= %d", c->slot, c->a, (int)c->b);
@@ -238,19 +280,85 @@ static int replay(fmi2Component c) {
     return ok;
 }
 
+/* What a run has done that can make outputs legitimately not finite. */
+static int restored_corrupted_bytes, stepped_beyond_1000_s;
+
+/* Everything of an instance a refused call must leave as it was: its values, time and model state. */
+typedef struct { Progress run; size_t state_size; double state[MAX_STATE]; } Copy;
+
+static void copy_instance(fmi2Component c, Copy *copy) {
+    const Instance *instance = (const Instance *)c;
+    copy->run = instance->run;
+    copy->state_size = instance->state_size;
+    if (instance->state_size) memcpy(copy->state, instance->state, instance->state_size * sizeof(double));
+}
+
+static int same_instance(fmi2Component c, const Copy *copy) {
+    const Instance *instance = (const Instance *)c;
+    return instance->state_size == copy->state_size && instance->run.time == copy->run.time
+           && !memcmp(instance->run.values, copy->run.values, sizeof(copy->run.values))
+           && (!copy->state_size || !memcmp(instance->state, copy->state, copy->state_size * sizeof(double)));
+}
+
+/* Outputs refused as not finite, which only a step beyond 1000 s or corrupted bytes may cause. */
+static int spurious_non_finite(fmi2Status status) {
+    return (status == fmi2Discard || status == fmi2Error) && strstr(last_message, "are not finite")
+           && !restored_corrupted_bytes && !stepped_beyond_1000_s;
+}
+
+/* Serialize a saved state, optionally corrupt the bytes, deserialize and restore them. */
+static fmi2Status restore_serialized(fmi2Component c, const Call *call, fmi2FMUstate saved, int *ok) {
+    fmi2Status status;
+    size_t size;
+    fmi2Byte *bytes;
+    fmi2FMUstate copy = NULL;
+    int poisoned_model_state = 0;
+    if (fmi2SerializedFMUstateSize(c, saved, &size) != fmi2OK || !(bytes = malloc(size))) {
+        *ok = !fail("%s", "fmi2SerializedFMUstateSize failed on a saved state");
+        return fmi2Error;
+    }
+    fmi2SerializeFMUstate(c, saved, bytes, size);
+    if (call->kind == CORRUPT) {
+        if (call->flag & 1) {  /* the last or the last but one double (model state or a value) -> NaN */
+            size_t from_end = 1 + (size_t)(call->flag >> 1);
+            double nan_value = NAN;
+            poisoned_model_state = ((const Snapshot *)saved)->state_size >= from_end;
+            memcpy(bytes + size - sizeof(double) * from_end, &nan_value, sizeof(double));
+        } else {  /* one byte anywhere */
+            bytes[(size_t)(call->a * (double)size)] ^= (fmi2Byte)(unsigned char)(int)call->b;
+        }
+    }
+    status = fmi2DeSerializeFMUstate(c, bytes, size, &copy);
+    if (status == fmi2OK) status = fmi2SetFMUstate(c, copy);
+    if (poisoned_model_state && status == fmi2OK) *ok = !fail("%s", "a state with a NaN in its model state was restored");
+    if (call->kind == SERIALIZE && status != fmi2OK) *ok = !fail("%s", "a serialized state did not restore");
+    if (status == fmi2OK) {  /* the instance now has the stop time of the state (unknown for corrupted bytes) */
+        experiment = call->kind == CORRUPT ? (Experiment){0, 0.0} : slot_experiment[call->slot];
+        restored_corrupted_bytes |= call->kind == CORRUPT;
+    }
+    fmi2FreeFMUstate(c, &copy);
+    free(bytes);
+    return status;
+}
+
 /* One call and its invariants; 0 with `failure` set when one breaks. */
 static int perform(fmi2Component c, const Call *call, fmi2FMUstate slots[SLOTS]) {
     fmi2Status status = fmi2OK;
     fmi2ValueReference reference = (fmi2ValueReference)call->reference;
-    double before[N_OUTPUTS], after[N_OUTPUTS], t0, h;
-    fmi2Status read_before;
+    double t0, h, end, real;
+    int ok = 1;
+    Copy *before;
+    last_message[0] = '\0';
     switch (call->kind) {
     case SETUP:
         status = fmi2SetupExperiment(c, fmi2False, 0.0, call->a, call->flag & 1, call->b);
         if (status == fmi2OK) experiment.defined = call->flag & 1, experiment.stop = call->b;
         break;
     case ENTER: status = fmi2EnterInitializationMode(c); break;
-    case EXIT: status = fmi2ExitInitializationMode(c); break;
+    case EXIT:
+        status = fmi2ExitInitializationMode(c);
+        if (spurious_non_finite(status)) return !fail("%s", "initialization refused non-finite outputs inside the bounds");
+        break;
     case SET:
         if (call->reference < N_VARIABLES && VARIABLES[call->reference].type == TYPE_INTEGER) {
             fmi2Integer value = isfinite(call->a) && fabs(call->a) < 2e9 ? (fmi2Integer)call->a : -1;
@@ -259,21 +367,28 @@ static int perform(fmi2Component c, const Call *call, fmi2FMUstate slots[SLOTS])
             status = fmi2SetReal(c, &reference, 1, &call->a);
         }
         break;
-    case GET: break;
+    case GET: status = fmi2GetReal(c, &reference, 1, &real); break;
     case STEP:
-        read_before = read_outputs(c, before);
         t0 = fmu_time(c);
         h = call->flag == 3 && experiment.defined ? experiment.stop - t0 : call->b;  /* to the stop time */
-        last_message[0] = '\0';
+        end = t0 + call->a + h;
+        before = malloc(sizeof(Copy));
+        if (!before) return !fail("%s", "out of memory");
+        copy_instance(c, before);
         status = fmi2DoStep(c, t0 + call->a, h, fmi2True);
         if (status == fmi2Error && experiment.defined && strstr(last_message, "would pass the stop time")
-            && t0 + call->a + h <= experiment.stop)
-            return !fail("%s", "a step ending at or before the stop time was refused for passing it");
-        if ((status == fmi2Discard || status == fmi2Error) && read_before == fmi2OK) {
-            if (read_outputs(c, after) != fmi2OK || memcmp(before, after, sizeof(before)))
-                return !fail("%s", "a refused step changed the outputs");
-            if (fmu_time(c) != t0) return !fail("%s", "a refused step changed the time");
-        }
+            && end <= experiment.stop)
+            ok = !fail("%s", "a step ending at or before the stop time was refused for passing it");
+        else if (status <= fmi2Warning && experiment.defined
+                 && end > experiment.stop + 1e-9 * (fabs(experiment.stop) > 1.0 ? fabs(experiment.stop) : 1.0))
+            ok = !fail("%s", "a step past the stop time was taken");
+        else if ((status == fmi2Discard || status == fmi2Error) && !same_instance(c, before))
+            ok = !fail("%s", "a refused step changed a value, the time or the model state");
+        else if (h <= 1e3 && spurious_non_finite(status))
+            ok = !fail("%s", "a step of at most 1000 s was refused for non-finite outputs inside the bounds");
+        stepped_beyond_1000_s |= status <= fmi2Warning && h > 1e3;
+        free(before);
+        if (!ok) return 0;
         break;
     case SAVE:
         status = fmi2GetFMUstate(c, &slots[call->slot]);
@@ -284,28 +399,8 @@ static int perform(fmi2Component c, const Call *call, fmi2FMUstate slots[SLOTS])
         if (slots[call->slot] && status == fmi2OK) experiment = slot_experiment[call->slot];
         break;
     case SERIALIZE: case CORRUPT:
-        if (slots[call->slot]) {
-            size_t size;
-            fmi2Byte *bytes;
-            fmi2FMUstate copy = NULL;
-            if (fmi2SerializedFMUstateSize(c, slots[call->slot], &size) != fmi2OK || !(bytes = malloc(size)))
-                return !fail("%s", "fmi2SerializedFMUstateSize failed");
-            fmi2SerializeFMUstate(c, slots[call->slot], bytes, size);
-            if (call->kind == CORRUPT) {
-                if (call->flag & 1) {  /* the last or the last but one double (model state or a value) -> NaN */
-                    double nan_value = NAN;
-                    memcpy(bytes + size - sizeof(double) * (1 + (size_t)(call->flag >> 1)), &nan_value, sizeof(double));
-                } else {  /* one byte anywhere */
-                    bytes[(size_t)(call->a * (double)size)] ^= (fmi2Byte)call->b;
-                }
-            }
-            status = fmi2DeSerializeFMUstate(c, bytes, size, &copy);
-            if (status == fmi2OK) status = fmi2SetFMUstate(c, copy);
-            /* the instance now has the stop time of the state (unknown when the bytes were corrupted) */
-            if (status == fmi2OK) experiment = call->kind == CORRUPT ? (Experiment){0, 0.0} : slot_experiment[call->slot];
-            fmi2FreeFMUstate(c, &copy);
-            free(bytes);
-        }
+        if (slots[call->slot]) status = restore_serialized(c, call, slots[call->slot], &ok);
+        if (!ok) return 0;
         break;
     case RESET:
         status = fmi2Reset(c);
@@ -313,6 +408,7 @@ static int perform(fmi2Component c, const Call *call, fmi2FMUstate slots[SLOTS])
         break;
     case TERMINATE: status = fmi2Terminate(c); break;
     case REPLAY: if (!replay(c)) return 0; break;
+    case OTHER: status = other_call(c, call->flag, reference); break;
     default: break;
     }
     if (!valid_status(status)) return !fail("%s", "a status that is not OK, Warning, Discard or Error");
@@ -329,6 +425,7 @@ static int run(const Sequence *sequence) {
                                       fmi2True);
     int ok = 1;
     experiment.defined = 0;
+    restored_corrupted_bytes = stepped_beyond_1000_s = 0;
     memset(slot_experiment, 0, sizeof(slot_experiment));
     if (!c) return !fail("%s", "fmi2Instantiate failed");
     for (int i = 0; i < sequence->n && ok; i++) {

@@ -8,7 +8,9 @@ from tirefriction.interface import MODELS
 from tirefriction.native import WARNINGS, fmi_headers_directory
 
 HOST_SOURCE = Path(__file__).resolve().parent / "fmi_host.c"
-SANITIZERS = ("-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-frame-pointer", "-g")
+# float-cast-overflow is not part of gcc's "undefined": a double cast to an integer it does not fit
+SANITIZERS = ("-fsanitize=address,undefined,float-cast-overflow", "-fno-sanitize-recover=all",
+              "-fno-omit-frame-pointer", "-g")
 SANITIZER_ENVIRONMENT = {"ASAN_OPTIONS": "detect_leaks=1:halt_on_error=1:abort_on_error=0",
                          "UBSAN_OPTIONS": "halt_on_error=1:print_stacktrace=1"}
 

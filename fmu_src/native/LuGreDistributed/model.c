@@ -43,10 +43,7 @@ static PatchRates patch_rates(const double *values) {
 
 /* A restored state: finite deflections and a cell shape lam >= 0 (infinite for a locked wheel). */
 int model_state_valid(const double *values, const double *state) {
-    size_t n = CELLS(values);
-    int finite = 1;
-    for (size_t j = 0; j < n; j++) finite &= isfinite(state[j]) != 0;
-    return finite && state[n] >= 0.0;
+    return all_finite(state, CELLS(values)) && state[CELLS(values)] >= 0.0;
 }
 
 /* Mean over the patch, exact for z = A + B*exp(-lam*zeta/cell) in each cell. */
