@@ -84,6 +84,14 @@ def test_the_wheel_fmu_with_a_tiny_initial_speed(fmu_paths):
     wheel.free()
 
 
+def serialized_state(fmu: FMUInstance) -> bytes:
+    """The instance's current state as fmi2SerializeFMUstate gives it."""
+    state = fmu.slave.getFMUstate()
+    serialized = bytes(fmu.slave.serializeFMUstate(state))
+    fmu.slave.freeFMUstate(state)
+    return serialized
+
+
 def poisoned(serialized: bytes, backend: str) -> bytes:
     """The serialized state with its last model number replaced by NaN (sizes and GUID intact)."""
     if backend == "native":  # the model state is the last block of doubles
@@ -102,9 +110,7 @@ def test_a_poisoned_serialized_state_is_refused(fmu_paths, backend, name):
     fmu = started(fmu_paths[name], 0.0)
     for _ in range(5):
         fmu.step(1e-3, **(inputs_of(name) or {"F": -2000.0, "T_brake": 100.0}))
-    state = fmu.slave.getFMUstate()
-    serialized = bytes(fmu.slave.serializeFMUstate(state))
-    fmu.slave.freeFMUstate(state)
+    serialized = serialized_state(fmu)
     before = fmu.outputs()
     if backend == "native":  # fmi2Error at fmi2DeSerializeFMUstate, the instance goes on
         with pytest.raises(FMICallException) as refused:
@@ -159,9 +165,7 @@ def test_a_stop_time_that_is_not_a_number(fmu_paths, backend):
 def test_a_restored_patch_of_another_length_is_refused(fmu_paths, backend):
     fmu = started(fmu_paths["LuGreDistributed"], 0.0)
     fmu.step(1e-3, **BRAKING)
-    state = fmu.slave.getFMUstate()
-    serialized = bytes(fmu.slave.serializeFMUstate(state))
-    fmu.slave.freeFMUstate(state)
+    serialized = serialized_state(fmu)
     if backend == "native":  # a byte count that is no state of this FMU
         with pytest.raises(FMICallException):
             fmu.slave.deSerializeFMUstate(serialized[:-8])
@@ -178,9 +182,7 @@ def test_a_restored_state_with_a_fractional_cell_count(fmu_paths, backend):
     """N = 100.5 in the bytes: native refuses the state, pythonfmu the next step."""
     fmu = started(fmu_paths["LuGreDistributed"], 0.0)
     fmu.step(1e-3, **BRAKING)
-    state = fmu.slave.getFMUstate()
-    serialized = bytes(fmu.slave.serializeFMUstate(state))
-    fmu.slave.freeFMUstate(state)
+    serialized = serialized_state(fmu)
     if backend == "native":
         assert serialized.count(struct.pack("d", 100.0)) == 1  # N, the only double equal to 100
         with pytest.raises(FMICallException):
