@@ -59,9 +59,9 @@ def test_no_fuzzed_call_sequence_breaks_an_invariant(fuzzers, name):
 
 # Fixes of issue 9 taken back one at a time: the fuzzer must find each (file, the fixed code, the bug).
 PLANTED = {
-    "restored poisoned state": ("LuGreLumped", "fmi2_layer.c",
-                                'return all_finite(snapshot->state, snapshot->state_size) ? NULL : "its model state is not finite";',
-                                "return NULL;", "a NaN in its model state was restored"),
+    "no checksum of serialized states": ("LuGreLumped", "fmi2_layer.c",
+                                         'return "its bytes were changed (checksum)";', "(void)0;",
+                                         "a state whose bytes were changed was restored"),
     "state kept after a refused step": ("OneWheel", "fmi2_layer.c",
                                         "memcpy(instance->state, instance->backup, instance->state_size * sizeof(double));",
                                         "", "a refused step changed"),

@@ -6,6 +6,7 @@ finite, and serialized states with a poisoned value.  A refused step leaves the 
 import json
 import math
 import struct
+import zlib
 
 import pytest
 from fmpy.fmi1 import FMICallException
@@ -92,39 +93,60 @@ def serialized_state(fmu: FMUInstance) -> bytes:
     return serialized
 
 
-def poisoned(serialized: bytes, backend: str) -> bytes:
-    """The serialized state with its last model number replaced by NaN (sizes and GUID intact)."""
+def native_with_checksum(data: bytes, guid: str) -> bytes:
+    """Native serialized bytes with their checksum recomputed (zlib's CRC-32, as the FMUs compute it
+    over the block with the checksum field, after the token and the size, counted as 0)."""
+    block, field = bytearray(data), (len(guid) + 1 + 7) // 8 * 8 + 8
+    block[field:field + 4] = bytes(4)
+    block[field:field + 4] = struct.pack("I", zlib.crc32(bytes(block)))
+    return bytes(block)
+
+
+def python_with_checksum(state: dict) -> bytes:
+    """A pythonfmu state dict as serialized bytes, with its checksum recomputed."""
+    state["checksum"] = zlib.crc32(json.dumps({k: v for k, v in state.items() if k != "checksum"},
+                                              sort_keys=True).encode())
+    return json.dumps(state).encode()
+
+
+def poisoned(serialized: bytes, backend: str, guid: str, with_checksum: bool) -> bytes:
+    """The serialized state with its last model number replaced by NaN (sizes and GUID intact),
+    its checksum left as it was or recomputed."""
     if backend == "native":  # the model state is the last block of doubles
-        return serialized[:-8] + struct.pack("d", math.nan)
+        data = serialized[:-8] + struct.pack("d", math.nan)
+        return native_with_checksum(data, guid) if with_checksum else data
     state = json.loads(serialized.decode())
     if isinstance(state["state"], list):  # a patch profile [[z_1..z_N], lam] or (v, omega)
         target = state["state"][0] if isinstance(state["state"][0], list) else state["state"]
         target[-1] = math.nan
     else:
         state["state"] = math.nan
-    return json.dumps(state).encode()
+    return python_with_checksum(state) if with_checksum else json.dumps(state).encode()
 
 
 @pytest.mark.parametrize("name", ["Dahl", "LuGreDistributed", "OneWheel"])
-def test_a_poisoned_serialized_state_is_refused(fmu_paths, backend, name):
+@pytest.mark.parametrize("with_checksum", [False, True], ids=["bytes-changed", "checksum-recomputed"])
+def test_a_poisoned_serialized_state_is_refused(fmu_paths, backend, name, with_checksum):
+    """Caught by the checksum; where someone recomputed it, by the finiteness check."""
     fmu = started(fmu_paths[name], 0.0)
     for _ in range(5):
         fmu.step(1e-3, **(inputs_of(name) or {"F": -2000.0, "T_brake": 100.0}))
-    serialized = serialized_state(fmu)
+    bad = poisoned(serialized_state(fmu), backend, fmu.description.guid, with_checksum)
+    expected = {("native", False): "bytes were changed (checksum)", ("native", True): "model state is not",
+                ("python", False): "bytes were changed (checksum)", ("python", True): "non-finite values"}
     before = fmu.outputs()
     if backend == "native":  # fmi2Error at fmi2DeSerializeFMUstate, the instance goes on
         with pytest.raises(FMICallException) as refused:
-            fmu.slave.deSerializeFMUstate(poisoned(serialized, backend))
+            fmu.slave.deSerializeFMUstate(bad)
         assert refused.value.status == 3
-        assert any("model state is not" in message for _, _, message in fmu.log)
         assert fmu.outputs() == before
         assert fmu.step_status(1e-3, **inputs_of(name)) in ("OK", "WARNING")
     else:  # pythonfmu restores in fmi2SetFMUstate, where an exception can only be fmi2Fatal
-        restored = fmu.slave.deSerializeFMUstate(poisoned(serialized, backend))
+        restored = fmu.slave.deSerializeFMUstate(bad)
         with pytest.raises(FMICallException) as refused:
             fmu.slave.setFMUstate(restored)
         assert refused.value.status == 4
-        assert any("non-finite values; nothing changed" in message for _, _, message in fmu.log)
+    assert any(expected[backend, with_checksum] in message for _, _, message in fmu.log), fmu.log
 
 
 @pytest.mark.parametrize("omega", [1.2598673968951787e-321, 1e-310, 5e-324])
@@ -172,26 +194,28 @@ def test_a_restored_patch_of_another_length_is_refused(fmu_paths, backend):
         fmu.free()
         return
     data = json.loads(serialized.decode())
-    data["state"][0] = data["state"][0][:1]  # one deflection for N = 100
-    restored = fmu.slave.deSerializeFMUstate(json.dumps(data).encode())
+    data["state"][0] = data["state"][0][:1]  # one deflection for N = 100, with a valid checksum
+    restored = fmu.slave.deSerializeFMUstate(python_with_checksum(data))
     with pytest.raises(FMICallException):
         fmu.slave.setFMUstate(restored)
+    assert any("non-finite values" in message for _, _, message in fmu.log)
 
 
 def test_a_restored_state_with_a_fractional_cell_count(fmu_paths, backend):
-    """N = 100.5 in the bytes: native refuses the state, pythonfmu the next step."""
+    """N = 100.5 in the bytes, with a valid checksum: native refuses the state, pythonfmu the next step."""
     fmu = started(fmu_paths["LuGreDistributed"], 0.0)
     fmu.step(1e-3, **BRAKING)
     serialized = serialized_state(fmu)
     if backend == "native":
         assert serialized.count(struct.pack("d", 100.0)) == 1  # N, the only double equal to 100
         with pytest.raises(FMICallException):
-            fmu.slave.deSerializeFMUstate(serialized.replace(struct.pack("d", 100.0), struct.pack("d", 100.5)))
+            fmu.slave.deSerializeFMUstate(native_with_checksum(
+                serialized.replace(struct.pack("d", 100.0), struct.pack("d", 100.5)), fmu.description.guid))
         assert any("not a 32-bit integer" in message for _, _, message in fmu.log)
         assert fmu.step_status(1e-3, **BRAKING) == "OK"
     else:
         data = json.loads(serialized.decode())
         data["N"] = 100.5
-        fmu.slave.setFMUstate(fmu.slave.deSerializeFMUstate(json.dumps(data).encode()))
+        fmu.slave.setFMUstate(fmu.slave.deSerializeFMUstate(python_with_checksum(data)))
         assert fmu.step_status(1e-3, **BRAKING) == "DISCARD"
     fmu.free()

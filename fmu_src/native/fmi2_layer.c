@@ -14,8 +14,10 @@
  */
 #include <float.h>
 #include <limits.h>
+#include <stddef.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -51,6 +53,7 @@ typedef struct {
 typedef struct {
     char token[sizeof(INSTANTIATION_TOKEN)];
     size_t size;  /* bytes of this block */
+    uint32_t checksum;  /* CRC-32 of the block with this field 0: bytes changed on the way are refused */
     Progress run;
     size_t state_size;
     double state[];  /* the model state */
@@ -505,6 +508,24 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 
 static size_t snapshot_bytes(size_t state_size) { return sizeof(Snapshot) + state_size * sizeof(double); }
 
+/* CRC-32 (IEEE 802.3, reflected, as zlib's crc32) of a block whose checksum field counts as 0:
+ * it detects every change of up to 32 consecutive bits, so every single corrupted byte.  Four bits
+ * at a time from a constant table: no state, safe in any thread. */
+static uint32_t snapshot_checksum(const Snapshot *snapshot, size_t bytes) {
+    static const uint32_t table[16] = {
+        0x00000000u, 0x1DB71064u, 0x3B6E20C8u, 0x26D930ACu, 0x76DC4190u, 0x6B6B51F4u, 0x4DB26158u, 0x5005713Cu,
+        0xEDB88320u, 0xF00F9344u, 0xD6D6A3E8u, 0xCB61B38Cu, 0x9B64C2B0u, 0x86D3D2D4u, 0xA00AE278u, 0xBDBDF21Cu};
+    const unsigned char *data = (const unsigned char *)snapshot;
+    const size_t field = offsetof(Snapshot, checksum);
+    uint32_t crc = 0xFFFFFFFFu;
+    for (size_t i = 0; i < bytes; i++) {
+        crc ^= i >= field && i < field + sizeof(uint32_t) ? 0u : data[i];
+        crc = (crc >> 4) ^ table[crc & 15u];
+        crc = (crc >> 4) ^ table[crc & 15u];
+    }
+    return crc ^ 0xFFFFFFFFu;
+}
+
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     Snapshot *snapshot;
     size_t state_size;
@@ -526,6 +547,7 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     snapshot->run = instance->run;
     snapshot->state_size = state_size;
     if (state_size) memcpy(snapshot->state, instance->state, state_size * sizeof(double));
+    snapshot->checksum = snapshot_checksum(snapshot, snapshot->size);
     *FMUstate = snapshot;
     return fmi2OK;
 }
@@ -539,6 +561,7 @@ static const char *snapshot_problem(const Snapshot *snapshot, size_t bytes) {
         || snapshot->size != bytes || snapshot->state_size > (bytes - sizeof(Snapshot)) / sizeof(double)
         || snapshot_bytes(snapshot->state_size) != bytes)
         return "not a state of this FMU (another FMU, version or platform)";
+    if (snapshot->checksum != snapshot_checksum(snapshot, bytes)) return "its bytes were changed (checksum)";
     switch (snapshot->run.phase) {
     case PHASE_INSTANTIATED: case PHASE_INITIALIZATION: case PHASE_STEP_COMPLETE: case PHASE_STEP_FAILED:
     case PHASE_TERMINATED: break;
@@ -630,7 +653,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
     const char *problem;
     BEGIN("fmi2DeSerializeFMUstate", ANY_PHASE);
     if (!serializedState || !FMUstate || size < sizeof(Snapshot)) {
-        log_message(instance, fmi2Error, "fmi2DeSerializeFMUstate: NULL argument or too few bytes");
+        log_message(instance, fmi2Error, "fmi2DeSerializeFMUstate: NULL argument, or not a state of this FMU (too few bytes)");
         return fmi2Error;
     }
     snapshot = malloc(size);

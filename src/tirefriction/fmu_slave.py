@@ -3,8 +3,10 @@
 The FMU scripts in fmu_src/ only name the model; everything FMI-specific is here: variable
 registration, the generated modelDescription.xml, input and parameter checks, logging, state.
 """
+import json
 import math
 import sys
+import zlib
 from typing import Any, Dict, Optional
 
 from pythonfmu import Fmi2Slave
@@ -20,6 +22,11 @@ from .model_description import model_description
 # in the process crashes.  Every execution of the script defines its slave class, so
 # __init_subclass__ takes one reference back each time (a few bytes per instance).
 _SCRIPT_GLOBALS_REFERENCES = []
+
+
+def _checksum(state: dict) -> int:
+    """CRC-32 of a state's JSON text (floats as repr: the same text after a round trip)."""
+    return zlib.crc32(json.dumps(state, sort_keys=True).encode())
 
 
 def _non_finite(outputs: dict) -> str:
@@ -151,16 +158,22 @@ class ModelSlave(Fmi2Slave):
         self.warning = warning
 
     def _get_fmu_state(self) -> Dict[str, Any]:
-        """Every variable, the model state, time and flags, as JSON-serializable values."""
+        """Every variable, the model state, time and flags, as JSON-serializable values, with a
+        checksum of them (bytes changed on the way are refused)."""
         state = {v.name: getattr(self, v.name) for v in self.model.variables}
         state["state"] = self.model.state_to_json(self.state) if self.initialized else None
         for name in ("initialized", "fixed", "time", "stop_time", "warning"):
             state[name] = getattr(self, name)
+        state["checksum"] = _checksum(state)
         return state
 
     def _set_fmu_state(self, state: Dict[str, Any]):
         """Restore a state; one with non-finite values (bytes from a file) fails with fmi2Fatal,
         the only failure pythonfmu reports here, and changes nothing."""
+        if state.get("checksum") != _checksum({k: v for k, v in state.items() if k != "checksum"}):
+            message = "fmi2SetFMUstate: the state's bytes were changed (checksum); nothing changed"
+            self.log(message, Fmi2Status.error)
+            raise ValueError(message)
         parameters = {p.name: state[p.name] for p in self.model.parameters}
         times = [state["time"]] + ([] if state["stop_time"] is None else [state["stop_time"]])
         if not (finite_state([state[v.name] for v in self.model.outputs] + times)
@@ -169,6 +182,7 @@ class ModelSlave(Fmi2Slave):
             self.log(message, Fmi2Status.error)
             raise ValueError(message)
         for name, value in state.items():
-            setattr(self, name, value)
+            if name != "checksum":
+                setattr(self, name, value)
         if self.initialized:
             self.state = self.model.state_from_json(self.state)

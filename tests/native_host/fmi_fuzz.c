@@ -15,9 +15,9 @@
  *     ends past it is never taken;
  *   - a refused step (Discard or Error) leaves every value, the time and the model state as they
  *     were, bit for bit;
- *   - outputs are refused as not finite only after a step longer than 1000 s or a restored state
- *     with corrupted bytes (inside the bounds, the models' own arithmetic stays finite);
- *   - a state that was not corrupted restores; one with a NaN in its model state does not;
+ *   - outputs are refused as not finite only after a step longer than 1000 s (inside the bounds,
+ *     the models' own arithmetic stays finite);
+ *   - a serialized state restores, and one whose bytes were changed does not;
  *   - a "replay" call checks rollback and migration: after fmi2GetFMUstate and a few steps,
  *     fmi2SetFMUstate and the same steps give the same outputs bit for bit, and so does a second
  *     instance restored from the serialized state.
@@ -280,8 +280,8 @@ static int replay(fmi2Component c) {
     return ok;
 }
 
-/* What a run has done that can make outputs legitimately not finite. */
-static int restored_corrupted_bytes, stepped_beyond_1000_s;
+/* Whether the run has taken a step beyond 1000 s: only that can make outputs legitimately not finite. */
+static int stepped_beyond_1000_s;
 
 /* Everything of an instance a refused call must leave as it was: its values, time and model state. */
 typedef struct { Progress run; size_t state_size; double state[MAX_STATE]; } Copy;
@@ -300,19 +300,20 @@ static int same_instance(fmi2Component c, const Copy *copy) {
            && (!copy->state_size || !memcmp(instance->state, copy->state, copy->state_size * sizeof(double)));
 }
 
-/* Outputs refused as not finite, which only a step beyond 1000 s or corrupted bytes may cause. */
+/* Outputs refused as not finite, which only a step beyond 1000 s may cause. */
 static int spurious_non_finite(fmi2Status status) {
     return (status == fmi2Discard || status == fmi2Error) && strstr(last_message, "are not finite")
-           && !restored_corrupted_bytes && !stepped_beyond_1000_s;
+           && !stepped_beyond_1000_s;
 }
 
-/* Serialize a saved state, optionally corrupt the bytes, deserialize and restore them. */
+/* Serialize a saved state, optionally change a byte or write a NaN into its last doubles, then
+ * deserialize and restore it. */
 static fmi2Status restore_serialized(fmi2Component c, const Call *call, fmi2FMUstate saved, int *ok) {
     fmi2Status status;
     size_t size;
     fmi2Byte *bytes;
     fmi2FMUstate copy = NULL;
-    int poisoned_model_state = 0;
+    int changed = 0;
     if (fmi2SerializedFMUstateSize(c, saved, &size) != fmi2OK || !(bytes = malloc(size))) {
         *ok = !fail("%s", "fmi2SerializedFMUstateSize failed on a saved state");
         return fmi2Error;
@@ -322,20 +323,18 @@ static fmi2Status restore_serialized(fmi2Component c, const Call *call, fmi2FMUs
         if (call->flag & 1) {  /* the last or the last but one double (model state or a value) -> NaN */
             size_t from_end = 1 + (size_t)(call->flag >> 1);
             double nan_value = NAN;
-            poisoned_model_state = ((const Snapshot *)saved)->state_size >= from_end;
+            changed = memcmp(bytes + size - sizeof(double) * from_end, &nan_value, sizeof(double)) != 0;
             memcpy(bytes + size - sizeof(double) * from_end, &nan_value, sizeof(double));
         } else {  /* one byte anywhere */
             bytes[(size_t)(call->a * (double)size)] ^= (fmi2Byte)(unsigned char)(int)call->b;
+            changed = 1;
         }
     }
     status = fmi2DeSerializeFMUstate(c, bytes, size, &copy);
     if (status == fmi2OK) status = fmi2SetFMUstate(c, copy);
-    if (poisoned_model_state && status == fmi2OK) *ok = !fail("%s", "a state with a NaN in its model state was restored");
-    if (call->kind == SERIALIZE && status != fmi2OK) *ok = !fail("%s", "a serialized state did not restore");
-    if (status == fmi2OK) {  /* the instance now has the stop time of the state (unknown for corrupted bytes) */
-        experiment = call->kind == CORRUPT ? (Experiment){0, 0.0} : slot_experiment[call->slot];
-        restored_corrupted_bytes |= call->kind == CORRUPT;
-    }
+    if (changed && status == fmi2OK) *ok = !fail("%s", "a state whose bytes were changed was restored");
+    if (!changed && status != fmi2OK) *ok = !fail("%s", "a serialized state did not restore");
+    if (status == fmi2OK) experiment = slot_experiment[call->slot];  /* the stop time of the state */
     fmi2FreeFMUstate(c, &copy);
     free(bytes);
     return status;
@@ -425,7 +424,7 @@ static int run(const Sequence *sequence) {
                                       fmi2True);
     int ok = 1;
     experiment.defined = 0;
-    restored_corrupted_bytes = stepped_beyond_1000_s = 0;
+    stepped_beyond_1000_s = 0;
     memset(slot_experiment, 0, sizeof(slot_experiment));
     if (!c) return !fail("%s", "fmi2Instantiate failed");
     for (int i = 0; i < sequence->n && ok; i++) {
