@@ -133,7 +133,7 @@ def test_a_poisoned_serialized_state_is_refused(fmu_paths, backend, name, with_c
         fmu.step(1e-3, **(inputs_of(name) or {"F": -2000.0, "T_brake": 100.0}))
     bad = poisoned(serialized_state(fmu), backend, fmu.description.guid, with_checksum)
     expected = {("native", False): "bytes were changed (checksum)", ("native", True): "model state is not",
-                ("python", False): "bytes were changed (checksum)", ("python", True): "non-finite values"}
+                ("python", True): "non-finite values"}
     before = fmu.outputs()
     if backend == "native":  # fmi2Error at fmi2DeSerializeFMUstate, the instance goes on
         with pytest.raises(FMICallException) as refused:
@@ -141,6 +141,11 @@ def test_a_poisoned_serialized_state_is_refused(fmu_paths, backend, name, with_c
         assert refused.value.status == 3
         assert fmu.outputs() == before
         assert fmu.step_status(1e-3, **inputs_of(name)) in ("OK", "WARNING")
+    elif not with_checksum:  # pythonfmu: fmi2Fatal at fmi2DeSerializeFMUstate (it logs no message of ours)
+        with pytest.raises(FMICallException) as refused:
+            fmu.slave.deSerializeFMUstate(bad)
+        assert refused.value.status == 4
+        return
     else:  # pythonfmu restores in fmi2SetFMUstate, where an exception can only be fmi2Fatal
         restored = fmu.slave.deSerializeFMUstate(bad)
         with pytest.raises(FMICallException) as refused:

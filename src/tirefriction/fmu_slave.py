@@ -158,22 +158,29 @@ class ModelSlave(Fmi2Slave):
         self.warning = warning
 
     def _get_fmu_state(self) -> Dict[str, Any]:
-        """Every variable, the model state, time and flags, as JSON-serializable values, with a
-        checksum of them (bytes changed on the way are refused)."""
+        """Every variable, the model state, time and flags, as JSON-serializable values."""
         state = {v.name: getattr(self, v.name) for v in self.model.variables}
         state["state"] = self.model.state_to_json(self.state) if self.initialized else None
         for name in ("initialized", "fixed", "time", "stop_time", "warning"):
             state[name] = getattr(self, name)
-        state["checksum"] = _checksum(state)
+        return state
+
+    @staticmethod
+    def _fmu_state_to_bytes(state: Dict[str, Any]) -> bytes:
+        """fmi2SerializeFMUstate: the state's JSON with a CRC-32 of it."""
+        return json.dumps(dict(state, checksum=_checksum(state))).encode()
+
+    @staticmethod
+    def _fmu_state_from_bytes(data: bytes) -> Dict[str, Any]:
+        """fmi2DeSerializeFMUstate: bytes changed on the way fail (pythonfmu: fmi2Fatal)."""
+        state = json.loads(data.decode())
+        if state.pop("checksum", None) != _checksum(state):
+            raise ValueError("fmi2DeSerializeFMUstate: the state's bytes were changed (checksum)")
         return state
 
     def _set_fmu_state(self, state: Dict[str, Any]):
         """Restore a state; one with non-finite values (bytes from a file) fails with fmi2Fatal,
         the only failure pythonfmu reports here, and changes nothing."""
-        if state.get("checksum") != _checksum({k: v for k, v in state.items() if k != "checksum"}):
-            message = "fmi2SetFMUstate: the state's bytes were changed (checksum); nothing changed"
-            self.log(message, Fmi2Status.error)
-            raise ValueError(message)
         parameters = {p.name: state[p.name] for p in self.model.parameters}
         times = [state["time"]] + ([] if state["stop_time"] is None else [state["stop_time"]])
         if not (finite_state([state[v.name] for v in self.model.outputs] + times)
@@ -182,7 +189,6 @@ class ModelSlave(Fmi2Slave):
             self.log(message, Fmi2Status.error)
             raise ValueError(message)
         for name, value in state.items():
-            if name != "checksum":
-                setattr(self, name, value)
+            setattr(self, name, value)
         if self.initialized:
             self.state = self.model.state_from_json(self.state)
