@@ -5,7 +5,8 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
-from tirefriction.system import CALLBACKS, STATUS, unique_instance_name
+from tirefriction.cosim import simulate
+from tirefriction.system import CALLBACKS, STATUS, System, unique_instance_name
 
 _EXTRACTED = {}
 
@@ -70,3 +71,12 @@ class FMUInstance:
     def free(self):
         self.slave.terminate()
         self.slave.freeInstance()
+
+
+def cosimulate(ssp, master: str, h: float, stop: float, parameters: dict = None, **options):
+    """The result of one of the project's masters on an SSP system {"component.variable": value}."""
+    system = System.from_ssp(ssp, parameters)
+    try:
+        return simulate(system, master, h, stop, **options)
+    finally:
+        system.free()

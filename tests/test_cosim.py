@@ -4,6 +4,7 @@ import pytest
 from fmpy.ssp.simulation import simulate_ssp
 from fmpy.ssp.ssd import read_ssd
 
+from fmu_runner import cosimulate
 from tirefriction.cosim import ImplicitMaster, simulate, write_csv
 from tirefriction.interface import FRICTION_MODELS, STIFF_TIRE
 from tirefriction.monolithic import one_wheel_braking
@@ -19,11 +20,7 @@ def tire_parameters(friction, parameters):
 
 
 def run(ssp, master, h, stop=2.0, parameters=None, **options):
-    system = System.from_ssp(ssp, {f"tire.{k}": v for k, v in (parameters or {}).items()})
-    try:
-        return simulate(system, master, h, stop, **options)
-    finally:
-        system.free()
+    return cosimulate(ssp, master, h, stop, {f"tire.{k}": v for k, v in (parameters or {}).items()}, **options)
 
 
 @pytest.mark.parametrize("friction", FRICTIONS)

@@ -21,9 +21,8 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
-from tirefriction.cosim import simulate
+from fmu_runner import cosimulate
 from tirefriction.interface import FRICTION_MODELS, MODELS
-from tirefriction.system import System
 
 HOSTS_SCRIPT = Path(__file__).parent / "hosts" / "third_party.py"
 FRICTIONS = list(FRICTION_MODELS)
@@ -69,11 +68,7 @@ def jacobi(native_ssp):
 
     def result(friction):
         if friction not in results:
-            system = System.from_ssp(native_ssp[friction])
-            try:
-                results[friction] = simulate(system, "jacobi", STEP, STOP, progress=False)
-            finally:
-                system.free()
+            results[friction] = cosimulate(native_ssp[friction], "jacobi", STEP, STOP, progress=False)
         return results[friction]
     return result
 
@@ -146,11 +141,8 @@ def test_fmucontainer_builds_from_the_ssp_and_its_container_matches_the_jacobi_m
     if variant == "native":
         stop, ours = STOP, request.getfixturevalue("jacobi")(friction)
     else:  # pythonfmu steps cost ~50 us: a shorter run
-        stop, system = 0.5, System.from_ssp(source)
-        try:
-            ours = simulate(system, "jacobi", STEP, stop, progress=False)
-        finally:
-            system.free()
+        stop = 0.5
+        ours = cosimulate(source, "jacobi", STEP, stop, progress=False)
     result = simulate_fmu(str(container), stop_time=stop, output_interval=STEP, output=list(names.values()))
     got = np.column_stack([result["time"][1:]] + [result[n][1:] for n in names.values()])
     assert_same_trajectories(got, ours, list(names))

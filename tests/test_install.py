@@ -12,9 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from fmu_runner import cosimulate
 from tirefriction import __version__
-from tirefriction.cosim import simulate
-from tirefriction.system import System
 
 ROOT = Path(__file__).resolve().parents[1]
 # what a checkout may hold beside the sources: nothing of it may reach the wheel
@@ -76,10 +75,6 @@ def test_the_installed_command_builds_and_cosimulates(installed, dist):
         header = (work / "result.csv").read_text().splitlines()[0].split(",")
         got = dict(zip(header, np.loadtxt(work / "result.csv", delimiter=",", skiprows=1).T))
         # the same FMUs built from the checkout, run here with the same numpy and scipy: the same numbers
-        system = System.from_ssp(dist / "ssp" / ssp)
-        try:
-            expected = simulate(system, "implicit", 0.01, 0.5, progress=False)
-        finally:
-            system.free()
+        expected = cosimulate(dist / "ssp" / ssp, "implicit", 0.01, 0.5, progress=False)
         for name in ("time", "wheel.v", "wheel.omega", "tire.F_mean"):
             np.testing.assert_array_equal(got[name], expected[name])

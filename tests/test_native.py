@@ -12,12 +12,10 @@ from fmpy import read_model_description, simulate_fmu
 
 sys.path.insert(0, str(Path(__file__).resolve().parent / "native_host"))
 import host  # noqa: E402
-from fmu_runner import FMUInstance  # noqa: E402
+from fmu_runner import FMUInstance, cosimulate  # noqa: E402
 
-from tirefriction.cosim import simulate  # noqa: E402
 from tirefriction.interface import MODELS, STIFF_TIRE  # noqa: E402
 from tirefriction.native import compile_binary  # noqa: E402
-from tirefriction.system import System  # noqa: E402
 
 pytestmark = pytest.mark.skipif(not (shutil.which("gcc") and sys.platform.startswith("linux")),
                                 reason="the native FMUs and the C host are built with gcc on Linux")
@@ -279,11 +277,8 @@ def test_coupled_run_in_the_c_host_matches_the_python_master(release_host, unpac
     h, steps = 1e-3, 600
     result = host.run(release_host, coupled_script(unpacked, friction, h, steps))
     got = np.array(host.values(result, "wheel"))
-    system = System.from_ssp(dist / "ssp" / f"OneWheelBraking-{friction}.ssp")
-    try:
-        reference = simulate(system, "gauss-seidel", h, steps * h, progress=False)
-    finally:
-        system.free()
+    reference = cosimulate(dist / "ssp" / f"OneWheelBraking-{friction}.ssp", "gauss-seidel", h, steps * h,
+                           progress=False)
     expected = np.column_stack([reference["wheel.v"][1:], reference["wheel.omega"][1:]])
     assert_agree(got, expected)
     assert got[-1, 1] < 0.5 * got[0, 1]  # the wheel has been braked hard: a real coupled run
