@@ -3,6 +3,7 @@
 Nothing here calls the package's numerics: the formulas are written out again from the equations.
 """
 import mpmath as mp
+import numpy as np
 
 mp.mp.dps = 40
 
@@ -128,3 +129,102 @@ def distributed_from_rest(t, v, omega, p):
     z_mean = mp.quad(z, points) / L
     z_dot_mean = mp.quad(z_dot, points) / L
     return float(p["sigma0"] * z_mean + p["sigma1"] * z_dot_mean + p["sigma2"] * vr)
+
+
+class ExactPatch:
+    """The continuous patch (uniform pressure) under held steps [(h, v, omega), ...] from rest, by
+    characteristics: no grid, no package numerics.
+
+    The belt has moved S(t) = integral of |r*omega| dt; the bristle at zeta at time t entered at the
+    time when S = S(t) - zeta (or was in the patch at t = 0, at rest, if that is negative), and its
+    deflection follows from z = 0 by the exact solution of dz/dt = vr - a*z over each held step
+    since.  Patch integrals: Gauss-Legendre (20 points) between the kinks that the step boundaries
+    leave in the profile, on pieces short enough that the exponential profile of each piece
+    (rate a/c of the step it entered in) varies by at most e^2 over one; the step mean of F is the
+    same quadrature in time between the moments that a kink leaves the patch.  Agrees with the
+    closed forms to ~1e-15 (tests/test_distributed.py checks it on them).
+    """
+
+    NODES, WEIGHTS = np.polynomial.legendre.leggauss(20)
+
+    def __init__(self, steps, p):
+        self.p = p
+        h, v, omega = (np.array(column, dtype=float) for column in zip(*steps))
+        self.h = h
+        self.vr = p["r"] * omega - v
+        g = p["mu_c"] + (p["mu_s"] - p["mu_c"]) * np.exp(-np.abs(self.vr / p["v_s"]) ** p["alpha"])
+        self.a = p["theta"] * p["sigma0"] * np.abs(self.vr) / g
+        self.c = np.abs(p["r"] * omega)
+        self.t = np.concatenate(([0.0], np.cumsum(h)))
+        self.S = np.concatenate(([0.0], np.cumsum(self.c * h)))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            self.kappa = np.where(self.c > 0.0, self.a / self.c, 0.0)
+
+    def profile(self, zeta, k, tau):
+        """z at positions zeta (array) at time t_k + tau, 0 <= tau <= h_k."""
+        zeta = np.asarray(zeta, dtype=float)
+        now = self.t[k] + tau
+        belt = self.S[k] + self.c[k] * tau - zeta  # belt coordinate of the bristle at zeta
+        entered = belt >= 0.0
+        j = np.where(entered, np.searchsorted(self.S[:k + 1], belt, side="right") - 1, 0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t_entry = np.where(entered, self.t[j] + (belt - self.S[j]) / self.c[j], 0.0)
+        t_entry = np.where(np.isfinite(t_entry), t_entry, self.t[j])
+        z = np.zeros_like(zeta)
+        for i in range(int(j.min()) if j.size else k, k + 1):
+            d = np.clip(np.minimum(self.t[i + 1], now) - np.maximum(self.t[i], t_entry), 0.0, None)
+            x = self.a[i] * d
+            with np.errstate(divide="ignore", invalid="ignore"):
+                phi = np.where(x > 0.0, -np.expm1(-x) / x, 1.0)
+            z = z * np.exp(-x) + self.vr[i] * d * phi
+        return z
+
+    def _pieces(self, k, tau):
+        """Breakpoints in zeta and the profile rate of each piece."""
+        L = self.p["L"]
+        front = self.S[k] + self.c[k] * tau
+        kinks = front - self.S[:k + 1]  # where the bristles at the leading edge at t_0..t_k are now
+        edges = np.unique(np.concatenate(([0.0, L], kinks[(kinks > 0.0) & (kinks < L)])))
+        mids = 0.5 * (edges[:-1] + edges[1:])
+        belt = front - mids
+        j = np.searchsorted(self.S[:k + 1], belt, side="right") - 1
+        rate = np.where(belt >= 0.0, self.kappa[np.clip(j, 0, k)], 0.0)
+        return edges, rate
+
+    def patch_mean(self, k, tau):
+        """(patch mean of z, z(L)) at t_k + tau."""
+        edges, rate = self._pieces(k, tau)
+        points, weights = [], []
+        for left, right, kappa in zip(edges[:-1], edges[1:], rate):
+            m = int(np.ceil(max(kappa * (right - left) / 2.0, (right - left) / (self.p["L"] / 16)))) or 1
+            cuts = np.linspace(left, right, m + 1)
+            for a, b in zip(cuts[:-1], cuts[1:]):
+                points.append(0.5 * (a + b) + 0.5 * (b - a) * self.NODES)
+                weights.append(0.5 * (b - a) * self.WEIGHTS)
+        z = self.profile(np.concatenate(points + [[self.p["L"]]]), k, tau)
+        return float(np.dot(z[:-1], np.concatenate(weights))) / self.p["L"], float(z[-1])
+
+    def force(self, k, tau=None):
+        """F/Fn at t_k + tau (default: the end of step k)."""
+        p = self.p
+        tau = self.h[k] if tau is None else tau
+        z_mean, z_exit = self.patch_mean(k, tau)
+        vr = self.vr[k]
+        return p["sigma0"] * z_mean + p["sigma1"] * (vr - self.a[k] * z_mean - self.c[k] * z_exit / p["L"]) + p["sigma2"] * vr
+
+    def mean_force(self, k):
+        """Mean of F/Fn over step k."""
+        h, c = self.h[k], self.c[k]
+        exits = []
+        if c > 0.0:  # a kink leaves the patch: F has a kink in time
+            exits = (self.p["L"] - (self.S[k] - self.S[:k + 1])) / c
+        cuts = np.unique(np.concatenate(([0.0, h], [e for e in exits if 0.0 < e < h])))
+        rate = self.a[k] + c * float(np.max(self.kappa[:k + 1]))
+        total = 0.0
+        for left, right in zip(cuts[:-1], cuts[1:]):
+            m = int(np.ceil(rate * (right - left) / 2.0)) or 1
+            sub = np.linspace(left, right, m + 1)
+            for a, b in zip(sub[:-1], sub[1:]):
+                taus = 0.5 * (a + b) + 0.5 * (b - a) * self.NODES
+                total += 0.5 * (b - a) * sum(w * self.force(k, s) for w, s in zip(self.WEIGHTS, taus))
+        return total / h

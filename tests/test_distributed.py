@@ -1,14 +1,19 @@
-"""Distributed LuGre: steady state, transient convergence and time-exactness of the patch scheme."""
+"""Distributed LuGre: the material-node patch against the exact solution of the PDE.
+
+References: the closed-form steady state (mpmath), the closed-form response from rest (checked
+against quadrature here), and reference.ExactPatch, the solution by characteristics for any held
+input history (no grid).
+"""
 import math
 
 import numpy as np
 import pytest
 import reference
-from scipy.linalg import expm
 
-from tirefriction.distributed import (PatchState, distributed_lugre_friction,
-                                      distributed_lugre_response_from_rest, distributed_lugre_steady_state,
-                                      distributed_lugre_step, patch_at_rest)
+from tirefriction.distributed import (distributed_lugre_friction, distributed_lugre_response_from_rest,
+                                      distributed_lugre_steady_state, distributed_lugre_step, patch_at_rest,
+                                      patch_state_from_json, patch_state_to_json, patch_state_valid,
+                                      segment_capacity)
 from tirefriction.interface import LUGRE_DISTRIBUTED, STIFF_TIRE
 from tirefriction.kinematics import speeds_from_slip, stribeck
 
@@ -17,25 +22,54 @@ STIFF = dict(DEFAULT, **STIFF_TIRE)
 SLIPS = [s for s in np.round(np.linspace(-0.9, 0.9, 19), 12) if s != 0.0]
 
 
-def friction_after(steps, p, state=None):
-    """F/Fn at the end of held steps [(h, v, omega), ...] from rest (or from a patch state)."""
-    state = patch_at_rest(p["N"]) if state is None else state
+def run(steps, p, state=None):
+    """[(F/Fn at the end, F/Fn step mean)] per held step [(h, v, omega), ...] and the final state."""
+    state = patch_at_rest(p["L"]) if state is None else state
+    rows = []
     for h, v, omega in steps:
-        state, _ = distributed_lugre_step(state, v, omega, h, **p)
-    return distributed_lugre_friction(state, v, omega, **p)[1], state
+        state, mu_mean = distributed_lugre_step(state, v, omega, h, **p)
+        rows.append((distributed_lugre_friction(state, v, omega, **p)[1], mu_mean))
+    return rows, state
+
+
+def smooth_history(h, duration, seed):
+    """v 5..25 m/s and slip within +-0.35, sums of sines of 0.5..4 Hz, held over each step."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(int(round(duration / h))) * h
+    f, phase = rng.uniform(0.5, 4.0, (2, 3)), rng.uniform(0.0, 2 * np.pi, (2, 3))
+    v = 15.0 + 10.0 * np.mean(np.sin(2 * np.pi * f[0][:, None] * t + phase[0][:, None]), axis=0)
+    slip = 0.35 * np.mean(np.sin(2 * np.pi * f[1][:, None] * t + phase[1][:, None]), axis=0)
+    return [(h, a, a * (1 - s) / DEFAULT["r"]) for a, s in zip(v, slip)]
+
+
+def jump_history(h, duration, seed, hold):
+    """Random v 2..30 m/s and slip -0.5..0.5, each held for `hold` seconds."""
+    rng = np.random.default_rng(seed)
+    every, steps = max(1, int(round(hold / h))), []
+    for k in range(int(round(duration / h))):
+        if k % every == 0:
+            v, slip = rng.uniform(2.0, 30.0), rng.uniform(-0.5, 0.5)
+        steps.append((h, v, v * (1 - slip) / DEFAULT["r"]))
+    return steps
+
+
+def pointwise_error(rows, exact, indices):
+    """max |F - F_exact| / max(|F_exact|, 0.05) over the given steps (F/Fn, end of step)."""
+    return max(abs(rows[k][0] - exact.force(k)) / max(abs(exact.force(k)), 0.05) for k in indices)
 
 
 @pytest.mark.parametrize("p", [DEFAULT, STIFF], ids=["default", "stiff"])
 @pytest.mark.parametrize("braking", [True, False], ids=["braking-formula", "driving-formula"])
 @pytest.mark.parametrize("speed", [1.0, 5.0, 20.0, 40.0])
-def test_steady_state_matches_closed_form(p, braking, speed):
-    for slip in SLIPS:
-        v, omega = speeds_from_slip(slip, speed, p["r"], braking)
-        mu, _ = friction_after([(1e3, v, omega)], p)
-        # target: 0.1 %; the fitted scheme's nodal steady state and cell rule are exact, so the
-        # only error is rounding (N terms of size <= mu_s)
-        assert mu == pytest.approx(reference.distributed_steady_state(v, omega, p), rel=1e-10, abs=1e-13)
-        assert distributed_lugre_steady_state(v, omega, **p) == pytest.approx(mu, rel=1e-10, abs=1e-13)
+def test_steady_state_is_the_closed_form_at_any_N(p, braking, speed):
+    for N in (1, 7, 100):
+        for slip in SLIPS:
+            v, omega = speeds_from_slip(slip, speed, p["r"], braking)
+            rows, _ = run([(0.001, v, omega), (1e3, v, omega)], dict(p, N=N))
+            steady = reference.distributed_steady_state(v, omega, p)
+            # exact: only rounding of a few terms of size <= mu_s
+            assert rows[-1][0] == pytest.approx(steady, rel=1e-12, abs=1e-15)
+            assert distributed_lugre_steady_state(v, omega, **p) == pytest.approx(steady, rel=1e-12, abs=1e-15)
 
 
 def test_response_from_rest_closed_form_against_quadrature():
@@ -46,111 +80,132 @@ def test_response_from_rest_closed_form_against_quadrature():
             assert closed == pytest.approx(exact, rel=1e-11, abs=1e-13)
 
 
-def convergence(v, omega, t, p, cells=(50, 100, 200, 400, 800)):
-    exact = distributed_lugre_response_from_rest(t, v, omega, **p)[1]
-    errors = [abs(friction_after([(t, v, omega)], dict(p, N=n))[0] - exact) for n in cells]
-    orders = [math.log2(errors[i] / errors[i + 1]) for i in range(len(errors) - 1)]
-    return errors, orders
-
-
-@pytest.mark.parametrize("v, omega, t", [(20.0, 60.0, 0.002), (20.0, 60.0, 0.005),
-                                         (18.0, 70.0, 0.004), (30.0, 50.0, 0.003)])
-def test_transient_converges_at_first_order(v, omega, t):
-    # the transient has a kink at the front zeta = c*t; exponentially fitted upwind is first order
-    errors, orders = convergence(v, omega, t, DEFAULT)
-    assert all(e1 < e0 for e0, e1 in zip(errors, errors[1:]))
-    assert min(orders[1:]) > 0.9
-    assert errors[1] < 0.01 * abs(distributed_lugre_response_from_rest(t, v, omega, **DEFAULT)[1])
-
-
-def test_step_is_exact_in_time():
-    # exp(A*h) of the semi-discrete system: one step of H equals m steps of H/m and equals the
-    # dense matrix exponential (scipy.linalg.expm) of the bidiagonal system
-    p = dict(STIFF, N=12)
-    v, omega, H = 20.0, 55.0, 0.004
-    z0 = np.linspace(-1e-3, 2e-3, 12)
-    one, _ = distributed_lugre_step(PatchState(z0), v, omega, H, **p)
-    many = PatchState(z0)
-    for _ in range(16):
-        many, _ = distributed_lugre_step(many, v, omega, H / 16, **p)
-    np.testing.assert_allclose(many.z, one.z, rtol=1e-12, atol=1e-17)
-
-    vr = p["r"] * omega - v
-    a0 = p["theta"] * p["sigma0"] * abs(vr) / stribeck(vr, p["mu_c"], p["mu_s"], p["v_s"], p["alpha"])
-    lam = a0 * (p["L"] / 12) / abs(p["r"] * omega)
-    b = a0 / math.expm1(lam)
-    A = np.diag(np.full(12, -(a0 + b))) + np.diag(np.full(11, b), -1)
-    augmented = np.zeros((13, 13))
-    augmented[:12, :12] = A * H
-    augmented[:12, 12] = vr * H
-    dense = (expm(augmented) @ np.append(z0, 1.0))[:12]
-    np.testing.assert_allclose(one.z, dense, rtol=1e-11, atol=1e-17)
+def test_exact_patch_reference_against_the_closed_form_from_rest():
+    for v, omega in [(20.0, 60.0), (25.0, 25.0 * 0.98 / 0.3)]:
+        exact = reference.ExactPatch([(0.002, v, omega)] * 10, DEFAULT)
+        for k in (0, 4, 9):
+            closed = distributed_lugre_response_from_rest(0.002 * (k + 1), v, omega, **DEFAULT)[1]
+            assert exact.force(k) == pytest.approx(closed, rel=1e-13)
 
 
 @pytest.mark.parametrize("p", [DEFAULT, STIFF], ids=["default", "stiff"])
-@pytest.mark.parametrize("H", [1e-8, 1e-4, 0.01])
-def test_step_mean_is_the_exact_impulse(p, H):
-    # a profile loaded under other inputs, then one held step: the step mean equals the mean of
-    # the force over 2000 exact sub-steps (midpoint rule on the sub-step means is exact per sub-step)
-    z0 = friction_after([(0.003, 20.0, 62.0)], p)[1]
-    v, omega, m = 18.0, 20.0, 2000
-    _, mean_one = distributed_lugre_step(z0, v, omega, H, **p)
-    state, means = z0, []
-    for _ in range(m):
-        state, mean = distributed_lugre_step(state, v, omega, H / m, **p)
-        means.append(mean)
-    assert np.mean(means) == pytest.approx(mean_one, rel=1e-10)
-    # and the mean lies between the forces at the start and at the end of the step (the force is
-    # monotone in time here)
-    start = distributed_lugre_friction(PatchState(z0.z, state.lam), v, omega, **p)[1]
-    end = distributed_lugre_friction(state, v, omega, **p)[1]
-    assert min(start, end) - 1e-12 <= mean_one <= max(start, end) + 1e-12
+@pytest.mark.parametrize("h", [1e-4, 1e-3, 1e-2])
+def test_from_rest_held_inputs_exact_at_every_N(p, h):
+    # F and F_mean equal the solution of the PDE (to rounding) at N = 1 as at N = 100: the
+    # material of held steps has one profile shape, which every integral is exact for
+    duration = 0.02 if h < 1e-3 else 0.05  # past the front passage L/(r*omega) <= 0.01 s but for 1 m/s
+    for slip, speed in [(0.02, 25.0), (-0.3, 10.0), (0.9, 40.0), (0.1, 1.0)]:
+        v, omega = speeds_from_slip(slip, speed, p["r"], True)
+        steps = [(h, v, omega)] * int(round(duration / h))
+        exact = reference.ExactPatch(steps, p)
+        for N in (1, 100):
+            rows, _ = run(steps, dict(p, N=N))
+            for k in sorted({0, 1, len(steps) // 3, len(steps) - 1}):
+                closed = distributed_lugre_response_from_rest(h * (k + 1), v, omega, **p)[1]
+                assert rows[k][0] == pytest.approx(closed, rel=1e-12, abs=1e-14)
+            for k in (1, len(steps) - 1):  # the reference's own quadrature and summation error: ~1e-13
+                assert rows[k][1] == pytest.approx(exact.mean_force(k), rel=1e-11, abs=1e-13)
+
+
+@pytest.mark.parametrize("h", [1e-3, 1e-2])
+def test_varying_inputs_exact_where_each_step_is_longer_than_the_resolution(h):
+    # at 1 ms and 10 ms every step's material is longer than L/N (2.5 mm): nothing is merged,
+    # so smooth and jumping inputs alike are solved exactly
+    for steps in (smooth_history(h, 0.3, 1), jump_history(h, 0.3, 2, h)):
+        rows, _ = run(steps, DEFAULT)
+        exact = reference.ExactPatch(steps, DEFAULT)
+        indices = np.linspace(0, len(steps) - 1, 12).astype(int)
+        assert pointwise_error(rows, exact, indices) < 1e-9
+        for k in indices[::4]:
+            assert rows[k][1] == pytest.approx(exact.mean_force(k), rel=1e-9, abs=1e-11)
+
+
+@pytest.mark.slow
+def test_varying_inputs_below_the_resolution_meet_the_targets():
+    # at 0.1 ms the material of a step (0.2..3 mm) is shorter than L/N at N = 100 and is merged:
+    # the targets are 1e-3 (smooth, pointwise) and 1e-3 of max |F| (inputs that jump every step)
+    h = 1e-4
+    smooth = smooth_history(h, 0.15, 3)
+    rows, _ = run(smooth, DEFAULT)
+    indices = np.linspace(0, len(smooth) - 1, 15).astype(int)
+    assert pointwise_error(rows, reference.ExactPatch(smooth, DEFAULT), indices) < 1e-3
+    jumps = jump_history(h, 0.1, 4, h)
+    rows, _ = run(jumps, DEFAULT)
+    exact = reference.ExactPatch(jumps, DEFAULT)
+    indices = np.linspace(0, len(jumps) - 1, 15).astype(int)
+    worst = max(abs(rows[k][0] - exact.force(k)) for k in indices)
+    assert worst < 1e-3 * max(abs(exact.force(k)) for k in indices)
+
+
+@pytest.mark.parametrize("p", [DEFAULT, STIFF], ids=["default", "stiff"])
+@pytest.mark.parametrize("H", [1e-6, 1e-4, 0.01, 1.0])
+def test_one_step_equals_many_and_the_mean_is_the_impulse(p, H):
+    # from a profile loaded under other inputs, one held step of H and m steps of H/m: the same
+    # state (exact in time) and the same impulse (the mean of the sub-step means)
+    _, loaded = run([(0.003, 20.0, 62.0), (0.002, 5.0, 20.0)], p)
+    v, omega, m = 18.0, 40.0, 64
+    one, _ = run([(H, v, omega)], p, loaded)
+    many, _ = run([(H / m, v, omega)] * m, dict(p, N=100000), loaded)  # no merging
+    assert many[-1][0] == pytest.approx(one[0][0], rel=1e-12, abs=1e-14)
+    assert np.mean([row[1] for row in many]) == pytest.approx(one[0][1], rel=1e-11, abs=1e-14)
+
+
+def test_standstill_locked_wheel_and_reversal():
+    _, moving = run([(0.004, 20.0, 60.0)], DEFAULT)
+    held, mu_mean = distributed_lugre_step(moving, 0.0, 0.0, 1.0, **DEFAULT)
+    assert held == moving  # standstill: nothing moves
+    assert mu_mean == distributed_lugre_friction(moving, 0.0, 0.0, **DEFAULT)[1]
+    # locked wheel sliding: nothing enters, every bristle relaxes to vr/a
+    rows, state = run([(10.0, 10.0, 0.0)], DEFAULT)
+    assert rows[0][0] == pytest.approx(reference.distributed_steady_state(10.0, 1e-300, DEFAULT), rel=1e-12)
+    assert len(state.length) == 1
+    # omega changing sign: the belt speed is |r*omega|, the leading edge stays at zeta = 0, so the
+    # steady state depends on |omega| only through c (the seed's formulation)
+    rows, _ = run([(0.01, 10.0, 40.0), (10.0, 10.0, -40.0)], DEFAULT)
+    assert rows[-1][0] == pytest.approx(reference.distributed_steady_state(10.0, -40.0, DEFAULT), rel=1e-12)
 
 
 def test_nearly_locked_wheel_is_finite():
     for omega in (1e-2, 1e-5, 1e-300):
-        mu, state = friction_after([(1e-3, 20.0, omega), (1.0, 20.0, omega)], STIFF)
-        assert np.all(np.isfinite(state.z))
-        assert mu == pytest.approx(reference.distributed_steady_state(20.0, omega, STIFF), rel=1e-9)
+        rows, state = run([(1e-3, 20.0, omega), (1.0, 20.0, omega)], STIFF)
+        assert all(math.isfinite(x) for values in state for x in values)
+        assert rows[-1][0] == pytest.approx(reference.distributed_steady_state(20.0, omega, STIFF), rel=1e-9)
 
 
-def test_unconditionally_stable_maximum_principle():
-    # stiff parameters, huge N and steps: the profile never leaves the envelope of the steady
-    # deflections |vr/a0| of the inputs applied (the step map is a max-norm contraction)
+def test_bounded_segments_and_maximum_principle():
+    # any step sizes from 1 us to 10 s: at most 2N + 3 segments, and the deflections never leave
+    # the envelope of the steady deflections g/(theta*sigma0) of the inputs applied
     rng = np.random.default_rng(3)
-    p = dict(STIFF, N=1000)
-    state = patch_at_rest(p["N"])
-    bound = 0.0
-    for h in rng.choice([1e-6, 1e-3, 0.1, 1.0, 10.0], 30):
-        v = rng.uniform(0.0, 40.0)
-        omega = (v + rng.uniform(-30.0, 30.0)) / p["r"]
-        vr = p["r"] * omega - v
-        bound = max(bound, stribeck(vr, p["mu_c"], p["mu_s"], p["v_s"], p["alpha"]) / (p["theta"] * p["sigma0"]))
-        state, mu_mean = distributed_lugre_step(state, v, omega, h, **p)
-        assert np.all(np.isfinite(state.z)) and math.isfinite(mu_mean)
-        assert np.max(np.abs(state.z)) <= bound * (1 + 1e-12)
-
-
-def test_standstill_and_locked_wheel():
-    moving = friction_after([(0.004, 20.0, 60.0)], DEFAULT)[1]
-    held, mu_mean = distributed_lugre_step(moving, 0.0, 0.0, 1.0, **DEFAULT)
-    assert held is moving
-    assert mu_mean == distributed_lugre_friction(moving, 0.0, 0.0, **DEFAULT)[1]
-    # locked wheel sliding: no transport, every node relaxes like a lumped bristle
-    mu, _ = friction_after([(10.0, 10.0, 0.0)], DEFAULT)
-    assert mu == pytest.approx(reference.distributed_steady_state(10.0, 1e-300, DEFAULT), rel=1e-12)
-
-
-def test_single_cell():
-    p = dict(DEFAULT, N=1)
-    mu, _ = friction_after([(10.0, 20.0, 60.0)], p)
-    assert mu == pytest.approx(distributed_lugre_steady_state(20.0, 60.0, **p), rel=1e-12)
+    for N in (1, 4, 50):
+        p = dict(STIFF, N=N)
+        state, bound = patch_at_rest(p["L"]), 0.0
+        for h in rng.choice([1e-6, 1e-5, 1e-3, 0.1, 1.0, 10.0], 300):
+            v = rng.uniform(0.0, 40.0)
+            omega = (v + rng.uniform(-30.0, 30.0)) / p["r"]
+            vr = p["r"] * omega - v
+            bound = max(bound, stribeck(vr, p["mu_c"], p["mu_s"], p["v_s"], p["alpha"]) / (p["theta"] * p["sigma0"]))
+            state, mu_mean = distributed_lugre_step(state, v, omega, h, **p)
+            assert len(state.length) <= segment_capacity(N) and math.isfinite(mu_mean)
+            assert max(map(abs, state.z_lead + state.z_trail)) <= bound * (1 + 1e-12)
+            assert patch_state_valid(patch_state_to_json(state), p)
 
 
 @pytest.mark.parametrize("h", [1e300, 1.7e308])
 def test_step_longer_than_overflow_reaches_steady_state(h):
-    """b*h and a0*h overflow: the Poisson weights vanish and the patch takes its steady profile."""
-    state, mu_mean = distributed_lugre_step(patch_at_rest(DEFAULT["N"]), 20.0, 50.0, h, **DEFAULT)
+    state, mu_mean = distributed_lugre_step(patch_at_rest(DEFAULT["L"]), 20.0, 50.0, h, **DEFAULT)
     steady = distributed_lugre_steady_state(20.0, 50.0, **DEFAULT)
     assert distributed_lugre_friction(state, 20.0, 50.0, **DEFAULT)[1] == pytest.approx(steady, rel=1e-12)
     assert mu_mean == pytest.approx(steady, rel=1e-12)
+
+
+def test_state_round_trip_and_validity():
+    _, state = run(smooth_history(1e-3, 0.05, 5), DEFAULT)
+    data = patch_state_to_json(state)
+    assert patch_state_from_json(data) == state and patch_state_valid(data, DEFAULT)
+    bad = [list(values) for values in data]
+    for field, value in [(2, -1e-3), (3, -1.0), (4, 0.9), (0, float("nan"))]:
+        broken = [list(values) for values in bad]
+        broken[field][1] = value
+        assert not patch_state_valid(broken, DEFAULT)
+    assert not patch_state_valid([values[:1] for values in data[:4]], DEFAULT)
+    assert not patch_state_valid([[0.0] * 300] * 4 + [[0.5] * 300], dict(DEFAULT, N=100))

@@ -678,6 +678,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
     double t = currentCommunicationPoint, h = communicationStepSize, time_scale, stop, outputs[N_OUTPUTS];
     char message[1024], text[2][32];
+    size_t used;
     BEGIN("fmi2DoStep", PHASE_STEP_COMPLETE);
     (void)noSetFMUStatePriorToCurrentPoint;
     if (!(h > 0.0 && isfinite(h))) {
@@ -711,12 +712,13 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     }
     instance->run.parameters_changed = 0;
     memcpy(outputs, &instance->run.values[N_INPUTS], sizeof(outputs));
-    memcpy(instance->backup, instance->state, instance->state_size * sizeof(double));
+    used = model_state_used(instance->run.values, instance->state);
+    memcpy(instance->backup, instance->state, used * sizeof(double));
     model_step(instance->run.values, instance->state, instance->work, t, h);
     if (!all_finite(&instance->run.values[N_INPUTS], N_OUTPUTS)) {  /* the last line of defence */
         non_finite_outputs(instance, message, sizeof(message));
         memcpy(&instance->run.values[N_INPUTS], outputs, sizeof(outputs));
-        memcpy(instance->state, instance->backup, instance->state_size * sizeof(double));
+        memcpy(instance->state, instance->backup, used * sizeof(double));
         log_message(instance, fmi2Discard, "step refused at t = %s with h = %s, state unchanged: %s",
                     format_number(t, text[0]), format_number(h, text[1]), message);
         instance->run.phase = PHASE_STEP_FAILED;

@@ -13,8 +13,11 @@ size_t model_state_size(const double *values) { return law_state_size(values); }
 
 size_t model_work_size(const double *values) { return law_work_size(values); }
 
+size_t model_state_used(const double *values, const double *state) { return law_state_used(values, state); }
+
 void model_initial_state(const double *values, double *state) {
-    memset(state, 0, law_state_size(values) * sizeof(double));  /* bristles at rest */
+    memset(state, 0, law_state_size(values) * sizeof(double));
+    law_initial_state(values, state);
 }
 
 int model_cross_check(const double *values, char *message, size_t size) {

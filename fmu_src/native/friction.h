@@ -7,6 +7,10 @@
 
 size_t law_state_size(const double *values);
 size_t law_work_size(const double *values);
+/* The doubles of the state in use (a prefix of it). */
+size_t law_state_used(const double *values, const double *state);
+/* The bristles at rest. */
+void law_initial_state(const double *values, double *state);
 
 /* Advance the state over h [s] with v, omega held; returns the mean of F/Fn over the step. */
 double law_step(const double *values, double *state, double *work, double h);

@@ -27,6 +27,9 @@ typedef struct {
 size_t model_state_size(const double *values);
 size_t model_work_size(const double *values);
 
+/* The doubles of the state in use, a prefix of it (the layer backs up only these before a step). */
+size_t model_state_used(const double *values, const double *state);
+
 /* The state at the start of the simulation. */
 void model_initial_state(const double *values, double *state);
 

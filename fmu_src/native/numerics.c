@@ -13,6 +13,13 @@ static const double PHI2_SERIES[18] = {
     -1.0 / 6227020800.0, 1.0 / 87178291200.0, -1.0 / 1307674368000.0,
     1.0 / 20922789888000.0, -1.0 / 355687428096000.0, 1.0 / 6402373705728000.0,
     -1.0 / 121645100408832000.0};
+/* (-1)^k/(k+3)!, k = 0..17 */
+static const double PHI3_SERIES[18] = {
+    1.0 / 6.0, -1.0 / 24.0, 1.0 / 120.0, -1.0 / 720.0, 1.0 / 5040.0, -1.0 / 40320.0,
+    1.0 / 362880.0, -1.0 / 3628800.0, 1.0 / 39916800.0, -1.0 / 479001600.0, 1.0 / 6227020800.0,
+    -1.0 / 87178291200.0, 1.0 / 1307674368000.0, -1.0 / 20922789888000.0,
+    1.0 / 355687428096000.0, -1.0 / 6402373705728000.0, 1.0 / 121645100408832000.0,
+    -1.0 / 2432902008176640000.0};
 
 double phi1(double x) {
     if (x == 0.0) return 1.0;
@@ -20,22 +27,105 @@ double phi1(double x) {
     return -expm1(-x) / x;
 }
 
+/* Horner sum of a phi-function's Taylor series at 0 <= x < 1, with the terms that reach 1e-17 */
+static double series(const double *coefficients, double x) {
+    double result = 0.0;
+    for (int k = x < 0.01 ? 6 : x < 0.1 ? 9 : 17; k >= 0; k--) result = result * x + coefficients[k];
+    return result;
+}
+
 double phi2(double x) {
-    if (x < 1.0) {
-        double result = 0.0;
-        for (int k = 17; k >= 0; k--) result = result * x + PHI2_SERIES[k];
-        return result;
-    }
+    if (x < 1.0) return series(PHI2_SERIES, x);
     return (1.0 - phi1(x)) / x;
 }
 
-void relaxation_integrals(double a, double h, double *end_weight, double *mean_weight) {
-    if (isinf(a * h)) {
-        *end_weight = *mean_weight = 1.0 / a;
+double phi3(double x) {
+    if (x < 1.0) return series(PHI3_SERIES, x);
+    return (0.5 - phi2(x)) / x;  /* cancellation at most a factor 4 (phi2(1) = 0.37) */
+}
+
+#define DD_TERMS 17
+
+/* 1/k!, k = 0..22 */
+static const double INVERSE_FACTORIALS[DD_TERMS + 6] = {
+    1.0, 1.0, 1.0 / 2.0, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0, 1.0 / 720.0, 1.0 / 5040.0,
+    1.0 / 40320.0, 1.0 / 362880.0, 1.0 / 3628800.0, 1.0 / 39916800.0, 1.0 / 479001600.0,
+    1.0 / 6227020800.0, 1.0 / 87178291200.0, 1.0 / 1307674368000.0, 1.0 / 20922789888000.0,
+    1.0 / 355687428096000.0, 1.0 / 6402373705728000.0, 1.0 / 121645100408832000.0,
+    1.0 / 2432902008176640000.0, 1.0 / 51090942171709440000.0, 1.0 / 1124000727777607680000.0};
+
+/* terms of the midpoint Taylor series whose first omitted one is below 1e-17 (margin 8) */
+static int taylor_terms(double half_spread) {
+    double bound = 8.0;
+    int k = 0;
+    while (bound >= 1e-17 && k < DD_TERMS) {
+        k++;
+        bound *= half_spread / k;
+    }
+    return k > 1 ? k : 1;
+}
+
+/* points[0..count) sorted ascending */
+static double sorted_divided_difference(const double *points, int count) {
+    double low = points[0], high = points[count - 1], middle, h[DD_TERMS], sum = 0.0;
+    int terms;
+    if (count == 1) return exp(low);
+    if (high - low > 1.0)
+        return (sorted_divided_difference(points + 1, count - 1)
+                - sorted_divided_difference(points, count - 1)) / (high - low);
+    middle = 0.5 * (low + high);
+    terms = taylor_terms(0.5 * (high - low));
+    h[0] = 1.0;
+    for (int k = 1; k < terms; k++) h[k] = 0.0;
+    for (int i = 0; i < count; i++)
+        for (int k = 1; k < terms; k++) h[k] += (points[i] - middle) * h[k - 1];
+    for (int k = 0; k < terms; k++) sum += h[k] * INVERSE_FACTORIALS[count - 1 + k];
+    return exp(middle) * sum;
+}
+
+double exp_divided_difference(const double *points, int count) {
+    double sorted[4];
+    for (int i = 0; i < count; i++) {  /* insertion sort */
+        int j = i;
+        while (j > 0 && sorted[j - 1] > points[i]) {
+            sorted[j] = sorted[j - 1];
+            j--;
+        }
+        sorted[j] = points[i];
+    }
+    return sorted_divided_difference(sorted, count);
+}
+
+void simplex_integrals(double x, double q, double *triangle, double *tetrahedron) {
+    double p = -x, h = 1.0, power = 1.0, term;
+    if (x > 1.0 || q > 1.0) {
+        double points[4] = {0.0, 0.0, -x, -q};
+        *triangle = exp_divided_difference(points + 1, 3);
+        *tetrahedron = exp_divided_difference(points, 4);
         return;
     }
-    *end_weight = h * phi1(a * h);
-    *mean_weight = h * phi2(a * h);
+    q = -q;
+    *triangle = 0.5;
+    *tetrahedron = 1.0 / 6.0;
+    for (int k = 1; k < DD_TERMS + 2; k++) {
+        power *= q;
+        h = p * h + power;
+        term = h * INVERSE_FACTORIALS[k + 2];
+        *triangle += term;
+        *tetrahedron += h * INVERSE_FACTORIALS[k + 3];
+        if (fabs(term) < 1e-17 * *triangle) break;
+    }
+}
+
+void relaxation_integrals(double a, double h, double weights[3]) {
+    if (isinf(a * h)) {
+        weights[0] = weights[1] = 1.0 / a;
+        weights[2] = 0.5 / a;
+        return;
+    }
+    weights[0] = h * phi1(a * h);
+    weights[1] = h * phi2(a * h);
+    weights[2] = h * phi3(a * h);
 }
 
 double exponential_cell_weight(double x) {
@@ -59,42 +149,4 @@ double stribeck(double vr, double mu_c, double mu_s, double v_s, double alpha) {
 double bristle_decay_rate(double vr, double sigma0, double mu_c, double mu_s, double v_s,
                           double alpha, double theta) {
     return theta * sigma0 * fabs(vr) / stribeck(vr, mu_c, mu_s, v_s, alpha);
-}
-
-/* ln(n!) - ((n + 1/2)*ln(n) - n + ln(sqrt(2*pi))) for n = 1..15 */
-static const double STIRLING_ERRORS[16] = {
-    0.0, 0.08106146679532726, 0.0413406959554093, 0.02767792568499834, 0.020790672103765093,
-    0.016644691189821193, 0.013876128823070748, 0.01189670994589177, 0.010411265261972096,
-    0.009255462182712733, 0.00833056343336287, 0.007573675487951841, 0.00694284010720953,
-    0.006408994188004207, 0.0059513701127588475, 0.005554733551962801};
-
-/* the table up to 15, then five terms of the asymptotic series (below 1e-16 of the sum after) */
-static double stirling_error(double n) {
-    const double s0 = 1.0 / 12.0, s1 = 1.0 / 360.0, s2 = 1.0 / 1260.0, s3 = 1.0 / 1680.0, s4 = 1.0 / 1188.0;
-    double nn = n * n;
-    if (n <= 15.0) return STIRLING_ERRORS[(int)n];
-    return (s0 - (s1 - (s2 - (s3 - s4 / nn) / nn) / nn) / nn) / n;
-}
-
-/* k*ln(k/x) + x - k, without cancellation near k = x (Loader's bd0) */
-static double deviance(double k, double x) {
-    if (fabs(k - x) < 0.1 * (k + x)) {
-        double v = (k - x) / (k + x), s = (k - x) * v, term = 2.0 * k * v;
-        for (int j = 1; j < 16; j++) {  /* |v| < 0.1: terms fall by 100 per iteration */
-            double following;
-            term = term * v * v;
-            following = s + term / (2 * j + 1);
-            if (following == s) break;
-            s = following;
-        }
-        return s;
-    }
-    return k * (k < 0.5 * x ? log(k / x) : log1p((k - x) / x)) + (x - k);  /* ln(k/x), accurately */
-}
-
-double poisson_pmf(double k, double x) {
-    if (isinf(x)) return 0.0;
-    if (k == 0.0) return exp(-x);
-    if (x < k * DBL_MIN) return k == 1.0 ? x : 0.0;  /* x^k/k! underflows, but x*exp(-x) = x for x < DBL_MIN */
-    return exp(-stirling_error(k) - deviance(k, x)) / sqrt(6.283185307179586 * k)  /* 2*pi*k */;
 }

@@ -6,8 +6,8 @@
 double phi1(double x);
 /* (x - 1 + exp(-x))/x^2 for x >= 0, phi2(0) = 1/2. */
 double phi2(double x);
-/* h*phi1(a*h) and h*phi2(a*h) [s] for a >= 0; 1/a both where a*h overflows. */
-void relaxation_integrals(double a, double h, double *end_weight, double *mean_weight);
+/* h*phi1(a*h), h*phi2(a*h), h*phi3(a*h) [s] for a >= 0; 1/a, 1/a, 1/(2a) where a*h overflows. */
+void relaxation_integrals(double a, double h, double weights[3]);
 /* phi2(x)/phi1(x): the cell rule that is exact for profiles A + B*exp(-x*s). */
 double exponential_cell_weight(double x);
 /* vr = r*omega - v [m/s] */
@@ -19,8 +19,11 @@ double stribeck(double vr, double mu_c, double mu_s, double v_s, double alpha);
 /* theta*sigma0*|vr|/g(vr) [1/s] */
 double bristle_decay_rate(double vr, double sigma0, double mu_c, double mu_s, double v_s,
                           double alpha, double theta);
-/* x^k*exp(-x)/k! for integers k >= 0 and x > 0 (Loader's saddle-point form): a few ulp near the
- * mode, about |k - x| ulp in the tails. */
-double poisson_pmf(double k, double x);
+/* (1/2 - phi2(x))/x for x >= 0, phi3(0) = 1/6. */
+double phi3(double x);
+/* The divided difference exp[x_0..x_(count-1)] of exp at finite points, count <= 4 (repeats allowed). */
+double exp_divided_difference(const double *points, int count);
+/* exp[0, -x, -q] and exp[0, 0, -x, -q] for x, q >= 0 (integrals of exp over a triangle and a tetrahedron). */
+void simplex_integrals(double x, double q, double *triangle, double *tetrahedron);
 
 #endif

@@ -245,14 +245,13 @@ LUGRE_DISTRIBUTED = friction_model(
     "LuGreDistributed", "Distributed LuGre tire friction model over the contact patch",
     (SIGMA0,) + STRIBECK_PARAMETERS + (
         _parameter("L", "m", "Contact patch length", 0.25, 1e-3, 10.0),
-        Variable("N", "parameter", "1", "Number of cells over the patch", 100, min=1, max=10000,
-                 type="Integer", tunable=False),
+        Variable("N", "parameter", "1", "Resolution: the material of steps shorter than L/N is merged up to L/N",
+                 100, min=1, max=100000, type="Integer", tunable=False),
         R),
     distributed_lugre_step, distributed_lugre_friction,
-    # at rest z = 0 and dz/dt = vr at every node, but the patch mean's cell rule also counts the
-    # leading edge, held at z = 0 (dz/dt = 0): F = Fn*(sigma1*(1 - 1/(2N)) + sigma2)*vr
-    initial_force_dependencies=("v", "omega", "Fn", "sigma1", "sigma2", "r", "N"),
-    initial_state=lambda parameters: patch_at_rest(int(parameters["N"])),
+    # at rest z = 0 and dz/dt = vr: F = Fn*(sigma1 + sigma2)*vr
+    initial_force_dependencies=("v", "omega", "Fn", "sigma1", "sigma2", "r"),
+    initial_state=lambda parameters: patch_at_rest(parameters["L"]),
     state_to_json=patch_state_to_json, state_from_json=patch_state_from_json,
     state_is_valid=patch_state_valid)
 

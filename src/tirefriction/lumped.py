@@ -29,7 +29,7 @@ def lumped_lugre_step(z: float, v: float, omega: float, h: float, *, sigma0: flo
     vr = relative_velocity(v, omega, r)
     a = lumped_decay_rate(v, omega, sigma0=sigma0, mu_c=mu_c, mu_s=mu_s, v_s=v_s,
                           alpha=alpha, theta=theta, kappa=kappa, r=r)
-    end_weight, mean_weight = relaxation_integrals(a, h)
+    end_weight, mean_weight, _ = relaxation_integrals(a, h)
     z_end = z * math.exp(-a * h) + vr * end_weight
     z_mean = z * phi1(a * h) + vr * mean_weight
     # F/Fn is affine in z for held inputs, so its step mean is its value at the mean of z

@@ -1,18 +1,29 @@
 """Accurate elementary functions for exact steps of linear ODEs with held inputs.
 
-phi1(x) = (1 - exp(-x)) / x and phi2(x) = (x - 1 + exp(-x)) / x**2 are the
-exponential-integrator functions: for dz/dt = b - a*z held over a step h,
+phi1(x) = (1 - exp(-x)) / x, phi2(x) = (x - 1 + exp(-x)) / x**2 and phi3(x) = (1/2 - phi2(x)) / x
+are the exponential-integrator functions: for dz/dt = b - a*z held over a step h,
 z(h) = z0*exp(-a*h) + b*h*phi1(a*h) and the mean of z over the step is
-z0*phi1(a*h) + b*h*phi2(a*h).  Both are computed without cancellation, to a few ulp, as is the
-Poisson probability of the distributed patch's exact step.
+z0*phi1(a*h) + b*h*phi2(a*h).  The divided differences of exp generalize them (phi_k(x) is the
+one at 0 (k times) and -x); they are the integrals of exponentials over simplices that the
+distributed patch's step means reduce to.  All are computed without cancellation, to a few ulp.
 """
 import math
-import sys
-
-import numpy as np
 
 # Taylor coefficients (-1)**k / (k+2)! of phi2; 18 terms: truncation < 1e-17 for x < 1
 _PHI2_SERIES = tuple((-1) ** k / math.factorial(k + 2) for k in range(18))
+_PHI3_SERIES = tuple((-1) ** k / math.factorial(k + 3) for k in range(18))
+_DD_TERMS = 17
+_INVERSE_FACTORIALS = tuple(1.0 / math.factorial(k) for k in range(_DD_TERMS + 6))
+
+
+def _taylor_terms(half_spread: float) -> int:
+    """Terms of the midpoint Taylor series of a divided difference of exp: h_k/(n + k)! <=
+    (half spread)^k/(n!*k!), and the first omitted term is below 1e-17 (with a margin of 8)."""
+    bound, k = 8.0, 0
+    while bound >= 1e-17 and k < _DD_TERMS:
+        k += 1
+        bound *= half_spread / k
+    return max(k, 1)
 
 
 def phi1(x: float) -> float:
@@ -24,22 +35,91 @@ def phi1(x: float) -> float:
     return -math.expm1(-x) / x
 
 
+def _series(coefficients: tuple, x: float) -> float:
+    """Horner sum of a phi-function's Taylor series at 0 <= x < 1, with the terms that reach 1e-17."""
+    result = 0.0
+    for coefficient in reversed(coefficients[:_series_terms(x)]):
+        result = result * x + coefficient
+    return result
+
+
+def _series_terms(x: float) -> int:
+    """Terms of sum_k (-x)^k/(k + 2)! whose first omitted one is below 1e-17 (x < 1)."""
+    return 7 if x < 0.01 else 10 if x < 0.1 else 18
+
+
 def phi2(x: float) -> float:
     """(x - 1 + exp(-x)) / x**2 for x >= 0, with phi2(0) = 1/2."""
     if x < 1.0:
-        result = 0.0
-        for coefficient in reversed(_PHI2_SERIES):
-            result = result * x + coefficient
-        return result
+        return _series(_PHI2_SERIES, x)
     return (1.0 - phi1(x)) / x  # no cancellation: phi1(x) <= 0.64 here
 
 
-def relaxation_integrals(a: float, h: float) -> tuple[float, float]:
-    """(h*phi1(a*h), h*phi2(a*h)) [s] for a >= 0: the weights of b in the end value and the mean of
-    dz/dt = b - a*z over a step h; (1/a, 1/a) in the limit a*h -> infinity, where a*h overflows."""
+def phi3(x: float) -> float:
+    """(1/2 - phi2(x)) / x = (x**2/2 - x + 1 - exp(-x)) / x**3 for x >= 0, with phi3(0) = 1/6."""
+    if x < 1.0:
+        return _series(_PHI3_SERIES, x)
+    return (0.5 - phi2(x)) / x  # cancellation at most a factor 4 (phi2(1) = 0.37)
+
+
+def exp_divided_difference(points: tuple) -> float:
+    """The divided difference exp[x_0, ..., x_n] of exp at finite points (n <= 3, repeats allowed):
+    the integral of exp(s_1*x_1 + ... + s_n*x_n) * exp(s_0*x_0) over the simplex s_i >= 0, sum = 1
+    (Hermite-Genocchi), e.g. exp[0, -x] = phi1(x), exp[0, 0, -x] = phi2(x).
+
+    Points within 1 of each other: the Taylor series at their midpoint, e^m * sum_k h_k(x - m)/(n + k)!
+    with h_k the complete homogeneous symmetric polynomials (|x_i - m| <= 1/2: 17 terms reach
+    1e-19); else the recursion (f[x_1..x_n] - f[x_0..x_n-1]) / (x_n - x_0) on the sorted points,
+    which loses at most a factor 3 per level where x_n - x_0 >= 1 (McCurdy, Ng & Parlett 1984).
+    """
+    xs = sorted(points)
+    low, high = xs[0], xs[-1]
+    n = len(xs) - 1
+    if n == 0:
+        return math.exp(low)
+    if high - low > 1.0:
+        return (exp_divided_difference(xs[1:]) - exp_divided_difference(xs[:-1])) / (high - low)
+    middle = 0.5 * (low + high)
+    offsets = [x - middle for x in xs]
+    terms = _taylor_terms(0.5 * (high - low))
+    h = [1.0] + [0.0] * (terms - 1)
+    for d in offsets:
+        for k in range(1, terms):
+            h[k] += d * h[k - 1]
+    return math.exp(middle) * sum(hk * _INVERSE_FACTORIALS[n + k] for k, hk in enumerate(h))
+
+
+def simplex_integrals(x: float, q: float) -> tuple[float, float]:
+    """(exp[0, -x, -q], exp[0, 0, -x, -q]) for x, q >= 0: the integrals of exp(-x*s - q*t) over
+    the triangle s, t >= 0, s + t <= 1 and over the tetrahedron with one more coordinate of rate 0.
+
+    For x, q <= 1 the Taylor series at 0, sum_k h_k(-x, -q)/(k + 2)! and /(k + 3)!, with
+    h_k(p, q) = p*h_(k-1) + q^k (one loop for both, terms until they are below 1e-17 of the sum);
+    else exp_divided_difference.
+    """
+    if x > 1.0 or q > 1.0:
+        return exp_divided_difference((0.0, -x, -q)), exp_divided_difference((0.0, 0.0, -x, -q))
+    p, q = -x, -q
+    h = power = 1.0
+    triangle, tetrahedron = 0.5, 1.0 / 6.0
+    for k in range(1, _DD_TERMS + 2):
+        power *= q
+        h = p * h + power
+        term = h * _INVERSE_FACTORIALS[k + 2]
+        triangle += term
+        tetrahedron += h * _INVERSE_FACTORIALS[k + 3]
+        if abs(term) < 1e-17 * triangle:
+            break
+    return triangle, tetrahedron
+
+
+def relaxation_integrals(a: float, h: float) -> tuple[float, float, float]:
+    """(h*phi1(a*h), h*phi2(a*h), h*phi3(a*h)) [s] for a >= 0: the weights of b in the end value
+    and the mean of dz/dt = b - a*z over a step h, and of the mean of that mean; (1/a, 1/a, 1/(2a))
+    in the limit a*h -> infinity, where a*h overflows."""
     if math.isinf(a * h):
-        return 1.0 / a, 1.0 / a
-    return h * phi1(a * h), h * phi2(a * h)
+        return 1.0 / a, 1.0 / a, 0.5 / a
+    return h * phi1(a * h), h * phi2(a * h), h * phi3(a * h)
 
 
 def exponential_cell_weight(x: float) -> float:
@@ -51,63 +131,3 @@ def exponential_cell_weight(x: float) -> float:
     if math.isinf(x):
         return 1.0
     return phi2(x) / phi1(x)
-
-
-# Stirling-formula error ln(n!) - ((n + 1/2)*ln(n) - n + ln(sqrt(2*pi))) for n = 1..15 (40-digit mpmath)
-_STIRLING_ERRORS = (0.08106146679532726, 0.0413406959554093, 0.02767792568499834, 0.020790672103765093,
-                    0.016644691189821193, 0.013876128823070748, 0.01189670994589177, 0.010411265261972096,
-                    0.009255462182712733, 0.00833056343336287, 0.007573675487951841, 0.00694284010720953,
-                    0.006408994188004207, 0.0059513701127588475, 0.005554733551962801)
-_STIRLING_SERIES = (1.0 / 12.0, 1.0 / 360.0, 1.0 / 1260.0, 1.0 / 1680.0, 1.0 / 1188.0)
-
-
-def _stirling_error(n: np.ndarray) -> np.ndarray:
-    """ln(n!) - ((n + 1/2)*ln(n) - n + ln(sqrt(2*pi))) for integers n >= 0: the table up to 15, then
-    five terms of the asymptotic series (the next one is below 1e-16 of the sum from n = 16 on)."""
-    s0, s1, s2, s3, s4 = _STIRLING_SERIES
-    large = np.maximum(n, 16.0)
-    nn = large * large
-    series = (s0 - (s1 - (s2 - (s3 - s4 / nn) / nn) / nn) / nn) / large
-    return np.where(n <= 15, np.array((0.0,) + _STIRLING_ERRORS)[np.minimum(n, 15).astype(int)], series)
-
-
-def _deviance_near(k: float, x: float) -> float:
-    """k*ln(k/x) + x - k for |k - x| < 0.1*(k + x), as the series of Loader's bd0 in
-    v = (k - x)/(k + x): (k - x)*v + 2*k*sum_j v**(2j+1)/(2j+1), no cancellation."""
-    v = (k - x) / (k + x)
-    s = (k - x) * v
-    term = 2.0 * k * v
-    for j in range(1, 16):  # |v| < 0.1: the terms fall by 100 per iteration, below rounding after 9
-        term = term * v * v
-        following = s + term / (2 * j + 1)
-        if following == s:
-            break
-        s = following
-    return s
-
-
-def _deviance(k: np.ndarray, x: float) -> np.ndarray:
-    """k*ln(k/x) + x - k for k >= 1, without cancellation near k = x (Loader's bd0)."""
-    with np.errstate(divide="ignore"):  # log of 0 where k/x underflows: a zero probability
-        logarithm = np.where(k < 0.5 * x, np.log(k / x), np.log1p((k - x) / x))  # ln(k/x), accurately
-    result = k * logarithm + (x - k)
-    near = np.flatnonzero(np.abs(k - x) < 0.1 * (k + x))
-    result[near] = [_deviance_near(float(k[i]), x) for i in near]
-    return result
-
-
-def poisson_pmf(k: np.ndarray, x: float) -> np.ndarray:
-    """x**k*exp(-x)/k! for integers k >= 0 and x > 0 (Loader 2000, "Fast and accurate computation
-    of binomial probabilities"): relative error a few ulp near the mode, about |k - x| ulp in the
-    tails; the direct exp(k*ln(x) - x - ln(k!)) loses |k*ln(x)| ulp, about 1e-11 at k = 1e4."""
-    k = np.asarray(k, dtype=float)
-    result = np.zeros(k.shape)
-    if math.isinf(x):
-        return result
-    result[k == 0] = math.exp(-x)
-    if x < sys.float_info.min:  # x^k/k! underflows for k >= 2, but x*exp(-x) = x
-        result[k == 1] = x
-    positive = (k > 0) & (x >= k * sys.float_info.min)
-    kp = k[positive]
-    result[positive] = np.exp(-_stirling_error(kp) - _deviance(kp, x)) / np.sqrt(2.0 * np.pi * kp)
-    return result

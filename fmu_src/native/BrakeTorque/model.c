@@ -9,6 +9,8 @@ size_t model_state_size(const double *values) { (void)values; return 0; }
 
 size_t model_work_size(const double *values) { (void)values; return 0; }
 
+size_t model_state_used(const double *values, const double *state) { (void)values, (void)state; return 0; }
+
 void model_initial_state(const double *values, double *state) { (void)values, (void)state; }
 
 void model_outputs(double *values, const double *state, double *work, double t) {

@@ -28,6 +28,10 @@ size_t law_state_size(const double *values) { (void)values; return 1; }
 
 size_t law_work_size(const double *values) { (void)values; return 0; }
 
+size_t law_state_used(const double *values, const double *state) { (void)values, (void)state; return 1; }
+
+void law_initial_state(const double *values, double *state) { (void)values, (void)state; }  /* z = 0 */
+
 /* 1 - D(1), where D(tau) = w(tau*h)/w0 and y = k*h*|w0|^(beta-1) */
 static double decay_deficit(double y, double beta) {
     double c;

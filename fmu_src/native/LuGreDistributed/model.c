@@ -1,138 +1,232 @@
-/* Distributed LuGre friction over the contact patch (tirefriction.distributed), normalized by Fn.
- * Method of lines, exponentially fitted upwind, nodes zeta_j = j*L/N:
- *   dz_j/dt = vr - a0*z_j - b*(z_j - z_{j-1}),  z_0 = 0,  b = a0/(exp(lam) - 1),  lam = a0*L/(N*c)
- * with c = |r*omega| and a0 = theta*sigma0*|vr|/g(vr).  For held inputs the matrix is lower
- * bidiagonal Toeplitz: exp(A*t) is a convolution with Poisson weights, so the step is exact in
- * time.  State: z_1..z_N and lam of the step that produced them (it selects the cell rule of
- * the patch mean).  Work: 5*N doubles. */
+/* Distributed LuGre friction over the contact patch (tirefriction.distributed), normalized by Fn:
+ *   dz/dt + c*dz/dzeta = vr - a*z,  z(0, t) = 0,  c = |r*omega|,  a = theta*sigma0*|vr|/g(vr)
+ *   F/Fn = sigma0*Z + sigma1*(vr - a*Z - c*z(L)/L) + sigma2*vr,  Z = patch mean of z
+ * Bristles carried with the belt: segments of material, each what entered in one held step, with
+ * the profile z(y) = z_lead + slope*y*phi1(kappa*y), kappa = a/c of that step; every bristle is
+ * advanced exactly, and the patch integrals, z(L) and the step means are closed forms on that shape.
+ * State: the segment count, then per segment (z_lead, z_trail, length, exponent, weight) from the
+ * leading edge; at most 2*N + 3 segments (material shorter than L/N is merged). */
 #include <math.h>
-#include <stddef.h>
+#include <string.h>
 
 #include "config.h"
 #include "friction.h"
+#include "model.h"
 #include "numerics.h"
 
 #define P(name) values[VR_##name]
-#define CELLS(values) ((size_t)(values)[VR_N])
+#define CAPACITY(values) (2 * (size_t)(values)[VR_N] + 3)
+#define COUNT(state) ((size_t)(state)[0])
 
-typedef struct { double vr, a0, b, lam; } PatchRates;
+enum { Z_LEAD, Z_TRAIL, LENGTH, EXPONENT, WEIGHT, FIELDS };
 
-size_t law_state_size(const double *values) { return CELLS(values) + 1; }
+typedef struct { double vr, a, c, exponent; } Rates;
 
-size_t law_work_size(const double *values) { return 5 * CELLS(values); }
+/* one segment more than the capacity: a step adds one before it merges */
+size_t law_state_size(const double *values) { return 1 + FIELDS * (CAPACITY(values) + 1); }
 
-static PatchRates patch_rates(const double *values) {
-    PatchRates rates;
-    double c = fabs(P(r) * P(omega)), cell = P(L) / P(N);
+size_t law_work_size(const double *values) { (void)values; return 0; }
+
+size_t law_state_used(const double *values, const double *state) {
+    (void)values;
+    return 1 + FIELDS * COUNT(state);
+}
+
+static double *segment(double *state, size_t j) { return state + 1 + FIELDS * j; }
+static const double *segment_of(const double *state, size_t j) { return state + 1 + FIELDS * j; }
+
+static double segment_weight(double exponent, double length) { return exponential_cell_weight(exponent * length); }
+
+void law_initial_state(const double *values, double *state) {
+    double *s = segment(state, 0);
+    state[0] = 1.0;  /* bristles at rest: one segment over the patch, z = 0 */
+    s[Z_LEAD] = s[Z_TRAIL] = s[EXPONENT] = 0.0;
+    s[LENGTH] = P(L);
+    s[WEIGHT] = 0.5;
+}
+
+/* A restored state: 1..2N+3 segments, finite values, positive lengths, exponents >= 0 and the
+ * cell weights of their shapes. */
+int model_state_valid(const double *values, const double *state) {
+    size_t count;
+    if (!all_finite(state, 1) || !(state[0] >= 1.0 && state[0] <= (double)CAPACITY(values))
+        || state[0] != floor(state[0]))
+        return 0;
+    count = COUNT(state);
+    if (!all_finite(state, 1 + FIELDS * count)) return 0;
+    for (size_t j = 0; j < count; j++) {
+        const double *s = segment_of(state, j);
+        if (!(s[LENGTH] > 0.0) || !(s[EXPONENT] >= 0.0)
+            || !(fabs(s[WEIGHT] - segment_weight(s[EXPONENT], s[LENGTH])) <= 1e-12 * s[WEIGHT]))
+            return 0;
+    }
+    return 1;
+}
+
+static Rates rates_of(const double *values) {
+    Rates rates;
     rates.vr = relative_velocity(P(v), P(omega), P(r));
-    rates.a0 = bristle_decay_rate(rates.vr, P(sigma0), P(mu_c), P(mu_s), P(v_s), P(alpha), P(theta));
-    if (rates.a0 == 0.0) {
-        rates.b = c / cell;
-        rates.lam = 0.0;
-        return rates;
-    }
-    rates.lam = c > 0.0 ? rates.a0 / c * cell : INFINITY;  /* a0/c first: both may be subnormal */
-    if (rates.lam == 0.0) {  /* lam underflowed: b takes its limit, the plain upwind c/cell */
-        rates.b = c / cell;
-        return rates;
-    }
-    /* b = a0/(exp(lam) - 1), written so that it underflows to 0 instead of overflowing */
-    rates.b = rates.a0 * exp(-rates.lam) / -expm1(-rates.lam);
+    rates.a = bristle_decay_rate(rates.vr, P(sigma0), P(mu_c), P(mu_s), P(v_s), P(alpha), P(theta));
+    rates.c = fabs(P(r) * P(omega));
+    rates.exponent = rates.c > 0.0 ? rates.a / rates.c : 0.0;
+    if (!isfinite(rates.exponent)) rates.c = rates.exponent = 0.0;  /* c subnormal: the belt stands */
     return rates;
 }
 
-/* A restored state: finite deflections and a cell shape lam >= 0 (infinite for a locked wheel). */
-int model_state_valid(const double *values, const double *state) {
-    return all_finite(state, CELLS(values)) && state[CELLS(values)] >= 0.0;
+/* dz/dy at the leading end of a segment */
+static double slope_of(const double *s) {
+    return (s[Z_TRAIL] - s[Z_LEAD]) / (s[LENGTH] * phi1(s[EXPONENT] * s[LENGTH]));
 }
 
-/* Mean over the patch, exact for z = A + B*exp(-lam*zeta/cell) in each cell. */
-static double patch_mean(const double *z, size_t n, double lam) {
-    double sum = 0.0;
-    for (size_t j = 0; j + 1 < n; j++) sum += z[j];
-    return (sum + exponential_cell_weight(lam) * z[n - 1]) / (double)n;
+static double piece_integral(double z_lead, double slope, double exponent, double y) {
+    return z_lead * y + slope * y * y * phi2(exponent * y);
 }
 
-/* P(k+1, x) for k = 0..n-1, the regularized lower incomplete gamma function at integer orders:
- * the Poisson tail sum_{j > k} x^j*exp(-x)/j!.  Where it is below 1/2 it is summed from above
- * (no cancellation), else it is 1 - the Poisson sum up to k. */
-static void poisson_tails(double x, size_t n, double *tail) {
-    double below = 0.0, above = 0.0;
-    size_t top;
-    int needs_upper = 0;
-    for (size_t k = 0; k < n; k++) {
-        below += poisson_pmf((double)k, x);
-        tail[k] = 1.0 - below;
-        needs_upper |= below > 0.5;
+static double segment_integral(const double *s) {
+    return s[LENGTH] * (s[Z_LEAD] + (s[Z_TRAIL] - s[Z_LEAD]) * s[WEIGHT]);
+}
+
+/* The index of the segment that holds zeta = L (the last one if they fall short of it), and the
+ * position of its leading end. */
+static size_t exit_segment(const double *state, double L, double *start) {
+    size_t count = COUNT(state), j = 0;
+    double end = segment_of(state, 0)[LENGTH];
+    *start = 0.0;
+    while (j + 1 < count && end < L) {
+        j++;
+        *start = end;
+        end += segment_of(state, j)[LENGTH];
     }
-    if (!needs_upper) return;
-    /* terms beyond top are below 1e-17 of the sum: x < n here, and for j > x they fall
-     * faster than geometrically */
-    top = n + 60 + (size_t)(10.0 * sqrt(x + 1.0) + x);
-    for (size_t j = top; j > 0; j--) {
-        above += poisson_pmf((double)j, x);  /* above = sum over i >= j */
-        if (j - 1 < n && tail[j - 1] < 0.5) tail[j - 1] = above;
+    return j;
+}
+
+/* A piece [0, Y] of leaving material (tirefriction.distributed._leaving_piece): adds c times its
+ * integral of z over its time in the patch to *mean and its outflow integral to *flux. */
+static void leaving_piece(double z1, double slope1, double exponent, double Y, double s1, double lam,
+                          double *mean, double *flux) {
+    double rest = s1 - Y, e = exp(-lam * rest), before = rest * phi1(lam * rest);
+    double x = exponent * Y, q = lam * Y, triangle, tetrahedron, flat, shaped;
+    simplex_integrals(x, q, &triangle, &tetrahedron);
+    flat = Y * before + e * Y * Y * phi2(q);
+    shaped = Y * Y * phi2(x) * before + e * Y * Y * Y * tetrahedron;
+    *mean += z1 * flat + slope1 * shaped;
+    *flux += z1 * e * Y * phi1(q) + slope1 * e * Y * Y * triangle;
+}
+
+/* The means over the step of the patch integral of z and of the outflow c*z(L, t)
+ * (tirefriction.distributed._step_means). */
+static void step_means(const double *state, Rates rates, double h, double L, double *mean, double *flux) {
+    double travel = rates.c * h, stay_end = L - travel, staying = 0.0, leaving_mean = 0.0, leaving_flux = 0.0;
+    double start, weights[3];
+    size_t last = exit_segment(state, L, &start);
+    start = 0.0;
+    for (size_t j = 0; j <= last; j++) {
+        const double *s = segment_of(state, j);
+        double end = j == last ? L - start : s[LENGTH], slope, y_stay;
+        if (j < last && start + s[LENGTH] <= stay_end) {
+            staying += segment_integral(s);
+        } else {
+            slope = slope_of(s);
+            y_stay = fmin(fmax(stay_end - start, 0.0), end);
+            staying += piece_integral(s[Z_LEAD], slope, s[EXPONENT], y_stay);
+            if (end > y_stay) {
+                double z1 = s[Z_LEAD] + slope * y_stay * phi1(s[EXPONENT] * y_stay);
+                double slope1 = slope * exp(-s[EXPONENT] * y_stay), piece_mean = 0.0;
+                leaving_piece(z1, slope1, s[EXPONENT], end - y_stay, L - start - y_stay, rates.exponent,
+                              &piece_mean, &leaving_flux);
+                leaving_mean += piece_mean / rates.c;
+            }
+        }
+        start += s[LENGTH];
+    }
+    relaxation_integrals(rates.a, h, weights);
+    *mean = phi1(rates.a * h) * staying + leaving_mean / h + rates.vr * fmax(stay_end, 0.0) * weights[1];
+    *flux = leaving_flux / h;
+    if (travel > 0.0) {  /* bristles that leave and enter; outflow of entered ones for h > L/c */
+        double T = fmin(h, L / rates.c), share = T / h, entered = fmin(travel, L);
+        relaxation_integrals(rates.a, T, weights);
+        *mean += entered * rates.vr * (2.0 * share * weights[2] + (1.0 - share) * weights[1]);
+        *flux += entered * rates.vr * weights[1] / h + (1.0 - share) * rates.vr * L * phi1(rates.exponent * L);
     }
 }
 
-/* out_j = z_ss_j + sum_{i <= j} weights_i*deviation_{j-i} */
-static void convolve_deviation(const double *weights, const double *deviation, const double *z_ss,
-                               size_t n, double *out) {
-    size_t used = n;
-    while (used > 1 && weights[used - 1] == 0.0) used--;  /* weights that underflowed */
-    for (size_t j = 0; j < n; j++) {
-        double sum = 0.0;
-        size_t last = j < used ? j : used - 1;
-        for (size_t i = 0; i <= last; i++) sum += weights[i] * deviation[j - i];
-        out[j] = z_ss[j] + sum;
+/* x = kappa*length >= 0 with exponential_cell_weight(x) = target (Newton); 0 for target <= 1/2 */
+static double shape_exponent(double target, double length) {
+    double x;
+    if (!(target > 0.5)) return 0.0;
+    target = fmin(target, 1.0 - 1e-15);
+    x = target < 0.75 ? 12.0 * (target - 0.5) : 1.0 / (1.0 - target);
+    for (int i = 0; i < 30; i++) {
+        double p1 = phi1(x), p2 = phi2(x), derivative_p1 = p2 - p1, derivative_p2, slope, step;
+        derivative_p2 = x > 1e-3 ? (p1 - 2.0 * p2) / x : -1.0 / 6.0 + x / 12.0;
+        slope = (derivative_p2 * p1 - p2 * derivative_p1) / (p1 * p1);
+        step = (p2 / p1 - target) / slope;
+        x = fmax(x - step, 0.5 * x);
+        if (fabs(step) <= 1e-15 * x) break;
     }
+    return x / length;
 }
 
-/* The patch-mean deflection z_mean [m] and F/Fn of a profile z with the cell rule lam;
- * rate: n doubles of scratch for dz_j/dt. */
-static void patch_friction(const double *values, PatchRates rates, const double *z, double lam,
-                           double *rate, double *z_mean, double *mu) {
-    size_t n = CELLS(values);
-    double upstream = 0.0;
-    for (size_t j = 0; j < n; j++) {
-        rate[j] = rates.vr - rates.a0 * z[j] - rates.b * (z[j] - upstream);
-        upstream = z[j];
-    }
-    *z_mean = patch_mean(z, n, lam);
-    *mu = P(sigma0) * *z_mean + P(sigma1) * patch_mean(rate, n, lam) + P(sigma2) * rates.vr;
+/* The two leading segments as one, with the exponent that keeps their integral. */
+static void merge_front(double *state) {
+    double *first = segment(state, 0), *second = segment(state, 1);
+    double length = first[LENGTH] + second[LENGTH], z_lead = first[Z_LEAD], z_trail = second[Z_TRAIL];
+    double mean = (segment_integral(first) + segment_integral(second)) / length;
+    double exponent = shape_exponent(z_trail != z_lead ? (mean - z_lead) / (z_trail - z_lead) : 0.5, length);
+    size_t count = COUNT(state);
+    first[Z_TRAIL] = z_trail;
+    first[LENGTH] = length;
+    first[EXPONENT] = exponent;
+    first[WEIGHT] = segment_weight(exponent, length);
+    memmove(second, second + FIELDS, FIELDS * (count - 2) * sizeof(double));
+    state[0] = (double)(count - 1);
 }
 
 double law_step(const double *values, double *state, double *work, double h) {
-    size_t n = CELLS(values);
-    PatchRates rates = patch_rates(values);
-    double *z = state, *z_ss = work, *end_weights = work + n, *mean_weights = work + 2 * n;
-    double *z_mean = work + 3 * n, *deviation = work + 4 * n, decay = rates.a0 + rates.b, z_mean_value, mu_mean;
-    if (rates.a0 == 0.0 && rates.b == 0.0) return P(sigma0) * patch_mean(z, n, state[n]);
-    for (size_t j = 0; j < n; j++) {
-        z_ss[j] = rates.a0 == 0.0 ? 0.0 : (rates.vr / rates.a0) * -expm1(-rates.lam * (j + 1.0));
-        deviation[j] = z[j] - z_ss[j];
+    Rates rates = rates_of(values);
+    double L = P(L), integral, flux, z_mean, decay = exp(-rates.a * h), weights[3], gain, mu_mean, start = 0.0;
+    double travel = rates.c * h;
+    size_t count = COUNT(state), kept = 0;
+    (void)work;
+    step_means(state, rates, h, L, &integral, &flux);
+    z_mean = integral / L;
+    mu_mean = P(sigma0) * z_mean + P(sigma1) * (rates.vr - rates.a * z_mean - flux / L) + P(sigma2) * rates.vr;
+    relaxation_integrals(rates.a, h, weights);
+    gain = rates.vr * weights[0];
+    for (size_t j = 0; j < count; j++) {
+        double *s = segment(state, j);
+        s[Z_LEAD] = s[Z_LEAD] * decay + gain;
+        s[Z_TRAIL] = s[Z_TRAIL] * decay + gain;
+        if (start + travel < L) kept = j + 1;  /* the leading end is still in the patch */
+        start += s[LENGTH];
     }
-    if (rates.b * h > 0.0) {
-        /* exp(A*h) = exp(-a0*h)*sum_k Poisson(k; b*h)*shift^k, and its mean over the step */
-        double log_ratio = log(rates.b / decay), relaxation = exp(-rates.a0 * h);
-        poisson_tails(decay * h, n, mean_weights);
-        for (size_t k = 0; k < n; k++) {
-            end_weights[k] = relaxation * poisson_pmf((double)k, rates.b * h);
-            mean_weights[k] = exp(k * log_ratio) * mean_weights[k] / (decay * h);
-        }
-    } else {  /* (nearly) locked wheel: no transport, every node relaxes on its own */
-        for (size_t k = 0; k < n; k++) end_weights[k] = mean_weights[k] = 0.0;
-        end_weights[0] = exp(-decay * h);
-        mean_weights[0] = phi1(decay * h);
+    if (travel > 0.0) {
+        double length = fmin(travel, L), *s = segment(state, 0);
+        relaxation_integrals(rates.a, fmin(h, L / rates.c), weights);  /* the age of the oldest new bristle */
+        memmove(segment(state, 1), s, FIELDS * kept * sizeof(double));
+        s[Z_LEAD] = 0.0;
+        s[Z_TRAIL] = rates.vr * weights[0];
+        s[LENGTH] = length;
+        s[EXPONENT] = rates.exponent;
+        s[WEIGHT] = segment_weight(rates.exponent, length);
+        state[0] = (double)(kept + 1);
+        if (kept + 1 > 1 && (s[LENGTH] + segment(state, 1)[LENGTH] <= L / P(N) || kept + 1 > CAPACITY(values)))
+            merge_front(state);
     }
-    convolve_deviation(mean_weights, deviation, z_ss, n, z_mean);
-    convolve_deviation(end_weights, deviation, z_ss, n, z);
-    state[n] = rates.lam;
-    /* F/Fn is affine in the profile for held inputs: its step mean is its value at the mean profile */
-    patch_friction(values, rates, z_mean, rates.lam, end_weights, &z_mean_value, &mu_mean);
     return mu_mean;
 }
 
 void law_friction(const double *values, const double *state, double *work, double *z, double *mu) {
-    patch_friction(values, patch_rates(values), state, state[CELLS(values)], work, z, mu);
+    Rates rates = rates_of(values);
+    double L = P(L), start, integral = 0.0, y, slope, z_exit;
+    size_t last = exit_segment(state, L, &start);
+    const double *s = segment_of(state, last);
+    (void)work;
+    for (size_t j = 0; j < last; j++) integral += segment_integral(segment_of(state, j));
+    y = L - start;
+    slope = slope_of(s);
+    integral += piece_integral(s[Z_LEAD], slope, s[EXPONENT], y);
+    z_exit = s[Z_LEAD] + slope * y * phi1(s[EXPONENT] * y);
+    *z = integral / L;
+    *mu = P(sigma0) * *z + P(sigma1) * (rates.vr - rates.a * *z - rates.c * z_exit / L) + P(sigma2) * rates.vr;
 }

@@ -15,6 +15,10 @@ size_t law_state_size(const double *values) { (void)values; return 1; }
 
 size_t law_work_size(const double *values) { (void)values; return 0; }
 
+size_t law_state_used(const double *values, const double *state) { (void)values, (void)state; return 1; }
+
+void law_initial_state(const double *values, double *state) { (void)values, (void)state; }  /* z = 0 */
+
 static double decay_rate(const double *values, double vr) {
     return bristle_decay_rate(vr, P(sigma0), P(mu_c), P(mu_s), P(v_s), P(alpha), P(theta))
            + P(kappa) * fabs(P(r) * P(omega));
@@ -22,11 +26,11 @@ static double decay_rate(const double *values, double vr) {
 
 double law_step(const double *values, double *state, double *work, double h) {
     double vr = relative_velocity(P(v), P(omega), P(r)), a = decay_rate(values, vr), z = state[0];
-    double end_weight, mean_weight, z_mean;
+    double weights[3], z_mean;
     (void)work;
-    relaxation_integrals(a, h, &end_weight, &mean_weight);
-    z_mean = z * phi1(a * h) + vr * mean_weight;
-    state[0] = z * exp(-a * h) + vr * end_weight;
+    relaxation_integrals(a, h, weights);
+    z_mean = z * phi1(a * h) + vr * weights[1];
+    state[0] = z * exp(-a * h) + vr * weights[0];
     /* F/Fn is affine in z for held inputs: its step mean is its value at the mean of z */
     return P(sigma0) * z_mean + P(sigma1) * (vr - a * z_mean) + P(sigma2) * vr;
 }
