@@ -103,20 +103,16 @@ def test_distributed_steady_state_curve(fmu_paths, braking):
     fmu.free()
 
 
-def test_distributed_step_response_converges(fmu_paths):
+def test_distributed_step_response_is_exact_at_any_N(fmu_paths):
+    # held inputs from rest, through the FMU: F equals the solution of the PDE by characteristics
+    # at every step, before and after the loading front leaves the patch (t = L/(r*omega) = 12.5 ms)
     p = MODELS["LuGreDistributed"].default_parameters()
     exact = np.array([reference.distributed_from_rest(k * 1e-3, 20.0, 60.0, p) for k in range(1, 31)])
-    worst, average = {}, {}
-    for N in (100, 400):
+    for N in (1, 10, 100):
         fmu = FMUInstance(fmu_paths["LuGreDistributed"], parameters={"N": N}, instance_name=f"N{N}")
         F = np.array([fmu.step(1e-3, v=20.0, omega=60.0, Fn=1.0)["F"] for _ in exact])
-        worst[N], average[N] = np.max(np.abs(F - exact)), np.mean(np.abs(F - exact))
+        np.testing.assert_allclose(F, exact, rtol=1e-11, atol=1e-14)  # the reference's quadrature: 1e-12
         fmu.free()
-    # first order in N over time (4x the cells: 1/4 of the error); order 1/2 at the instant the
-    # loading front leaves the patch (t = L/(r*omega)), where the outflow z(L) has a kink
-    assert average[400] < 0.3 * average[100]
-    assert worst[400] < 0.55 * worst[100]
-    assert average[100] < 0.01 * np.max(np.abs(exact))  # measured: 0.13 %
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -63,7 +63,7 @@ PLANTED = {
                                          'return "its bytes were changed (checksum)";', "(void)0;",
                                          "a state whose bytes were changed was restored"),
     "state kept after a refused step": ("OneWheel", "fmi2_layer.c",
-                                        "memcpy(instance->state, instance->backup, instance->state_size * sizeof(double));",
+                                        "memcpy(instance->state, instance->backup, used * sizeof(double));",
                                         "", "a refused step changed"),
     "underflowing sign test": ("OneWheel", "model.c", "if (omega_end != 0.0 && (omega_end > 0.0) == (omega > 0.0)) {",
                                "if (omega_end * omega > 0.0) {", "refused for non-finite outputs inside the bounds"),

@@ -13,12 +13,12 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from tirefriction.distributed import PatchState
+from tirefriction.distributed import PatchState, patch_profile
 from tirefriction.interface import FRICTION_MODELS, ONE_WHEEL
 
 # derandomized: every run draws the same examples (reproducible in CI)
 SETTINGS = settings(max_examples=150, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
-MAX_CELLS = 40  # N up to 40 of its 10000: the patch costs O(N^2), and the properties do not depend on N
+MAX_CELLS = 40  # N up to 40 of its 100000: the properties do not depend on N
 
 
 def parameter_values(model):
@@ -43,8 +43,11 @@ def drawn(data, model) -> tuple:
 STEPS = st.floats(1e-6, 1e3)
 
 
-def deflections(state) -> np.ndarray:
-    return np.atleast_1d(state.z if isinstance(state, PatchState) else np.asarray(state, dtype=float))
+def deflections(state, p: dict) -> np.ndarray:
+    """The bristle state; of a patch, its profile at 11 points of [0, L]."""
+    if isinstance(state, PatchState):
+        return np.array(patch_profile(state, np.linspace(0.0, p["L"], 11)))
+    return np.atleast_1d(np.asarray(state, dtype=float))
 
 
 def bristle_scale(p: dict) -> float:
@@ -69,8 +72,8 @@ def test_two_half_steps_equal_one_step(name, data, h):
     whole, _ = stepped(model, p, inputs, h, state=start)
     halves, _ = stepped(model, p, inputs, h / 2, steps=2, state=start)
     # exact solutions composed: the difference is rounding, a few ulp of the deflection scale per
-    # operation and at most N = 40 terms in the patch's convolutions (measured: 4.7e-16)
-    assert np.allclose(deflections(whole), deflections(halves), rtol=1e-12, atol=1e-12 * bristle_scale(p))
+    # operation (the patch: the same profile whether its material entered in one segment or two)
+    assert np.allclose(deflections(whole, p), deflections(halves, p), rtol=1e-12, atol=1e-12 * bristle_scale(p))
 
 
 @SETTINGS
@@ -93,7 +96,7 @@ def test_states_and_outputs_are_finite_inside_the_declared_ranges(model, data, h
     p, inputs = drawn(data, model)
     state, outputs = stepped(model, p, inputs, h, steps=3)
     assert all(math.isfinite(x) for x in outputs.values()), outputs
-    assert np.all(np.isfinite(deflections(state)))
+    assert np.all(np.isfinite(deflections(state, p)))
 
 
 @pytest.mark.parametrize("name", FRICTION_MODELS)
@@ -105,6 +108,6 @@ def test_driving_and_braking_mirror_each_other(name, data, h):
     mirrored = dict(inputs, v=-inputs["v"], omega=-inputs["omega"])
     state, outputs = stepped(model, p, inputs, h, steps=2)
     mirror_state, mirror_outputs = stepped(model, p, mirrored, h, steps=2)
-    assert np.array_equal(deflections(mirror_state), -deflections(state))
+    assert np.array_equal(deflections(mirror_state, p), -deflections(state, p))
     for output in ("F", "F_mean", "mu", "vr", "z"):
         assert mirror_outputs[output] == -outputs[output], output

@@ -116,7 +116,7 @@ def poisoned(serialized: bytes, backend: str, guid: str, with_checksum: bool) ->
         data = serialized[:-8] + struct.pack("d", math.nan)
         return native_with_checksum(data, guid) if with_checksum else data
     state = json.loads(serialized.decode())
-    if isinstance(state["state"], list):  # a patch profile [[z_1..z_N], lam] or (v, omega)
+    if isinstance(state["state"], list):  # a patch's segments [[z_lead...], ..., [weight...]] or (v, omega)
         target = state["state"][0] if isinstance(state["state"][0], list) else state["state"]
         target[-1] = math.nan
     else:

@@ -143,6 +143,20 @@ def _patch_profile(state: PatchState, L: float) -> tuple[float, float]:
     return integral, z_lead + slope * y * phi1(exponent * y)
 
 
+def patch_profile(state: PatchState, zeta) -> list:
+    """The deflection z [m] at positions zeta [m] from the leading edge (beyond the last segment:
+    its shape continued)."""
+    ends = _ends(state)
+    profile = []
+    for x in zeta:
+        j = min(bisect.bisect_left(ends, x), len(ends) - 1)
+        y = x - (ends[j - 1] if j else 0.0)
+        z_lead, exponent = state.z_lead[j], state.exponent[j]
+        slope = _slope(z_lead, state.z_trail[j], state.length[j], exponent)
+        profile.append(z_lead + slope * y * phi1(exponent * y))
+    return profile
+
+
 def _step_means(state: PatchState, ends: list, rates: _Rates, h: float, L: float) -> tuple[float, float]:
     """(mean over the step of the patch integral of z [m^2], mean over the step of the outflow
     c*z(L, t) [m^2/s]) for the inputs held over h from `state` (ends: _ends(state)).

@@ -30,6 +30,10 @@ from .lumped import lumped_lugre_friction, lumped_lugre_rate
 from .wheel import brake_ramp
 
 
+class _WindowTooLong(RuntimeError):
+    """The bristle at the trailing edge entered during the window being solved."""
+
+
 class _BeltHistory:
     """The solution so far of the distributed reference, for the delayed values at s_L."""
 
@@ -47,8 +51,8 @@ class _BeltHistory:
         t0, t1, _, solution = self.windows[index]
         if solution(t1)[4] <= travel:
             if index == len(self.windows) - 1 and solution(t1)[4] < travel:
-                raise RuntimeError(f"monolithic reference at t = {before}: the solve window is longer "
-                                   f"than the patch crossing time")
+                raise _WindowTooLong(f"monolithic reference at t = {now}: the solve window is longer "
+                                     f"than the patch crossing time")
             return solution(t1)[2:]
         s = brentq(lambda s: solution(s)[4] - travel, t0, t1, xtol=1e-15, rtol=4 * np.finfo(float).eps)
         return solution(s)[2:]
@@ -138,7 +142,7 @@ def one_wheel_braking(friction: str, stop_time: float, times: np.ndarray, fricti
                           if 0.0 < b <= stop_time})
     out_t, out_y = [], []
     atol = np.concatenate(([1e-10, 1e-10], bristles.atol))
-    stalled, segments = False, 0
+    stalled, segments, shrink = False, 0, 1.0
     for end in breakpoints:
         while t < end:
             segments += 1
@@ -148,10 +152,17 @@ def one_wheel_braking(friction: str, stop_time: float, times: np.ndarray, fricti
             event = stops if direction != 0 else breaks_free
             until = end
             if history is not None:  # shorter than a bristle's time across the patch: the delayed values are known
-                until = min(end, t + 0.5 * p["L"] / max(abs(r * y[1]), abs(y[0]), 1e-3))
+                until = min(end, t + shrink * 0.5 * p["L"] / max(abs(r * y[1]), abs(y[0]), 1e-3))
             window = times[(times >= t) & (times <= until)]
-            solution = solve_ivp(derivatives, (t, until), y, method="Radau", rtol=rtol, atol=atol,
-                                 args=(direction,), events=event, dense_output=True)
+            try:
+                solution = solve_ivp(derivatives, (t, until), y, method="Radau", rtol=rtol, atol=atol,
+                                     args=(direction,), events=event, dense_output=True)
+            except _WindowTooLong:
+                shrink /= 4.0  # the wheel speeds up within the window: solve it in shorter ones
+                if shrink < 1e-6:
+                    raise
+                continue
+            shrink = min(1.0, 2.0 * shrink)
             if solution.status < 0:
                 raise RuntimeError(f"monolithic reference failed at t = {t}: {solution.message}")
             t_next = solution.t[-1]

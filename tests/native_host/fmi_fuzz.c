@@ -40,7 +40,6 @@ static const char *const KIND_NAMES[KINDS] = {"setup", "enter", "exit", "set", "
                                               "serialize", "corrupt", "reset", "terminate", "replay", "other"};
 #define MAX_CALLS 40
 #define SLOTS 3
-#define MAX_STATE 10001  /* doubles of the largest model state (the patch at N = 10000) */
 
 typedef struct {
     int kind, reference, slot, flag;  /* flag: stop time defined; corrupt: which bytes */
@@ -284,13 +283,17 @@ static int replay(fmi2Component c) {
 static int stepped_beyond_1000_s;
 
 /* Everything of an instance a refused call must leave as it was: its values, time and model state. */
-typedef struct { Progress run; size_t state_size; double state[MAX_STATE]; } Copy;
+typedef struct { Progress run; size_t state_size; double state[]; } Copy;
 
-static void copy_instance(fmi2Component c, Copy *copy) {
+/* A copy of the instance (malloc'ed, NULL when out of memory). */
+static Copy *copy_instance(fmi2Component c) {
     const Instance *instance = (const Instance *)c;
+    Copy *copy = malloc(sizeof(Copy) + instance->state_size * sizeof(double));
+    if (!copy) return NULL;
     copy->run = instance->run;
     copy->state_size = instance->state_size;
     if (instance->state_size) memcpy(copy->state, instance->state, instance->state_size * sizeof(double));
+    return copy;
 }
 
 static int same_instance(fmi2Component c, const Copy *copy) {
@@ -371,9 +374,8 @@ static int perform(fmi2Component c, const Call *call, fmi2FMUstate slots[SLOTS])
         t0 = fmu_time(c);
         h = call->flag == 3 && experiment.defined ? experiment.stop - t0 : call->b;  /* to the stop time */
         end = t0 + call->a + h;
-        before = malloc(sizeof(Copy));
+        before = copy_instance(c);
         if (!before) return !fail("%s", "out of memory");
-        copy_instance(c, before);
         status = fmi2DoStep(c, t0 + call->a, h, fmi2True);
         if (status == fmi2Error && experiment.defined && strstr(last_message, "would pass the stop time")
             && end <= experiment.stop)
