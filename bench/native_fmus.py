@@ -31,7 +31,8 @@ from tirefriction.system import CALLBACKS, System, exit_process
 ROOT = Path(__file__).resolve().parents[1]
 
 FRICTION = ("Dahl", "LuGreLumped", "LuGreDistributed")
-CASES = (("Dahl", None), ("LuGreLumped", None), ("LuGreDistributed", 10), ("LuGreDistributed", 100))
+CASES = (("Dahl", None), ("LuGreLumped", None), ("LuGreDistributed", 10), ("LuGreDistributed", 100),
+         ("LuGreDistributed", 1000), ("LuGreDistributed", 10000))
 STOP = 2.0
 
 

@@ -157,9 +157,12 @@ def patch_profile(state: PatchState, zeta) -> list:
     return profile
 
 
-def _step_means(state: PatchState, ends: list, rates: _Rates, h: float, L: float) -> tuple[float, float]:
+def _step_means(state: PatchState, ends: list, rates: _Rates, h: float, L: float, weights: tuple,
+                weights_entered: tuple) -> tuple[float, float]:
     """(mean over the step of the patch integral of z [m^2], mean over the step of the outflow
-    c*z(L, t) [m^2/s]) for the inputs held over h from `state` (ends: _ends(state)).
+    c*z(L, t) [m^2/s]) for the inputs held over h from `state` (ends: _ends(state); weights:
+    relaxation_integrals(a, h), weights_entered: of a and T = min(h, L/c), the age of the oldest
+    bristle that entered in the step).
 
     Material at distance s <= c*h from the trailing edge leaves after s/c; the rest stays all step,
     and where it stays, every bristle's mean is z0*phi1(a*h) + vr*h*phi2(a*h).
@@ -184,15 +187,14 @@ def _step_means(state: PatchState, ends: list, rates: _Rates, h: float, L: float
             mean, flux = _leaving_piece(z1, slope1, exponent, end - y_stay, L - start - y_stay, lam)
             leaving_mean += mean / c
             leaving_flux += flux
-    _, h_phi2, _ = relaxation_integrals(a, h)
-    mean = phi1(a * h) * staying + leaving_mean / h + vr * max(stay_end, 0.0) * h_phi2
+    mean = phi1(a * h) * staying + leaving_mean / h + vr * max(stay_end, 0.0) * weights[1]
     flux = leaving_flux / h
     if travel > 0.0:
         # bristles that leave (the vr part of their mean) and those that enter, and the outflow of
         # entered bristles once the whole patch has been renewed (h > T = L/c); c*T = min(c*h, L)
         T = min(h, L / c)
         share = T / h
-        _, T_phi2, T_phi3 = relaxation_integrals(a, T)
+        _, T_phi2, T_phi3 = weights_entered
         mean += min(travel, L) * vr * (2.0 * share * T_phi3 + (1.0 - share) * T_phi2)
         flux += min(travel, L) * vr * T_phi2 / h + (1.0 - share) * vr * L * phi1(lam * L)
     return mean, flux
@@ -242,12 +244,15 @@ def _shape_exponent(target_weight: float, length: float) -> float:
 
 
 def _merged_front(state: PatchState) -> PatchState:
-    """The two leading segments as one, with the exponent that keeps their integral."""
+    """The two leading segments as one, with the exponent that keeps their integral (their common
+    one if they have the same)."""
     length = state.length[0] + state.length[1]
     z_lead, z_trail = state.z_lead[0], state.z_trail[1]
-    mean = _segment_integrals(state, 2) / length
-    target = (mean - z_lead) / (z_trail - z_lead) if z_trail != z_lead else 0.5
-    exponent = _shape_exponent(target, length)
+    if state.exponent[0] == state.exponent[1]:  # held inputs: one shape across both
+        exponent = state.exponent[0]
+    else:
+        mean = _segment_integrals(state, 2) / length
+        exponent = _shape_exponent((mean - z_lead) / (z_trail - z_lead) if z_trail != z_lead else 0.5, length)
     merged = (z_lead, z_trail, length, exponent, _segment_weight(exponent, length))
     return PatchState(*((value,) + values[2:] for value, values in zip(merged, state)))
 
@@ -263,20 +268,22 @@ def distributed_lugre_step(state: PatchState, v: float, omega: float, h: float, 
     rates = _rates(v, omega, sigma0, mu_c, mu_s, v_s, alpha, theta, r)
     vr, a, c, lam = rates
     ends = _ends(state)
-    integral, flux = _step_means(state, ends, rates, h, L)
+    weights = relaxation_integrals(a, h)
+    T = min(h, L / c) if c > 0.0 else h  # the age of the oldest bristle that enters in the step
+    weights_entered = weights if T == h else relaxation_integrals(a, T)
+    integral, flux = _step_means(state, ends, rates, h, L, weights, weights_entered)
     z_mean = integral / L
     mu_mean = sigma0 * z_mean + sigma1 * (vr - a * z_mean - flux / L) + sigma2 * vr
-    decay, gain = math.exp(-a * h), vr * relaxation_integrals(a, h)[0]
-    z_lead = tuple(z * decay + gain for z in state.z_lead)
-    z_trail = tuple(z * decay + gain for z in state.z_trail)
+    decay, gain = math.exp(-a * h), vr * weights[0]
+    z_lead = tuple([z * decay + gain for z in state.z_lead])
+    z_trail = tuple([z * decay + gain for z in state.z_trail])
     moved = PatchState(z_lead, z_trail, state.length, state.exponent, state.weight)
     travel = c * h
     if travel > 0.0:
         # the segments whose leading end is still in the patch after the step
         kept = 1 + bisect.bisect_left(ends, L - travel) if travel < L else 0
         length = min(travel, L)
-        T = min(h, L / c)  # the age of the oldest new bristle
-        new = (0.0, vr * relaxation_integrals(a, T)[0], length, lam, _segment_weight(lam, length))
+        new = (0.0, vr * weights_entered[0], length, lam, _segment_weight(lam, length))
         moved = PatchState(*((value,) + values[:kept] for value, values in zip(new, moved)))
         if len(moved.length) > 1 and (moved.length[0] + moved.length[1] <= L / N
                                       or len(moved.length) > segment_capacity(N)):

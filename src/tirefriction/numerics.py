@@ -12,6 +12,8 @@ import math
 # Taylor coefficients (-1)**k / (k+2)! of phi2; 18 terms: truncation < 1e-17 for x < 1
 _PHI2_SERIES = tuple((-1) ** k / math.factorial(k + 2) for k in range(18))
 _PHI3_SERIES = tuple((-1) ** k / math.factorial(k + 3) for k in range(18))
+_PHI2_HORNER = {terms: _PHI2_SERIES[terms - 1::-1] for terms in (7, 10, 18)}  # highest power first
+_PHI3_HORNER = {terms: _PHI3_SERIES[terms - 1::-1] for terms in (7, 10, 18)}
 _DD_TERMS = 17
 _INVERSE_FACTORIALS = tuple(1.0 / math.factorial(k) for k in range(_DD_TERMS + 6))
 
@@ -35,30 +37,26 @@ def phi1(x: float) -> float:
     return -math.expm1(-x) / x
 
 
-def _series(coefficients: tuple, x: float) -> float:
-    """Horner sum of a phi-function's Taylor series at 0 <= x < 1, with the terms that reach 1e-17."""
+def _series(horner: dict, x: float) -> float:
+    """Horner sum of a phi-function's Taylor series at 0 <= x < 1, with the terms that reach 1e-17:
+    7 for x < 0.01, 10 for x < 0.1, else 18 (the first omitted one, x^k/(k + 2)!, is below 1e-17)."""
     result = 0.0
-    for coefficient in reversed(coefficients[:_series_terms(x)]):
+    for coefficient in horner[7 if x < 0.01 else 10 if x < 0.1 else 18]:
         result = result * x + coefficient
     return result
-
-
-def _series_terms(x: float) -> int:
-    """Terms of sum_k (-x)^k/(k + 2)! whose first omitted one is below 1e-17 (x < 1)."""
-    return 7 if x < 0.01 else 10 if x < 0.1 else 18
 
 
 def phi2(x: float) -> float:
     """(x - 1 + exp(-x)) / x**2 for x >= 0, with phi2(0) = 1/2."""
     if x < 1.0:
-        return _series(_PHI2_SERIES, x)
+        return _series(_PHI2_HORNER, x)
     return (1.0 - phi1(x)) / x  # no cancellation: phi1(x) <= 0.64 here
 
 
 def phi3(x: float) -> float:
     """(1/2 - phi2(x)) / x = (x**2/2 - x + 1 - exp(-x)) / x**3 for x >= 0, with phi3(0) = 1/6."""
     if x < 1.0:
-        return _series(_PHI3_SERIES, x)
+        return _series(_PHI3_HORNER, x)
     return (0.5 - phi2(x)) / x  # cancellation at most a factor 4 (phi2(1) = 0.37)
 
 

@@ -167,13 +167,15 @@ static double shape_exponent(double target, double length) {
     return x / length;
 }
 
-/* The two leading segments as one, with the exponent that keeps their integral. */
+/* The two leading segments as one, with the exponent that keeps their integral (their common
+ * one if they have the same). */
 static void merge_front(double *state) {
     double *first = segment(state, 0), *second = segment(state, 1);
     double length = first[LENGTH] + second[LENGTH], z_lead = first[Z_LEAD], z_trail = second[Z_TRAIL];
-    double mean = (segment_integral(first) + segment_integral(second)) / length;
-    double exponent = shape_exponent(z_trail != z_lead ? (mean - z_lead) / (z_trail - z_lead) : 0.5, length);
+    double mean = (segment_integral(first) + segment_integral(second)) / length, exponent = first[EXPONENT];
     size_t count = COUNT(state);
+    if (first[EXPONENT] != second[EXPONENT])  /* else held inputs: one shape across both */
+        exponent = shape_exponent(z_trail != z_lead ? (mean - z_lead) / (z_trail - z_lead) : 0.5, length);
     first[Z_TRAIL] = z_trail;
     first[LENGTH] = length;
     first[EXPONENT] = exponent;
