@@ -4,7 +4,7 @@ For each friction model and parameter set: max |v - v_ref| (as % of v0) and max 
 (as % of omega0) over 2 s, for Jacobi and Gauss-Seidel at 0.1 .. 10 ms and the implicit master at
 10 and 1 ms, with the wall time per simulated second; and the monolithic solve_ivp reference's
 wall time (on the 0.1 ms output grid), all in the same run.  "diverged": the run failed or |omega error| exceeded omega0.
-Usage: python bench/cosim_masters.py [--fmus dist] (builds the FMUs and SSPs if missing)
+Usage: python bench/cosim_masters.py [--fmus dist] [--friction NAME ...] (builds the FMUs and SSPs if missing)
 """
 import argparse
 import time
@@ -61,10 +61,12 @@ def cell(row: dict) -> str:
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--fmus", type=Path, default=ROOT / "dist")
+    parser.add_argument("--friction", nargs="+", choices=list(FRICTION_MODELS), default=list(FRICTION_MODELS),
+                        help="the friction models to run (default: all)")
     args = parser.parse_args()
     if not (args.fmus / "ssp").is_dir():
         build_systems(args.fmus, build_python_fmus(args.fmus))
-    for friction in ("Dahl", "LuGreLumped", "LuGreDistributed"):
+    for friction in args.friction:
         ssp = args.fmus / "ssp" / f"OneWheelBraking-{friction}.ssp"
         for set_name, parameters in PARAMETER_SETS.items():
             p = FRICTION_MODELS[friction].own_parameters(parameters)

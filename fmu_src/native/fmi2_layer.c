@@ -534,8 +534,9 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
         log_message(instance, fmi2Error, "fmi2GetFMUstate: FMUstate is NULL");
         return fmi2Error;
     }
-    /* before initialization ends the model state is only scratch of the initialization-mode outputs */
-    state_size = (instance->run.phase & INITIALIZED) ? instance->state_size : 0;
+    /* before initialization ends the model state is only scratch of the initialization-mode
+     * outputs; after it, the part in use */
+    state_size = (instance->run.phase & INITIALIZED) ? model_state_used(instance->run.values, instance->state) : 0;
     snapshot = realloc(*FMUstate, snapshot_bytes(state_size));  /* reuses a given state */
     if (!snapshot) {
         log_message(instance, fmi2Error, "fmi2GetFMUstate: out of memory");
@@ -581,7 +582,9 @@ static const char *snapshot_problem(const Snapshot *snapshot, size_t bytes) {
         if (VARIABLES[reference].causality == CAUSALITY_PARAMETER && !VARIABLES[reference].tunable
             && !within_bounds(&VARIABLES[reference], snapshot->run.values[reference]))
             return "a fixed parameter is out of its bounds";
-    if (snapshot->state_size != model_state_size(snapshot->run.values))
+    if (snapshot->state_size > model_state_size(snapshot->run.values)
+        || (snapshot->state_size ? model_state_used(snapshot->run.values, snapshot->state)
+                                 : model_state_size(snapshot->run.values)) != snapshot->state_size)
         return "not a state of this FMU (model state of another size)";
 #if MODEL_STATE_CHECK
     return model_state_valid(snapshot->run.values, snapshot->state) ? NULL : "its model state is not one of this "

@@ -27,7 +27,8 @@ typedef struct {
 size_t model_state_size(const double *values);
 size_t model_work_size(const double *values);
 
-/* The doubles of the state in use, a prefix of it (the layer backs up only these before a step). */
+/* The doubles of the state in use, a prefix of it: the layer backs up and saves only these.  Also
+ * called on restored states (at least one double), where it must not trust their values. */
 size_t model_state_used(const double *values, const double *state);
 
 /* The state at the start of the simulation. */

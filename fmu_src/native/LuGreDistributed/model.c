@@ -28,7 +28,7 @@ size_t law_state_size(const double *values) { return 1 + FIELDS * (CAPACITY(valu
 size_t law_work_size(const double *values) { (void)values; return 0; }
 
 size_t law_state_used(const double *values, const double *state) {
-    (void)values;
+    if (!(state[0] >= 1.0 && state[0] <= (double)CAPACITY(values))) return 0;  /* not a count: no size */
     return 1 + FIELDS * COUNT(state);
 }
 
@@ -45,15 +45,15 @@ void law_initial_state(const double *values, double *state) {
     s[WEIGHT] = 0.5;
 }
 
-/* A restored state: 1..2N+3 segments, every value finite, positive lengths, exponents >= 0 and
- * the cell weights of their shapes. */
+/* A restored state (the part in use): 1..2N+3 segments, finite values, positive lengths,
+ * exponents >= 0 and the cell weights of their shapes. */
 int model_state_valid(const double *values, const double *state) {
     size_t count;
     if (!all_finite(state, 1) || !(state[0] >= 1.0 && state[0] <= (double)CAPACITY(values))
         || state[0] != floor(state[0]))
         return 0;
     count = COUNT(state);
-    if (!all_finite(state, law_state_size(values))) return 0;  /* the unused segments too */
+    if (!all_finite(state, 1 + FIELDS * count)) return 0;
     for (size_t j = 0; j < count; j++) {
         const double *s = segment_of(state, j);
         if (!(s[LENGTH] > 0.0) || !(s[EXPONENT] >= 0.0)
