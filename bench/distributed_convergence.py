@@ -64,25 +64,6 @@ def from_rest_errors(p, h, N):
     return worst_F, worst_mean
 
 
-def smooth_history(h, duration, seed):
-    rng = np.random.default_rng(seed)
-    t = np.arange(int(round(duration / h))) * h
-    f, phase = rng.uniform(0.5, 4.0, (2, 3)), rng.uniform(0.0, 2 * np.pi, (2, 3))
-    v = 15.0 + 10.0 * np.mean(np.sin(2 * np.pi * f[0][:, None] * t + phase[0][:, None]), axis=0)
-    slip = 0.35 * np.mean(np.sin(2 * np.pi * f[1][:, None] * t + phase[1][:, None]), axis=0)
-    return [(h, a, a * (1 - s) / DEFAULT["r"]) for a, s in zip(v, slip)]
-
-
-def jump_history(h, duration, seed, hold):
-    rng = np.random.default_rng(seed)
-    every, steps = max(1, int(round(hold / h))), []
-    for k in range(int(round(duration / h))):
-        if k % every == 0:
-            v, slip = rng.uniform(2.0, 30.0), rng.uniform(-0.5, 0.5)
-        steps.append((h, v, v * (1 - slip) / DEFAULT["r"]))
-    return steps
-
-
 def history_errors(steps, N, exact, samples):
     """(pointwise error, max |F - F_exact| / max |F_exact|) at the sampled steps."""
     rows = run(steps, dict(DEFAULT, N=N))
@@ -103,9 +84,9 @@ def main():
     cases = []
     for h in STEPS:
         duration = 0.3 if h < 1e-3 else 1.0
-        cases += [(f"smooth {seed}", h, smooth_history(h, duration, seed)) for seed in (1, 2, 3)]
-        cases += [("jumps every 10 ms", h, jump_history(h, duration, 4, 0.01)),
-                  ("jumps every step", h, jump_history(h, duration, 5, h))]
+        cases += [(f"smooth {seed}", h, reference.smooth_history(h, duration, seed)) for seed in (1, 2, 3)]
+        cases += [("jumps every 10 ms", h, reference.jump_history(h, duration, 4, 0.01)),
+                  ("jumps every step", h, reference.jump_history(h, duration, 5, h))]
     print("\n2. Input histories, default parameters: pointwise error (smooth: worst of 3 histories) / "
           "for the jumps also max|F - F_exact| / max|F_exact|")
     cells = (10, 25, 50, 100, 200, 400, 800, 1600)

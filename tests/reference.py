@@ -228,3 +228,25 @@ class ExactPatch:
                 taus = 0.5 * (a + b) + 0.5 * (b - a) * self.NODES
                 total += 0.5 * (b - a) * sum(w * self.force(k, s) for w, s in zip(self.WEIGHTS, taus))
         return total / h
+
+
+def smooth_history(h, duration, seed, r=0.3):
+    """Held steps [(h, v, omega)]: v 5..25 m/s and slip within +-0.35, sums of sines of 0.5..4 Hz
+    (the distributed patch's benchmark histories; r: the tire radius)."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(int(round(duration / h))) * h
+    f, phase = rng.uniform(0.5, 4.0, (2, 3)), rng.uniform(0.0, 2 * np.pi, (2, 3))
+    v = 15.0 + 10.0 * np.mean(np.sin(2 * np.pi * f[0][:, None] * t + phase[0][:, None]), axis=0)
+    slip = 0.35 * np.mean(np.sin(2 * np.pi * f[1][:, None] * t + phase[1][:, None]), axis=0)
+    return [(h, a, a * (1 - s) / r) for a, s in zip(v, slip)]
+
+
+def jump_history(h, duration, seed, hold, r=0.3):
+    """Held steps [(h, v, omega)]: random v 2..30 m/s and slip -0.5..0.5, each held for `hold` seconds."""
+    rng = np.random.default_rng(seed)
+    every, steps = max(1, int(round(hold / h))), []
+    for k in range(int(round(duration / h))):
+        if k % every == 0:
+            v, slip = rng.uniform(2.0, 30.0), rng.uniform(-0.5, 0.5)
+        steps.append((h, v, v * (1 - slip) / r))
+    return steps

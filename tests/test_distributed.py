@@ -32,27 +32,6 @@ def run(steps, p, state=None):
     return rows, state
 
 
-def smooth_history(h, duration, seed):
-    """v 5..25 m/s and slip within +-0.35, sums of sines of 0.5..4 Hz, held over each step."""
-    rng = np.random.default_rng(seed)
-    t = np.arange(int(round(duration / h))) * h
-    f, phase = rng.uniform(0.5, 4.0, (2, 3)), rng.uniform(0.0, 2 * np.pi, (2, 3))
-    v = 15.0 + 10.0 * np.mean(np.sin(2 * np.pi * f[0][:, None] * t + phase[0][:, None]), axis=0)
-    slip = 0.35 * np.mean(np.sin(2 * np.pi * f[1][:, None] * t + phase[1][:, None]), axis=0)
-    return [(h, a, a * (1 - s) / DEFAULT["r"]) for a, s in zip(v, slip)]
-
-
-def jump_history(h, duration, seed, hold):
-    """Random v 2..30 m/s and slip -0.5..0.5, each held for `hold` seconds."""
-    rng = np.random.default_rng(seed)
-    every, steps = max(1, int(round(hold / h))), []
-    for k in range(int(round(duration / h))):
-        if k % every == 0:
-            v, slip = rng.uniform(2.0, 30.0), rng.uniform(-0.5, 0.5)
-        steps.append((h, v, v * (1 - slip) / DEFAULT["r"]))
-    return steps
-
-
 def pointwise_error(rows, exact, indices):
     """max |F - F_exact| / max(|F_exact|, 0.05) over the given steps (F/Fn, end of step)."""
     return max(abs(rows[k][0] - exact.force(k)) / max(abs(exact.force(k)), 0.05) for k in indices)
@@ -111,7 +90,7 @@ def test_from_rest_held_inputs_exact_at_every_N(p, h):
 def test_varying_inputs_exact_where_each_step_is_longer_than_the_resolution(h):
     # at 1 ms and 10 ms every step's material is longer than L/N (2.5 mm): nothing is merged,
     # so smooth and jumping inputs alike are solved exactly
-    for steps in (smooth_history(h, 0.3, 1), jump_history(h, 0.3, 2, h)):
+    for steps in (reference.smooth_history(h, 0.3, 1), reference.jump_history(h, 0.3, 2, h)):
         rows, _ = run(steps, DEFAULT)
         exact = reference.ExactPatch(steps, DEFAULT)
         indices = np.linspace(0, len(steps) - 1, 12).astype(int)
@@ -125,11 +104,11 @@ def test_varying_inputs_below_the_resolution_meet_the_targets():
     # at 0.1 ms the material of a step (0.2..3 mm) is shorter than L/N at N = 100 and is merged:
     # the targets are 1e-3 (smooth, pointwise) and 1e-3 of max |F| (inputs that jump every step)
     h = 1e-4
-    smooth = smooth_history(h, 0.15, 3)
+    smooth = reference.smooth_history(h, 0.15, 3)
     rows, _ = run(smooth, DEFAULT)
     indices = np.linspace(0, len(smooth) - 1, 15).astype(int)
     assert pointwise_error(rows, reference.ExactPatch(smooth, DEFAULT), indices) < 1e-3
-    jumps = jump_history(h, 0.1, 4, h)
+    jumps = reference.jump_history(h, 0.1, 4, h)
     rows, _ = run(jumps, DEFAULT)
     exact = reference.ExactPatch(jumps, DEFAULT)
     indices = np.linspace(0, len(jumps) - 1, 15).astype(int)
@@ -199,7 +178,7 @@ def test_step_longer_than_overflow_reaches_steady_state(h):
 
 
 def test_state_round_trip_and_validity():
-    _, state = run(smooth_history(1e-3, 0.05, 5), DEFAULT)
+    _, state = run(reference.smooth_history(1e-3, 0.05, 5), DEFAULT)
     data = patch_state_to_json(state)
     assert patch_state_from_json(data) == state and patch_state_valid(data, DEFAULT)
     bad = [list(values) for values in data]
