@@ -149,6 +149,7 @@ class ExactPatch:
 
     def __init__(self, steps, p):
         self.p = p
+        self.pressure = PressureWeight(p)
         h, v, omega = (np.array(column, dtype=float) for column in zip(*steps))
         self.h = h
         self.vr = p["r"] * omega - v
@@ -184,7 +185,7 @@ class ExactPatch:
         L = self.p["L"]
         front = self.S[k] + self.c[k] * tau
         kinks = front - self.S[:k + 1]  # where the bristles at the leading edge at t_0..t_k are now
-        edges = np.unique(np.concatenate(([0.0, L], kinks[(kinks > 0.0) & (kinks < L)])))
+        edges = np.unique(np.concatenate(([0.0, L], kinks[(kinks > 0.0) & (kinks < L)], self.pressure.breaks)))
         mids = 0.5 * (edges[:-1] + edges[1:])
         belt = front - mids
         j = np.searchsorted(self.S[:k + 1], belt, side="right") - 1
@@ -192,7 +193,7 @@ class ExactPatch:
         return edges, rate
 
     def patch_mean(self, k, tau):
-        """(patch mean of z, z(L)) at t_k + tau."""
+        """(integral of q*z, integral of q'*z, z(L)) at t_k + tau (q: the pressure; uniform: 1/L)."""
         edges, rate = self._pieces(k, tau)
         points, weights = [], []
         for left, right, kappa in zip(edges[:-1], edges[1:], rate):
@@ -201,16 +202,21 @@ class ExactPatch:
             for a, b in zip(cuts[:-1], cuts[1:]):
                 points.append(0.5 * (a + b) + 0.5 * (b - a) * self.NODES)
                 weights.append(0.5 * (b - a) * self.WEIGHTS)
-        z = self.profile(np.concatenate(points + [[self.p["L"]]]), k, tau)
-        return float(np.dot(z[:-1], np.concatenate(weights))) / self.p["L"], float(z[-1])
+        points = np.concatenate(points)
+        z = self.profile(np.concatenate((points, [self.p["L"]])), k, tau)
+        weights = np.concatenate(weights)
+        return (float(np.dot(z[:-1], weights * self.pressure.q(points))),
+                float(np.dot(z[:-1], weights * self.pressure.dq(points))), float(z[-1]))
 
     def force(self, k, tau=None):
         """F/Fn at t_k + tau (default: the end of step k)."""
         p = self.p
         tau = self.h[k] if tau is None else tau
-        z_mean, z_exit = self.patch_mean(k, tau)
+        z_mean, z_slope_mean, z_exit = self.patch_mean(k, tau)
         vr = self.vr[k]
-        return p["sigma0"] * z_mean + p["sigma1"] * (vr - self.a[k] * z_mean - self.c[k] * z_exit / p["L"]) + p["sigma2"] * vr
+        # integral of q*dz/dt = vr - a*Z - c*integral of q*dz/dzeta, by parts (z(0) = 0)
+        outflow = self.c[k] * (self.pressure.q(np.array([p["L"]]))[0] * z_exit - z_slope_mean)
+        return p["sigma0"] * z_mean + p["sigma1"] * (vr - self.a[k] * z_mean - outflow) + p["sigma2"] * vr
 
     def mean_force(self, k):
         """Mean of F/Fn over step k."""
@@ -218,8 +224,10 @@ class ExactPatch:
         exits = []
         if c > 0.0:  # a kink leaves the patch: F has a kink in time
             exits = (self.p["L"] - (self.S[k] - self.S[:k + 1])) / c
+            for b in self.pressure.breaks:  # or crosses a kink of the pressure
+                exits = np.concatenate((exits, (b - (self.S[k] - self.S[:k + 1])) / c))
         cuts = np.unique(np.concatenate(([0.0, h], [e for e in exits if 0.0 < e < h])))
-        rate = self.a[k] + c * float(np.max(self.kappa[:k + 1]))
+        rate = self.a[k] + c * float(np.max(self.kappa[:k + 1])) + c * self.pressure.rate
         total = 0.0
         for left, right in zip(cuts[:-1], cuts[1:]):
             m = int(np.ceil(rate * (right - left) / 2.0)) or 1
@@ -250,3 +258,38 @@ def jump_history(h, duration, seed, hold, r=0.3):
             v, slip = rng.uniform(2.0, 30.0), rng.uniform(-0.5, 0.5)
         steps.append((h, v, v * (1 - slip) / r))
     return steps
+
+
+class PressureWeight:
+    """The normal pressure q(zeta) [1/m] of the patch (integral 1) and q', written out from the
+    definitions: 0 uniform, 1 parabolic 6*zeta*(L - zeta)/L^3, 2 trapezoidal (ramps of
+    (1 - flat)*L/2, flat top), 3 exponential beta*exp(-beta*zeta/L)/(L*(1 - exp(-beta)))."""
+
+    def __init__(self, p):
+        self.kind, self.L = int(p.get("pressure", 0)), p["L"]
+        self.flat, self.beta = p.get("flat", 0.5), p.get("pressure_rate", 0.0)
+        self.ramp = 0.5 * (1.0 - self.flat) * self.L
+        self.breaks = sorted({self.ramp, self.L - self.ramp}) if self.kind == 2 and self.ramp > 0.0 else []
+        self.rate = self.beta / self.L if self.kind == 3 else 0.0
+
+    def q(self, zeta):
+        L = self.L
+        if self.kind == 1:
+            return 6.0 * zeta * (L - zeta) / L**3
+        if self.kind == 2 and self.ramp > 0.0:
+            return np.minimum(np.minimum(zeta, L - zeta) / self.ramp, 1.0) / (L - self.ramp)
+        if self.kind == 3 and self.beta > 0.0:
+            return self.beta * np.exp(-self.beta * zeta / L) / (L * -np.expm1(-self.beta))
+        return np.full_like(zeta, 1.0 / L)
+
+    def dq(self, zeta):
+        L = self.L
+        if self.kind == 1:
+            return 6.0 * (L - 2.0 * zeta) / L**3
+        if self.kind == 2 and self.ramp > 0.0:
+            slope = 1.0 / (self.ramp * (L - self.ramp))
+            return np.where(zeta < self.ramp, slope, np.where(zeta > L - self.ramp, -slope, 0.0))
+        if self.kind == 3 and self.beta > 0.0:
+            return -self.beta / L * self.q(zeta)
+        return np.zeros_like(zeta)
+

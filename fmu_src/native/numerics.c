@@ -117,6 +117,25 @@ void simplex_integrals(double x, double q, double *triangle, double *tetrahedron
     }
 }
 
+void power_moments(double x, double moments[3]) {
+    if (x < 1.0) {
+        for (int k = 1; k <= 3; k++) {
+            double term = 1.0, total = 1.0 / (k + 1);
+            for (int i = 1; i < DD_TERMS + 2; i++) {
+                term *= -x / i;
+                total += term / (k + i + 1);
+                if (fabs(term) < 1e-17 * total) break;
+            }
+            moments[k - 1] = total;
+        }
+        return;
+    }
+    {
+        double decay = exp(-x), moment = phi1(x);
+        for (int k = 1; k <= 3; k++) moments[k - 1] = moment = (k * moment - decay) / x;
+    }
+}
+
 void relaxation_integrals(double a, double h, double weights[3]) {
     if (isinf(a * h)) {
         weights[0] = weights[1] = 1.0 / a;

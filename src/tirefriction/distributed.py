@@ -31,8 +31,11 @@ import itertools
 import math
 from typing import NamedTuple
 
+import numpy as np
+
 from .kinematics import bristle_decay_rate, relative_velocity, stribeck
-from .numerics import exponential_cell_weight, phi1, phi2, relaxation_integrals, simplex_integrals
+from .numerics import exponential_cell_weight, phi1, phi2, power_moments, relaxation_integrals, simplex_integrals
+from .pressure import UNIFORM, pressure_laplace, pressure_pieces
 
 
 class PatchState(NamedTuple):
@@ -87,6 +90,9 @@ def patch_state_valid(data, parameters: dict) -> bool:
                for w, k, length in zip(state.weight, state.exponent, state.length))
 
 
+MAX_LENGTH = 10.0  # [m] the upper bound of L: no segment is longer, so kappa*length stays finite
+
+
 class _Rates(NamedTuple):
     vr: float  # r*omega - v [m/s]
     a: float  # decay rate [1/s]
@@ -100,7 +106,7 @@ def _rates(v: float, omega: float, sigma0: float, mu_c: float, mu_s: float, v_s:
     a = bristle_decay_rate(vr, sigma0, mu_c, mu_s, v_s, alpha, theta)
     c = abs(r * omega)
     exponent = a / c if c > 0.0 else 0.0
-    if not math.isfinite(exponent):  # c subnormal: the belt moves less than 1e-300 m per second
+    if not math.isfinite(exponent * MAX_LENGTH):  # c ~ 1e-300: the belt moves less than 1e-290 m/s
         c, exponent = 0.0, 0.0
     return _Rates(vr, a, c, exponent)
 
@@ -131,16 +137,63 @@ def _ends(state: PatchState) -> list:
     return list(itertools.accumulate(state.length))
 
 
-def _patch_profile(state: PatchState, L: float) -> tuple[float, float]:
-    """(integral of z over [0, L] [m^2], z(L) [m])."""
+def _exit_value(state: PatchState, ends: list, L: float) -> float:
+    """z(L) [m], from the segment that holds zeta = L (the last one, continued, if they fall short)."""
+    last = min(bisect.bisect_left(ends, L), len(ends) - 1)
+    y = L - (ends[last - 1] if last else 0.0)
+    z_lead, exponent = state.z_lead[last], state.exponent[last]
+    return z_lead + _slope(z_lead, state.z_trail[last], state.length[last], exponent) * y * phi1(exponent * y)
+
+
+def _weighted_integral(state: PatchState, ends: list, L: float, pieces: tuple) -> float:
+    """Integral over [0, L] of w(zeta)*z(zeta) [m] for a weight given by pressure pieces, in closed
+    form on every overlap of a segment and a piece, in the overlap's own coordinate u:
+      polynomial w = g0 + g1*u + g2*u^2:  sum_m g_m*(z1*Y^(m+1)/(m+1) + slope1*Y^(m+2)*j_m(kappa*Y)),
+          j_m(x) = integral_0^1 s^(m+1)*phi1(x*s) ds = (phi1(x) - M_(m+1)(x))/(m+1)  (j_0 = phi2)
+      exponential w = w1*exp(-b*u):  w1*(z1*Y*phi1(b*Y) + slope1*Y^2*exp[0, -(b + kappa)*Y, -b*Y]).
+    """
+    total, start = 0.0, 0.0
+    last = len(ends) - 1
+    for j, end in enumerate(ends):
+        if start >= L:
+            break
+        end = L if j == last else min(end, L)
+        z_lead, z_trail, length, exponent, weight = (state.z_lead[j], state.z_trail[j], state.length[j],
+                                                     state.exponent[j], state.weight[j])
+        for piece in pieces:
+            left, right = max(start, piece.start), min(end, piece.end)
+            if right <= left:
+                continue
+            if piece.rate == 0.0 and piece.a1 == 0.0 and piece.a2 == 0.0 and left == start and right - left == length:
+                total += piece.a0 * length * (z_lead + (z_trail - z_lead) * weight)  # a whole segment, constant weight
+                continue
+            slope = _slope(z_lead, z_trail, length, exponent)
+            y1, Y = left - start, right - left
+            z1, slope1, x = z_lead + slope * y1 * phi1(exponent * y1), slope * math.exp(-exponent * y1), exponent * Y
+            if piece.rate > 0.0:
+                triangle, _ = simplex_integrals((piece.rate + exponent) * Y, piece.rate * Y)
+                total += piece.at(left) * (z1 * Y * phi1(piece.rate * Y) + slope1 * Y * Y * triangle)
+                continue
+            g0, g1, g2 = piece.at(left), piece.a1 + 2.0 * piece.a2 * left, piece.a2
+            p1, (m1, m2, m3) = phi1(x), power_moments(x)
+            total += g0 * (z1 * Y + slope1 * Y * Y * phi2(x))
+            total += g1 * Y * (z1 * Y / 2.0 + slope1 * Y * Y * (p1 - m2) / 2.0)
+            total += g2 * Y * Y * (z1 * Y / 3.0 + slope1 * Y * Y * (p1 - m3) / 3.0)
+        start = end
+    return total
+
+
+def _friction(state: PatchState, rates: _Rates, L: float, pieces: tuple, sigma0: float, sigma1: float,
+              sigma2: float) -> tuple[float, float]:
+    """(Z = integral of q*z [m], F/Fn = sigma0*Z + sigma1*(vr - a*Z - c*(q(L)*z(L) - integral of q'*z)) + sigma2*vr)."""
+    vr, a, c, _ = rates
     ends = _ends(state)
-    last = min(bisect.bisect_left(ends, L), len(ends) - 1)  # the segment that holds zeta = L
-    integral = _segment_integrals(state, last)
-    start = ends[last - 1] if last else 0.0
-    z_lead, exponent, y = state.z_lead[last], state.exponent[last], L - start
-    slope = _slope(z_lead, state.z_trail[last], state.length[last], exponent)
-    integral += _piece_integral(z_lead, slope, exponent, y)
-    return integral, z_lead + slope * y * phi1(exponent * y)
+    z_mean = _weighted_integral(state, ends, L, pieces)
+    outflow = 0.0
+    if c > 0.0:
+        derivative = tuple(d for d in (piece.derivative() for piece in pieces) if d.a0 or d.a1 or d.a2)
+        outflow = c * (pieces[-1].at(L) * _exit_value(state, ends, L) - _weighted_integral(state, ends, L, derivative))
+    return z_mean, sigma0 * z_mean + sigma1 * (vr - a * z_mean - outflow) + sigma2 * vr
 
 
 def patch_profile(state: PatchState, zeta) -> list:
@@ -177,18 +230,21 @@ def _step_means(state: PatchState, ends: list, rates: _Rates, h: float, L: float
     for j in range(first, last + 1):
         start, length, exponent = (ends[j - 1] if j else 0.0), state.length[j], state.exponent[j]
         end = L - start if j == last else length  # the part of the segment inside the patch
+        rest = 0.0 if j == last else L - ends[j]  # from its trailing end to the trailing edge
+        leaving = min(max(travel - rest, 0.0), end)  # its part within c*h of the trailing edge
+        y_stay = end - leaving
         z_lead = state.z_lead[j]
         slope = _slope(z_lead, state.z_trail[j], length, exponent)
-        y_stay = min(max(stay_end - start, 0.0), end)
         staying += _piece_integral(z_lead, slope, exponent, y_stay)
-        if end > y_stay:  # the piece [y_stay, end] leaves: integrals in the piece's own coordinate
+        if leaving > 0.0:  # the piece [y_stay, end] leaves: integrals in the piece's own coordinate
             z1 = z_lead + slope * y_stay * phi1(exponent * y_stay)
             slope1 = slope * math.exp(-exponent * y_stay)
-            mean, flux = _leaving_piece(z1, slope1, exponent, end - y_stay, L - start - y_stay, lam)
-            leaving_mean += mean / c
-            leaving_flux += flux
-    mean = phi1(a * h) * staying + leaving_mean / h + vr * max(stay_end, 0.0) * weights[1]
-    flux = leaving_flux / h
+            mean, flux = _leaving_piece(z1, slope1, exponent, leaving, rest, lam)
+            share = leaving / travel  # the time means: c times an integral over time, over c*h
+            leaving_mean += mean * share
+            leaving_flux += flux * share
+    mean = phi1(a * h) * staying + vr * max(stay_end, 0.0) * weights[1] + leaving_mean
+    flux = c * leaving_flux
     if travel > 0.0:
         # bristles that leave (the vr part of their mean) and those that enter, and the outflow of
         # entered bristles once the whole patch has been renewed (h > T = L/c); c*T = min(c*h, L)
@@ -200,28 +256,25 @@ def _step_means(state: PatchState, ends: list, rates: _Rates, h: float, L: float
     return mean, flux
 
 
-def _leaving_piece(z1: float, slope1: float, exponent: float, Y: float, s1: float,
+def _leaving_piece(z1: float, slope1: float, exponent: float, Y: float, rest: float,
                    lam: float) -> tuple[float, float]:
-    """A piece of material [0, Y] (profile z1 + slope1*y*phi1(kappa*y)) whose leading end is s1 from
-    the trailing edge, so that y leaves after (s1 - y)/c.  Returns
-    (c * its integral of z over its time in the patch [m^3], its outflow integral
-    int z(y)*exp(-lam*(s1 - y)) dy [m^2]), from
+    """A piece of material [0, Y] (profile z1 + slope1*y*phi1(kappa*y)) whose far end is `rest` from
+    the trailing edge (its leading end s1 = rest + Y), so that y leaves after (s1 - y)/c.  Returns,
+    per length Y (so that nothing underflows for the shortest pieces), (c * its integral of z over
+    its time in the patch [m^2], its outflow integral int z(y)*exp(-lam*(s1 - y)) dy [m]), from
       int_0^Y (s1-y)*phi1(lam*(s1-y)) dy = Y*(s1-Y)*phi1(lam*(s1-Y)) + e*Y^2*phi2(lam*Y)
       int_0^Y y*phi1(kappa*y)*(s1-y)*phi1(lam*(s1-y)) dy = Y^2*phi2(kappa*Y)*(s1-Y)*phi1(lam*(s1-Y))
                                                          + e*Y^3*exp[0, 0, -kappa*Y, -lam*Y]
       int_0^Y y*phi1(kappa*y)*exp(-lam*(s1-y)) dy = e*Y^2*exp[0, -kappa*Y, -lam*Y]
     with e = exp(-lam*(s1 - Y)) (simplex integrals: every term is positive, no cancellation).
     """
-    rest = s1 - Y  # distance of the piece's far end from the trailing edge (>= 0)
     e = math.exp(-lam * rest)
     before = rest * phi1(lam * rest)  # c times the time every bristle of the piece spends in the patch at least
     x, q = exponent * Y, lam * Y
-    flat = Y * before + e * Y * Y * phi2(q)
+    flat = before + e * Y * phi2(q)
     triangle, tetrahedron = simplex_integrals(x, q)
-    shaped = Y * Y * phi2(x) * before + e * Y**3 * tetrahedron
-    mean = z1 * flat + slope1 * shaped
-    flux = z1 * e * Y * phi1(q) + slope1 * e * Y * Y * triangle
-    return mean, flux
+    shaped = Y * phi2(x) * before + e * Y * Y * tetrahedron
+    return z1 * flat + slope1 * shaped, z1 * e * phi1(q) + slope1 * e * Y * triangle
 
 
 def _shape_exponent(target_weight: float, length: float) -> float:
@@ -240,7 +293,7 @@ def _shape_exponent(target_weight: float, length: float) -> float:
         x = max(x - step, 0.5 * x)
         if abs(step) <= 1e-15 * x:
             break
-    return x / length
+    return min(x / length, 1e300 / MAX_LENGTH)  # material shorter than 1e-290 m: kappa*length finite
 
 
 def _merged_front(state: PatchState) -> PatchState:
@@ -257,23 +310,11 @@ def _merged_front(state: PatchState) -> PatchState:
     return PatchState(*((value,) + values[2:] for value, values in zip(merged, state)))
 
 
-def distributed_lugre_step(state: PatchState, v: float, omega: float, h: float, *, N: int,
-                           sigma0: float, sigma1: float, sigma2: float, mu_c: float,
-                           mu_s: float, v_s: float, alpha: float, theta: float, L: float,
-                           r: float) -> tuple[PatchState, float]:
-    """Advance the patch exactly over a step h [s] with v, omega held.
-
-    Returns (state at the end of the step, mean of F/Fn over the step).
-    """
-    rates = _rates(v, omega, sigma0, mu_c, mu_s, v_s, alpha, theta, r)
+def _advanced(state: PatchState, ends: list, rates: _Rates, h: float, L: float, weights: tuple,
+              weights_entered: tuple) -> PatchState:
+    """The patch after h with the inputs held, every bristle exactly (weights: relaxation_integrals
+    of a and h; weights_entered: of a and min(h, L/c)); the material of the step as one new segment."""
     vr, a, c, lam = rates
-    ends = _ends(state)
-    weights = relaxation_integrals(a, h)
-    T = min(h, L / c) if c > 0.0 else h  # the age of the oldest bristle that enters in the step
-    weights_entered = weights if T == h else relaxation_integrals(a, T)
-    integral, flux = _step_means(state, ends, rates, h, L, weights, weights_entered)
-    z_mean = integral / L
-    mu_mean = sigma0 * z_mean + sigma1 * (vr - a * z_mean - flux / L) + sigma2 * vr
     decay, gain = math.exp(-a * h), vr * weights[0]
     z_lead = tuple([z * decay + gain for z in state.z_lead])
     z_trail = tuple([z * decay + gain for z in state.z_trail])
@@ -285,27 +326,95 @@ def distributed_lugre_step(state: PatchState, v: float, omega: float, h: float, 
         length = min(travel, L)
         new = (0.0, vr * weights_entered[0], length, lam, _segment_weight(lam, length))
         moved = PatchState(*((value,) + values[:kept] for value, values in zip(new, moved)))
-        if len(moved.length) > 1 and (moved.length[0] + moved.length[1] <= L / N
-                                      or len(moved.length) > segment_capacity(N)):
-            moved = _merged_front(moved)
+    return moved
+
+
+def _held_weights(rates: _Rates, h: float, L: float) -> tuple:
+    """(relaxation_integrals(a, h), those of a and T = min(h, L/c), the age of the oldest bristle
+    that enters in the step)."""
+    weights = relaxation_integrals(rates.a, h)
+    T = min(h, L / rates.c) if rates.c > 0.0 else h
+    return weights, weights if T == h else relaxation_integrals(rates.a, T)
+
+
+_GAUSS_NODES, _GAUSS_WEIGHTS = (tuple(0.5 * (1.0 + float(x)) for x in column) if i == 0 else tuple(0.5 * float(w) for w in column)
+                                for i, column in enumerate(np.polynomial.legendre.leggauss(12)))
+
+
+def _quadrature_mean(state: PatchState, ends: list, rates: _Rates, h: float, L: float, pieces: tuple,
+                     sigmas: tuple) -> float:
+    """Mean of F/Fn over the step for a non-uniform pressure: 12-point Gauss-Legendre in time on the
+    exact F(t), between the moments a segment end crosses a kink of q or leaves the patch (where F
+    has a kink in time), on pieces growing from 1/R by doubling (R = a + c*rate: F is a polynomial
+    of degree <= 3 in t times 1, exp(-a*t), exp(-c*rate*t) there; the error is below 1e-14 of F)."""
+    vr, a, c, _ = rates
+    kinks = {0.0, h}
+    if c > 0.0:
+        breaks = [piece.end for piece in pieces]
+        for start in [0.0] + ends[:-1]:
+            kinks.update(t for t in ((b - start) / c for b in breaks if b > start) if 0.0 < t < h)
+    scale = a + c * max(piece.rate for piece in pieces)
+    times = sorted(kinks)
+    total = 0.0
+    for t0, t1 in zip(times[:-1], times[1:]):
+        t, width = t0, min(t1 - t0, 1.0 / scale) if scale > 0.0 else t1 - t0
+        while t < t1:
+            right = min(t + width, t1)
+            for node, weight in zip(_GAUSS_NODES, _GAUSS_WEIGHTS):
+                tau = t + node * (right - t)
+                inside = _advanced(state, ends, rates, tau, L, *_held_weights(rates, tau, L))
+                total += weight * (right - t) * _friction(inside, rates, L, pieces, *sigmas)[1]
+            t, width = right, 2.0 * width
+    return total / h
+
+
+def _pieces(p: dict) -> tuple:
+    return pressure_pieces(int(p.get("pressure", UNIFORM)), p["L"], p.get("flat", 0.5), p.get("pressure_rate", 0.0))
+
+
+def distributed_lugre_step(state: PatchState, v: float, omega: float, h: float, *, N: int,
+                           sigma0: float, sigma1: float, sigma2: float, mu_c: float,
+                           mu_s: float, v_s: float, alpha: float, theta: float, L: float,
+                           r: float, pressure: int = UNIFORM, flat: float = 0.5,
+                           pressure_rate: float = 2.0) -> tuple[PatchState, float]:
+    """Advance the patch exactly over a step h [s] with v, omega held.
+
+    Returns (state at the end of the step, mean of F/Fn over the step): in closed form for the
+    uniform pressure, by _quadrature_mean for the others.
+    """
+    rates = _rates(v, omega, sigma0, mu_c, mu_s, v_s, alpha, theta, r)
+    vr, a, c, lam = rates
+    ends = _ends(state)
+    weights, weights_entered = _held_weights(rates, h, L)
+    if pressure == UNIFORM:
+        integral, flux = _step_means(state, ends, rates, h, L, weights, weights_entered)
+        z_mean = integral / L
+        mu_mean = sigma0 * z_mean + sigma1 * (vr - a * z_mean - flux / L) + sigma2 * vr
+    else:
+        pieces = pressure_pieces(pressure, L, flat, pressure_rate)
+        mu_mean = _quadrature_mean(state, ends, rates, h, L, pieces, (sigma0, sigma1, sigma2))
+    moved = _advanced(state, ends, rates, h, L, weights, weights_entered)
+    if len(moved.length) > 1 and c * h > 0.0 and (moved.length[0] + moved.length[1] <= L / N
+                                                  or len(moved.length) > segment_capacity(N)):
+        moved = _merged_front(moved)
     return moved, mu_mean
 
 
 def distributed_lugre_friction(state: PatchState, v: float, omega: float, **parameters) -> tuple[float, float]:
-    """(patch-mean deflection Z [m], F/Fn = sigma0*Z + sigma1*(vr - a*Z - c*z(L)/L) + sigma2*vr)."""
+    """(pressure-weighted mean deflection Z = integral of q*z [m],
+    F/Fn = sigma0*Z + sigma1*(vr - a*Z - c*(q(L)*z(L) - integral of q'*z)) + sigma2*vr)."""
     p = parameters
-    vr, a, c, _ = _rates(v, omega, **p)
-    integral, z_exit = _patch_profile(state, p["L"])
-    z_mean = integral / p["L"]
-    return z_mean, p["sigma0"] * z_mean + p["sigma1"] * (vr - a * z_mean - c * z_exit / p["L"]) + p["sigma2"] * vr
+    return _friction(state, _rates(v, omega, **p), p["L"], _pieces(p), p["sigma0"], p["sigma1"], p["sigma2"])
 
 
 def distributed_lugre_steady_state(v: float, omega: float, *, sigma0: float, sigma2: float,
                                    mu_c: float, mu_s: float, v_s: float, alpha: float,
-                                   theta: float, L: float, r: float, **unused) -> float:
+                                   theta: float, L: float, r: float, pressure: int = UNIFORM,
+                                   flat: float = 0.5, pressure_rate: float = 2.0, **unused) -> float:
     """Closed-form steady F/Fn of the continuous patch (the seed's relation with the Magic Formula):
 
-    sgn(vr)*(g/theta)*(1 + (Z/L)*(exp(-L/Z) - 1)) + sigma2*vr,  Z = |r*omega|*g/(theta*sigma0*|vr|).
+    sgn(vr)*(g/theta)*(1 - Q(L/Z)) + sigma2*vr,  Z = |r*omega|*g/(theta*sigma0*|vr|), with Q the
+    Laplace transform of the pressure (tirefriction.pressure); uniform: 1 - Q = 1 + (Z/L)*(exp(-L/Z) - 1).
     unused: the other model parameters (sigma1, N), which do not change the steady state.
     """
     vr = relative_velocity(v, omega, r)
@@ -313,8 +422,7 @@ def distributed_lugre_steady_state(v: float, omega: float, *, sigma0: float, sig
         return 0.0
     g = stribeck(vr, mu_c, mu_s, v_s, alpha)
     x = L * theta * sigma0 * abs(vr) / (abs(r * omega) * g) if omega != 0.0 else math.inf
-    # 1 + (Z/L)*(exp(-L/Z) - 1) = 1 - phi1(L/Z)
-    return math.copysign(g / theta, vr) * (1.0 - phi1(x)) + sigma2 * vr
+    return math.copysign(g / theta, vr) * (1.0 - pressure_laplace(pressure, x, flat, pressure_rate)) + sigma2 * vr
 
 
 def distributed_lugre_response_from_rest(t: float, v: float, omega: float, *, sigma0: float,

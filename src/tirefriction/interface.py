@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Optional
 
 from .dahl import dahl_friction, dahl_step
-from .distributed import (distributed_lugre_friction, distributed_lugre_step, patch_at_rest,
+from .distributed import (MAX_LENGTH, distributed_lugre_friction, distributed_lugre_step, patch_at_rest,
                           patch_state_from_json, patch_state_to_json, patch_state_valid)
 from .kinematics import relative_velocity, slip_ratio
 from .lumped import lumped_lugre_friction, lumped_lugre_step
@@ -244,9 +244,15 @@ LUGRE_LUMPED = friction_model(
 LUGRE_DISTRIBUTED = friction_model(
     "LuGreDistributed", "Distributed LuGre tire friction model over the contact patch",
     (SIGMA0,) + STRIBECK_PARAMETERS + (
-        _parameter("L", "m", "Contact patch length", 0.25, 1e-3, 10.0),
+        _parameter("L", "m", "Contact patch length", 0.25, 1e-3, MAX_LENGTH),
         Variable("N", "parameter", "1", "Resolution: the material of steps shorter than L/N is merged up to L/N",
                  100, min=1, max=100000, type="Integer", tunable=False),
+        Variable("pressure", "parameter", "1", "Normal pressure over the patch: 0 uniform, 1 parabolic, "
+                 "2 trapezoidal, 3 exponentially decreasing", 0, min=0, max=3, type="Integer", tunable=False),
+        Variable("flat", "parameter", "1", "Flat fraction of the trapezoidal pressure (pressure = 2)", 0.5,
+                 min=0.0, max=1.0),
+        Variable("pressure_rate", "parameter", "1", "Rate beta of the exponential pressure exp(-beta*zeta/L) "
+                 "(pressure = 3)", 2.0, min=0.0, max=50.0),
         R),
     distributed_lugre_step, distributed_lugre_friction,
     # at rest z = 0 and dz/dt = vr: F = Fn*(sigma1 + sigma2)*vr

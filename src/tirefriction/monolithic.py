@@ -48,6 +48,9 @@ class _BeltHistory:
         """[Phi, Psi, S, A] at the latest recorded time s with S(s) = travel (now: for the message)."""
         starts = [w[2] for w in self.windows]
         index = bisect.bisect_right(starts, travel) - 1
+        if index < 0:  # the first window: the bristle at the trailing edge entered in it
+            raise _WindowTooLong(f"monolithic reference at t = {now}: the solve window is longer "
+                                 f"than the patch crossing time")
         t0, t1, _, solution = self.windows[index]
         if solution(t1)[4] <= travel:
             if index == len(self.windows) - 1 and solution(t1)[4] < travel:

@@ -111,6 +111,28 @@ def simplex_integrals(x: float, q: float) -> tuple[float, float]:
     return triangle, tetrahedron
 
 
+def power_moments(x: float) -> tuple[float, float, float]:
+    """(M_1, M_2, M_3)(x), M_k = integral over [0, 1] of v^k*exp(-x*v) dv, for x >= 0: the series
+    sum_i (-x)^i/(i!*(k + i + 1)) below 1, else the recursion M_k = (k*M_(k-1) - exp(-x))/x from
+    M_0 = phi1(x) (it loses at most a factor k/x <= 3 per order)."""
+    if x < 1.0:
+        moments = []
+        for k in (1, 2, 3):
+            term, total = 1.0, 1.0 / (k + 1)
+            for i in range(1, _DD_TERMS + 2):
+                term *= -x / i
+                total += term / (k + i + 1)
+                if abs(term) < 1e-17 * total:
+                    break
+            moments.append(total)
+        return tuple(moments)
+    decay, moment, moments = math.exp(-x), phi1(x), []
+    for k in (1, 2, 3):
+        moment = (k * moment - decay) / x
+        moments.append(moment)
+    return tuple(moments)
+
+
 def relaxation_integrals(a: float, h: float) -> tuple[float, float, float]:
     """(h*phi1(a*h), h*phi2(a*h), h*phi3(a*h)) [s] for a >= 0: the weights of b in the end value
     and the mean of dz/dt = b - a*z over a step h, and of the mean of that mean; (1/a, 1/a, 1/(2a))

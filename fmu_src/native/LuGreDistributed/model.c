@@ -17,6 +17,8 @@
 #define P(name) values[VR_##name]
 #define CAPACITY(values) (2 * (size_t)(values)[VR_N] + 3)
 #define COUNT(state) ((size_t)(state)[0])
+static const Variable DECLARED[] = VARIABLE_TABLE;
+#define MAX_LENGTH (DECLARED[VR_L].highest)  /* [m] no segment is longer: kappa*length stays finite */
 
 enum { Z_LEAD, Z_TRAIL, LENGTH, EXPONENT, WEIGHT, FIELDS };
 
@@ -25,7 +27,8 @@ typedef struct { double vr, a, c, exponent; } Rates;
 /* one segment more than the capacity: a step adds one before it merges */
 size_t law_state_size(const double *values) { return 1 + FIELDS * (CAPACITY(values) + 1); }
 
-size_t law_work_size(const double *values) { (void)values; return 0; }
+/* scratch for the states inside a step (the step mean of a non-uniform pressure) */
+size_t law_work_size(const double *values) { return law_state_size(values); }
 
 size_t law_state_used(const double *values, const double *state) {
     if (!(state[0] >= 1.0 && state[0] <= (double)CAPACITY(values))) return 0;  /* not a count: no size */
@@ -69,7 +72,7 @@ static Rates rates_of(const double *values) {
     rates.a = bristle_decay_rate(rates.vr, P(sigma0), P(mu_c), P(mu_s), P(v_s), P(alpha), P(theta));
     rates.c = fabs(P(r) * P(omega));
     rates.exponent = rates.c > 0.0 ? rates.a / rates.c : 0.0;
-    if (!isfinite(rates.exponent)) rates.c = rates.exponent = 0.0;  /* c subnormal: the belt stands */
+    if (!isfinite(rates.exponent * MAX_LENGTH)) rates.c = rates.exponent = 0.0;  /* c ~ 1e-300: the belt stands */
     return rates;
 }
 
@@ -100,17 +103,18 @@ static size_t exit_segment(const double *state, double L, double *start) {
     return j;
 }
 
-/* A piece [0, Y] of leaving material (tirefriction.distributed._leaving_piece): adds c times its
- * integral of z over its time in the patch to *mean and its outflow integral to *flux. */
-static void leaving_piece(double z1, double slope1, double exponent, double Y, double s1, double lam,
-                          double *mean, double *flux) {
-    double rest = s1 - Y, e = exp(-lam * rest), before = rest * phi1(lam * rest);
+/* A piece [0, Y] of leaving material (tirefriction.distributed._leaving_piece): adds share times
+ * c times its integral of z over its time in the patch, per length Y, to *mean, and share times
+ * its outflow integral per length Y to *flux. */
+static void leaving_piece(double z1, double slope1, double exponent, double Y, double rest, double lam,
+                          double share, double *mean, double *flux) {
+    double e = exp(-lam * rest), before = rest * phi1(lam * rest);
     double x = exponent * Y, q = lam * Y, triangle, tetrahedron, flat, shaped;
     simplex_integrals(x, q, &triangle, &tetrahedron);
-    flat = Y * before + e * Y * Y * phi2(q);
-    shaped = Y * Y * phi2(x) * before + e * Y * Y * Y * tetrahedron;
-    *mean += z1 * flat + slope1 * shaped;
-    *flux += z1 * e * Y * phi1(q) + slope1 * e * Y * Y * triangle;
+    flat = before + e * Y * phi2(q);
+    shaped = Y * phi2(x) * before + e * Y * Y * tetrahedron;
+    *mean += (z1 * flat + slope1 * shaped) * share;
+    *flux += (z1 * e * phi1(q) + slope1 * e * Y * triangle) * share;
 }
 
 /* The means over the step of the patch integral of z and of the outflow c*z(L, t)
@@ -122,26 +126,27 @@ static void step_means(const double *state, Rates rates, double h, double L, dou
     start = 0.0;
     for (size_t j = 0; j <= last; j++) {
         const double *s = segment_of(state, j);
-        double end = j == last ? L - start : s[LENGTH], slope, y_stay;
+        double end = j == last ? L - start : s[LENGTH], slope, y_stay, rest, leaving;
         if (j < last && start + s[LENGTH] <= stay_end) {
             staying += segment_integral(s);
         } else {
+            rest = j == last ? 0.0 : L - (start + s[LENGTH]);  /* from its trailing end to the edge */
+            leaving = fmin(fmax(travel - rest, 0.0), end);   /* its part within c*h of the edge */
+            y_stay = end - leaving;
             slope = slope_of(s);
-            y_stay = fmin(fmax(stay_end - start, 0.0), end);
             staying += piece_integral(s[Z_LEAD], slope, s[EXPONENT], y_stay);
-            if (end > y_stay) {
+            if (leaving > 0.0) {
                 double z1 = s[Z_LEAD] + slope * y_stay * phi1(s[EXPONENT] * y_stay);
-                double slope1 = slope * exp(-s[EXPONENT] * y_stay), piece_mean = 0.0;
-                leaving_piece(z1, slope1, s[EXPONENT], end - y_stay, L - start - y_stay, rates.exponent,
-                              &piece_mean, &leaving_flux);
-                leaving_mean += piece_mean / rates.c;
+                double slope1 = slope * exp(-s[EXPONENT] * y_stay);
+                leaving_piece(z1, slope1, s[EXPONENT], leaving, rest, rates.exponent, leaving / travel,
+                              &leaving_mean, &leaving_flux);
             }
         }
         start += s[LENGTH];
     }
     relaxation_integrals(rates.a, h, weights);
-    *mean = phi1(rates.a * h) * staying + leaving_mean / h + rates.vr * fmax(stay_end, 0.0) * weights[1];
-    *flux = leaving_flux / h;
+    *mean = phi1(rates.a * h) * staying + rates.vr * fmax(stay_end, 0.0) * weights[1] + leaving_mean;
+    *flux = rates.c * leaving_flux;
     if (travel > 0.0) {  /* bristles that leave and enter; outflow of entered ones for h > L/c */
         double T = fmin(h, L / rates.c), share = T / h, entered = fmin(travel, L);
         relaxation_integrals(rates.a, T, weights);
@@ -164,7 +169,7 @@ static double shape_exponent(double target, double length) {
         x = fmax(x - step, 0.5 * x);
         if (fabs(step) <= 1e-15 * x) break;
     }
-    return x / length;
+    return fmin(x / length, 1e300 / MAX_LENGTH);  /* material shorter than 1e-290 m: kappa*length finite */
 }
 
 /* The two leading segments as one, with the exponent that keeps their integral (their common
@@ -184,22 +189,121 @@ static void merge_front(double *state) {
     state[0] = (double)(count - 1);
 }
 
-double law_step(const double *values, double *state, double *work, double h) {
-    Rates rates = rates_of(values);
-    double L = P(L), integral, flux, z_mean, decay = exp(-rates.a * h), weights[3], gain, mu_mean, start = 0.0;
-    double travel = rates.c * h;
+/* The normal pressure q over the patch (tirefriction.pressure): pieces of
+ * (a0 + a1*zeta + a2*zeta^2)*exp(-rate*zeta) on [start, end]. */
+typedef struct { double start, end, a0, a1, a2, rate; } Piece;
+enum { UNIFORM, PARABOLIC, TRAPEZOIDAL, EXPONENTIAL, MAX_PIECES = 3 };
+
+static Piece piece(double start, double end, double a0, double a1, double a2, double rate) {
+    Piece p;
+    p.start = start, p.end = end, p.a0 = a0, p.a1 = a1, p.a2 = a2, p.rate = rate;
+    return p;
+}
+
+static int pressure_pieces(const double *values, Piece pieces[MAX_PIECES]) {
+    double L = P(L), flat = P(flat), rate = P(pressure_rate);
+    int kind = (int)P(pressure), count = 0;
+    if (kind == PARABOLIC) {
+        pieces[0] = piece(0.0, L, 0.0, 6.0 / (L * L), -6.0 / (L * L * L), 0.0);
+        return 1;
+    }
+    if (kind == TRAPEZOIDAL && flat < 1.0) {
+        double ramp = 0.5 * (1.0 - flat) * L, height = 1.0 / (L - ramp);
+        pieces[count++] = piece(0.0, ramp, 0.0, height / ramp, 0.0, 0.0);
+        if (L - 2.0 * ramp > 0.0) pieces[count++] = piece(ramp, L - ramp, height, 0.0, 0.0, 0.0);
+        pieces[count++] = piece(L - ramp, L, height * L / ramp, -height / ramp, 0.0, 0.0);
+        return count;
+    }
+    if (kind == EXPONENTIAL && rate > 0.0) {
+        pieces[0] = piece(0.0, L, 1.0 / (L * phi1(rate)), 0.0, 0.0, rate / L);
+        return 1;
+    }
+    pieces[0] = piece(0.0, L, 1.0 / L, 0.0, 0.0, 0.0);
+    return 1;
+}
+
+static double piece_at(const Piece *p, double zeta) { return (p->a0 + (p->a1 + p->a2 * zeta) * zeta) * exp(-p->rate * zeta); }
+
+static Piece piece_derivative(const Piece *p) {
+    if (p->rate > 0.0) return piece(p->start, p->end, -p->rate * p->a0, 0.0, 0.0, p->rate);
+    return piece(p->start, p->end, p->a1, 2.0 * p->a2, 0.0, 0.0);
+}
+
+/* z(L) from the segment that holds zeta = L (the last one, continued, if they fall short) */
+static double exit_value(const double *state, double L) {
+    double start;
+    const double *s = segment_of(state, exit_segment(state, L, &start));
+    double y = L - start;
+    return s[Z_LEAD] + slope_of(s) * y * phi1(s[EXPONENT] * y);
+}
+
+/* Integral over [0, L] of the weight of the pieces times z (tirefriction.distributed._weighted_integral). */
+static double weighted_integral(const double *state, double L, const Piece *pieces, int count) {
+    double total = 0.0, start = 0.0;
+    size_t segments = COUNT(state);
+    for (size_t j = 0; j < segments && start < L; j++) {
+        const double *s = segment_of(state, j);
+        double end = j + 1 == segments ? L : fmin(start + s[LENGTH], L);
+        for (int i = 0; i < count; i++) {
+            const Piece *q = &pieces[i];
+            double left = fmax(start, q->start), right = fmin(end, q->end), slope, y1, Y, z1, slope1, x;
+            if (!(right > left)) continue;
+            if (q->rate == 0.0 && q->a1 == 0.0 && q->a2 == 0.0 && left == start && right - left == s[LENGTH]) {
+                total += q->a0 * segment_integral(s);  /* a whole segment, constant weight */
+                continue;
+            }
+            slope = slope_of(s);
+            y1 = left - start, Y = right - left;
+            z1 = s[Z_LEAD] + slope * y1 * phi1(s[EXPONENT] * y1);
+            slope1 = slope * exp(-s[EXPONENT] * y1);
+            x = s[EXPONENT] * Y;
+            if (q->rate > 0.0) {
+                double triangle, tetrahedron;
+                simplex_integrals((q->rate + s[EXPONENT]) * Y, q->rate * Y, &triangle, &tetrahedron);
+                total += piece_at(q, left) * (z1 * Y * phi1(q->rate * Y) + slope1 * Y * Y * triangle);
+            } else {
+                double g0 = piece_at(q, left), g1 = q->a1 + 2.0 * q->a2 * left, g2 = q->a2, p1 = phi1(x), m[3];
+                power_moments(x, m);
+                total += g0 * (z1 * Y + slope1 * Y * Y * phi2(x));
+                total += g1 * Y * (z1 * Y / 2.0 + slope1 * Y * Y * (p1 - m[1]) / 2.0);
+                total += g2 * Y * Y * (z1 * Y / 3.0 + slope1 * Y * Y * (p1 - m[2]) / 3.0);
+            }
+        }
+        start = end;
+    }
+    return total;
+}
+
+/* Z = integral of q*z and F/Fn = sigma0*Z + sigma1*(vr - a*Z - c*(q(L)*z(L) - integral of q'*z)) + sigma2*vr */
+static void friction_of(const double *values, Rates rates, const double *state, const Piece *pieces, int count,
+                        double *z, double *mu) {
+    double L = P(L), outflow = 0.0;
+    *z = weighted_integral(state, L, pieces, count);
+    if (rates.c > 0.0) {
+        Piece derivative[MAX_PIECES];
+        int used = 0;
+        for (int i = 0; i < count; i++) {
+            Piece d = piece_derivative(&pieces[i]);
+            if (d.a0 != 0.0 || d.a1 != 0.0 || d.a2 != 0.0) derivative[used++] = d;
+        }
+        outflow = rates.c * (piece_at(&pieces[count - 1], L) * exit_value(state, L)
+                             - weighted_integral(state, L, derivative, used));
+    }
+    *mu = P(sigma0) * *z + P(sigma1) * (rates.vr - rates.a * *z - outflow) + P(sigma2) * rates.vr;
+}
+
+/* The patch after h with the inputs held, every bristle exactly, the material of the step as one
+ * new segment, in place (tirefriction.distributed._advanced). */
+static void advance(const double *values, Rates rates, double *state, double h) {
+    double L = P(L), decay = exp(-rates.a * h), weights[3], gain, start = 0.0, travel = rates.c * h;
     size_t count = COUNT(state), kept = 0;
-    (void)work;
-    step_means(state, rates, h, L, &integral, &flux);
-    z_mean = integral / L;
-    mu_mean = P(sigma0) * z_mean + P(sigma1) * (rates.vr - rates.a * z_mean - flux / L) + P(sigma2) * rates.vr;
     relaxation_integrals(rates.a, h, weights);
     gain = rates.vr * weights[0];
     for (size_t j = 0; j < count; j++) {
         double *s = segment(state, j);
         s[Z_LEAD] = s[Z_LEAD] * decay + gain;
         s[Z_TRAIL] = s[Z_TRAIL] * decay + gain;
-        if (start + travel < L) kept = j + 1;  /* the leading end is still in the patch */
+        if (start < L - travel) kept = j + 1;  /* the leading end is still in the patch */
         start += s[LENGTH];
     }
     if (travel > 0.0) {
@@ -212,23 +316,82 @@ double law_step(const double *values, double *state, double *work, double h) {
         s[EXPONENT] = rates.exponent;
         s[WEIGHT] = segment_weight(rates.exponent, length);
         state[0] = (double)(kept + 1);
-        if (kept + 1 > 1 && (s[LENGTH] + segment(state, 1)[LENGTH] <= L / P(N) || kept + 1 > CAPACITY(values)))
-            merge_front(state);
     }
+}
+
+/* 12-point Gauss-Legendre rule on [0, 1] */
+static const double GAUSS_NODES[12] = {
+    0.009219682876640378, 0.0479413718147626, 0.11504866290284765, 0.20634102285669126,
+    0.31608425050090994, 0.43738329574426554, 0.5626167042557344, 0.6839157494990901,
+    0.7936589771433087, 0.8849513370971523, 0.9520586281852375, 0.9907803171233596};
+static const double GAUSS_WEIGHTS[12] = {
+    0.023587668193255706, 0.05346966299765953, 0.08003916427167321, 0.10158371336153287,
+    0.1167462682691773, 0.12457352290670134, 0.12457352290670134, 0.1167462682691773,
+    0.10158371336153287, 0.08003916427167321, 0.05346966299765953, 0.023587668193255706};
+
+/* The first moment after t at which a segment end crosses the end of a pressure piece (a kink of
+ * F in time), or h. */
+static double next_kink(const double *state, Rates rates, const Piece *pieces, int count, double t, double h) {
+    double next = h, start = 0.0;
+    if (!(rates.c > 0.0)) return h;
+    for (size_t j = 0; j < COUNT(state); j++) {
+        for (int i = 0; i < count; i++) {
+            double kink = (pieces[i].end - start) / rates.c;
+            if (pieces[i].end > start && kink > t && kink < next) next = kink;
+        }
+        start += segment_of(state, j)[LENGTH];
+    }
+    return next;
+}
+
+/* The mean of F/Fn over the step for a non-uniform pressure (tirefriction.distributed._quadrature_mean);
+ * work: a state's worth of scratch. */
+static double quadrature_mean(const double *values, Rates rates, const double *state, double *work, double h,
+                              const Piece *pieces, int count) {
+    double total = 0.0, t0 = 0.0, scale = rates.a, z, mu;
+    for (int i = 0; i < count; i++) scale = fmax(scale, rates.a + rates.c * pieces[i].rate);
+    while (t0 < h) {
+        double t1 = next_kink(state, rates, pieces, count, t0, h), t = t0;
+        double width = scale > 0.0 ? fmin(t1 - t0, 1.0 / scale) : t1 - t0;
+        while (t < t1) {
+            double right = fmin(t + width, t1);
+            for (int k = 0; k < 12; k++) {
+                memcpy(work, state, law_state_used(values, state) * sizeof(double));
+                advance(values, rates, work, t + GAUSS_NODES[k] * (right - t));
+                friction_of(values, rates, work, pieces, count, &z, &mu);
+                total += GAUSS_WEIGHTS[k] * (right - t) * mu;
+            }
+            t = right;
+            width *= 2.0;
+        }
+        t0 = t1;
+    }
+    return total / h;
+}
+
+double law_step(const double *values, double *state, double *work, double h) {
+    Rates rates = rates_of(values);
+    double L = P(L), mu_mean;
+    Piece pieces[MAX_PIECES];
+    int count = pressure_pieces(values, pieces);
+    if ((int)P(pressure) == UNIFORM) {
+        double integral, flux, z_mean;
+        step_means(state, rates, h, L, &integral, &flux);
+        z_mean = integral / L;
+        mu_mean = P(sigma0) * z_mean + P(sigma1) * (rates.vr - rates.a * z_mean - flux / L) + P(sigma2) * rates.vr;
+    } else {
+        mu_mean = quadrature_mean(values, rates, state, work, h, pieces, count);
+    }
+    advance(values, rates, state, h);
+    if (rates.c * h > 0.0 && COUNT(state) > 1
+        && (segment(state, 0)[LENGTH] + segment(state, 1)[LENGTH] <= L / P(N) || COUNT(state) > CAPACITY(values)))
+        merge_front(state);
     return mu_mean;
 }
 
 void law_friction(const double *values, const double *state, double *work, double *z, double *mu) {
-    Rates rates = rates_of(values);
-    double L = P(L), start, integral = 0.0, y, slope, z_exit;
-    size_t last = exit_segment(state, L, &start);
-    const double *s = segment_of(state, last);
+    Piece pieces[MAX_PIECES];
+    int count = pressure_pieces(values, pieces);
     (void)work;
-    for (size_t j = 0; j < last; j++) integral += segment_integral(segment_of(state, j));
-    y = L - start;
-    slope = slope_of(s);
-    integral += piece_integral(s[Z_LEAD], slope, s[EXPONENT], y);
-    z_exit = s[Z_LEAD] + slope * y * phi1(s[EXPONENT] * y);
-    *z = integral / L;
-    *mu = P(sigma0) * *z + P(sigma1) * (rates.vr - rates.a * *z - rates.c * z_exit / L) + P(sigma2) * rates.vr;
+    friction_of(values, rates_of(values), state, pieces, count, z, mu);
 }
