@@ -10,6 +10,9 @@
    max |F - F_exact| / max |F_exact|, against tests/reference.ExactPatch (characteristics, no grid),
    at 40 instants of each run, N = 10..1600.
 3. The Python backend's step (distributed_lugre_step), N = 100, h = 1 ms, braking inputs: median us.
+4. The pressure distributions: the largest error of F / F_mean against ExactPatch with the same
+   weight, from rest (held v = 20 m/s, slip 0.1) and on a smooth and a jumping history, h = 1 ms,
+   N = 100; the Python step's us.
 The native step's cost is in bench/native_fmus.py.  Usage: python bench/distributed_convergence.py
 """
 import sys
@@ -115,6 +118,26 @@ def main():
             for _ in range(7)]
     print(f"\n3. Python distributed_lugre_step, N = 100, h = 1 ms, v = 20 m/s, slip 0.1 "
           f"({len(state.length)} segments): {np.median(runs):.1f} us (median of 7)")
+
+    print("\n4. Pressure distributions, h = 1 ms, N = 100: largest |error| / max(|F|, 0.05) of F / of F_mean")
+    print("| pressure | from rest | smooth history | jumps every step | Python step [us] |\n|---|---:|---:|---:|---:|")
+    h = 1e-3
+    histories = ([(h, v, omega)] * 40, reference.smooth_history(h, 0.3, 1), reference.jump_history(h, 0.3, 5, h))
+    for label, extra in (("uniform", {}), ("parabolic", {"pressure": 1}), ("trapezoidal, flat 0.4", {"pressure": 2, "flat": 0.4}),
+                         ("triangular", {"pressure": 2, "flat": 0.0}), ("exponential, rate 4", {"pressure": 3, "pressure_rate": 4.0})):
+        q = dict(DEFAULT, **extra)
+        cells = []
+        for steps in histories:
+            rows, exact = run(steps, q), reference.ExactPatch(steps, q)
+            samples = np.linspace(0, len(steps) - 1, 8).astype(int)
+            F = max(abs(rows[k][0] - exact.force(k)) / max(abs(exact.force(k)), 0.05) for k in samples)
+            mean = max(abs(rows[k][1] - exact.mean_force(k)) / max(abs(exact.mean_force(k)), 0.05) for k in samples)
+            cells.append(f"{F:.1e} / {mean:.1e}")
+        state = patch_at_rest(q["L"])
+        for _ in range(300):
+            state, _ = distributed_lugre_step(state, v, omega, h, **q)
+        step = timeit.timeit(lambda: distributed_lugre_step(state, v, omega, h, **q), number=20) / 20 * 1e6
+        print(f"| {label} | " + " | ".join(cells) + f" | {step:.0f} |", flush=True)
 
 
 if __name__ == "__main__":

@@ -1,11 +1,12 @@
 """Distributed LuGre: the force building up from rest (FMU at N = 10 and 100 beside the exact
-solution of the PDE), and the bristle profile over the patch while the loading front crosses it."""
+solution of the PDE), the bristle profile over the patch while the loading front crosses it, and
+the steady state under the four normal pressure distributions."""
 import matplotlib.pyplot as plt
 import numpy as np
-from common import fmu_path, parse_arguments, save, simulate
+from common import fmu_path, parse_arguments, save, simulate, steady_state_sweep
 
-from tirefriction.distributed import (distributed_lugre_response_from_rest, distributed_lugre_step, patch_at_rest,
-                                      patch_profile)
+from tirefriction.distributed import (distributed_lugre_response_from_rest, distributed_lugre_steady_state,
+                                      distributed_lugre_step, patch_at_rest, patch_profile)
 from tirefriction.interface import LUGRE_DISTRIBUTED
 from tirefriction.kinematics import speeds_from_slip
 from tirefriction.system import exit_process
@@ -15,7 +16,7 @@ def main():
     args = parse_arguments(__doc__)
     path = fmu_path(args.fmus, "LuGreDistributed")
     p = LUGRE_DISTRIBUTED.default_parameters()
-    figure, (left, right) = plt.subplots(1, 2, figsize=(11, 4.5))
+    figure, (left, middle, right) = plt.subplots(1, 3, figsize=(16, 4.5))
 
     Fn, speed, stop = 3000.0, 25.0, 0.03
     for index, slip in enumerate((0.02, 0.1)):
@@ -43,11 +44,27 @@ def main():
         if k in (2, 5, 8, 12):
             ends = np.concatenate(([0.0], np.cumsum(state.length)))
             ends = ends[ends <= p["L"]]
-            right.plot(zeta * 1e3, np.array(patch_profile(state, zeta)) * -1e3, "-", label=f"t = {k} ms")
-            right.plot(ends * 1e3, np.array(patch_profile(state, ends)) * -1e3, "k.", markersize=4)
-    right.set_xlabel("zeta [mm] (leading edge at 0)")
-    right.set_ylabel("-z [mm]")
-    right.set_title("Bristle profile, slip 0.1 (dots: segment ends, one per 1 ms step)", fontsize=10)
+            middle.plot(zeta * 1e3, np.array(patch_profile(state, zeta)) * -1e3, "-", label=f"t = {k} ms")
+            middle.plot(ends * 1e3, np.array(patch_profile(state, ends)) * -1e3, "k.", markersize=4)
+    middle.set_xlabel("zeta [mm] (leading edge at 0)")
+    middle.set_ylabel("-z [mm]")
+    middle.set_title("Bristle profile, slip 0.1 (dots: segment ends, one per 1 ms step)", fontsize=10)
+    middle.legend(fontsize=8)
+    middle.grid(True)
+
+    slips = np.linspace(0.0, 1.0, 41)
+    v, omega = np.array([speeds_from_slip(s, 20.0, p["r"], braking=True) for s in slips]).T
+    few = slice(2, None, 4)
+    pressures = (("uniform", {}), ("parabolic", {"pressure": 1}), ("trapezoidal, flat 0.4", {"pressure": 2, "flat": 0.4}),
+                 ("exponential, rate 4", {"pressure": 3, "pressure_rate": 4.0}))
+    for index, (label, extra) in enumerate(pressures):
+        q = dict(p, **extra)
+        closed = [-distributed_lugre_steady_state(vi, wi, **q) for vi, wi in zip(v, omega)]
+        right.plot(slips, closed, "-", color=f"C{index}", label=f"{label} (closed form)")
+        right.plot(slips[few], -steady_state_sweep(path, v[few], omega[few], extra), "o", markersize=3, color=f"C{index}")
+    right.set_xlabel("braking slip s")
+    right.set_ylabel("-F / Fn")
+    right.set_title("Steady state per normal pressure, v = 20 m/s (dots: FMU)", fontsize=10)
     right.legend(fontsize=8)
     right.grid(True)
     save(figure, args.out, "distributed_transient.png")

@@ -5,6 +5,7 @@ against quadrature here), and reference.ExactPatch, the solution by characterist
 input history (no grid).
 """
 import math
+import mpmath as mp
 
 import numpy as np
 import pytest
@@ -188,3 +189,80 @@ def test_state_round_trip_and_validity():
         assert not patch_state_valid(broken, DEFAULT)
     assert not patch_state_valid([values[:1] for values in data[:4]], DEFAULT)
     assert not patch_state_valid([[0.0] * 300] * 4 + [[0.5] * 300], dict(DEFAULT, N=100))
+
+
+@pytest.mark.parametrize("h", [1e-9, 1e-12, 1e-18, 1e-30, 1e-300, 5e-324])
+def test_tiny_steps_mean_is_the_force(h):
+    # the step mean tends to the force as h -> 0 (|dF/dt|*h away); the length of the material
+    # that leaves in the step is c*h itself, never a difference of numbers near L
+    _, loaded = run([(0.01, 20.0, 60.0)], DEFAULT)
+    F = distributed_lugre_friction(loaded, 20.0, 60.0, **DEFAULT)[1]
+    _, mean = distributed_lugre_step(loaded, 20.0, 60.0, h, **DEFAULT)
+    assert mean == pytest.approx(F, rel=1e-12 + 2e2 * h)  # |dF/dt| / |F| < 200 /s here
+
+
+def test_belt_speeds_where_kappa_times_length_would_overflow():
+    # a finite a/c whose product with a patch length overflows: the belt counts as standing
+    p = dict(DEFAULT, L=10.0)
+    a = p["theta"] * p["sigma0"] * 20.0 / stribeck(-20.0, p["mu_c"], p["mu_s"], p["v_s"], p["alpha"])
+    omega = a / 1e308 / p["r"]
+    rows, state = run([(1e307, 20.0, omega), (1e-3, 20.0, omega)], p)
+    assert all(math.isfinite(x) for row in rows for x in row)
+    assert rows[-1][0] == pytest.approx(reference.distributed_steady_state(20.0, 1e-300, p), rel=1e-12)
+    # and material merged below 1e-290 m keeps a finite exponent
+    rows, state = run([(5e-324, 20.0, 60.0)] * 5 + [(1e-3, 20.0, 60.0)], DEFAULT)
+    assert patch_state_valid(patch_state_to_json(state), DEFAULT)
+
+
+PRESSURES = {"parabolic": {"pressure": 1}, "trapezoidal": {"pressure": 2, "flat": 0.4},
+             "triangular": {"pressure": 2, "flat": 0.0}, "exponential": {"pressure": 3, "pressure_rate": 4.0}}
+
+
+def pressure_density(p):
+    """q(zeta) of the parameters, in mpmath, from the definitions (README, tirefriction.pressure)."""
+    L, kind = mp.mpf(p["L"]), p.get("pressure", 0)
+    if kind == 1:
+        return lambda z: 6 * z * (L - z) / L**3
+    if kind == 2:
+        ramp = (1 - mp.mpf(p["flat"])) * L / 2
+        return lambda z: min(min(z, L - z) / ramp, 1) / (L - ramp)
+    if kind == 3:
+        beta = mp.mpf(p["pressure_rate"])
+        return lambda z: beta / L * mp.exp(-beta * z / L) / (1 - mp.exp(-beta))
+    return lambda z: 1 / L
+
+
+@pytest.mark.parametrize("name", PRESSURES)
+def test_pressure_steady_state_closed_form_against_quadrature(name):
+    # F_ss/Fn = sigma0*integral of q*z_ss + sigma2*vr with z_ss = (vr/a)*(1 - exp(-a*zeta/c)),
+    # by 30-digit quadrature, against the closed form (the Laplace transform of q) and the scheme
+    for p in (dict(DEFAULT, **PRESSURES[name]), dict(STIFF, **PRESSURES[name])):
+        q, L = pressure_density(p), p["L"]
+        breaks = [0, L] if p["pressure"] != 2 else [0, (1 - p["flat"]) * L / 2, L - (1 - p["flat"]) * L / 2, L]
+        with mp.workdps(30):
+            assert mp.quad(q, breaks) == pytest.approx(1.0, rel=1e-25)
+            for slip, speed in [(0.02, 20.0), (0.1, 20.0), (-0.4, 5.0), (0.9, 40.0)]:
+                v, omega = speeds_from_slip(slip, speed, p["r"], True)
+                vr = mp.mpf(p["r"]) * omega - v
+                g = p["mu_c"] + (p["mu_s"] - p["mu_c"]) * mp.exp(-abs(vr / p["v_s"]) ** p["alpha"])
+                a, c = p["theta"] * p["sigma0"] * abs(vr) / g, abs(p["r"] * mp.mpf(omega))
+                exact = p["sigma0"] * mp.quad(lambda z: q(z) * (vr / a) * -mp.expm1(-a * z / c), breaks) + p["sigma2"] * vr
+                assert distributed_lugre_steady_state(v, omega, **p) == pytest.approx(float(exact), rel=1e-13)
+                for N in (1, 100):
+                    rows, _ = run([(0.003, v, omega), (1e3, v, omega)], dict(p, N=N))
+                    assert rows[-1][0] == pytest.approx(float(exact), rel=1e-12)
+
+
+@pytest.mark.parametrize("name", PRESSURES)
+@pytest.mark.parametrize("h", [1e-3, 1e-2])
+def test_pressure_transients_exact(name, h):
+    # held inputs from rest and varying inputs, each step's material longer than L/N: F exact (the
+    # weighted integrals are closed forms) and F_mean to the time quadrature's 1e-13
+    p = dict(DEFAULT, **PRESSURES[name])
+    for steps in ([(h, 20.0, 55.0)] * int(0.04 / h), reference.smooth_history(h, 0.12, 2),
+                  reference.jump_history(h, 0.12, 3, h)):
+        rows, _ = run(steps, p)
+        exact = reference.ExactPatch(steps, p)
+        for k in sorted({0, 1, len(steps) // 2, len(steps) - 1}):
+            assert rows[k][0] == pytest.approx(exact.force(k), rel=1e-11, abs=1e-13)
+            assert rows[k][1] == pytest.approx(exact.mean_force(k), rel=1e-11, abs=1e-13)
