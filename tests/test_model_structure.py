@@ -21,7 +21,7 @@ def perturbations(variable) -> list:
     below mu_s 0.9); an input also changes its sign (mu = F/Fn depends on Fn only through its sign)."""
     value = INPUTS.get(variable.name, variable.start)
     if variable.type == "Integer":
-        values = [37]
+        values = [37 if variable.max >= 37 else int(variable.max if value != variable.max else variable.min)]
     elif value == 0.0:
         values = [0.1]
     else:

@@ -139,7 +139,7 @@ def extreme_parameters(rng, name: str) -> dict:
     p = {}
     for v in MODELS[name].parameters:
         if v.type == "Integer":
-            p[v.name] = int(rng.integers(int(v.min), 301))
+            p[v.name] = int(rng.integers(int(v.min), min(int(v.max), 300) + 1))
         elif v.min > 0.0:
             p[v.name] = float(v.min * (v.max / v.min) ** rng.uniform())
         else:

@@ -165,7 +165,7 @@ def _weighted_integral(state: PatchState, ends: list, L: float, pieces: tuple) -
             if right <= left:
                 continue
             if piece.rate == 0.0 and piece.a1 == 0.0 and piece.a2 == 0.0 and left == start and right - left == length:
-                total += piece.a0 * length * (z_lead + (z_trail - z_lead) * weight)  # a whole segment, constant weight
+                total += piece.a0 * (length * (z_lead + (z_trail - z_lead) * weight))  # a whole segment, constant weight
                 continue
             slope = _slope(z_lead, z_trail, length, exponent)
             y1, Y = left - start, right - left
