@@ -76,6 +76,8 @@ def _bristles(friction: str, parameters: dict) -> _Bristles:
     if friction == "LuGreLumped":
         return _Bristles(lambda t, z, v, w: [lumped_lugre_rate(z[0], v, w, **p)],
                          lambda t, z, v, w: lumped_lugre_friction(z[0], v, w, **p)[1], (1e-15,))
+    if p.get("pressure", 0) != 0:
+        raise ValueError(f"the monolithic reference solves the uniform pressure only, not pressure = {p['pressure']}")
     history, L = _BeltHistory(), p["L"]
 
     def speeds(v, w):
