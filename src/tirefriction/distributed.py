@@ -126,10 +126,10 @@ def _piece_integral(z_lead: float, slope: float, exponent: float, y: float) -> f
     return z_lead * y + slope * y * y * phi2(exponent * y)
 
 
-def _segment_integrals(state: PatchState, count: int) -> float:
-    """Sum of the integrals of the first `count` segments [m^2]."""
+def _segment_integrals(state: PatchState, count: int) -> list:
+    """The integrals of the first `count` segments [m^2]."""
     z_lead, z_trail, length, _, weight = state
-    return sum(l * (a + (b - a) * w) for a, b, l, w in zip(z_lead[:count], z_trail[:count], length[:count], weight[:count]))
+    return [l * (a + (b - a) * w) for a, b, l, w in zip(z_lead[:count], z_trail[:count], length[:count], weight[:count])]
 
 
 def _ends(state: PatchState) -> list:
@@ -225,7 +225,7 @@ def _step_means(state: PatchState, ends: list, rates: _Rates, h: float, L: float
     last = min(bisect.bisect_left(ends, L), len(ends) - 1)
     stay_end = L - travel  # material behind this position at the start leaves during the step
     first = min(bisect.bisect_right(ends, stay_end), last)  # the first segment that is not all staying
-    staying = _segment_integrals(state, first)  # integral of z0 over the material that stays
+    staying = _segment_integrals(state, first)  # the integrals of z0 over the material that stays
     leaving_mean = leaving_flux = 0.0
     for j in range(first, last + 1):
         start, length, exponent = (ends[j - 1] if j else 0.0), state.length[j], state.exponent[j]
@@ -235,7 +235,7 @@ def _step_means(state: PatchState, ends: list, rates: _Rates, h: float, L: float
         y_stay = end - leaving
         z_lead = state.z_lead[j]
         slope = _slope(z_lead, state.z_trail[j], length, exponent)
-        staying += _piece_integral(z_lead, slope, exponent, y_stay)
+        staying.append(_piece_integral(z_lead, slope, exponent, y_stay))
         if leaving > 0.0:  # the piece [y_stay, end] leaves: integrals in the piece's own coordinate
             z1 = z_lead + slope * y_stay * phi1(exponent * y_stay)
             slope1 = slope * math.exp(-exponent * y_stay)
@@ -243,7 +243,8 @@ def _step_means(state: PatchState, ends: list, rates: _Rates, h: float, L: float
             share = leaving / travel  # the time means: c times an integral over time, over c*h
             leaving_mean += mean * share
             leaving_flux += flux * share
-    mean = phi1(a * h) * staying + vr * max(stay_end, 0.0) * weights[1] + leaving_mean
+    # summed with compensation: near steady state the sigma1 term cancels to 1e-3 of its parts
+    mean = phi1(a * h) * math.fsum(staying) + vr * max(stay_end, 0.0) * weights[1] + leaving_mean
     flux = c * leaving_flux
     if travel > 0.0:
         # bristles that leave (the vr part of their mean) and those that enter, and the outflow of
@@ -304,7 +305,7 @@ def _merged_front(state: PatchState) -> PatchState:
     if state.exponent[0] == state.exponent[1]:  # held inputs: one shape across both
         exponent = state.exponent[0]
     else:
-        mean = _segment_integrals(state, 2) / length
+        mean = sum(_segment_integrals(state, 2)) / length
         exponent = _shape_exponent((mean - z_lead) / (z_trail - z_lead) if z_trail != z_lead else 0.5, length)
     merged = (z_lead, z_trail, length, exponent, _segment_weight(exponent, length))
     return PatchState(*((value,) + values[2:] for value, values in zip(merged, state)))

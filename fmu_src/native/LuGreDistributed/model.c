@@ -117,10 +117,20 @@ static void leaving_piece(double z1, double slope1, double exponent, double Y, d
     *flux += (z1 * e * phi1(q) + slope1 * e * Y * triangle) * share;
 }
 
+/* A compensated sum (Neumaier): the Python model sums these with math.fsum. */
+typedef struct { double sum, compensation; } Sum;
+
+static void add(Sum *total, double x) {
+    double t = total->sum + x;
+    total->compensation += fabs(total->sum) >= fabs(x) ? (total->sum - t) + x : (x - t) + total->sum;
+    total->sum = t;
+}
+
 /* The means over the step of the patch integral of z and of the outflow c*z(L, t)
  * (tirefriction.distributed._step_means). */
 static void step_means(const double *state, Rates rates, double h, double L, double *mean, double *flux) {
-    double travel = rates.c * h, stay_end = L - travel, staying = 0.0, leaving_mean = 0.0, leaving_flux = 0.0;
+    double travel = rates.c * h, stay_end = L - travel, leaving_mean = 0.0, leaving_flux = 0.0;
+    Sum staying = {0.0, 0.0};
     double start, weights[3];
     size_t last = exit_segment(state, L, &start);
     start = 0.0;
@@ -128,13 +138,13 @@ static void step_means(const double *state, Rates rates, double h, double L, dou
         const double *s = segment_of(state, j);
         double end = j == last ? L - start : s[LENGTH], slope, y_stay, rest, leaving;
         if (j < last && start + s[LENGTH] <= stay_end) {
-            staying += segment_integral(s);
+            add(&staying, segment_integral(s));
         } else {
             rest = j == last ? 0.0 : L - (start + s[LENGTH]);  /* from its trailing end to the edge */
             leaving = fmin(fmax(travel - rest, 0.0), end);   /* its part within c*h of the edge */
             y_stay = end - leaving;
             slope = slope_of(s);
-            staying += piece_integral(s[Z_LEAD], slope, s[EXPONENT], y_stay);
+            add(&staying, piece_integral(s[Z_LEAD], slope, s[EXPONENT], y_stay));
             if (leaving > 0.0) {
                 double z1 = s[Z_LEAD] + slope * y_stay * phi1(s[EXPONENT] * y_stay);
                 double slope1 = slope * exp(-s[EXPONENT] * y_stay);
@@ -145,7 +155,9 @@ static void step_means(const double *state, Rates rates, double h, double L, dou
         start += s[LENGTH];
     }
     relaxation_integrals(rates.a, h, weights);
-    *mean = phi1(rates.a * h) * staying + rates.vr * fmax(stay_end, 0.0) * weights[1] + leaving_mean;
+    /* summed with compensation: near steady state the sigma1 term cancels to 1e-3 of its parts */
+    *mean = phi1(rates.a * h) * (staying.sum + staying.compensation) + rates.vr * fmax(stay_end, 0.0) * weights[1]
+            + leaving_mean;
     *flux = rates.c * leaving_flux;
     if (travel > 0.0) {  /* bristles that leave and enter; outflow of entered ones for h > L/c */
         double T = fmin(h, L / rates.c), share = T / h, entered = fmin(travel, L);
