@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from tirefriction.numerics import (exp_divided_difference, exponential_cell_weight, phi1, phi2, phi3,
-                                   relaxation_integrals, simplex_integrals)
+                                   power_moments, relaxation_integrals, simplex_integrals)
 
 ARGUMENTS = [0.0, 1e-300, 1e-12, 1e-6, 1e-3, 0.05, 0.0999, 0.1, 0.1001, 0.5, 1.0, 3.0, 30.0, 1e3, 1e8, 1e300]
 
@@ -79,3 +79,14 @@ def test_simplex_integrals(x, q):
     triangle, tetrahedron = simplex_integrals(x, q)
     assert triangle == pytest.approx(float(simplex_reference([0.0, -x, -q])), rel=4e-15)
     assert tetrahedron == pytest.approx(float(simplex_reference([0.0, 0.0, -x, -q])), rel=4e-15)
+
+
+@pytest.mark.parametrize("x", [0.0, 1e-9, 1e-3, 0.0099, 0.01, 0.0999, 0.1, 0.5, 0.999, 1.0, 2.9, 3.0, 30.0, 1e4])
+def test_power_moments(x):
+    # M_k(x) = integral over [0, 1] of v^k*exp(-x*v) dv, by 30-digit quadrature (split where the
+    # integrand falls steeply)
+    with mp.workdps(30):
+        cuts = [0, min(1, mp.mpf(10) / x), 1] if x > 10 else [0, 1]
+        exact = [mp.quad(lambda v, k=k: v**k * mp.exp(-x * v), cuts) for k in (1, 2, 3)]
+    for got, value in zip(power_moments(x), exact):
+        assert got == pytest.approx(float(value), rel=8e-15)

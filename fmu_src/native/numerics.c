@@ -118,15 +118,14 @@ void simplex_integrals(double x, double q, double *triangle, double *tetrahedron
 }
 
 void power_moments(double x, double moments[3]) {
-    if (x < 1.0) {
-        for (int k = 1; k <= 3; k++) {
-            double term = 1.0, total = 1.0 / (k + 1);
-            for (int i = 1; i < DD_TERMS + 2; i++) {
-                term *= -x / i;
-                total += term / (k + i + 1);
-                if (fabs(term) < 1e-17 * total) break;
-            }
-            moments[k - 1] = total;
+    if (x < 1.0) {  /* terms (-x)^i/i! up to the first below 1e-18 (M_3 >= 0.09 here) */
+        double term = 1.0;
+        moments[0] = 0.5, moments[1] = 1.0 / 3.0, moments[2] = 0.25;
+        for (int i = 1, n = x < 0.01 ? 8 : x < 0.1 ? 12 : 20; i < n; i++) {
+            term *= -x / i;
+            moments[0] += term / (i + 2);
+            moments[1] += term / (i + 3);
+            moments[2] += term / (i + 4);
         }
         return;
     }
