@@ -174,7 +174,7 @@ def _weighted_integral(state: PatchState, ends: list, L: float, pieces: tuple) -
                 triangle, _ = simplex_integrals((piece.rate + exponent) * Y, piece.rate * Y)
                 total += piece.at(left) * (z1 * Y * phi1(piece.rate * Y) + slope1 * Y * Y * triangle)
                 continue
-            g0, g1, g2 = piece.at(left), piece.a1 + 2.0 * piece.a2 * left, piece.a2
+            g0, g1, g2 = piece.at(left), piece.a1 + 2.0 * piece.a2 * (left - piece.start), piece.a2
             p1, (m1, m2, m3) = phi1(x), power_moments(x)
             total += g0 * (z1 * Y + slope1 * Y * Y * phi2(x))
             total += g1 * Y * (z1 * Y / 2.0 + slope1 * Y * Y * (p1 - m2) / 2.0)
@@ -346,27 +346,38 @@ def _quadrature_mean(state: PatchState, ends: list, rates: _Rates, h: float, L: 
                      sigmas: tuple) -> float:
     """Mean of F/Fn over the step for a non-uniform pressure: 12-point Gauss-Legendre in time on the
     exact F(t), between the moments a segment end crosses a kink of q or leaves the patch (where F
-    has a kink in time), on pieces growing from 1/R by doubling (R = a + c*rate: F is a polynomial
-    of degree <= 3 in t times 1, exp(-a*t), exp(-c*rate*t) there; the error is below 1e-14 of F)."""
+    has a kink in time).  There F is a polynomial of degree <= 3 in t times exponentials of rate at
+    most R = a + c*(rate + kappa_max) that fall away from either end of the interval, so each
+    interval is cut into pieces that grow from 1/R by doubling from both ends toward its middle."""
     vr, a, c, _ = rates
     kinks = {0.0, h}
     if c > 0.0:
         breaks = [piece.end for piece in pieces]
         for start in [0.0] + ends[:-1]:
             kinks.update(t for t in ((b - start) / c for b in breaks if b > start) if 0.0 < t < h)
-    scale = a + c * max(piece.rate for piece in pieces)
+    steepest = max(k for k, start in zip(state.exponent, [0.0] + ends[:-1]) if start < L)
+    scale = a + c * (max(piece.rate for piece in pieces) + steepest)
     times = sorted(kinks)
     total = 0.0
     for t0, t1 in zip(times[:-1], times[1:]):
-        t, width = t0, min(t1 - t0, 1.0 / scale) if scale > 0.0 else t1 - t0
-        while t < t1:
-            right = min(t + width, t1)
+        cuts = _graded(t0, t1, 1.0 / scale if scale > 0.0 else math.inf)
+        for left, right in zip(cuts[:-1], cuts[1:]):
             for node, weight in zip(_GAUSS_NODES, _GAUSS_WEIGHTS):
-                tau = t + node * (right - t)
+                tau = left + node * (right - left)
                 inside = _advanced(state, ends, rates, tau, L, *_held_weights(rates, tau, L))
-                total += weight * (right - t) * _friction(inside, rates, L, pieces, *sigmas)[1]
-            t, width = right, 2.0 * width
+                total += weight * (right - left) * _friction(inside, rates, L, pieces, *sigmas)[1]
     return total / h
+
+
+def _graded(t0: float, t1: float, width: float) -> list:
+    """Cuts of [t0, t1]: t0 + width*(2^i - 1) and t1 - width*(2^i - 1) up to the middle."""
+    middle, near, far = 0.5 * (t0 + t1), [t0], [t1]
+    offset = width
+    while t0 + offset < middle:
+        near.append(t0 + offset)
+        far.append(t1 - offset)
+        offset = 2.0 * offset + width
+    return near + [middle] + far[::-1] if len(near) > 1 else [t0, t1]
 
 
 def _pieces(p: dict) -> tuple:

@@ -21,7 +21,8 @@ UNIFORM, PARABOLIC, TRAPEZOIDAL, EXPONENTIAL = 0, 1, 2, 3
 
 
 class Piece(NamedTuple):
-    """q on [start, end] [m]: (a0 + a1*zeta + a2*zeta^2) * exp(-rate*zeta) (rate > 0 only with a1 = a2 = 0)."""
+    """q on [start, end] [m]: (a0 + a1*u + a2*u^2) * exp(-rate*u), u = zeta - start (rate > 0 only
+    with a1 = a2 = 0); local, so that a ramp ends at its end value whatever its width."""
     start: float
     end: float
     a0: float
@@ -30,7 +31,8 @@ class Piece(NamedTuple):
     rate: float = 0.0
 
     def at(self, zeta: float) -> float:
-        return (self.a0 + (self.a1 + self.a2 * zeta) * zeta) * math.exp(-self.rate * zeta)
+        u = zeta - self.start
+        return (self.a0 + (self.a1 + self.a2 * u) * u) * math.exp(-self.rate * u)
 
     def derivative(self) -> "Piece":
         if self.rate > 0.0:
@@ -45,7 +47,8 @@ def pressure_pieces(pressure: int, L: float, flat: float, rate: float) -> tuple:
     if pressure == TRAPEZOIDAL and flat < 1.0:
         ramp = 0.5 * (1.0 - flat) * L
         height = 1.0 / (L - ramp)
-        pieces = [Piece(0.0, ramp, 0.0, height / ramp), Piece(L - ramp, L, height * L / ramp, -height / ramp)]
+        # the falling ramp's slope from its width as stored, so that q(L) = 0 and its integral is exact
+        pieces = [Piece(0.0, ramp, 0.0, height / ramp), Piece(L - ramp, L, height, -height / (L - (L - ramp)))]
         if L - 2.0 * ramp > 0.0:
             pieces.insert(1, Piece(ramp, L - ramp, height))
         return tuple(pieces)

@@ -202,7 +202,7 @@ static void merge_front(double *state) {
 }
 
 /* The normal pressure q over the patch (tirefriction.pressure): pieces of
- * (a0 + a1*zeta + a2*zeta^2)*exp(-rate*zeta) on [start, end]. */
+ * (a0 + a1*u + a2*u^2)*exp(-rate*u), u = zeta - start, on [start, end]. */
 typedef struct { double start, end, a0, a1, a2, rate; } Piece;
 enum { UNIFORM, PARABOLIC, TRAPEZOIDAL, EXPONENTIAL, MAX_PIECES = 3 };
 
@@ -223,7 +223,7 @@ static int pressure_pieces(const double *values, Piece pieces[MAX_PIECES]) {
         double ramp = 0.5 * (1.0 - flat) * L, height = 1.0 / (L - ramp);
         pieces[count++] = piece(0.0, ramp, 0.0, height / ramp, 0.0, 0.0);
         if (L - 2.0 * ramp > 0.0) pieces[count++] = piece(ramp, L - ramp, height, 0.0, 0.0, 0.0);
-        pieces[count++] = piece(L - ramp, L, height * L / ramp, -height / ramp, 0.0, 0.0);
+        pieces[count++] = piece(L - ramp, L, height, -height / (L - (L - ramp)), 0.0, 0.0);  /* q(L) = 0 */
         return count;
     }
     if (kind == EXPONENTIAL && rate > 0.0) {
@@ -234,7 +234,10 @@ static int pressure_pieces(const double *values, Piece pieces[MAX_PIECES]) {
     return 1;
 }
 
-static double piece_at(const Piece *p, double zeta) { return (p->a0 + (p->a1 + p->a2 * zeta) * zeta) * exp(-p->rate * zeta); }
+static double piece_at(const Piece *p, double zeta) {
+    double u = zeta - p->start;
+    return (p->a0 + (p->a1 + p->a2 * u) * u) * exp(-p->rate * u);
+}
 
 static Piece piece_derivative(const Piece *p) {
     if (p->rate > 0.0) return piece(p->start, p->end, -p->rate * p->a0, 0.0, 0.0, p->rate);
@@ -274,7 +277,8 @@ static double weighted_integral(const double *state, double L, const Piece *piec
                 simplex_integrals((q->rate + s[EXPONENT]) * Y, q->rate * Y, &triangle, &tetrahedron);
                 total += piece_at(q, left) * (z1 * Y * phi1(q->rate * Y) + slope1 * Y * Y * triangle);
             } else {
-                double g0 = piece_at(q, left), g1 = q->a1 + 2.0 * q->a2 * left, g2 = q->a2, p1 = phi1(x), m[3];
+                double g0 = piece_at(q, left), g1 = q->a1 + 2.0 * q->a2 * (left - q->start), g2 = q->a2;
+                double p1 = phi1(x), m[3];
                 power_moments(x, m);
                 total += g0 * (z1 * Y + slope1 * Y * Y * phi2(x));
                 total += g1 * Y * (z1 * Y / 2.0 + slope1 * Y * Y * (p1 - m[1]) / 2.0);
@@ -356,25 +360,47 @@ static double next_kink(const double *state, Rates rates, const Piece *pieces, i
     return next;
 }
 
-/* The mean of F/Fn over the step for a non-uniform pressure (tirefriction.distributed._quadrature_mean);
+/* 12-point Gauss-Legendre integral of F/Fn over [left, right] (scaled by the width). */
+static double gauss_piece(const double *values, Rates rates, const double *state, double *work, double left,
+                          double right, const Piece *pieces, int count) {
+    double total = 0.0, z, mu;
+    for (int k = 0; k < 12; k++) {
+        memcpy(work, state, law_state_used(values, state) * sizeof(double));
+        advance(values, rates, work, left + GAUSS_NODES[k] * (right - left));
+        friction_of(values, rates, work, pieces, count, &z, &mu);
+        total += GAUSS_WEIGHTS[k] * (right - left) * mu;
+    }
+    return total;
+}
+
+/* The mean of F/Fn over the step for a non-uniform pressure (tirefriction.distributed._quadrature_mean:
+ * each interval between kinks cut at t0 + width*(2^i - 1) and t1 - width*(2^i - 1) up to its middle);
  * work: a state's worth of scratch. */
 static double quadrature_mean(const double *values, Rates rates, const double *state, double *work, double h,
                               const Piece *pieces, int count) {
-    double total = 0.0, t0 = 0.0, scale = rates.a, z, mu;
-    for (int i = 0; i < count; i++) scale = fmax(scale, rates.a + rates.c * pieces[i].rate);
+    double total = 0.0, t0 = 0.0, steepest = 0.0, rate = 0.0, scale, width, start = 0.0;
+    for (size_t j = 0; j < COUNT(state); j++) {  /* the steepest shape in the patch */
+        if (start < P(L)) steepest = fmax(steepest, segment_of(state, j)[EXPONENT]);
+        start += segment_of(state, j)[LENGTH];
+    }
+    for (int i = 0; i < count; i++) rate = fmax(rate, pieces[i].rate);
+    scale = rates.a + rates.c * (rate + steepest);
+    width = scale > 0.0 ? 1.0 / scale : INFINITY;
     while (t0 < h) {
-        double t1 = next_kink(state, rates, pieces, count, t0, h), t = t0;
-        double width = scale > 0.0 ? fmin(t1 - t0, 1.0 / scale) : t1 - t0;
-        while (t < t1) {
-            double right = fmin(t + width, t1);
-            for (int k = 0; k < 12; k++) {
-                memcpy(work, state, law_state_used(values, state) * sizeof(double));
-                advance(values, rates, work, t + GAUSS_NODES[k] * (right - t));
-                friction_of(values, rates, work, pieces, count, &z, &mu);
-                total += GAUSS_WEIGHTS[k] * (right - t) * mu;
-            }
-            t = right;
-            width *= 2.0;
+        double t1 = next_kink(state, rates, pieces, count, t0, h), middle = 0.5 * (t0 + t1), offsets[1100];
+        int n = 0;  /* offsets width*(2^i - 1), i >= 1, below the middle: < 1100 for any finite doubles */
+        for (double offset = width; t0 + offset < middle && n < 1100; offset = 2.0 * offset + width) offsets[n++] = offset;
+        if (n == 0) {
+            total += gauss_piece(values, rates, state, work, t0, t1, pieces, count);
+        } else {  /* left to right, as the Python model sums them */
+            total += gauss_piece(values, rates, state, work, t0, t0 + offsets[0], pieces, count);
+            for (int i = 1; i < n; i++)
+                total += gauss_piece(values, rates, state, work, t0 + offsets[i - 1], t0 + offsets[i], pieces, count);
+            total += gauss_piece(values, rates, state, work, t0 + offsets[n - 1], middle, pieces, count);
+            total += gauss_piece(values, rates, state, work, middle, t1 - offsets[n - 1], pieces, count);
+            for (int i = n - 1; i > 0; i--)
+                total += gauss_piece(values, rates, state, work, t1 - offsets[i], t1 - offsets[i - 1], pieces, count);
+            total += gauss_piece(values, rates, state, work, t1 - offsets[0], t1, pieces, count);
         }
         t0 = t1;
     }
