@@ -137,12 +137,17 @@ def _ends(state: PatchState) -> list:
     return list(itertools.accumulate(state.length))
 
 
-def _exit_value(state: PatchState, ends: list, L: float) -> float:
-    """z(L) [m], from the segment that holds zeta = L (the last one, continued, if they fall short)."""
-    last = min(bisect.bisect_left(ends, L), len(ends) - 1)
-    y = L - (ends[last - 1] if last else 0.0)
-    z_lead, exponent = state.z_lead[last], state.exponent[last]
-    return z_lead + _slope(z_lead, state.z_trail[last], state.length[last], exponent) * y * phi1(exponent * y)
+def _shifted(z_lead: float, slope: float, exponent: float, y: float) -> tuple[float, float]:
+    """(z, dz/dy) at y into a segment: the leading end of the piece of it that starts there."""
+    return z_lead + slope * y * phi1(exponent * y), slope * math.exp(-exponent * y)
+
+
+def _value_at(state: PatchState, ends: list, x: float) -> float:
+    """z at x [m] from the leading edge (beyond the last segment: its shape continued)."""
+    j = min(bisect.bisect_left(ends, x), len(ends) - 1)
+    y = x - (ends[j - 1] if j else 0.0)
+    z_lead, exponent = state.z_lead[j], state.exponent[j]
+    return z_lead + _slope(z_lead, state.z_trail[j], state.length[j], exponent) * y * phi1(exponent * y)
 
 
 def _weighted_integral(state: PatchState, ends: list, L: float, pieces: tuple) -> float:
@@ -169,7 +174,7 @@ def _weighted_integral(state: PatchState, ends: list, L: float, pieces: tuple) -
                 continue
             slope = _slope(z_lead, z_trail, length, exponent)
             y1, Y = left - start, right - left
-            z1, slope1, x = z_lead + slope * y1 * phi1(exponent * y1), slope * math.exp(-exponent * y1), exponent * Y
+            (z1, slope1), x = _shifted(z_lead, slope, exponent, y1), exponent * Y
             if piece.rate > 0.0:
                 triangle, _ = simplex_integrals((piece.rate + exponent) * Y, piece.rate * Y)
                 total += piece.at(left) * (z1 * Y * phi1(piece.rate * Y) + slope1 * Y * Y * triangle)
@@ -192,7 +197,7 @@ def _friction(state: PatchState, rates: _Rates, L: float, pieces: tuple, sigma0:
     outflow = 0.0
     if c > 0.0:
         derivative = tuple(d for d in (piece.derivative() for piece in pieces) if d.a0 or d.a1 or d.a2)
-        outflow = c * (pieces[-1].at(L) * _exit_value(state, ends, L) - _weighted_integral(state, ends, L, derivative))
+        outflow = c * (pieces[-1].at(L) * _value_at(state, ends, L) - _weighted_integral(state, ends, L, derivative))
     return z_mean, sigma0 * z_mean + sigma1 * (vr - a * z_mean - outflow) + sigma2 * vr
 
 
@@ -200,14 +205,7 @@ def patch_profile(state: PatchState, zeta) -> list:
     """The deflection z [m] at positions zeta [m] from the leading edge (beyond the last segment:
     its shape continued)."""
     ends = _ends(state)
-    profile = []
-    for x in zeta:
-        j = min(bisect.bisect_left(ends, x), len(ends) - 1)
-        y = x - (ends[j - 1] if j else 0.0)
-        z_lead, exponent = state.z_lead[j], state.exponent[j]
-        slope = _slope(z_lead, state.z_trail[j], state.length[j], exponent)
-        profile.append(z_lead + slope * y * phi1(exponent * y))
-    return profile
+    return [_value_at(state, ends, x) for x in zeta]
 
 
 def _step_means(state: PatchState, ends: list, rates: _Rates, h: float, L: float, weights: tuple,
@@ -237,8 +235,7 @@ def _step_means(state: PatchState, ends: list, rates: _Rates, h: float, L: float
         slope = _slope(z_lead, state.z_trail[j], length, exponent)
         staying.append(_piece_integral(z_lead, slope, exponent, y_stay))
         if leaving > 0.0:  # the piece [y_stay, end] leaves: integrals in the piece's own coordinate
-            z1 = z_lead + slope * y_stay * phi1(exponent * y_stay)
-            slope1 = slope * math.exp(-exponent * y_stay)
+            z1, slope1 = _shifted(z_lead, slope, exponent, y_stay)
             mean, flux = _leaving_piece(z1, slope1, exponent, leaving, rest, lam)
             share = leaving / travel  # the time means: c times an integral over time, over c*h
             leaving_mean += mean * share

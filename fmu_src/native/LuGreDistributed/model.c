@@ -81,6 +81,12 @@ static double slope_of(const double *s) {
     return (s[Z_TRAIL] - s[Z_LEAD]) / (s[LENGTH] * phi1(s[EXPONENT] * s[LENGTH]));
 }
 
+/* z and dz/dy at y into segment s: the leading end of the piece of it that starts there */
+static void shifted(const double *s, double slope, double y, double *z, double *slope_there) {
+    *z = s[Z_LEAD] + slope * y * phi1(s[EXPONENT] * y);
+    *slope_there = slope * exp(-s[EXPONENT] * y);
+}
+
 static double piece_integral(double z_lead, double slope, double exponent, double y) {
     return z_lead * y + slope * y * y * phi2(exponent * y);
 }
@@ -131,9 +137,8 @@ static void add(Sum *total, double x) {
 static void step_means(const double *state, Rates rates, double h, double L, double *mean, double *flux) {
     double travel = rates.c * h, stay_end = L - travel, leaving_mean = 0.0, leaving_flux = 0.0;
     Sum staying = {0.0, 0.0};
-    double start, weights[3];
-    size_t last = exit_segment(state, L, &start);
-    start = 0.0;
+    double start = 0.0, leading, weights[3];
+    size_t last = exit_segment(state, L, &leading);
     for (size_t j = 0; j <= last; j++) {
         const double *s = segment_of(state, j);
         double end = j == last ? L - start : s[LENGTH], slope, y_stay, rest, leaving;
@@ -146,8 +151,8 @@ static void step_means(const double *state, Rates rates, double h, double L, dou
             slope = slope_of(s);
             add(&staying, piece_integral(s[Z_LEAD], slope, s[EXPONENT], y_stay));
             if (leaving > 0.0) {
-                double z1 = s[Z_LEAD] + slope * y_stay * phi1(s[EXPONENT] * y_stay);
-                double slope1 = slope * exp(-s[EXPONENT] * y_stay);
+                double z1, slope1;
+                shifted(s, slope, y_stay, &z1, &slope1);
                 leaving_piece(z1, slope1, s[EXPONENT], leaving, rest, rates.exponent, leaving / travel,
                               &leaving_mean, &leaving_flux);
             }
@@ -269,8 +274,7 @@ static double weighted_integral(const double *state, double L, const Piece *piec
             }
             slope = slope_of(s);
             y1 = left - start, Y = right - left;
-            z1 = s[Z_LEAD] + slope * y1 * phi1(s[EXPONENT] * y1);
-            slope1 = slope * exp(-s[EXPONENT] * y1);
+            shifted(s, slope, y1, &z1, &slope1);
             x = s[EXPONENT] * Y;
             if (q->rate > 0.0) {
                 double triangle, tetrahedron;
