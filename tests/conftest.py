@@ -55,5 +55,14 @@ def fmu_paths(dist, backend) -> dict:
 
 @pytest.fixture(scope="session")
 def ssp_paths(dist, backend) -> dict:
-    return {path.stem.split("-")[1]: path for path in (dist / "ssp").glob("*.ssp")
+    """{friction model: OneWheelBraking system} of the backend."""
+    return {path.stem.split("-")[1]: path for path in (dist / "ssp").glob("OneWheelBraking-*.ssp")
+            if path.stem.endswith("-native") == (backend == "native")}
+
+
+@pytest.fixture(scope="session")
+def vehicle_ssp_paths(dist, backend) -> dict:
+    """{"<tire>[-ABS]": VehicleBraking system} of the backend."""
+    return {path.stem.removeprefix("VehicleBraking-").removesuffix("-native"): path
+            for path in (dist / "ssp").glob("VehicleBraking-*.ssp")
             if path.stem.endswith("-native") == (backend == "native")}

@@ -15,37 +15,13 @@ size_t model_work_size(const double *values) { return law_work_size(values); }
 
 size_t model_state_used(const double *values, const double *state) { return law_state_used(values, state); }
 
+#if LAW_STATE_CHECK
+int model_state_valid(const double *values, const double *state) { return law_state_valid(values, state); }
+#endif
+
 void model_initial_state(const double *values, double *state) {
     memset(state, 0, law_state_size(values) * sizeof(double));
     law_initial_state(values, state);
-}
-
-int model_cross_check(const double *values, char *message, size_t size) {
-#if LAW_OWN_CHECKS
-    return law_cross_check(values, message, size);
-#elif defined(VR_mu_s)
-    if (values[VR_mu_s] < values[VR_mu_c]) {
-        char mu_s[32], mu_c[32];
-        snprintf(message, size, "mu_s = %s must be >= mu_c = %s",
-                 format_number(values[VR_mu_s], mu_s), format_number(values[VR_mu_c], mu_c));
-        return 1;
-    }
-    return 0;
-#else
-    (void)values, (void)message, (void)size;
-    return 0;
-#endif
-}
-
-int model_input_warning(const double *values, char *message, size_t size) {
-    char Fn[32];
-#if LAW_OWN_CHECKS
-    if (law_input_warning(values, message, size)) return 1;
-#endif
-    if (!(values[VR_Fn] < 0.0)) return 0;
-    snprintf(message, size, "Fn = %s < 0: wheel off the ground, F = 0",
-             format_number(values[VR_Fn], Fn));
-    return 1;
 }
 
 void model_outputs(double *values, const double *state, double *work, double t) {

@@ -23,4 +23,7 @@ void law_friction(const double *values, const double *state, double *work, doubl
 int law_cross_check(const double *values, char *message, size_t size);
 int law_input_warning(const double *values, char *message, size_t size);
 
+/* Only where config.h sets LAW_STATE_CHECK: whether a restored law state is one the law can have. */
+int law_state_valid(const double *values, const double *state);
+
 #endif

@@ -178,3 +178,57 @@ double bristle_decay_rate(double vr, double sigma0, double mu_c, double mu_s, do
                           double alpha, double theta) {
     return theta * sigma0 * fabs(vr) / stribeck(vr, mu_c, mu_s, v_s, alpha);
 }
+
+double wheel_rotation_step(double omega, double F, double T_drive, double T_brake, double h, double J, double r) {
+    double free_torque = T_drive - r * F, h_stopped = h;  /* the torque without the brake [N*m] */
+    if (omega != 0.0) {
+        double alpha = (free_torque - copysign(T_brake, omega)) / J;
+        double omega_end = omega + alpha * h;
+        if (omega_end != 0.0 && (omega_end > 0.0) == (omega > 0.0)) return omega_end;  /* no sign change */
+        h_stopped = h + omega / alpha;  /* the wheel reaches omega = 0 at h + omega/alpha > 0 */
+    }
+    /* stopped: the brake holds the wheel while it can, else it turns with the excess torque */
+    return copysign(fmax(fabs(free_torque) - T_brake, 0.0), free_torque) / J * h_stopped;
+}
+
+#define MATRIX_MAX 8
+#define TAYLOR_TERMS 18
+
+static void multiply(const double *A, const double *B, int n, double *C) {
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++) {
+            double sum = 0.0;
+            for (int k = 0; k < n; k++) sum += A[i * n + k] * B[k * n + j];
+            C[i * n + j] = sum;
+        }
+}
+
+void matrix_exponential(const double *A, int n, double *E) {
+    double scaled[MATRIX_MAX * MATRIX_MAX], term[MATRIX_MAX * MATRIX_MAX], next[MATRIX_MAX * MATRIX_MAX];
+    double norm = 0.0, scale = 1.0;
+    int squarings = 0;
+    for (int i = 0; i < n; i++) {  /* the infinity norm */
+        double row = 0.0;
+        for (int j = 0; j < n; j++) row += fabs(A[i * n + j]);
+        norm = fmax(norm, row);
+    }
+    while (norm * scale > 0.5 && squarings < 1100) {
+        scale *= 0.5;
+        squarings++;
+    }
+    for (int i = 0; i < n * n; i++) {
+        scaled[i] = A[i] * scale;
+        term[i] = E[i] = (i % (n + 1) == 0) ? 1.0 : 0.0;
+    }
+    for (int k = 1; k <= TAYLOR_TERMS; k++) {  /* term = scaled^k/k! */
+        multiply(term, scaled, n, next);
+        for (int i = 0; i < n * n; i++) {
+            term[i] = next[i] / k;
+            E[i] += term[i];
+        }
+    }
+    for (int s = 0; s < squarings; s++) {
+        multiply(E, E, n, next);
+        for (int i = 0; i < n * n; i++) E[i] = next[i];
+    }
+}

@@ -30,4 +30,12 @@ void simplex_integrals(double x, double q, double *triangle, double *tetrahedron
 /* The 12-point Gauss-Legendre rule on [0, 1] (numerics.GAUSS_LEGENDRE_12) */
 extern const double GAUSS_LEGENDRE_12_NODES[12], GAUSS_LEGENDRE_12_WEIGHTS[12];
 
+/* omega [rad/s] after h [s] of J*domega/dt = T_drive - T_brake*sgn(omega) - r*F with F and the torques
+ * held, the Coulomb brake locking (and releasing) the wheel within the step
+ * (tirefriction.models.wheel.wheel_step). */
+double wheel_rotation_step(double omega, double F, double T_drive, double T_brake, double h, double J, double r);
+/* E = exp(A) of the n x n matrix A (row major, n <= 8): scaling and squaring of the Taylor series
+ * (tirefriction.models.vehicle.matrix_exponential). */
+void matrix_exponential(const double *A, int n, double *E);
+
 #endif

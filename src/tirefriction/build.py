@@ -1,7 +1,8 @@
 """Build the project's FMUs and systems into a folder (`tirefriction build`, `python build_fmu.py`).
 
 OUT/python/<Name>.fmu (pythonfmu), OUT/native/<Name>.fmu (C: binaries for linux64 and, with
-mingw-w64 installed, win64), OUT/ssp/OneWheelBraking-<Friction>[-native].ssp, the road presets
+mingw-w64 installed, win64), OUT/ssp/OneWheelBraking-<Friction>[-native].ssp,
+OUT/ssp/VehicleBraking-<Friction>[Corner][-ABS][-native].ssp, the road presets
 fitted to the Burckhardt curves OUT/roads/<road>-<Model>.ssv and the systems with a preset bound,
 OUT/ssp/roads/OneWheelBraking-LuGreDistributed-<road>[-native].ssp (wet-asphalt unless
 `--bind ROAD` is given).  The FMU sources
@@ -17,7 +18,7 @@ from pathlib import Path
 
 from .fmi.interface import FRICTION_MODELS, MODELS
 from .fmi.native import HOST_PLATFORM, PLATFORMS, BuildError, available_platforms, build_native_fmu
-from .cosim.ssp import write_one_wheel_braking
+from .cosim.ssp import write_one_wheel_braking, write_vehicle_braking
 from .tools.fit import fit, road_data, write_fit_ssv
 from .tools.roads import ROADS
 
@@ -33,6 +34,13 @@ PYTHON_FMU_SCRIPTS = {
     "MagicFormula": "tirefriction_magic_formula_fmu.py",
     "OneWheel": "tirefriction_one_wheel_fmu.py",
     "BrakeTorque": "tirefriction_brake_torque_fmu.py",
+    "Vehicle": "tirefriction_vehicle_fmu.py",
+    "Wheel": "tirefriction_wheel_fmu.py",
+    "ABS": "tirefriction_abs_fmu.py",
+    "DahlCorner": "tirefriction_dahl_corner_fmu.py",
+    "LuGreLumpedCorner": "tirefriction_lugre_lumped_corner_fmu.py",
+    "LuGreDistributedCorner": "tirefriction_lugre_distributed_corner_fmu.py",
+    "MagicFormulaCorner": "tirefriction_magic_formula_corner_fmu.py",
 }
 
 
@@ -73,12 +81,15 @@ def build_native_fmus(out: Path) -> list[Path]:
 
 
 def build_systems(out: Path, fmus: list[Path], variant: str = "") -> list[Path]:
-    """The one-wheel braking system with each friction model, as SSP files in out/ssp/ (none
-    without FMUs)."""
+    """The one-wheel braking system with each friction model and the vehicle braking systems on each
+    tire and each corner module, with and without ABS, as SSP files in out/ssp/ (none without FMUs)."""
     if not fmus:
         return []
     by_name = {path.stem: path for path in fmus}
-    return [write_one_wheel_braking(out / "ssp", by_name, friction, variant) for friction in FRICTION_MODELS]
+    return ([write_one_wheel_braking(out / "ssp", by_name, friction, variant) for friction in FRICTION_MODELS]
+            + [write_vehicle_braking(out / "ssp", by_name, tire, abs_control, variant)
+               for friction in FRICTION_MODELS for tire in (friction, f"{friction}Corner")
+               for abs_control in (False, True)])
 
 
 PRESET_MODELS = ("Dahl", "LuGreLumped", "LuGreDistributed")

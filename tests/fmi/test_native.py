@@ -14,7 +14,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "native_host"))
 import host  # noqa: E402
 from fmu_runner import FMUInstance, cosimulate  # noqa: E402
 
-from tirefriction.fmi.interface import FRICTION_MODELS, MODELS, STIFF_TIRE  # noqa: E402
+from tirefriction.fmi.interface import CORNER_MODELS, FRICTION_MODELS, MODELS, STIFF_TIRE  # noqa: E402
 from tirefriction.fmi.native import compile_binary  # noqa: E402
 
 pytestmark = pytest.mark.skipif(not (shutil.which("gcc") and sys.platform.startswith("linux")),
@@ -50,15 +50,52 @@ CASES = [("Dahl", {}), ("Dahl", {"beta": 2.5}), ("Dahl", {"beta": 0.4}), ("Dahl"
          ("LuGreLumped", {}), ("LuGreLumped", STIFF_TIRE), ("LuGreLumped", {"kappa": 2.0}),
          ("LuGreDistributed", {}), ("LuGreDistributed", {"N": 7}), ("LuGreDistributed", dict(STIFF_TIRE, N=250)),
          ("LuGreDistributed", {"N": 10000}),
-         ("OneWheel", {}), ("OneWheel", {"v0": 5.0, "omega0": 0.0}), ("BrakeTorque", {"t_ramp": 0.3})]
+         ("OneWheel", {}), ("OneWheel", {"v0": 5.0, "omega0": 0.0}), ("BrakeTorque", {"t_ramp": 0.3}),
+         ("Wheel", {}), ("Wheel", {"omega0": 0.0}), ("Vehicle", {}), ("Vehicle", {"c_air": 0.0, "f_roll": 0.0}),
+         ("Vehicle", {"v0": 1.0, "d": 0.0}), ("ABS", {}), ("ABS", {"tau": 0.0, "T_s": 0.005}),
+         ("DahlCorner", {}), ("LuGreLumpedCorner", {}), ("LuGreLumpedCorner", STIFF_TIRE),
+         ("LuGreDistributedCorner", {}), ("MagicFormulaCorner", {})]
 CASE_IDS = [f"{name}-{k}" for k, (name, _) in enumerate(CASES)]
+
+
+def vehicle_rows(seed: int, n: int = 40) -> list:
+    """(h, F_FL, F_FR, F_RL, F_RR): braking, driving, uneven corners, a stop and a hold."""
+    rng = np.random.default_rng(seed)
+    rows = [(float(rng.choice([1e-3, 1e-2, 0.1])), *rng.uniform(-4000.0, 1500.0, 4)) for _ in range(n)]
+    rows[10:10] = [(5.0, -3000.0, -3000.0, -1000.0, -1000.0), (1.0, 10.0, 10.0, 0.0, 0.0)]
+    return rows
+
+
+def abs_rows(seed: int, n: int = 60) -> list:
+    """(h, omega_FL..omega_RR, v, T_front, T_rear): wheels slipping, locking and spinning up again,
+    steps shorter and longer than the sample period."""
+    rng = np.random.default_rng(seed)
+    rows, v = [], 25.0
+    for _ in range(n):
+        v = max(v - rng.uniform(0.0, 0.5), 0.0)
+        omegas = [v / 0.3 * float(rng.choice([1.0, 0.95, 0.8, 0.3, 0.0])) for _ in range(4)]
+        rows.append((float(rng.choice([2e-3, 1e-2, 0.013, 0.05])), *omegas, v, 2500.0, 1000.0))
+    return rows
+
+
+def corner_rows(seed: int, n: int = 30) -> list:
+    """(h, v, Fn, T_drive, T_brake): rolling, braking to lock, releasing, driving, standstill."""
+    rng = np.random.default_rng(seed)
+    return [(float(rng.choice([1e-3, 1e-2, 0.05])), 20.0 + rng.uniform(-1.0, 1.0), rng.uniform(2000.0, 5000.0),
+             float(rng.choice([0.0, 300.0])), float(rng.choice([0.0, 500.0, 1500.0, 5000.0]))) for _ in range(n)]
 
 
 def rows_of(name: str, seed: int) -> list:
     if name in FRICTION:
         return friction_rows(seed)
-    if name == "OneWheel":
+    if name in ("OneWheel", "Wheel"):
         return wheel_rows(seed)
+    if name == "Vehicle":
+        return vehicle_rows(seed)
+    if name == "ABS":
+        return abs_rows(seed)
+    if name in CORNER_MODELS:
+        return corner_rows(seed)
     return [(0.07,)] * 20
 
 

@@ -50,7 +50,7 @@ void law_initial_state(const double *values, double *state) {
 
 /* A restored state (the part in use): 1..2N+3 segments, finite values, positive lengths,
  * exponents >= 0 and the cell weights of their shapes. */
-int model_state_valid(const double *values, const double *state) {
+int law_state_valid(const double *values, const double *state) {
     size_t count;
     if (!all_finite(state, 1) || !(state[0] >= 1.0 && state[0] <= (double)CAPACITY(values))
         || state[0] != floor(state[0]))

@@ -3,10 +3,9 @@
  * The brake holds a stopped wheel while |T_drive - r*F| <= T_brake.  For held inputs the motion
  * is piecewise linear, so the step is exact, locking and unlocking within the step included.
  * State: v [m/s], omega [rad/s]. */
-#include <math.h>
-
 #include "config.h"
 #include "model.h"
+#include "numerics.h"
 
 #define P(name) values[VR_##name]
 
@@ -29,20 +28,7 @@ void model_outputs(double *values, const double *state, double *work, double t) 
 }
 
 void model_step(double *values, double *state, double *work, double t, double h) {
-    double omega = state[1], free_torque = P(T_drive) - P(r) * P(F), h_stopped = h, excess;
     state[0] += P(F) * h / P(m);
-    if (omega != 0.0) {
-        double alpha = (free_torque - copysign(P(T_brake), omega)) / P(J);
-        double omega_end = omega + alpha * h;
-        if (omega_end != 0.0 && (omega_end > 0.0) == (omega > 0.0)) {  /* no sign change (not a product: it underflows) */
-            state[1] = omega_end;
-            model_outputs(values, state, work, t + h);
-            return;
-        }
-        h_stopped = h + omega / alpha;  /* the wheel reaches omega = 0 at h + omega/alpha > 0 */
-    }
-    /* stopped: the brake holds the wheel while it can, else it turns with the excess torque */
-    excess = copysign(fmax(fabs(free_torque) - P(T_brake), 0.0), free_torque);
-    state[1] = excess / P(J) * h_stopped;
+    state[1] = wheel_rotation_step(state[1], P(F), P(T_drive), P(T_brake), h, P(J), P(r));
     model_outputs(values, state, work, t + h);
 }

@@ -6,7 +6,8 @@ fed by an output named *_mean (a step mean, e.g. the tire's F_mean) takes that o
 the end of the step; any other input takes the mean of its source's values at the start and the
 end of the step (trapezoidal coupling, second order in the step).  The interface equations
 U = G(U) are solved by Newton's method with a Jacobian estimated by finite differences and
-refreshed by Broyden updates.  The local error of each macro step is estimated by comparing one
+refreshed by Broyden updates (to 1e-10; an iteration that stagnates is accepted below 1e-3 of
+the local error tolerance, as FMUs with error control inside are smooth only to their tolerance).  The local error of each macro step is estimated by comparing one
 step with two half steps (the half steps are kept); where it exceeds the tolerance, or the
 iteration does not converge, the macro step is split in halves (down to a limit, then an error).
 The communication points stay those of the macro step.
@@ -157,6 +158,11 @@ class ImplicitMaster:
             # Broyden update of dG/dU
             self.jacobian += np.outer(G_new - G - self.jacobian @ dU, dU) / (dU @ dU if dU @ dU > 0 else 1.0)
             U, G = U + dU, G_new
+        # FMUs with error control inside (the corner modules) are smooth in their inputs only to
+        # their own tolerance: an iteration that stagnates is accepted where its error is far
+        # below the local error tolerance of the macro step
+        if self.rtol is not None and np.all(np.abs(G - U) <= 1e-3 * self.rtol * np.maximum(np.abs(U), 1.0)):
+            return
         raise _NotConverged(f"residual {np.max(np.abs(G - U)):.3g} after {self.max_iterations} iterations")
 
 

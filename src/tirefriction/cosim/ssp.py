@@ -18,6 +18,7 @@ from fmpy import read_model_description
 from lxml import etree
 
 from ..fmi.interface import MODELS
+from ..models.vehicle import CORNERS
 from .ssv import SSV, ParameterSetError, parameters_of, ssv_bytes
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
@@ -67,6 +68,51 @@ def one_wheel_braking(friction: str) -> SystemDeclaration:
         (("brake.T_brake", "wheel.T_brake"),
          ("wheel.v", "tire.v"), ("wheel.omega", "tire.omega"), ("wheel.Fn", "tire.Fn"),
          ("tire.F_mean", "wheel.F")))
+
+
+# The emergency stop of the vehicle systems: a pedal torque of T_PEDAL [N*m] over the four brakes,
+# 70 % front and 30 % rear, ramped in over BRAKE_RAMP [s]
+T_PEDAL = 8000.0
+FRONT_SHARE = 0.7
+BRAKE_RAMP = 0.2
+VEHICLE_STOP_TIME = 5.0
+
+
+def vehicle_braking(tire: str, abs_control: bool) -> SystemDeclaration:
+    """The car of the Vehicle FMU braking on four tires: `tire` a friction model (each corner a
+    Wheel and the tire) or a corner module <Friction>Corner; the brake demand from two BrakeTorque
+    instances (per wheel: front FRONT_SHARE/2, rear (1 - FRONT_SHARE)/2 of T_PEDAL), through the ABS
+    controller if abs_control."""
+    corner_module = tire.endswith("Corner")
+    components = {"brake_front": "BrakeTorque", "brake_rear": "BrakeTorque"}
+    connections = []
+    if abs_control:
+        components["abs"] = "ABS"
+        connections += [("brake_front.T_brake", "abs.T_front"), ("brake_rear.T_brake", "abs.T_rear"),
+                        ("vehicle.v", "abs.v")]
+    for corner in CORNERS:
+        brake = f"abs.T_{corner}" if abs_control else f"brake_{'front' if corner[0] == 'F' else 'rear'}.T_brake"
+        if corner_module:
+            unit = f"corner_{corner}"
+            components[unit] = tire
+            connections += [(brake, f"{unit}.T_brake"), ("vehicle.v", f"{unit}.v"),
+                            (f"vehicle.Fn_{corner}", f"{unit}.Fn"), (f"{unit}.F_mean", f"vehicle.F_{corner}")]
+            wheel_speed = f"{unit}.omega"
+        else:
+            wheel, unit = f"wheel_{corner}", f"tire_{corner}"
+            components[wheel], components[unit] = "Wheel", tire
+            connections += [(brake, f"{wheel}.T_brake"), (f"{wheel}.omega", f"{unit}.omega"), ("vehicle.v", f"{unit}.v"),
+                            (f"vehicle.Fn_{corner}", f"{unit}.Fn"), (f"{unit}.F_mean", f"{wheel}.F"),
+                            (f"{unit}.F_mean", f"vehicle.F_{corner}")]
+            wheel_speed = f"{wheel}.omega"
+        if abs_control:
+            connections.append((wheel_speed, f"abs.omega_{corner}"))
+    components["vehicle"] = "Vehicle"
+    per_wheel = {"front": FRONT_SHARE / 2 * T_PEDAL, "rear": (1.0 - FRONT_SHARE) / 2 * T_PEDAL}
+    return SystemDeclaration(
+        f"VehicleBraking_{tire}{'_ABS' if abs_control else ''}", components, tuple(connections), VEHICLE_STOP_TIME,
+        {f"brake_{axle}": (f"brake_{axle}", {"T_max": torque, "t_ramp": BRAKE_RAMP, "t_start": 0.0})
+         for axle, torque in per_wheel.items()})
 
 
 def _ssd(tag: str) -> str:
@@ -207,6 +253,15 @@ def write_one_wheel_braking(out: Path, fmus: dict, friction: str, variant: str =
     system = dataclasses.replace(system, name="_".join(filter(None, (system.name, suffix))),
                                  parameter_sets={"tire": (f"{road_name}-{friction}", road[1])} if road else {})
     stem = "-".join(filter(None, ("OneWheelBraking", friction, road_name, variant)))
+    return write_ssp(out / f"{stem}.ssp", system, fmus)
+
+
+def write_vehicle_braking(out: Path, fmus: dict, tire: str, abs_control: bool, variant: str = "") -> Path:
+    """out/VehicleBraking-<tire>[-ABS][-<variant>].ssp from the built FMUs {model name: path}."""
+    system = vehicle_braking(tire, abs_control)
+    if variant:
+        system = dataclasses.replace(system, name=f"{system.name}_{variant}")
+    stem = "-".join(filter(None, ("VehicleBraking", tire, "ABS" if abs_control else "", variant)))
     return write_ssp(out / f"{stem}.ssp", system, fmus)
 
 

@@ -132,7 +132,10 @@ class ModelSlave(Fmi2Slave):
         if problems:
             return self._refuse(f"step refused at t = {current_time!r}, state unchanged: "
                                 + "; ".join(problems))
-        state, step_means = self.model.step(self.state, self.inputs(), current_time, step_size, parameters)
+        try:
+            state, step_means = self.model.step(self.state, self.inputs(), current_time, step_size, parameters)
+        except ArithmeticError as error:  # a model's solver that cannot meet its tolerance
+            return self._refuse(f"step refused at t = {current_time!r} with h = {step_size!r}, state unchanged: {error}")
         outputs = self._outputs_at(state, end, step_means)
         problem = _non_finite(outputs)
         if problem:  # the last line of defence: never a non-finite output with fmi2OK

@@ -4,6 +4,7 @@ Variable names, units, descriptions, defaults and bounds live here; the FMU adap
 parameter checks and every modelDescription.xml are generated from these declarations.
 Defaults are those of Canudas de Wit & Tsiotras (CDC 1999, Table 1).
 """
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Callable, Optional
@@ -15,7 +16,11 @@ from ..models.distributed import (MAX_LENGTH, distributed_lugre_friction, distri
 from ..models.kinematics import relative_velocity, slip_ratio
 from ..models.lumped import lumped_lugre_friction, lumped_lugre_steady_state, lumped_lugre_step
 from ..models.magic_formula import magic_formula_friction, magic_formula_steady_state, magic_formula_step
-from ..models.wheel import brake_ramp, one_wheel_step
+from ..models.abs_control import BUILD, ControllerState, controller_at_rest, controller_step
+from ..models.corner import CornerState, corner_step
+from ..models.vehicle import (CORNERS, VehicleState, body_propagators, static_loads, suspension_forces,
+                              vehicle_acceleration, vehicle_step)
+from ..models.wheel import brake_ramp, one_wheel_step, wheel_step
 
 
 @dataclass(frozen=True)
@@ -144,6 +149,7 @@ class FMUModel:
     state_is_valid: Callable = finite_state
     steady_state: Optional[Callable] = None
     law_checks: bool = False  # a friction law with constraints and warnings of its own
+    law: Optional[dict] = None  # a friction model's law: what its corner module is built from
 
     def __post_init__(self):
         knowns = {v.name for v in self.inputs + self.parameters}
@@ -237,7 +243,11 @@ def friction_model(name: str, description: str, parameters: tuple, step: Callabl
     model = FMUModel(name, description, INPUTS, outputs, parameters, step_held, evaluate,
                      initial_state, state_to_json, state_from_json, cross_checks, input_warning,
                      dependencies, state_is_valid, steady,
-                     cross_checks is not _stribeck_order or input_warning is not _lifted_wheel)
+                     cross_checks is not _stribeck_order or input_warning is not _lifted_wheel,
+                     dict(parameters=parameters, step=step, friction=friction, keywords=keywords,
+                          initial_force_dependencies=initial_force_dependencies, initial_state=initial_state,
+                          state_to_json=state_to_json, state_from_json=state_from_json,
+                          state_is_valid=state_is_valid))
     return model
 
 
@@ -373,12 +383,15 @@ def _wheel_outputs(state, inputs, t, p):
     return {"v": state[0], "omega": state[1], "Fn": p["m"] * p["g"]}
 
 
+TIRE_FORCE = Variable("F", "input", "N", "Longitudinal tire force on the wheel", 0.0, min=-1e7, max=1e7)
+WHEEL_TORQUES = (
+    Variable("T_drive", "input", "N.m", "Drive torque", 0.0, min=-1e6, max=1e6),
+    Variable("T_brake", "input", "N.m", "Brake torque magnitude; opposes rotation, holds a stopped wheel",
+             0.0, min=0.0, max=1e6))
+
 ONE_WHEEL = FMUModel(
     "OneWheel", "One-wheel (quarter-car longitudinal) system with a Coulomb brake",
-    (Variable("F", "input", "N", "Longitudinal tire force on the wheel", 0.0, min=-1e7, max=1e7),
-     Variable("T_drive", "input", "N.m", "Drive torque", 0.0, min=-1e6, max=1e6),
-     Variable("T_brake", "input", "N.m", "Brake torque magnitude; opposes rotation, holds a stopped wheel",
-              0.0, min=0.0, max=1e6)),
+    (TIRE_FORCE,) + WHEEL_TORQUES,
     (Variable("v", "output", "m/s", "Vehicle speed"),
      Variable("omega", "output", "rad/s", "Wheel angular velocity"),
      Variable("Fn", "output", "N", "Normal load m*g")),
@@ -409,7 +422,199 @@ BRAKE_TORQUE = FMUModel(
     lambda state, inputs, t, h, p: (state, {}), _brake_outputs,
     initial_dependencies={"T_brake": ("t_start", "t_ramp", "T_max")})
 
-MODELS = {model.name: model for model in (*FRICTION_MODELS.values(), ONE_WHEEL, BRAKE_TORQUE)}
+# The vehicle of the braking systems: a mid-size car at 100 km/h
+V0_VEHICLE = 100.0 / 3.6
+WHEEL_RADIUS = 0.3
+OMEGA0_VEHICLE = V0_VEHICLE / WHEEL_RADIUS
+CORNER_FORCES = tuple(Variable(f"F_{c}", "input", "N", f"Longitudinal force of the {c} tire", 0.0, min=-1e7, max=1e7)
+                      for c in CORNERS)
+CORNER_LOADS = tuple(Variable(f"Fn_{c}", "output", "N", f"Normal load of the {c} tire (its suspension force, "
+                              "0 once the wheel would lift)") for c in CORNERS)
+VEHICLE_PARAMETERS = (
+    _parameter("m", "kg", "Vehicle mass", 1500.0, 1.0, 1e6),
+    _parameter("wheelbase", "m", "Wheelbase l", 2.7, 0.1, 100.0),
+    _parameter("a", "m", "CG behind the front axle (< wheelbase)", 1.2, 0.01, 100.0),
+    Variable("h_cg", "parameter", "m", "CG height above the road", 0.55, min=0.0, max=100.0),
+    _parameter("I_pitch", "kg.m2", "Pitch moment of inertia", 2500.0, 0.1, 1e8),
+    _parameter("k", "N/m", "Suspension stiffness per corner", 30000.0, 1.0, 1e9),
+    Variable("d", "parameter", "N.s/m", "Suspension damping per corner", 3000.0, min=0.0, max=1e8),
+    Variable("c_air", "parameter", "N.s2/m2", "Aerodynamic drag rho*Cd*A/2 (0.4: Cd*A = 0.65 m2)", 0.4, min=0.0, max=1e4),
+    Variable("f_roll", "parameter", "1", "Rolling resistance coefficient (force f_roll*m*g at the road)", 0.01,
+             min=0.0, max=1.0),
+    _parameter("g", "m/s2", "Gravitational acceleration", 9.81, 0.1, 100.0),
+    Variable("v0", "parameter", "m/s", "Initial speed (100 km/h), in static equilibrium", V0_VEHICLE, min=-1e3,
+             max=1e3, tunable=False),
+)
+
+
+def _vehicle_checks(p: dict) -> list:
+    if not p["a"] < p["wheelbase"]:
+        return [f"a = {p['a']!r} must be < wheelbase = {p['wheelbase']!r} (the CG between the axles)"]
+    return []
+
+
+@functools.lru_cache(maxsize=8)
+def _cached_propagators(h: float, m: float, I_pitch: float, k: float, d: float, a: float, wheelbase: float):
+    return body_propagators(dict(m=m, I_pitch=I_pitch, k=k, d=d, a=a, wheelbase=wheelbase), h)
+
+
+def _vehicle_step(state, inputs, t, h, p):
+    propagators = _cached_propagators(h, p["m"], p["I_pitch"], p["k"], p["d"], p["a"], p["wheelbase"])
+    return vehicle_step(state, tuple(inputs[f.name] for f in CORNER_FORCES), h, propagators, **p), {}
+
+
+def _vehicle_outputs(state, inputs, t, p):
+    forces = tuple(inputs[f.name] for f in CORNER_FORCES)
+    outputs = {"x": state.x, "v": state.v, "a_x": vehicle_acceleration(state, forces, **p), "pitch": state.pitch,
+               "heave": state.heave}
+    outputs.update({load.name: max(force, 0.0) for load, force in zip(CORNER_LOADS, suspension_forces(state, p))})
+    return outputs
+
+
+VEHICLE = FMUModel(
+    "Vehicle", "Longitudinal two-axle car with pitch and heave on four suspension spring/damper units",
+    CORNER_FORCES,
+    (Variable("x", "output", "m", "Distance travelled"),
+     Variable("v", "output", "m/s", "Speed (of the body and of every hub)"),
+     Variable("a_x", "output", "m/s2", "Longitudinal acceleration"),
+     Variable("pitch", "output", "rad", "Pitch angle, nose down positive"),
+     Variable("heave", "output", "m", "CG height above its static equilibrium")) + CORNER_LOADS,
+    VEHICLE_PARAMETERS, _vehicle_step, _vehicle_outputs,
+    initial_state=lambda p: VehicleState(0.0, p["v0"], 0.0, 0.0, 0.0, 0.0),
+    state_to_json=list, state_from_json=lambda data: VehicleState(*data), cross_checks=_vehicle_checks,
+    initial_dependencies=dict(
+        {"x": (), "v": ("v0",), "pitch": (), "heave": (),
+         "a_x": tuple(f.name for f in CORNER_FORCES) + ("m", "g", "f_roll", "c_air", "v0")},
+        **{load.name: ("m", "g", "wheelbase", "a") for load in CORNER_LOADS}))
+
+WHEEL_INERTIA = _parameter("J", "kg.m2", "Wheel moment of inertia", 1.2, 1e-3, 1e3)
+WHEEL_RADIUS_PARAMETER = _parameter("r", "m", "Effective tire radius", WHEEL_RADIUS, 1e-2, 10.0)
+WHEEL_START = Variable("omega0", "parameter", "rad/s", "Initial wheel speed (default: 100 km/h rolling, v0/r)",
+                       OMEGA0_VEHICLE, min=-1e4, max=1e4, tunable=False)
+
+WHEEL = FMUModel(
+    "Wheel", "Rotation of one wheel with a Coulomb brake: J*domega/dt = T_drive - T_brake*sgn(omega) - r*F",
+    (TIRE_FORCE,) + WHEEL_TORQUES,
+    (Variable("omega", "output", "rad/s", "Wheel angular velocity"),),
+    (WHEEL_INERTIA, WHEEL_RADIUS_PARAMETER, WHEEL_START),
+    lambda state, inputs, t, h, p: (wheel_step(state, inputs["F"], inputs["T_drive"], inputs["T_brake"], h,
+                                               J=p["J"], r=p["r"]), {}),
+    lambda state, inputs, t, p: {"omega": state},
+    initial_state=lambda p: p["omega0"], state_to_json=float, state_from_json=float,
+    initial_dependencies={"omega": ("omega0",)})
+
+
+ABS_WHEELS = tuple(f"omega_{c}" for c in CORNERS)
+ABS_PARAMETERS = (
+    _parameter("T_s", "s", "Sample period of the controller", 0.01, 1e-5, 1.0),
+    _parameter("slip_release", "1", "Slip above which the brake is released", 0.15, 1e-3, 1.0),
+    Variable("slip_reapply", "parameter", "1", "Slip below which the brake is applied again (<= slip_release)",
+             0.08, min=0.0, max=1.0),
+    _parameter("decel_hold", "m/s2", "Wheel deceleration r*domega/dt beyond which the torque is held", 15.0,
+               1e-3, 1e4),
+    Variable("v_min", "parameter", "m/s", "Speed below which the controller is off", 2.0, min=0.0, max=1e3),
+    Variable("tau", "parameter", "s", "Time constant of the hydraulic modulator", 0.02, min=0.0, max=10.0),
+    _parameter("rate_build", "N.m/s", "Largest rate of brake torque increase", 15000.0, 1.0, 1e9),
+    _parameter("rate_release", "N.m/s", "Largest rate of brake torque decrease", 30000.0, 1.0, 1e9),
+    WHEEL_RADIUS_PARAMETER,
+)
+
+
+def _abs_checks(p: dict) -> list:
+    if not p["slip_reapply"] <= p["slip_release"]:
+        return [f"slip_reapply = {p['slip_reapply']!r} must be <= slip_release = {p['slip_release']!r}"]
+    return []
+
+
+def _abs_step(state, inputs, t, h, p):
+    demands = (inputs["T_front"], inputs["T_front"], inputs["T_rear"], inputs["T_rear"])
+    return controller_step(state, tuple(inputs[w] for w in ABS_WHEELS), inputs["v"], demands, t, h, **p), {}
+
+
+def _abs_state_valid(data, parameters: dict) -> bool:
+    """Finite, phases 0, 1 or 2, a whole sample count >= 0."""
+    phase, *_, sample = data
+    return finite_state(data) and all(x in (0, 1, 2) for x in phase) and sample >= 0 and sample == int(sample)
+
+
+def _abs_state_from_json(data) -> ControllerState:
+    phase, torque, angle, distance, elapsed, previous, sample = data
+    return ControllerState(tuple(int(x) for x in phase), tuple(torque), tuple(angle), distance, elapsed,
+                           tuple(previous), int(sample))
+
+
+ABS = FMUModel(
+    "ABS", "Rule-based ABS (build/hold/release on slip and wheel deceleration) with a hydraulic modulator per wheel",
+    tuple(Variable(w, "input", "rad/s", f"Speed of the {w[-2:]} wheel", 0.0, min=-1e4, max=1e4) for w in ABS_WHEELS)
+    + (Variable("v", "input", "m/s", "Vehicle speed", 0.0, min=-1e3, max=1e3),
+       Variable("T_front", "input", "N.m", "Brake demand of each front wheel", 0.0, min=0.0, max=1e6),
+       Variable("T_rear", "input", "N.m", "Brake demand of each rear wheel", 0.0, min=0.0, max=1e6)),
+    tuple(Variable(f"T_{c}", "output", "N.m", f"Brake torque of the {c} wheel") for c in CORNERS)
+    + tuple(Variable(f"phase_{c}", "output", "1", f"Phase of the {c} wheel: 0 build, 1 hold, 2 release")
+            for c in CORNERS),
+    ABS_PARAMETERS, _abs_step,
+    lambda state, inputs, t, p: dict(zip([f"T_{c}" for c in CORNERS] + [f"phase_{c}" for c in CORNERS],
+                                         state.torque + tuple(float(x) for x in state.phase))),
+    initial_state=lambda p: controller_at_rest(), state_to_json=lambda s: [list(s.phase), list(s.torque),
+                                                                            list(s.angle), s.distance, s.elapsed,
+                                                                            list(s.previous), s.sample],
+    state_from_json=_abs_state_from_json, cross_checks=_abs_checks, state_is_valid=_abs_state_valid,
+    initial_dependencies=dict({f"T_{c}": () for c in CORNERS}, **{f"phase_{c}": () for c in CORNERS}))
+
+
+CORNER_RTOL = Variable("rtol", "parameter", "1", "Local error tolerance of the wheel/tire substeps", 1e-6,
+                       min=1e-12, max=1e-1)
+
+
+def corner_model(friction: FMUModel) -> FMUModel:
+    """<Friction>Corner: the wheel and the tire `friction` in one FMU (tirefriction.models.corner)."""
+    law = friction.law
+    names = {p.name for p in law["parameters"]}
+
+    def law_keywords(inputs, p):
+        return law["keywords"](inputs, {k: v for k, v in p.items() if k in names})
+
+    def step(state, inputs, t, h, p):
+        v, keywords = inputs["v"], law_keywords(inputs, p)
+        def advance(law_state, omega, delta):
+            return law["step"](law_state, v, omega, delta, **keywords)
+        return corner_step(advance, state, v, max(inputs["Fn"], 0.0), inputs["T_drive"], inputs["T_brake"], h,
+                           J=p["J"], r=p["r"], rtol=p["rtol"])
+
+    def evaluate(state, inputs, t, p):
+        v, load = inputs["v"], max(inputs["Fn"], 0.0)
+        _, mu = law["friction"](state.law, v, state.omega, **law_keywords(inputs, p))
+        return {"F": load * mu, "F_mean": load * mu, "omega": state.omega, "slip": slip_ratio(v, state.omega, p["r"]),
+                "mu": mu if load > 0.0 else 0.0}
+
+    def corner_step_means(state, inputs, t, h, p):
+        state, F_mean = step(state, inputs, t, h, p)
+        return state, {"F_mean": F_mean}
+
+    force = tuple("omega0" if k == "omega" else k for k in law["initial_force_dependencies"])
+    outputs = {o.name: o for o in friction.outputs}
+    return FMUModel(
+        f"{friction.name}Corner", f"Corner module: one wheel's rotation and its tire ({friction.description})",
+        (INPUTS[0], INPUTS[2]) + WHEEL_TORQUES,
+        (outputs["F"], outputs["F_mean"], Variable("omega", "output", "rad/s", "Wheel angular velocity"),
+         outputs["slip"], outputs["mu"]),
+        law["parameters"] + (WHEEL_INERTIA, WHEEL_START, CORNER_RTOL),
+        corner_step_means, evaluate,
+        initial_state=lambda p: CornerState(law["initial_state"](p), p["omega0"], 0.0),
+        state_to_json=lambda s: [law["state_to_json"](s.law), s.omega, s.substep],
+        state_from_json=lambda data: CornerState(law["state_from_json"](data[0]), data[1], data[2]),
+        cross_checks=friction.cross_checks, input_warning=friction.input_warning,
+        state_is_valid=lambda data, p: (finite_state(data[1:]) and data[2] >= 0.0
+                                        and law["state_is_valid"](data[0], p)),
+        initial_dependencies={"F": force, "F_mean": force, "mu": force, "omega": ("omega0",),
+                              "slip": ("v", "omega0", "r")},
+        law_checks=friction.law_checks)
+
+
+CORNER_MODELS = {model.name: model for model in map(corner_model, FRICTION_MODELS.values())}
+
+MODELS = {model.name: model for model in (*FRICTION_MODELS.values(), ONE_WHEEL, BRAKE_TORQUE, VEHICLE, WHEEL, ABS,
+                                          *CORNER_MODELS.values())}
 
 
 def interface_table_markdown(models=(DAHL, LUGRE_LUMPED, LUGRE_DISTRIBUTED)) -> str:

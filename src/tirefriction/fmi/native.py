@@ -3,7 +3,8 @@ compiled with the shared FMI 2.0 layer of fmu_src/native/ into self-contained FM
 
 Sources of an FMU (all under sources/, listed as FMI 2.0 SourceFiles so that `fmpy compile`
 rebuilds it): fmi2_layer.c (the FMI layer), model.h, rounding.h, the model's model.c, the
-generated config.h, the FMI 2.0 headers and, for the friction models, friction.c and numerics.c.
+generated config.h, the FMI 2.0 headers, numerics.c and, for the friction models, friction.c (a corner
+module: corner.c and its friction law's model.c).
 """
 import platform
 import shutil
@@ -15,11 +16,13 @@ from typing import Sequence
 from xml.etree.ElementTree import ElementTree, indent
 
 from .. import __version__
-from .interface import FRICTION_MODELS, FMUModel
+from .interface import CORNER_MODELS, FRICTION_MODELS, FMUModel
 from .model_description import LOG_CATEGORIES, model_description
 
-FRICTION_SOURCES = ("friction.c", "friction.h", "numerics.c", "numerics.h")
-SHARED_SOURCES = ("fmi2_layer.c", "model.h", "rounding.h")
+SHARED_SOURCES = ("fmi2_layer.c", "model.h", "rounding.h", "numerics.c", "numerics.h")
+# a friction FMU: its law's model.c with friction.c; a corner module: the law's model.c with corner.c
+FRICTION_SOURCES = ("friction.c", "friction_checks.c", "friction.h")
+CORNER_SOURCES = ("corner.c", "friction_checks.c", "friction.h")
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 WARNINGS = ("-Wall", "-Wextra", "-Werror")
 # no fused multiply-add: the same rounding as the Python models on every platform
@@ -58,6 +61,7 @@ def config_header(model: FMUModel, guid: str) -> str:
              f"#define MODEL_STATE_CHECK {int(model.has_state_check)}  /* model.c has model_state_valid */",
              f"#define LAW_OWN_CHECKS {int(model.law_checks)}  /* friction laws: model.c has law_cross_check and "
              "law_input_warning */",
+             f"#define LAW_STATE_CHECK {int(_law_state_check(model))}  /* friction laws: model.c has law_state_valid */",
              ""]
     rows = []
     for reference, v in enumerate(model.variables):
@@ -78,10 +82,20 @@ def config_header(model: FMUModel, guid: str) -> str:
     return "\n".join(lines)
 
 
+def _law_of(model: FMUModel) -> str:
+    """The folder of fmu_src/native/ whose model.c the model's FMU compiles (a corner module: its law's)."""
+    return model.name.removesuffix("Corner") if model.name in CORNER_MODELS else model.name
+
+
+def _law_state_check(model: FMUModel) -> bool:
+    law = FRICTION_MODELS.get(_law_of(model))
+    return law is not None and law.has_state_check
+
+
 def source_names(model: FMUModel) -> tuple:
     """The files under sources/ of the model's FMU; the .c files are its SourceFiles."""
-    friction = FRICTION_SOURCES if model.name in FRICTION_MODELS else ()
-    return SHARED_SOURCES + friction + ("model.c", "config.h") + FMI_HEADERS
+    extra = CORNER_SOURCES if model.name in CORNER_MODELS else FRICTION_SOURCES if model.name in FRICTION_MODELS else ()
+    return SHARED_SOURCES + extra + ("model.c", "config.h") + FMI_HEADERS
 
 
 def write_sources(model: FMUModel, source_root: Path, destination: Path) -> None:
@@ -97,7 +111,7 @@ def write_sources(model: FMUModel, source_root: Path, destination: Path) -> None
         if name in FMI_HEADERS:
             shutil.copy(fmi_headers_directory() / name, destination / name)
         elif name == "model.c":
-            shutil.copy(source_root / model.name / name, destination / name)
+            shutil.copy(source_root / _law_of(model) / name, destination / name)
         elif name != "config.h":
             shutil.copy(source_root / name, destination / name)
     (destination / "config.h").write_text(config_header(model, root.get("guid")))

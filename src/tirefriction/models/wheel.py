@@ -1,4 +1,4 @@
-"""One-wheel (quarter-car longitudinal) dynamics and the brake-torque ramp.
+"""Wheel rotation, one-wheel (quarter-car longitudinal) dynamics and the brake-torque ramp.
 
     m*dv/dt     = F
     J*domega/dt = T_drive - T_brake*sgn(omega) - r*F
@@ -10,22 +10,27 @@ one_wheel_step is exact, including locking and unlocking within the step (no cha
 import math
 
 
-def one_wheel_step(v: float, omega: float, F: float, T_drive: float, T_brake: float, h: float, *,
-                   m: float, J: float, r: float) -> tuple[float, float]:
-    """(v [m/s], omega [rad/s]) at the end of a step h [s] with F, T_drive, T_brake held."""
-    v_end = v + F * h / m
+def wheel_step(omega: float, F: float, T_drive: float, T_brake: float, h: float, *, J: float, r: float) -> float:
+    """omega [rad/s] at the end of a step h [s] with F, T_drive, T_brake held: exact, the brake
+    locking (and releasing) the wheel within the step."""
     free_torque = T_drive - r * F  # torque on the wheel without the brake [N*m]
     if omega != 0.0:
         alpha = (free_torque - math.copysign(T_brake, omega)) / J
         omega_end = omega + alpha * h
         if omega_end != 0.0 and (omega_end > 0.0) == (omega > 0.0):  # no sign change (a product underflows)
-            return v_end, omega_end
+            return omega_end
         h_stopped = h + omega / alpha  # the wheel reaches omega = 0 at h + omega/alpha > 0
     else:
         h_stopped = h
     # stopped: the brake holds the wheel while it can, else it turns with the excess torque
     excess = math.copysign(max(abs(free_torque) - T_brake, 0.0), free_torque)
-    return v_end, excess / J * h_stopped
+    return excess / J * h_stopped
+
+
+def one_wheel_step(v: float, omega: float, F: float, T_drive: float, T_brake: float, h: float, *,
+                   m: float, J: float, r: float) -> tuple[float, float]:
+    """(v [m/s], omega [rad/s]) at the end of a step h [s] with F, T_drive, T_brake held."""
+    return v + F * h / m, wheel_step(omega, F, T_drive, T_brake, h, J=J, r=r)
 
 
 def brake_ramp(t: float, *, t_start: float, t_ramp: float, T_max: float) -> float:

@@ -1,0 +1,78 @@
+"""Emergency stop of the two-axle car from 100 km/h, with and without ABS, on two tires.
+
+The VehicleBraking-LuGreDistributedCorner[-ABS] systems (four corner modules, the Vehicle FMU,
+two BrakeTorque FMUs and the ABS FMU) run with the implicit master at 10 ms, native FMUs where
+they were built.  Writes vehicle_braking.png (speed, wheel slips, normal loads and brake torques)
+and prints the stopping distances and times beside the bound v0^2/(2*g*mu_peak).
+"""
+import numpy as np
+
+from common import parse_arguments, plt, save
+from tirefriction.build import build_native_fmus, build_python_fmus, build_systems
+from tirefriction.cosim.braking_figures import braking_bound, peak_friction, stopping_point
+from tirefriction.cosim.masters import simulate
+from tirefriction.cosim.system import System, exit_process
+from tirefriction.fmi.interface import LUGRE_DISTRIBUTED, STIFF_TIRE, V0_VEHICLE
+from tirefriction.models.vehicle import CORNERS
+
+TIRES = {"default tire": {}, "sigma0 = 181.54 set": STIFF_TIRE}
+STEP, STOP = 0.01, 5.0
+
+
+def system_path(fmus, abs_control: bool):
+    """The corner-module system, native if built (the FMUs are built when missing)."""
+    suffix = "-ABS" if abs_control else ""
+    for variant in ("-native", ""):
+        path = fmus / "ssp" / f"VehicleBraking-LuGreDistributedCorner{suffix}{variant}.ssp"
+        if path.exists():
+            return path
+    python = build_python_fmus(fmus)
+    build_systems(fmus, python)
+    build_systems(fmus, build_native_fmus(fmus), "native")
+    return system_path(fmus, abs_control)
+
+
+def run(fmus, tire: dict, abs_control: bool) -> np.ndarray:
+    parameters = {f"corner_{c}.{k}": v for c in CORNERS for k, v in tire.items()}
+    system = System.from_ssp(system_path(fmus, abs_control), parameters)
+    try:
+        return simulate(system, "implicit", STEP, STOP)
+    finally:
+        system.free()
+
+
+def main():
+    args = parse_arguments(__doc__.splitlines()[0])
+    figure, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    rows = []
+    for (tire_name, tire), colour in zip(TIRES.items(), ("tab:blue", "tab:red")):
+        mu_peak = peak_friction(LUGRE_DISTRIBUTED, LUGRE_DISTRIBUTED.own_parameters(tire),
+                                speeds=np.linspace(0.5, V0_VEHICLE, 12))
+        for abs_control, style in ((False, "--"), (True, "-")):
+            result = run(args.fmus, tire, abs_control)
+            label = f"{tire_name}, {'ABS' if abs_control else 'no ABS'}"
+            t = result["time"]
+            distance, time = stopping_point(t, result["vehicle.x"], result["vehicle.v"])
+            rows.append((label, distance, time, braking_bound(V0_VEHICLE, mu_peak)))
+            axes[0, 0].plot(t, 3.6 * result["vehicle.v"], style, color=colour, label=label)
+            for corner, width in (("FL", 1.6), ("RL", 0.8)):
+                axes[0, 1].plot(t, result[f"corner_{corner}.slip"], style, color=colour, lw=width)
+                axes[1, 0].plot(t, result[f"vehicle.Fn_{corner}"] / 1000.0, style, color=colour, lw=width)
+                source = f"abs.T_{corner}" if abs_control else f"brake_{'front' if corner == 'FL' else 'rear'}.T_brake"
+                axes[1, 1].plot(t, result[source], style, color=colour, lw=width)
+    axes[0, 0].set(ylabel="speed [km/h]", title="Emergency stop from 100 km/h (implicit master, 10 ms)")
+    axes[0, 1].set(ylabel="slip (thick: front, thin: rear)", ylim=(-0.05, 1.05))
+    axes[1, 0].set(ylabel="normal load per wheel [kN]", xlabel="time [s]")
+    axes[1, 1].set(ylabel="brake torque per wheel [N m]", xlabel="time [s]")
+    axes[0, 0].legend(fontsize=8)
+    for axis in axes.flat:
+        axis.grid(alpha=0.3)
+    save(figure, args.out, "vehicle_braking.png")
+    print(f"{'case':<32} {'stopping distance [m]':>22} {'time [s]':>9} {'v0^2/(2 g mu_peak) [m]':>23}")
+    for label, distance, time, bound in rows:
+        print(f"{label:<32} {distance:>22.2f} {time:>9.2f} {bound:>23.2f}")
+
+
+if __name__ == "__main__":
+    main()
+    exit_process(0)

@@ -1,0 +1,36 @@
+/* The parameter constraints and input warnings of a friction law, shared by its friction FMU
+ * (friction.c) and its corner module (corner.c): the law's own (LAW_OWN_CHECKS) or mu_s >= mu_c,
+ * and the lifted wheel (Fn < 0: F = 0). */
+#include <stdio.h>
+
+#include "config.h"
+#include "friction.h"
+#include "model.h"
+
+int model_cross_check(const double *values, char *message, size_t size) {
+#if LAW_OWN_CHECKS
+    return law_cross_check(values, message, size);
+#elif defined(VR_mu_s)
+    if (values[VR_mu_s] < values[VR_mu_c]) {
+        char mu_s[32], mu_c[32];
+        snprintf(message, size, "mu_s = %s must be >= mu_c = %s",
+                 format_number(values[VR_mu_s], mu_s), format_number(values[VR_mu_c], mu_c));
+        return 1;
+    }
+    return 0;
+#else
+    (void)values, (void)message, (void)size;
+    return 0;
+#endif
+}
+
+int model_input_warning(const double *values, char *message, size_t size) {
+    char Fn[32];
+#if LAW_OWN_CHECKS
+    if (law_input_warning(values, message, size)) return 1;
+#endif
+    if (!(values[VR_Fn] < 0.0)) return 0;
+    snprintf(message, size, "Fn = %s < 0: wheel off the ground, F = 0",
+             format_number(values[VR_Fn], Fn));
+    return 1;
+}

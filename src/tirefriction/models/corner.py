@@ -1,0 +1,109 @@
+"""Corner module: the rotation of one wheel and its tire solved together, lock included.
+
+    J*domega/dt = T_drive - T_brake*sgn(omega) - r*F,   F = Fn*mu(bristle state, v, omega)
+
+The stiff tire/wheel loop is closed inside, on substeps delta: the bristle state is advanced over
+a substep by the friction law's exact step at the substep's midpoint wheel speed
+omega* = (omega0 + omega1)/2, and omega1 solves the momentum balance over the substep,
+    J*(omega1 - omega0)/delta = T_drive - T_brake*sgn(omega1) - r*Fn*mean_mu(omega*)
+(the implicit midpoint rule: second order, A-stable; the impulse passed on is exactly the one that
+turned the wheel), with sgn set-valued at 0: the wheel is locked at the end of the substep when
+|J*(0 - omega0)/delta - T_drive + r*Fn*mean_mu(omega0/2)| <= T_brake.  The scalar equation is solved by
+the Illinois method on a bracket.  Error control by step doubling: one substep against two
+halves (the halves kept), error = r*|domega| / (rtol*max(|v|, |r*omega|, 1 m/s)) (by the momentum
+balance this also bounds the impulse: J*|domega|/r), next substep delta*min(4, max(0.1, 0.9/error^(1/3))).
+"""
+import math
+from typing import Callable, NamedTuple
+
+SMALLEST_SUBSTEP = 1e-9  # [s] below it the tolerance is out of reach: the step fails
+MAX_SUBSTEPS = 100_000  # substeps tried per step; beyond, the step fails (a step far too long for its dynamics)
+MAX_ITERATIONS = 200
+
+
+class CornerError(ArithmeticError):
+    """The substep control cannot meet the tolerance (or the wheel equation has no bracket)."""
+
+
+class CornerState(NamedTuple):
+    law: object  # the friction law's state
+    omega: float  # [rad/s]
+    substep: float  # the next substep the control proposes [s] (0: the whole first step)
+
+
+def _midpoint_substep(advance: Callable, law, omega0: float, delta: float, load: float, T_drive: float,
+                    T_brake: float, J: float, r: float) -> tuple:
+    """(omega1, law state, mean F [N]) of one implicit midpoint substep delta [s]."""
+    def residual(omega):  # the wheel equation without the brake
+        state, mu = advance(law, 0.5 * (omega0 + omega), delta)
+        force = load * mu
+        return J * (omega - omega0) / delta - T_drive + r * force, state, force
+
+    q0, state0, force0 = residual(0.0)
+    if abs(q0) <= T_brake:
+        return 0.0, state0, force0
+    direction = 1.0 if q0 < -T_brake else -1.0  # f(omega) = q(omega) + direction*T_brake has its root there
+    offset = direction * T_brake
+    a, fa = 0.0, q0 + offset
+    b = omega0 if omega0 * direction > 0.0 else direction * 1e-3
+    fb, state_b, force_b = residual(b)
+    fb += offset
+    for _ in range(MAX_ITERATIONS):
+        if (fb > 0.0) != (fa > 0.0) or fb == 0.0:
+            break
+        a, fa = b, fb
+        b *= 2.0
+        fb, state_b, force_b = residual(b)
+        fb += offset
+    else:
+        raise CornerError(f"the wheel equation has no root up to omega = {b!r} rad/s")
+    # Illinois: regula falsi that halves the weight of an end kept twice (b is the newest point)
+    for _ in range(MAX_ITERATIONS):
+        if fb == 0.0 or abs(b - a) <= 4e-16 * max(abs(a), abs(b)):
+            return b, state_b, force_b
+        c = (a * fb - b * fa) / (fb - fa)
+        if not (min(a, b) < c < max(a, b)):
+            c = 0.5 * (a + b)
+        fc, state_c, force_c = residual(c)
+        fc += offset
+        if (fc > 0.0) != (fb > 0.0):
+            a, fa = b, fb
+        else:
+            fa *= 0.5
+        if abs(c - b) <= 1e-14 * max(abs(c), 1e-3):
+            return c, state_c, force_c
+        b, fb, state_b, force_b = c, fc, state_c, force_c
+    raise CornerError("the wheel equation did not converge")
+
+
+def corner_step(advance: Callable, state: CornerState, v: float, load: float, T_drive: float, T_brake: float,
+                h: float, *, J: float, r: float, rtol: float) -> tuple[CornerState, float]:
+    """(state at t + h, mean force over the step [N]) with v [m/s], the load [N] >= 0 and the
+    torques [N*m] held; advance(law state, omega, delta) -> (law state, mean F/Fn) is the friction
+    law's exact step at held v, omega."""
+    law, omega, t, impulse = state.law, state.omega, 0.0, 0.0
+    delta = state.substep if state.substep > 0.0 else h
+    for _ in range(MAX_SUBSTEPS):
+        if t >= h:
+            break
+        last = delta >= (h - t) * (1.0 - 1e-9)
+        if last:
+            delta = h - t
+        coarse_omega = _midpoint_substep(advance, law, omega, delta, load, T_drive, T_brake, J, r)[0]
+        half_omega, half_law, half_force = _midpoint_substep(advance, law, omega, delta / 2, load, T_drive,
+                                                           T_brake, J, r)
+        fine_omega, fine_law, fine_force = _midpoint_substep(advance, half_law, half_omega, delta / 2, load,
+                                                           T_drive, T_brake, J, r)
+        fine_impulse = 0.5 * delta * (half_force + fine_force)
+        error = r * abs(coarse_omega - fine_omega) / (rtol * max(abs(v), abs(r * fine_omega), 1.0))
+        if not math.isfinite(error):
+            raise CornerError(f"non-finite wheel state at substep {delta!r} s")
+        if error <= 1.0:
+            law, omega, t, impulse = fine_law, fine_omega, h if last else t + delta, impulse + fine_impulse
+        elif delta <= SMALLEST_SUBSTEP:
+            raise CornerError(f"the substep control needs steps below {SMALLEST_SUBSTEP:g} s for rtol = {rtol!r}")
+        delta *= min(4.0, max(0.1, 0.9 / max(error, 1e-16) ** (1.0 / 3.0)))
+    if t < h:
+        raise CornerError(f"more than {MAX_SUBSTEPS} substeps in a step of {h!r} s: a shorter communication step "
+                          "is needed")
+    return CornerState(law, omega, min(delta, h)), impulse / h

@@ -1,0 +1,64 @@
+"""Corner modules: the wheel and tire solved together, against the monolithic Radau reference."""
+import numpy as np
+import pytest
+
+from tirefriction.cosim.monolithic import one_wheel_braking
+from tirefriction.fmi.interface import CORNER_MODELS, FRICTION_MODELS
+from tirefriction.models import corner
+
+V, LOAD, BRAKE, STEP = 20.0, 350.0 * 9.81, 1500.0, 0.01
+
+
+def run_corner(name: str, rtol: float, steps: int, counted: list):
+    """omega at each step of the corner module at held v, Fn and brake torque (counting substeps)."""
+    model = CORNER_MODELS[name + "Corner"]
+    p = dict(model.default_parameters(), omega0=V / 0.3, rtol=rtol)
+    state, omegas = model.initial_state(p), [V / 0.3]
+    inputs = dict(v=V, Fn=LOAD, T_drive=0.0, T_brake=BRAKE)
+    for k in range(steps):
+        state, _ = model.step(state, inputs, k * STEP, STEP, p)
+        omegas.append(state.omega)
+    return np.array(omegas)
+
+
+@pytest.mark.parametrize("name", [n for n in FRICTION_MODELS if n != "LuGreDistributed"] + [
+    pytest.param("LuGreDistributed", marks=pytest.mark.slow)])
+def test_a_locking_wheel_follows_the_reference_within_the_substep_tolerance(name, monkeypatch):
+    """A brake torque beyond the grip locks the wheel in about 0.17 s; v held (a huge mass).  Step
+    doubling keeps each substep's local error within rtol*max(|v|, |r*omega|)/3 in r*omega (order 2),
+    the wheel loop is contractive, so the global error stays within the sum of the local ones."""
+    accepted = []
+    original = corner._midpoint_substep
+    monkeypatch.setattr(corner, "_midpoint_substep", lambda *a: accepted.append(1) or original(*a))
+    steps, rtol, mass = 40, 1e-6, 1e13
+    times = np.arange(steps + 1) * STEP
+    reference = one_wheel_braking(name, times[-1], times, rtol=1e-11,
+                                  wheel_parameters=dict(m=mass, J=1.2, v0=V, omega0=V / 0.3, g=LOAD / mass),
+                                  brake_parameters=dict(t_start=0.0, t_ramp=0.0, T_max=BRAKE))
+    got = run_corner(name, rtol, steps, accepted)
+    substeps = len(accepted) / 3  # three midpoint solves per substep tried
+    bound = substeps * rtol * V / 3 / 0.3
+    assert reference["omega"][-1] == 0.0 and got[-1] == 0.0  # locked
+    assert np.max(np.abs(got - reference["omega"])) <= bound
+    assert np.max(np.abs(got - reference["omega"])) <= 2e-3  # about 1e-5 of omega0
+
+
+def test_the_error_falls_with_the_tolerance():
+    """Second order: the error falls with rtol (about linearly: substeps grow as rtol^(-1/3))."""
+    steps = 20
+    times = np.arange(steps + 1) * STEP
+    reference = one_wheel_braking("LuGreLumped", times[-1], times, rtol=1e-12,
+                                  wheel_parameters=dict(m=1e13, J=1.2, v0=V, omega0=V / 0.3, g=LOAD / 1e13),
+                                  brake_parameters=dict(t_start=0.0, t_ramp=0.0, T_max=BRAKE))
+    errors = [np.max(np.abs(run_corner("LuGreLumped", rtol, steps, []) - reference["omega"])) for rtol in (1e-5, 1e-7)]
+    assert errors[1] < errors[0] / 20
+
+
+def test_a_locked_wheel_stays_locked_and_passes_the_brake_limit_force():
+    model = CORNER_MODELS["LuGreLumpedCorner"]
+    p = dict(model.default_parameters(), omega0=0.0)
+    state = model.initial_state(p)
+    for k in range(100):  # at rest, braked, pushed by a drive torque below the brake torque
+        state, means = model.step(state, dict(v=0.0, Fn=LOAD, T_drive=200.0, T_brake=500.0), k * STEP, STEP, p)
+    assert state.omega == 0.0
+    assert abs(means["F_mean"]) < 1e-9
