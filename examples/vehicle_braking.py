@@ -1,9 +1,10 @@
 """Emergency stop of the two-axle car from 100 km/h, with and without ABS, on two tires.
 
-The VehicleBraking-LuGreDistributedCorner[-ABS] systems (four corner modules, the Vehicle FMU,
-two BrakeTorque FMUs and the ABS FMU) run with the implicit master at 10 ms, native FMUs where
-they were built.  Writes vehicle_braking.png (speed, wheel slips, normal loads and brake torques)
-and prints the stopping distances and times beside the bound v0^2/(2*g*mu_peak).
+The VehicleBraking-<Friction>Corner[-ABS] systems (four corner modules, the Vehicle FMU, two
+BrakeTorque FMUs and the ABS FMU) run with the implicit master at 10 ms, native FMUs where they
+were built: the default Magic Formula tire (205/60R15) and the distributed LuGre tire with the
+sigma0 = 181.54 set.  Writes vehicle_braking.png (speed, wheel slips, normal loads and brake
+torques) and prints the stopping distances and times beside the bound v0^2/(2*g*mu_peak).
 """
 import numpy as np
 
@@ -12,29 +13,31 @@ from tirefriction.build import build_native_fmus, build_python_fmus, build_syste
 from tirefriction.cosim.braking_figures import braking_bound, peak_friction, stopping_point
 from tirefriction.cosim.masters import simulate
 from tirefriction.cosim.system import System, exit_process
-from tirefriction.fmi.interface import LUGRE_DISTRIBUTED, STIFF_TIRE, V0_VEHICLE
+from tirefriction.fmi.interface import FRICTION_MODELS, STIFF_TIRE, V0_VEHICLE
 from tirefriction.models.vehicle import CORNERS
 
-TIRES = {"default tire": {}, "sigma0 = 181.54 set": STIFF_TIRE}
+# label: (friction model, parameters)
+TIRES = {"Magic Formula 205/60R15": ("MagicFormula", {}),
+         "distributed LuGre, sigma0 = 181.54 set": ("LuGreDistributed", STIFF_TIRE)}
 STEP, STOP = 0.01, 5.0
 
 
-def system_path(fmus, abs_control: bool):
+def system_path(fmus, friction: str, abs_control: bool):
     """The corner-module system, native if built (the FMUs are built when missing)."""
     suffix = "-ABS" if abs_control else ""
     for variant in ("-native", ""):
-        path = fmus / "ssp" / f"VehicleBraking-LuGreDistributedCorner{suffix}{variant}.ssp"
+        path = fmus / "ssp" / f"VehicleBraking-{friction}Corner{suffix}{variant}.ssp"
         if path.exists():
             return path
     python = build_python_fmus(fmus)
     build_systems(fmus, python)
     build_systems(fmus, build_native_fmus(fmus), "native")
-    return system_path(fmus, abs_control)
+    return system_path(fmus, friction, abs_control)
 
 
-def run(fmus, tire: dict, abs_control: bool) -> np.ndarray:
-    parameters = {f"corner_{c}.{k}": v for c in CORNERS for k, v in tire.items()}
-    system = System.from_ssp(system_path(fmus, abs_control), parameters)
+def run(fmus, friction: str, tire: dict, abs_control: bool) -> np.ndarray:
+    parameters = {f"corner_{c}.{k}": v for c in CORNERS for k, v in FRICTION_MODELS[friction].own_parameters(tire).items()}
+    system = System.from_ssp(system_path(fmus, friction, abs_control), parameters)
     try:
         return simulate(system, "implicit", STEP, STOP)
     finally:
@@ -45,11 +48,12 @@ def main():
     args = parse_arguments(__doc__.splitlines()[0])
     figure, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
     rows = []
-    for (tire_name, tire), colour in zip(TIRES.items(), ("tab:blue", "tab:red")):
-        mu_peak = peak_friction(LUGRE_DISTRIBUTED, LUGRE_DISTRIBUTED.own_parameters(tire),
-                                speeds=np.linspace(0.5, V0_VEHICLE, 12))
+    for (tire_name, (friction, tire)), colour in zip(TIRES.items(), ("tab:blue", "tab:red")):
+        model = FRICTION_MODELS[friction]
+        mu_peak = peak_friction(model, model.own_parameters(tire), speeds=np.linspace(0.5, V0_VEHICLE, 12),
+                                loads=(2000.0, 4000.0, 6000.0))
         for abs_control, style in ((False, "--"), (True, "-")):
-            result = run(args.fmus, tire, abs_control)
+            result = run(args.fmus, friction, tire, abs_control)
             label = f"{tire_name}, {'ABS' if abs_control else 'no ABS'}"
             t = result["time"]
             distance, time = stopping_point(t, result["vehicle.x"], result["vehicle.v"])
@@ -68,9 +72,9 @@ def main():
     for axis in axes.flat:
         axis.grid(alpha=0.3)
     save(figure, args.out, "vehicle_braking.png")
-    print(f"{'case':<32} {'stopping distance [m]':>22} {'time [s]':>9} {'v0^2/(2 g mu_peak) [m]':>23}")
+    print(f"{'case':<48} {'stopping distance [m]':>22} {'time [s]':>9} {'v0^2/(2 g mu_peak) [m]':>23}")
     for label, distance, time, bound in rows:
-        print(f"{label:<32} {distance:>22.2f} {time:>9.2f} {bound:>23.2f}")
+        print(f"{label:<48} {distance:>22.2f} {time:>9.2f} {bound:>23.2f}")
 
 
 if __name__ == "__main__":

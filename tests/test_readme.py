@@ -1,8 +1,8 @@
 """The README's interface and model-structure tables are the ones generated from the declarations."""
 from pathlib import Path
 
-from tirefriction.fmi.interface import (BRAKE_TORQUE, MAGIC_FORMULA, ONE_WHEEL, initial_dependencies_markdown,
-                                        interface_table_markdown)
+from tirefriction.fmi.interface import (ABS, BRAKE_TORQUE, MAGIC_FORMULA, ONE_WHEEL, VEHICLE, WHEEL,
+                                        corner_table_markdown, initial_dependencies_markdown, interface_table_markdown)
 
 
 def test_readme_interface_tables_are_current():
@@ -10,4 +10,6 @@ def test_readme_interface_tables_are_current():
     assert interface_table_markdown() in readme
     assert interface_table_markdown((ONE_WHEEL, BRAKE_TORQUE)) in readme
     assert interface_table_markdown((MAGIC_FORMULA,)) in readme
+    assert interface_table_markdown((VEHICLE, WHEEL, ABS)) in readme
+    assert corner_table_markdown() in readme
     assert initial_dependencies_markdown() in readme

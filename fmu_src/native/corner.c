@@ -4,8 +4,8 @@
  * on substeps: the law's exact step at the midpoint wheel speed, omega1 from the momentum balance
  * (implicit midpoint, solved by the Illinois method on a bracket, the wheel locked where the brake
  * can hold it), step doubling against rtol.  State: omega, the next substep, the law's state.  A
- * substep control that cannot meet the tolerance (or needs more than MAX_SUBSTEPS) leaves non-finite
- * outputs: the layer refuses the step with the state unchanged. */
+ * substep control that cannot meet the tolerance (or needs more than MAX_SUBSTEPS) refuses the step;
+ * the state is written only when the step succeeds. */
 #include <math.h>
 #include <string.h>
 
@@ -22,8 +22,9 @@
 
 size_t model_state_size(const double *values) { return LAW + law_state_size(values); }
 
-/* the law's work, then four law states: the solver's two points, the half and the full substep */
-size_t model_work_size(const double *values) { return law_work_size(values) + 4 * law_state_size(values); }
+/* the law's work, then five law states: the solver's two points, the half and the full substep, the
+ * state so far */
+size_t model_work_size(const double *values) { return law_work_size(values) + 5 * law_state_size(values); }
 
 size_t model_state_used(const double *values, const double *state) {
     return LAW + law_state_used(values, state + LAW);
@@ -131,16 +132,17 @@ void model_outputs(double *values, const double *state, double *work, double t) 
     values[VR_slip] = slip_ratio(P(v), state[0], P(r));
 }
 
-void model_step(double *values, double *state, double *work, double t, double h) {
+const char *model_step(double *values, double *state, double *work, double t, double h) {
     size_t size = law_state_size(values);
     double *law_work = work, *scratch = work + law_work_size(values);
-    double *half = scratch + 2 * size, *fine = scratch + 3 * size;
+    double *half = scratch + 2 * size, *fine = scratch + 3 * size, *current = scratch + 4 * size, *swap;
     double omega = state[0], elapsed = 0.0, impulse = 0.0, delta = state[1] > 0.0 ? state[1] : h;
     double load = fmax(P(Fn), 0.0), v = P(v);
     long tried;
+    copy_law(values, current, state + LAW);  /* the state changes only when the step succeeds */
     for (tried = 0; tried < MAX_SUBSTEPS && elapsed < h; tried++) {
         int last = delta >= (h - elapsed) * (1.0 - 1e-9);
-        Substep s = {state + LAW, omega, 0.0, load, law_work, scratch};
+        Substep s = {current, omega, 0.0, load, law_work, scratch};
         double coarse_omega, half_omega, fine_omega, half_force, fine_force, coarse_force, error;
         if (last) delta = h - elapsed;
         s.delta = delta;
@@ -151,24 +153,24 @@ void model_step(double *values, double *state, double *work, double t, double h)
         s.omega0 = half_omega;
         fine_omega = midpoint_substep(values, &s, fine, &fine_force);
         error = P(r) * fabs(coarse_omega - fine_omega) / (P(rtol) * fmax(fmax(fabs(v), fabs(P(r) * fine_omega)), 1.0));
-        if (!isfinite(error) || (!(error <= 1.0) && delta <= SMALLEST_SUBSTEP)) {
-            values[VR_F] = values[VR_F_mean] = NAN;  /* the layer refuses the step */
-            return;
-        }
+        if (!isfinite(error)) return "non-finite wheel state in the substeps";
         if (error <= 1.0) {
-            copy_law(values, state + LAW, fine);
+            swap = current;
+            current = fine;
+            fine = swap;
             omega = fine_omega;
             elapsed = last ? h : elapsed + delta;
             impulse += 0.5 * delta * (half_force + fine_force);
+        } else if (delta <= SMALLEST_SUBSTEP) {
+            return "the substep control needs substeps below 1e-9 s for rtol";
         }
         delta *= fmin(4.0, fmax(0.1, 0.9 / pow(fmax(error, 1e-16), 1.0 / 3.0)));
     }
-    if (elapsed < h) {  /* more than MAX_SUBSTEPS: the layer refuses the step */
-        values[VR_F] = values[VR_F_mean] = NAN;
-        return;
-    }
+    if (elapsed < h) return "more than 100000 substeps in the step: a shorter communication step is needed";
+    copy_law(values, state + LAW, current);
     state[0] = omega;
     state[1] = fmin(delta, h);
     model_outputs(values, state, law_work, t + h);
     values[VR_F_mean] = impulse / h;
+    return NULL;
 }

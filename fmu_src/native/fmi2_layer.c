@@ -681,6 +681,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
     double t = currentCommunicationPoint, h = communicationStepSize, time_scale, stop, outputs[N_OUTPUTS];
     char message[1024], text[2][32];
+    const char *refusal;
     size_t used;
     BEGIN("fmi2DoStep", PHASE_STEP_COMPLETE);
     (void)noSetFMUStatePriorToCurrentPoint;
@@ -717,9 +718,10 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     memcpy(outputs, &instance->run.values[N_INPUTS], sizeof(outputs));
     used = model_state_used(instance->run.values, instance->state);
     memcpy(instance->backup, instance->state, used * sizeof(double));
-    model_step(instance->run.values, instance->state, instance->work, t, h);
-    if (!all_finite(&instance->run.values[N_INPUTS], N_OUTPUTS)) {  /* the last line of defence */
-        non_finite_outputs(instance, message, sizeof(message));
+    refusal = model_step(instance->run.values, instance->state, instance->work, t, h);
+    if (refusal || !all_finite(&instance->run.values[N_INPUTS], N_OUTPUTS)) {  /* the last line of defence */
+        if (refusal) snprintf(message, sizeof(message), "%s", refusal);
+        else non_finite_outputs(instance, message, sizeof(message));
         memcpy(&instance->run.values[N_INPUTS], outputs, sizeof(outputs));
         memcpy(instance->state, instance->backup, used * sizeof(double));
         log_message(instance, fmi2Discard, "step refused at t = %s with h = %s, state unchanged: %s",

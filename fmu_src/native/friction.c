@@ -36,8 +36,9 @@ void model_outputs(double *values, const double *state, double *work, double t) 
     values[VR_z] = z;
 }
 
-void model_step(double *values, double *state, double *work, double t, double h) {
+const char *model_step(double *values, double *state, double *work, double t, double h) {
     double mu_mean = law_step(values, state, work, h);
     model_outputs(values, state, work, t + h);
     values[VR_F_mean] = fmax(values[VR_Fn], 0.0) * mu_mean;
+    return NULL;
 }

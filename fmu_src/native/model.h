@@ -50,8 +50,10 @@ int model_state_valid(const double *values, const double *state);
 void model_outputs(double *values, const double *state, double *work, double t);
 
 /* Advance the state over a step h [s] from t with the inputs held; then write the outputs at
- * t + h and the step means of the step. */
-void model_step(double *values, double *state, double *work, double t, double h);
+ * t + h and the step means of the step.  Returns NULL, or the reason the model cannot take the
+ * step (a solver that cannot meet its tolerance): the layer then refuses it with the state and
+ * the outputs unchanged. */
+const char *model_step(double *values, double *state, double *work, double t, double h);
 
 /* Whether x[0..n) are all finite (shared by the layer and the models). */
 int all_finite(const double *x, size_t n);

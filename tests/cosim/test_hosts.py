@@ -23,6 +23,7 @@ from fmpy.validation import validate_fmu
 
 from fmu_runner import cosimulate
 from tirefriction.build import BOUND_ROAD
+from tirefriction.cosim.ssp import BRAKE_SET
 from tirefriction.fmi.interface import FRICTION_MODELS, MODELS
 
 HOSTS_SCRIPT = Path(__file__).parents[1] / "hosts" / "third_party.py"
@@ -151,3 +152,30 @@ def test_fmucontainer_builds_from_the_ssp_and_its_container_matches_the_jacobi_m
     result = simulate_fmu(str(container), stop_time=stop, output_interval=STEP, output=list(names.values()))
     got = np.column_stack([result["time"][1:]] + [result[n][1:] for n in names.values()])
     assert_same_trajectories(got, ours, list(names))
+
+
+VEHICLE_SIGNALS = ["vehicle.v", "vehicle.x", "vehicle.Fn_FL", "corner_FL.omega", "corner_RL.omega", "abs.T_FL",
+                   "abs.T_RL"]
+
+
+@pytest.mark.parametrize("host, module, package", [("libcosim", "libcosimpy", "libcosimpy"),
+                                                   ("ecos", "ecospy", "ecospy")])
+def test_the_car_on_corner_modules_runs_in_the_host_at_10_ms_as_in_the_jacobi_master(dist, tmp_path, host,
+                                                                                     module, package):
+    """What third-party tools run: a fixed-step explicit master at 10 ms, here on the car with ABS
+    and corner modules; ecos applies the brakes' sets when their shared name is selected."""
+    require(module, package)
+    if not (dist / "native").is_dir():
+        pytest.skip("no native FMUs: build_fmu.py could not build them here")
+    ssp, step, stop = dist / "ssp" / "VehicleBraking-LuGreLumpedCorner-ABS-native.ssp", 0.01, 2.0
+    out = tmp_path / f"{host}.npy"
+    selected = ["--parameter-set", BRAKE_SET] if host == "ecos" else []
+    done = subprocess.run([sys.executable, str(HOSTS_SCRIPT), host, str(ssp), repr(step), repr(stop), str(out),
+                           *selected, *VEHICLE_SIGNALS], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr[-2000:]
+    got, ours = np.load(out), cosimulate(ssp, "jacobi", step, stop, progress=False)
+    assert got.shape == (ours.size - 1, len(VEHICLE_SIGNALS) + 1)
+    for column, name in enumerate(VEHICLE_SIGNALS, start=1):
+        expected = ours[name][1:]
+        assert np.max(np.abs(got[:, column] - expected)) <= RTOL * np.max(np.abs(expected)), name
+    assert got[-1, 1] < 0.6 * got[0, 1]  # braking hard

@@ -13,7 +13,9 @@ from tirefriction.fmi.interface import MODELS
 
 # a generic operating point (no output is zero by accident): braking, 0.25 s into the brake ramp
 START_TIME = 0.25
-INPUTS = {"v": 20.0, "omega": 60.0, "Fn": 3000.0, "F": -1500.0, "T_drive": 40.0, "T_brake": 300.0}
+INPUTS = {"v": 20.0, "omega": 60.0, "Fn": 3000.0, "F": -1500.0, "T_drive": 40.0, "T_brake": 300.0,
+          "F_FL": -1500.0, "F_FR": -1400.0, "F_RL": -700.0, "F_RR": -600.0,  # the vehicle
+          "omega_FL": 60.0, "omega_FR": 61.0, "omega_RL": 62.0, "omega_RR": 63.0, "T_front": 800.0, "T_rear": 300.0}
 
 
 def perturbations(variable) -> list:

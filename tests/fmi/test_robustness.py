@@ -54,7 +54,12 @@ def test_a_step_that_would_end_at_an_infinite_time_is_refused(fmu_paths, backend
     fmu = started(fmu_paths[name], start)
     before = fmu.outputs()
     if start == 0.0:  # the first step is legal (time 1.797e308), the second would overflow
-        assert fmu.step_status(h, **inputs_of(name)) in ("OK", "WARNING", "DISCARD")
+        first = fmu.step_status(h, **inputs_of(name))
+        assert first in ("OK", "WARNING", "DISCARD")
+        if first == "DISCARD":  # a model that cannot take a step that long (the vehicle's body, the ABS)
+            assert fmu.outputs() == before and fmu.time == 0.0  # the case start = 1e308 covers the overflow
+            fmu.free()
+            return
         before = fmu.outputs()
     assert fmu.step_status(h, **inputs_of(name)) == ILLEGAL_ARGUMENT[backend]
     assert any("not a finite time" in message for _, _, message in fmu.log)

@@ -12,7 +12,7 @@
 
 #define P(name) values[VR_##name]
 #define WHEELS 4
-#define MAX_PERIODS 1000000.0  /* sample periods in one step; beyond, the step is refused */
+#define MAX_PERIODS 100000.0  /* sample periods in one step; beyond, the step is refused */
 
 enum { BUILD, HOLD, RELEASE };
 enum { PHASE = 0, TORQUE = 4, ANGLE = 8, DISTANCE = 12, ELAPSED = 13, PREVIOUS = 14, SAMPLE = 18, STATES = 19 };
@@ -116,12 +116,9 @@ void model_outputs(double *values, const double *state, double *work, double t) 
     }
 }
 
-void model_step(double *values, double *state, double *work, double t, double h) {
+const char *model_step(double *values, double *state, double *work, double t, double h) {
     double end = t + h;
-    if (!(h <= MAX_PERIODS * P(T_s))) {  /* the layer refuses the step */
-        for (int i = 0; i < WHEELS; i++) values[TORQUE_OUT[i]] = NAN;
-        return;
-    }
+    if (!(h <= MAX_PERIODS * P(T_s))) return "the step spans more than 100000 sample periods T_s";
     for (;;) {
         double instant = (state[SAMPLE] + 1.0) * P(T_s), piece;
         if (instant > end + 1e-9 * P(T_s)) {
@@ -135,4 +132,5 @@ void model_step(double *values, double *state, double *work, double t, double h)
         if (t >= end) break;
     }
     model_outputs(values, state, work, end);
+    return NULL;
 }

@@ -20,6 +20,7 @@ void model_outputs(double *values, const double *state, double *work, double t) 
     else values[VR_T_brake] = P(T_max) * (t - P(t_start)) / P(t_ramp);
 }
 
-void model_step(double *values, double *state, double *work, double t, double h) {
+const char *model_step(double *values, double *state, double *work, double t, double h) {
     model_outputs(values, state, work, t + h);
+    return NULL;
 }

@@ -27,8 +27,9 @@ void model_outputs(double *values, const double *state, double *work, double t) 
     values[VR_Fn] = P(m) * P(g);
 }
 
-void model_step(double *values, double *state, double *work, double t, double h) {
+const char *model_step(double *values, double *state, double *work, double t, double h) {
     state[0] += P(F) * h / P(m);
     state[1] = wheel_rotation_step(state[1], P(F), P(T_drive), P(T_brake), h, P(J), P(r));
     model_outputs(values, state, work, t + h);
+    return NULL;
 }

@@ -4,6 +4,7 @@
  *   units, forced by the pitch moment -h_cg*(sum F_i - rolling resistance) of the road forces.
  * For held tire forces v and x follow in closed form (Riccati), heave and pitch by the matrix
  * exponential, split where the car stops; a stopped car stays while |sum F_i| <= f_roll*m*g.
+ * a_x: the mean acceleration over the last step (at the start, the one the inputs give).
  * State: x, v, heave, pitch, heave_rate, pitch_rate.  Work: the propagators of the last step size. */
 #include <math.h>
 #include <string.h>
@@ -94,10 +95,15 @@ static void riccati(double v, double B, double c, double t, double *v_end, doubl
     s = sqrt(fabs(B) / c);
     kt = sqrt(fabs(B) * c) * t;
     if (B > 0.0) {
-        double half = sinh(0.5 * kt);
         T = tanh(kt);
         *v_end = s * (v + s * T) / (s + v * T);
-        *distance = log1p(2.0 * half * half + v / s * sinh(kt)) / c;
+        if (kt > 20.0) {  /* log(cosh(kt) + v/s*sinh(kt)) without overflow */
+            double ratio = v / s;
+            *distance = (kt + log(0.5 * (1.0 + ratio)) + log1p(exp(-2.0 * kt) * (1.0 - ratio) / (1.0 + ratio))) / c;
+        } else {
+            double half = sinh(0.5 * kt);
+            *distance = log1p(2.0 * half * half + v / s * sinh(kt)) / c;
+        }
     } else {
         double half = sin(0.5 * kt);
         T = tan(kt);
@@ -120,8 +126,9 @@ static void propagate_body(const double *values, double *state, const double *E,
     memcpy(state + HEAVE, y, sizeof y);
 }
 
-void model_step(double *values, double *state, double *work, double t, double h) {
+const char *model_step(double *values, double *state, double *work, double t, double h) {
     double total = force_sum(values), rolling = P(f_roll) * P(m) * P(g), c = P(c_air) / P(m), left = h;
+    double v_start = state[V];
     while (left > 0.0) {
         double direction, road, B, speed = fabs(state[V]), duration = left, v_end, distance, *E, *G, e[16], g[16];
         int stopped = 0;
@@ -162,6 +169,8 @@ void model_step(double *values, double *state, double *work, double t, double h)
         left = (duration == left) ? 0.0 : left - duration;
     }
     model_outputs(values, state, work, t + h);
+    values[VR_a_x] = (state[V] - v_start) / h;  /* the step mean */
+    return NULL;
 }
 
 void model_outputs(double *values, const double *state, double *work, double t) {

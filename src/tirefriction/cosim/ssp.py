@@ -56,8 +56,9 @@ class SystemDeclaration:
                                  "not parameters of its model")
 
     def parameter_file(self, component: str) -> str:
-        """resources/<set name>.ssv: the file of a component's parameter set in the SSP."""
-        return f"resources/{self.parameter_sets[component][0]}.ssv"
+        """resources/<component>-<set name>.ssv: the file of a component's parameter set in the SSP
+        (components may share a set name: ecos applies every set of the name selected)."""
+        return f"resources/{component}-{self.parameter_sets[component][0]}.ssv"
 
 
 def one_wheel_braking(friction: str) -> SystemDeclaration:
@@ -76,6 +77,7 @@ T_PEDAL = 8000.0
 FRONT_SHARE = 0.7
 BRAKE_RAMP = 0.2
 VEHICLE_STOP_TIME = 5.0
+BRAKE_SET = "emergency-stop"  # the name of both brakes' parameter sets (ecos selects sets by name)
 
 
 def vehicle_braking(tire: str, abs_control: bool) -> SystemDeclaration:
@@ -111,7 +113,7 @@ def vehicle_braking(tire: str, abs_control: bool) -> SystemDeclaration:
     per_wheel = {"front": FRONT_SHARE / 2 * T_PEDAL, "rear": (1.0 - FRONT_SHARE) / 2 * T_PEDAL}
     return SystemDeclaration(
         f"VehicleBraking_{tire}{'_ABS' if abs_control else ''}", components, tuple(connections), VEHICLE_STOP_TIME,
-        {f"brake_{axle}": (f"brake_{axle}", {"T_max": torque, "t_ramp": BRAKE_RAMP, "t_start": 0.0})
+        {f"brake_{axle}": (BRAKE_SET, {"T_max": torque, "t_ramp": BRAKE_RAMP, "t_start": 0.0})
          for axle, torque in per_wheel.items()})
 
 

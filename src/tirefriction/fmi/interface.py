@@ -16,9 +16,9 @@ from ..models.distributed import (MAX_LENGTH, distributed_lugre_friction, distri
 from ..models.kinematics import relative_velocity, slip_ratio
 from ..models.lumped import lumped_lugre_friction, lumped_lugre_steady_state, lumped_lugre_step
 from ..models.magic_formula import magic_formula_friction, magic_formula_steady_state, magic_formula_step
-from ..models.abs_control import BUILD, ControllerState, controller_at_rest, controller_step
+from ..models.abs_control import ControllerState, controller_at_rest, controller_step
 from ..models.corner import CornerState, corner_step
-from ..models.vehicle import (CORNERS, VehicleState, body_propagators, static_loads, suspension_forces,
+from ..models.vehicle import (CORNERS, VehicleState, body_propagators, suspension_forces,
                               vehicle_acceleration, vehicle_step)
 from ..models.wheel import brake_ramp, one_wheel_step, wheel_step
 
@@ -460,7 +460,8 @@ def _cached_propagators(h: float, m: float, I_pitch: float, k: float, d: float, 
 
 def _vehicle_step(state, inputs, t, h, p):
     propagators = _cached_propagators(h, p["m"], p["I_pitch"], p["k"], p["d"], p["a"], p["wheelbase"])
-    return vehicle_step(state, tuple(inputs[f.name] for f in CORNER_FORCES), h, propagators, **p), {}
+    end = vehicle_step(state, tuple(inputs[f.name] for f in CORNER_FORCES), h, propagators, **p)
+    return end, {"a_x": (end.v - state.v) / h}
 
 
 def _vehicle_outputs(state, inputs, t, p):
@@ -476,7 +477,8 @@ VEHICLE = FMUModel(
     CORNER_FORCES,
     (Variable("x", "output", "m", "Distance travelled"),
      Variable("v", "output", "m/s", "Speed (of the body and of every hub)"),
-     Variable("a_x", "output", "m/s2", "Longitudinal acceleration"),
+     Variable("a_x", "output", "m/s2", "Mean longitudinal acceleration over the last step (at the start: "
+              "the acceleration the inputs give)"),
      Variable("pitch", "output", "rad", "Pitch angle, nose down positive"),
      Variable("heave", "output", "m", "CG height above its static equilibrium")) + CORNER_LOADS,
     VEHICLE_PARAMETERS, _vehicle_step, _vehicle_outputs,
@@ -617,14 +619,16 @@ MODELS = {model.name: model for model in (*FRICTION_MODELS.values(), ONE_WHEEL, 
                                           *CORNER_MODELS.values())}
 
 
-def interface_table_markdown(models=(DAHL, LUGRE_LUMPED, LUGRE_DISTRIBUTED)) -> str:
-    """A README interface table of the given FMUs, generated from the declarations."""
+def interface_table_markdown(models=(DAHL, LUGRE_LUMPED, LUGRE_DISTRIBUTED), leave_out=()) -> str:
+    """A README interface table of the given FMUs, generated from the declarations (without the
+    variables in leave_out)."""
     rows = ["| variable | causality | unit | default | range | FMUs | description |",
             "|---|---|---|---|---|---|---|"]
     seen = {}
     for model in models:
         for variable in model.variables:
-            seen.setdefault(variable, []).append(model.name)
+            if variable not in leave_out:
+                seen.setdefault(variable, []).append(model.name)
     for variable, names in seen.items():
         low = "" if variable.min is None else f"[{variable.min:g}"
         high = "" if variable.max is None else f"{variable.max:g}]"
@@ -649,8 +653,16 @@ def initial_dependencies_markdown(models=tuple(MODELS.values())) -> str:
     return "\n".join(rows)
 
 
+def corner_table_markdown() -> str:
+    """The README table of the corner modules' own variables (each also has its friction law's parameters)."""
+    law_parameters = {p for model in FRICTION_MODELS.values() for p in model.parameters if p.name != "r"}
+    return interface_table_markdown(tuple(CORNER_MODELS.values()), leave_out=law_parameters)
+
+
 if __name__ == "__main__":
     print(interface_table_markdown(), end="\n\n")
     print(interface_table_markdown((MAGIC_FORMULA,)), end="\n\n")
     print(interface_table_markdown((ONE_WHEEL, BRAKE_TORQUE)), end="\n\n")
+    print(interface_table_markdown((VEHICLE, WHEEL, ABS)), end="\n\n")
+    print(corner_table_markdown(), end="\n\n")
     print(initial_dependencies_markdown())

@@ -4,8 +4,9 @@ Sensing: every sample period T_s the controller takes the mean of each wheel spe
 vehicle speed over the period (a tooth-counting wheel-speed sensor measures exactly that),
     slip lambda = (v_m - r*omega_m)/v_m,   wheel acceleration a_w = r*(omega_m - omega_m,prev)/T_s
 (0 after the first period).
-Rules (the build/hold/release cycle of Bosch's ABS, Burckhardt 1993, Kiencke & Nielsen 2005
-ch. 8.2), decided at each sample instant and applied until the next:
+Rules (the build/hold/release cycle of Bosch's ABS: Burckhardt, Fahrwerktechnik: Radschlupf-
+Regelsysteme, 1993; Kiencke & Nielsen, Automotive Control Systems, 2005), decided at each sample
+instant and applied until the next:
     build   -> release  if lambda > slip_release;  -> hold if a_w < -decel_hold
     hold    -> release  if lambda > slip_release;  -> build if lambda < slip_reapply and a_w > -decel_hold
     release -> hold     if a_w > 0 or lambda < slip_reapply
@@ -18,7 +19,7 @@ from typing import NamedTuple
 
 BUILD, HOLD, RELEASE = 0, 1, 2
 WHEELS = 4
-MAX_PERIODS = 1_000_000  # sample periods in one step; beyond, the step is refused
+MAX_PERIODS = 100_000  # sample periods in one step; beyond, the step is refused
 
 
 class ControllerError(ArithmeticError):

@@ -179,7 +179,7 @@ def _weighted_integral(state: PatchState, ends: list, L: float, pieces: tuple) -
                 total += piece.at(left) * (z1 * Y * phi1(piece.rate * Y) + slope1 * Y * Y * triangle)
                 continue
             g0, g1, g2 = piece.at(left), piece.a1 + 2.0 * piece.a2 * (left - piece.start), piece.a2
-            p1, (m1, m2, m3) = phi1(x), power_moments(x)
+            p1, (_, m2, m3) = phi1(x), power_moments(x)
             total += g0 * (z1 * Y + slope1 * Y * Y * phi2(x))
             total += g1 * Y * (z1 * Y / 2.0 + slope1 * Y * Y * (p1 - m2) / 2.0)
             total += g2 * Y * Y * (z1 * Y / 3.0 + slope1 * Y * Y * (p1 - m3) / 3.0)

@@ -115,7 +115,12 @@ def _riccati(v: float, B: float, c: float, t: float) -> tuple[float, float]:
         return v / (1.0 + c * v * t), math.log1p(c * v * t) / c
     s, kt = math.sqrt(abs(B) / c), math.sqrt(abs(B) * c) * t
     if B > 0.0:
-        T, half = math.tanh(kt), math.sinh(0.5 * kt)
+        T = math.tanh(kt)
+        if kt > 20.0:  # log(cosh(kt) + v/s*sinh(kt)) without overflow
+            ratio = v / s
+            return s * (v + s * T) / (s + v * T), (kt + math.log(0.5 * (1.0 + ratio))
+                                                   + math.log1p(math.exp(-2.0 * kt) * (1.0 - ratio) / (1.0 + ratio))) / c
+        half = math.sinh(0.5 * kt)
         return s * (v + s * T) / (s + v * T), math.log1p(2.0 * half * half + v / s * math.sinh(kt)) / c
     T, half = math.tan(kt), math.sin(0.5 * kt)
     return s * (v - s * T) / (s + v * T), math.log1p(v / s * math.sin(kt) - 2.0 * half * half) / c

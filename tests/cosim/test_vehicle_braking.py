@@ -1,0 +1,143 @@
+"""The vehicle braking systems against the monolithic reference of the car, and physical sanity."""
+import functools
+
+import numpy as np
+import pytest
+
+from tirefriction.cosim.braking_figures import braking_bound, first_lock, peak_friction, stopping_point
+from tirefriction.cosim.masters import simulate
+from tirefriction.cosim.monolithic import vehicle_braking
+from tirefriction.cosim.ssp import FRONT_SHARE
+from tirefriction.cosim.system import System
+from tirefriction.fmi.interface import FRICTION_MODELS, OMEGA0_VEHICLE, V0_VEHICLE, VEHICLE
+from tirefriction.models.vehicle import CORNERS
+
+STEP = 0.01
+TIMES = np.round(np.arange(0, 801) * STEP, 10)  # 8 s: the Dahl tire's mu_c = 0.5 stops the car in about 5.7 s
+NO_RESISTANCE = {"vehicle.c_air": 0.0, "vehicle.f_roll": 0.0}
+
+
+@pytest.fixture(scope="module")
+def native(dist):
+    if not (dist / "native").is_dir():
+        pytest.skip("no native FMUs: build_fmu.py could not build them here")
+    return lambda name: dist / "ssp" / f"VehicleBraking-{name}-native.ssp"
+
+
+@functools.lru_cache(maxsize=None)
+def reference(friction: str, with_abs: bool = False, resistance: bool = True, T_pedal: float = None) -> dict:
+    car = {} if resistance else {"c_air": 0.0, "f_roll": 0.0}
+    pedal = {} if T_pedal is None else {"T_pedal": T_pedal}
+    return vehicle_braking(friction, TIMES, vehicle_parameters=car, abs_parameters={} if with_abs else None,
+                           rtol=1e-9, **pedal)
+
+
+def run(path, master="implicit", parameters=None, stop=5.0) -> np.ndarray:
+    system = System.from_ssp(path, parameters)
+    try:
+        return simulate(system, master, STEP, stop)
+    finally:
+        system.free()
+
+
+def wheel_speeds(result, tire: str) -> dict:
+    unit = "corner" if tire.endswith("Corner") else "wheel"
+    return {axle: result[f"{unit}_{corner}.omega"] for axle, corner in (("front", "FL"), ("rear", "RL"))}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("tire", ["LuGreLumped", "LuGreLumpedCorner", "MagicFormulaCorner"])
+def test_implicit_master_at_10_ms_meets_the_targets_of_the_monolithic_car(native, tire):
+    """Stopping distance within 0.05 % of the reference, v within 0.1 % of v0, each omega within 1 %
+    of omega0 (the issue's targets; the implicit master's local error tolerance is 1e-4)."""
+    friction = tire.removesuffix("Corner")
+    expected = reference(friction)
+    result = run(native(tire))
+    got, want = stopping_point(result["time"], result["vehicle.x"], result["vehicle.v"]), \
+        stopping_point(expected["time"], expected["x"], expected["v"])
+    assert got[0] == pytest.approx(want[0], rel=5e-4)
+    # the reference ends where the car stops: compare at the communication points before
+    on_grid = np.isin(np.round(expected["time"], 9), np.round(TIMES, 9))
+    n = int(on_grid.sum())
+    assert np.max(np.abs(result["vehicle.v"][:n] - expected["v"][on_grid])) <= 1e-3 * V0_VEHICLE
+    for axle, omega in wheel_speeds(result, tire).items():
+        assert np.max(np.abs(omega[:n] - expected[f"omega_{axle}"][on_grid])) <= 1e-2 * OMEGA0_VEHICLE
+    # left and right alike
+    assert np.array_equal(result["vehicle.Fn_FL"], result["vehicle.Fn_FR"])
+
+
+def grip_bound(friction: str, result: dict) -> float:
+    """v0^2/(2*g*mu_peak), mu_peak the peak of the tire's steady state over the speeds passed and
+    the loads met."""
+    loads = np.linspace(result["Fn_rear"].min(), result["Fn_front"].max(), 5)
+    mu_peak = peak_friction(FRICTION_MODELS[friction], {}, speeds=np.linspace(0.2, V0_VEHICLE, 15), loads=loads)
+    return braking_bound(V0_VEHICLE, mu_peak)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("friction", ["Dahl", "LuGreLumped", "MagicFormula"])
+def test_no_car_stops_shorter_than_its_grip_allows(friction):
+    """Without drag and rolling resistance no stop is shorter than 0.98*v0^2/(2*g*mu_peak)."""
+    for with_abs in (False, True):
+        result = reference(friction, with_abs, resistance=False)
+        distance = stopping_point(result["time"], result["x"], result["v"])[0]
+        assert distance >= 0.98 * grip_bound(friction, result)
+
+
+@pytest.mark.slow
+def test_abs_stops_within_1_2_times_the_grip_bound_on_a_tire_with_a_peak():
+    """The Magic Formula tire peaks at a slip of about 0.1, where the ABS holds it.  (The default
+    lumped LuGre tire, kappa = 0, peaks at zero slip, mu_s = 0.9, and falls to 0.75 at the slips an
+    ABS holds at 100 km/h: 1.27 times the bound; Dahl has no peak to hold at all.)"""
+    result = reference("MagicFormula", True, resistance=False)
+    distance = stopping_point(result["time"], result["x"], result["v"])[0]
+    assert distance <= 1.2 * grip_bound("MagicFormula", result)
+    assert distance < stopping_point(*(reference("MagicFormula", False, resistance=False)[k]
+                                       for k in ("time", "x", "v")))[0]  # shorter than locked wheels
+
+
+@pytest.mark.slow
+def test_the_corner_module_system_with_abs_stays_within_the_grip_bounds(native):
+    """The corner modules with the ABS, implicit master at 10 ms.  (Not to 0.05 % of the reference:
+    the controller's decisions are thresholds on sampled means, and the co-simulation's errors of
+    about 1e-4 in omega flip some of them; see the README.)"""
+    result = run(native("MagicFormulaCorner-ABS"), parameters=NO_RESISTANCE)
+    expected = reference("MagicFormula", True, resistance=False)
+    distance = stopping_point(result["time"], result["vehicle.x"], result["vehicle.v"])[0]
+    assert 0.98 * grip_bound("MagicFormula", expected) <= distance <= 1.2 * grip_bound("MagicFormula", expected)
+
+
+@pytest.mark.parametrize("friction", ["LuGreLumped", "MagicFormula"])
+def test_without_abs_the_rear_wheels_lock_before_the_front(friction, native):
+    """The 70/30 split brakes the rear harder than its share of the load once the deceleration z
+    passes 0.71 (the ideal front share (b + z*h)/l is 0.7 there).  With the peak mu at v0, the rear
+    locks first at z > mu*a/(2l)/(0.15 + mu*h/(2l)) and the front holds while
+    0.35*z < mu*(b + z*h)/(2l): a pedal torque in between (z*r*m*g) locks the rear alone.  (At a
+    panic pedal both axles pass their peaks and the front, with 2.3 times the torque, locks first.)"""
+    car = VEHICLE.default_parameters()
+    l, a, h, m, g = car["wheelbase"], car["a"], car["h_cg"], car["m"], car["g"]
+    mu = peak_friction(FRICTION_MODELS[friction], {}, speeds=[V0_VEHICLE])
+    z_rear = mu * a / (2 * l) / (0.15 + mu * h / (2 * l))
+    z_front = min(mu * (l - a) / (2 * l) / (0.35 - mu * h / (2 * l)), mu)
+    assert z_rear < z_front
+    pedal = 0.5 * (z_rear + z_front) * 0.3 * m * g
+    expected = reference(friction, T_pedal=pedal)
+    stop = stopping_point(expected["time"], expected["x"], expected["v"])[1]
+    rear, front = first_lock(expected["time"], expected["omega_rear"]), first_lock(expected["time"], expected["omega_front"])
+    assert rear < stop - 0.5 and not front < stop - 0.1  # the rear skids; the front turns until the car stops
+    share = {"brake_front.T_max": FRONT_SHARE / 2 * pedal, "brake_rear.T_max": (1 - FRONT_SHARE) / 2 * pedal}
+    result = run(native(friction + "Corner"), "implicit", share, stop=2.0)
+    rear, front = first_lock(result["time"], result["corner_RL.omega"]), first_lock(result["time"], result["corner_FL.omega"])
+    assert rear == pytest.approx(first_lock(expected["time"], expected["omega_rear"]), abs=STEP) and np.isnan(front)
+
+
+@pytest.mark.parametrize("tire", ["LuGreDistributedCorner", "LuGreDistributed"])
+def test_a_car_at_rest_stays_at_rest_with_zero_force(native, tire):
+    at_rest = {"vehicle.v0": 0.0, "brake_front.T_max": 0.0, "brake_rear.T_max": 0.0}
+    unit = "corner" if tire.endswith("Corner") else "wheel"
+    at_rest.update({f"{unit}_{c}.omega0": 0.0 for c in CORNERS})
+    result = run(native(tire), "jacobi", at_rest, stop=1.0)
+    assert np.all(result["vehicle.x"] == 0.0) and np.all(result["vehicle.v"] == 0.0)
+    forces = [result[f"{'corner' if unit == 'corner' else 'tire'}_{c}.F_mean"] for c in CORNERS]
+    assert all(np.all(f == 0.0) for f in forces)
+    assert np.all(result["vehicle.pitch"] == 0.0)
