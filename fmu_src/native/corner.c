@@ -18,7 +18,7 @@
 #define LAW 2  /* state: omega, substep, then the law's state */
 #define SMALLEST_SUBSTEP 1e-9
 #define MAX_ITERATIONS 200
-#define MAX_SUBSTEPS 100000
+#define MAX_SUBSTEPS 10000
 
 size_t model_state_size(const double *values) { return LAW + law_state_size(values); }
 
@@ -166,7 +166,8 @@ const char *model_step(double *values, double *state, double *work, double t, do
         }
         delta *= fmin(4.0, fmax(0.1, 0.9 / pow(fmax(error, 1e-16), 1.0 / 3.0)));
     }
-    if (elapsed < h) return "more than 100000 substeps in the step: a shorter communication step is needed";
+    if (elapsed < h) return "more than 10000 substeps in the step: a shorter communication step is needed";
+    if (!all_finite(current, law_state_used(values, current))) return "the tire's state would not be finite";
     copy_law(values, state + LAW, current);
     state[0] = omega;
     state[1] = fmin(delta, h);

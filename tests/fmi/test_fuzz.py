@@ -17,7 +17,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "native_host"))
 import host  # noqa: E402
 
-from tirefriction.fmi.interface import MODELS  # noqa: E402
+from tirefriction.fmi.interface import CORNER_MODELS, MODELS  # noqa: E402
 
 pytestmark = pytest.mark.skipif(not (shutil.which("gcc") and sys.platform.startswith("linux")),
                                 reason="the fuzzer is built with gcc on Linux")
@@ -47,14 +47,17 @@ def fuzzers(dist, tmp_path_factory) -> dict:
 
 @pytest.mark.parametrize("name", MODELS)
 def test_no_fuzzed_call_sequence_breaks_an_invariant(fuzzers, name):
-    done = subprocess.run([str(fuzzers[name]), str(SEED), str(SEQUENCES)], capture_output=True, text=True,
+    # a corner module's step runs its law's step some hundreds of times: a tenth of the sequences
+    # (the Magic Formula corner takes about 35 ms per sequence under the sanitizers)
+    sequences = SEQUENCES // 10 if name in CORNER_MODELS else SEQUENCES
+    done = subprocess.run([str(fuzzers[name]), str(SEED), str(sequences)], capture_output=True, text=True,
                           env={**os.environ, **host.SANITIZER_ENVIRONMENT}, timeout=600)
     assert done.returncode == 0, f"{done.stdout}\n{done.stderr[-3000:]}"
     summary = re.search(r"steps OK (\d+), Warning (\d+), Discard (\d+), Error (\d+); (\d+) replays", done.stdout)
     assert summary, done.stdout
     ok, warning, discard, error, replays = map(int, summary.groups())
     # the run exercised what it checks: accepted, refused and illegal steps, and rollbacks
-    assert ok > SEQUENCES and discard > SEQUENCES / 100 and error > SEQUENCES and replays > SEQUENCES / 10
+    assert ok > sequences and discard > sequences / 100 and error > sequences and replays > sequences / 10
 
 
 # Fixes of issue 9 taken back one at a time: the fuzzer must find each (file, the fixed code, the bug).

@@ -397,7 +397,10 @@ def test_win64_binaries_under_wine(dist, tmp_path):
         rows = rows_of(name, 3)
         script = vector_script(("Z:" + str(dll).replace("/", "\\"), guid), name, {}, rows)
         result = host.run(windows_host, script, environment, prefix=(WINE,))
-        assert_agree(np.array(host.values(result)), python_outputs(name, {}, rows))
+        # the corner modules choose their substeps from error estimates: with the last bits of
+        # another C library's functions they may choose others, each within rtol = 1e-6 per substep
+        relative = 1e-4 if name in CORNER_MODELS else RELATIVE
+        assert_agree(np.array(host.values(result)), python_outputs(name, {}, rows), relative)
 
 
 def test_fmpy_stops_at_a_refused_input(dist):

@@ -2,7 +2,8 @@
  * same rules and formulas): every T_s the period means of omega and v decide each wheel's phase
  * (build, hold, release) for the next period; the brake torque follows the phase's target as a
  * first-order lag with rate limits, solved exactly.
- * State: phase[4], torque[4], angle[4], distance, elapsed, previous[4], sample. */
+ * The sample instants are origin + k*T_s, origin the time of the first step.
+ * State: phase[4], torque[4], angle[4], distance, elapsed, previous[4], sample, origin, started. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -12,10 +13,11 @@
 
 #define P(name) values[VR_##name]
 #define WHEELS 4
-#define MAX_PERIODS 100000.0  /* sample periods in one step; beyond, the step is refused */
+#define MAX_PERIODS 10000.0  /* sample periods in one step; beyond, the step is refused */
 
 enum { BUILD, HOLD, RELEASE };
-enum { PHASE = 0, TORQUE = 4, ANGLE = 8, DISTANCE = 12, ELAPSED = 13, PREVIOUS = 14, SAMPLE = 18, STATES = 19 };
+enum { PHASE = 0, TORQUE = 4, ANGLE = 8, DISTANCE = 12, ELAPSED = 13, PREVIOUS = 14, SAMPLE = 18, ORIGIN = 19,
+       STARTED = 20, STATES = 21 };
 
 static const int OMEGA[WHEELS] = {VR_omega_FL, VR_omega_FR, VR_omega_RL, VR_omega_RR};
 static const int TORQUE_OUT[WHEELS] = {VR_T_FL, VR_T_FR, VR_T_RL, VR_T_RR};
@@ -43,7 +45,9 @@ int model_cross_check(const double *values, char *message, size_t size) {
 /* A restored state: phases 0, 1 or 2, a whole sample count, finite values */
 int model_state_valid(const double *values, const double *state) {
     (void)values;
-    if (!all_finite(state, STATES) || state[SAMPLE] < 0.0 || state[SAMPLE] != floor(state[SAMPLE])) return 0;
+    if (!all_finite(state, STATES) || state[SAMPLE] < 0.0 || state[SAMPLE] != floor(state[SAMPLE])
+        || !(state[STARTED] == 0.0 || state[STARTED] == 1.0))
+        return 0;
     for (int i = 0; i < WHEELS; i++)
         if (!(state[PHASE + i] == BUILD || state[PHASE + i] == HOLD || state[PHASE + i] == RELEASE)) return 0;
     return 1;
@@ -118,9 +122,15 @@ void model_outputs(double *values, const double *state, double *work, double t) 
 
 const char *model_step(double *values, double *state, double *work, double t, double h) {
     double end = t + h;
-    if (!(h <= MAX_PERIODS * P(T_s))) return "the step spans more than 100000 sample periods T_s";
-    for (;;) {
-        double instant = (state[SAMPLE] + 1.0) * P(T_s), piece;
+    long periods;
+    if (!(h <= MAX_PERIODS * P(T_s))) return "the step spans more than 10000 sample periods T_s";
+    if (state[STARTED] == 0.0) {
+        state[ORIGIN] = t;
+        state[STARTED] = 1.0;
+    }
+    for (periods = 0;; periods++) {
+        double instant = state[ORIGIN] + (state[SAMPLE] + 1.0) * P(T_s), piece;
+        if (periods > MAX_PERIODS + 1) return "the sample instants of T_s cannot be told apart at this time";
         if (instant > end + 1e-9 * P(T_s)) {
             advance(values, state, end - t);
             break;

@@ -52,7 +52,7 @@ static void body_matrix(const double *values, double A[16]) {
 }
 
 /* E = exp(A*h) and G = integral_0^h exp(A*s) ds from the exponential of [[A*h, I*h], [0, 0]] */
-static void propagators(const double *values, double h, double E[16], double G[16]) {
+static void propagators(const double *values, double h, double *E, double *G) {
     double A[16], augmented[64], exponential[64];
     body_matrix(values, A);
     memset(augmented, 0, sizeof augmented);
@@ -168,8 +168,19 @@ const char *model_step(double *values, double *state, double *work, double t, do
         state[V] = v_end;
         left = (duration == left) ? 0.0 : left - duration;
     }
-    model_outputs(values, state, work, t + h);
-    values[VR_a_x] = (state[V] - v_start) / h;  /* the step mean */
+    if (h >= 1e-9) {  /* the step mean; below 1 ns the difference quotient loses its digits */
+        model_outputs(values, state, work, t + h);
+        values[VR_a_x] = (state[V] - v_start) / h;
+    } else {
+        double a_start, end[STATES];
+        memcpy(end, state, sizeof end);
+        state[V] = v_start;  /* the acceleration at the start of the step */
+        model_outputs(values, state, work, t);
+        a_start = values[VR_a_x];
+        memcpy(state, end, sizeof end);
+        model_outputs(values, state, work, t + h);
+        values[VR_a_x] = a_start;
+    }
     return NULL;
 }
 

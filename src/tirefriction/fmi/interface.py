@@ -17,7 +17,7 @@ from ..models.kinematics import relative_velocity, slip_ratio
 from ..models.lumped import lumped_lugre_friction, lumped_lugre_steady_state, lumped_lugre_step
 from ..models.magic_formula import magic_formula_friction, magic_formula_steady_state, magic_formula_step
 from ..models.abs_control import ControllerState, controller_at_rest, controller_step
-from ..models.corner import CornerState, corner_step
+from ..models.corner import CornerError, CornerState, corner_step
 from ..models.vehicle import (CORNERS, VehicleState, body_propagators, suspension_forces,
                               vehicle_acceleration, vehicle_step)
 from ..models.wheel import brake_ramp, one_wheel_step, wheel_step
@@ -460,8 +460,10 @@ def _cached_propagators(h: float, m: float, I_pitch: float, k: float, d: float, 
 
 def _vehicle_step(state, inputs, t, h, p):
     propagators = _cached_propagators(h, p["m"], p["I_pitch"], p["k"], p["d"], p["a"], p["wheelbase"])
-    end = vehicle_step(state, tuple(inputs[f.name] for f in CORNER_FORCES), h, propagators, **p)
-    return end, {"a_x": (end.v - state.v) / h}
+    forces = tuple(inputs[f.name] for f in CORNER_FORCES)
+    end = vehicle_step(state, forces, h, propagators, **p)
+    # the step mean; below 1 ns the difference quotient loses its digits: the acceleration at the start
+    return end, {"a_x": (end.v - state.v) / h if h >= 1e-9 else vehicle_acceleration(state, forces, **p)}
 
 
 def _vehicle_outputs(state, inputs, t, p):
@@ -477,8 +479,8 @@ VEHICLE = FMUModel(
     CORNER_FORCES,
     (Variable("x", "output", "m", "Distance travelled"),
      Variable("v", "output", "m/s", "Speed (of the body and of every hub)"),
-     Variable("a_x", "output", "m/s2", "Mean longitudinal acceleration over the last step (at the start: "
-              "the acceleration the inputs give)"),
+     Variable("a_x", "output", "m/s2", "Mean longitudinal acceleration over the last step (at the start and "
+              "for steps below 1 ns: the acceleration the inputs give)"),
      Variable("pitch", "output", "rad", "Pitch angle, nose down positive"),
      Variable("heave", "output", "m", "CG height above its static equilibrium")) + CORNER_LOADS,
     VEHICLE_PARAMETERS, _vehicle_step, _vehicle_outputs,
@@ -508,7 +510,7 @@ WHEEL = FMUModel(
 
 ABS_WHEELS = tuple(f"omega_{c}" for c in CORNERS)
 ABS_PARAMETERS = (
-    _parameter("T_s", "s", "Sample period of the controller", 0.01, 1e-5, 1.0),
+    _parameter("T_s", "s", "Sample period of the controller (a step may span at most 10000)", 0.01, 1e-4, 1.0),
     _parameter("slip_release", "1", "Slip above which the brake is released", 0.15, 1e-3, 1.0),
     Variable("slip_reapply", "parameter", "1", "Slip below which the brake is applied again (<= slip_release)",
              0.08, min=0.0, max=1.0),
@@ -535,14 +537,15 @@ def _abs_step(state, inputs, t, h, p):
 
 def _abs_state_valid(data, parameters: dict) -> bool:
     """Finite, phases 0, 1 or 2, a whole sample count >= 0."""
-    phase, *_, sample = data
-    return finite_state(data) and all(x in (0, 1, 2) for x in phase) and sample >= 0 and sample == int(sample)
+    phase, *_, sample, origin, started = data
+    return (finite_state(data) and all(x in (0, 1, 2) for x in phase) and sample >= 0 and sample == int(sample)
+            and started in (0, 1))
 
 
 def _abs_state_from_json(data) -> ControllerState:
-    phase, torque, angle, distance, elapsed, previous, sample = data
+    phase, torque, angle, distance, elapsed, previous, sample, origin, started = data
     return ControllerState(tuple(int(x) for x in phase), tuple(torque), tuple(angle), distance, elapsed,
-                           tuple(previous), int(sample))
+                           tuple(previous), int(sample), origin, int(started))
 
 
 ABS = FMUModel(
@@ -559,7 +562,8 @@ ABS = FMUModel(
                                          state.torque + tuple(float(x) for x in state.phase))),
     initial_state=lambda p: controller_at_rest(), state_to_json=lambda s: [list(s.phase), list(s.torque),
                                                                             list(s.angle), s.distance, s.elapsed,
-                                                                            list(s.previous), s.sample],
+                                                                            list(s.previous), s.sample, s.origin,
+                                                                            s.started],
     state_from_json=_abs_state_from_json, cross_checks=_abs_checks, state_is_valid=_abs_state_valid,
     initial_dependencies=dict({f"T_{c}": () for c in CORNERS}, **{f"phase_{c}": () for c in CORNERS}))
 
@@ -580,8 +584,11 @@ def corner_model(friction: FMUModel) -> FMUModel:
         v, keywords = inputs["v"], law_keywords(inputs, p)
         def advance(law_state, omega, delta):
             return law["step"](law_state, v, omega, delta, **keywords)
-        return corner_step(advance, state, v, max(inputs["Fn"], 0.0), inputs["T_drive"], inputs["T_brake"], h,
-                           J=p["J"], r=p["r"], rtol=p["rtol"])
+        state, F_mean = corner_step(advance, state, v, max(inputs["Fn"], 0.0), inputs["T_drive"], inputs["T_brake"],
+                                    h, J=p["J"], r=p["r"], rtol=p["rtol"])
+        if not finite_state(law["state_to_json"](state.law)):
+            raise CornerError("the tire's state would not be finite")
+        return state, F_mean
 
     def evaluate(state, inputs, t, p):
         v, load = inputs["v"], max(inputs["Fn"], 0.0)

@@ -19,7 +19,7 @@ from typing import NamedTuple
 
 BUILD, HOLD, RELEASE = 0, 1, 2
 WHEELS = 4
-MAX_PERIODS = 100_000  # sample periods in one step; beyond, the step is refused
+MAX_PERIODS = 10_000  # sample periods in one step; beyond, the step is refused
 
 
 class ControllerError(ArithmeticError):
@@ -34,6 +34,8 @@ class ControllerState(NamedTuple):
     elapsed: float  # time into the current sample period [s]
     previous: tuple  # per wheel mean omega of the last complete period [rad/s] (0 before one)
     sample: int  # index of the current sample period (0: no period complete)
+    origin: float = 0.0  # [s] the time of the first step: the sample instants are origin + k*T_s
+    started: int = 0  # 1 once a step was taken
 
 
 def controller_at_rest() -> ControllerState:
@@ -104,13 +106,16 @@ def _advance(state: ControllerState, omegas: tuple, v: float, demands: tuple, t:
 def controller_step(state: ControllerState, omegas: tuple, v: float, demands: tuple, t: float, h: float,
                     **p) -> ControllerState:
     """The controller from t to t + h [s] with the wheel speeds (FL, FR, RL, RR) [rad/s], v [m/s]
-    and the brake demands per wheel [N*m] held; decides at every sample instant k*T_s in (t, t + h]
-    (instants within 1e-9*T_s of the step's end count as its end)."""
+    and the brake demands per wheel [N*m] held; decides at every sample instant origin + k*T_s in
+    (t, t + h], origin the time of the first step (instants within 1e-9*T_s of the step's end count
+    as its end)."""
     end = t + h
     if not h <= MAX_PERIODS * p["T_s"]:
         raise ControllerError(f"h = {h!r} spans more than {MAX_PERIODS} sample periods T_s = {p['T_s']!r}")
-    while True:
-        instant = (state.sample + 1) * p["T_s"]
+    if not state.started:
+        state = state._replace(origin=t, started=1)
+    for _ in range(MAX_PERIODS + 2):
+        instant = state.origin + (state.sample + 1) * p["T_s"]
         if instant > end + 1e-9 * p["T_s"]:
             return _advance(state, omegas, v, demands, end - t, p)
         piece = max(min(instant, end) - t, 0.0)
@@ -118,3 +123,4 @@ def controller_step(state: ControllerState, omegas: tuple, v: float, demands: tu
         t += piece
         if t >= end:
             return state
+    raise ControllerError(f"the sample instants of T_s = {p['T_s']!r} cannot be told apart at t = {t!r}")

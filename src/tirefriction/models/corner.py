@@ -17,7 +17,7 @@ import math
 from typing import Callable, NamedTuple
 
 SMALLEST_SUBSTEP = 1e-9  # [s] below it the tolerance is out of reach: the step fails
-MAX_SUBSTEPS = 100_000  # substeps tried per step; beyond, the step fails (a step far too long for its dynamics)
+MAX_SUBSTEPS = 10_000  # substeps tried per step; beyond, the step fails (a step far too long for its dynamics)
 MAX_ITERATIONS = 200
 
 
