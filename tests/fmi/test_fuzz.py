@@ -57,7 +57,9 @@ def test_no_fuzzed_call_sequence_breaks_an_invariant(fuzzers, name):
     assert summary, done.stdout
     ok, warning, discard, error, replays = map(int, summary.groups())
     # the run exercised what it checks: accepted, refused and illegal steps, and rollbacks
-    assert ok > sequences and discard > sequences / 100 and error > sequences and replays > sequences / 10
+    # (the ABS and the corner modules refuse steps too long for them: half as many accepted ones)
+    accepted = sequences / 2 if name in CORNER_MODELS or name == "ABS" else sequences
+    assert ok > accepted and discard > sequences / 100 and error > sequences and replays > sequences / 10
 
 
 # Fixes of issue 9 taken back one at a time: the fuzzer must find each (file, the fixed code, the bug).
