@@ -13,6 +13,7 @@ from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Integer, Real
 
+from ..models.numerics import StepNotTaken
 from .interface import FMUModel, finite_state
 from .model_description import model_description
 
@@ -134,7 +135,7 @@ class ModelSlave(Fmi2Slave):
                                 + "; ".join(problems))
         try:
             state, step_means = self.model.step(self.state, self.inputs(), current_time, step_size, parameters)
-        except ArithmeticError as error:  # a model's solver that cannot meet its tolerance
+        except StepNotTaken as error:  # a model's solver that cannot meet its tolerance
             return self._refuse(f"step refused at t = {current_time!r} with h = {step_size!r}, state unchanged: {error}")
         outputs = self._outputs_at(state, end, step_means)
         problem = _non_finite(outputs)

@@ -17,12 +17,14 @@ lag with rate limits, dT/dt = clip((target - T)/tau, -rate_release, rate_build),
 import math
 from typing import NamedTuple
 
+from .numerics import StepNotTaken
+
 BUILD, HOLD, RELEASE = 0, 1, 2
 WHEELS = 4
 MAX_PERIODS = 10_000  # sample periods in one step; beyond, the step is refused
 
 
-class ControllerError(ArithmeticError):
+class ControllerError(StepNotTaken):
     """A step spanning more sample periods than MAX_PERIODS."""
 
 

@@ -16,12 +16,14 @@ balance this also bounds the impulse: J*|domega|/r), next substep delta*min(4, m
 import math
 from typing import Callable, NamedTuple
 
+from .numerics import StepNotTaken
+
 SMALLEST_SUBSTEP = 1e-9  # [s] below it the tolerance is out of reach: the step fails
 MAX_SUBSTEPS = 10_000  # substeps tried per step; beyond, the step fails (a step far too long for its dynamics)
 MAX_ITERATIONS = 200
 
 
-class CornerError(ArithmeticError):
+class CornerError(StepNotTaken):
     """The substep control cannot meet the tolerance (or the wheel equation has no bracket)."""
 
 

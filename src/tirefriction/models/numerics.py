@@ -165,3 +165,8 @@ def graded_cuts(t0: float, t1: float, width: float) -> list:
         far.append(t1 - offset)
         offset = 2.0 * offset + width
     return near + [middle] + far[::-1] if len(near) > 1 else [t0, t1]
+
+
+class StepNotTaken(ArithmeticError):
+    """A model that cannot take a step (a solver that cannot meet its tolerance, a step too long for
+    it): the FMU refuses the step with its state unchanged."""
