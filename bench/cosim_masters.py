@@ -13,10 +13,10 @@ from pathlib import Path
 import numpy as np
 
 from tirefriction.build import build_python_fmus, build_systems
-from tirefriction.cosim.masters import simulate
 from tirefriction.fmi.interface import FRICTION_MODELS, STIFF_TIRE
 from tirefriction.cosim.monolithic import one_wheel_braking
-from tirefriction.cosim.system import CosimulationError, System, exit_process
+from tirefriction.cosim.system import CosimulationError, exit_process
+from timed_run import timed_simulation
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -37,19 +37,12 @@ def reference_run(friction: str, parameters: dict) -> tuple:
 def run(ssp: Path, parameters: dict, reference: dict, master: str, h: float) -> dict:
     every = int(round(h / min(EXPLICIT_STEPS)))
     reference = {k: v[::every] for k, v in reference.items()}
-    system = System.from_ssp(ssp, {f"tire.{k}": v for k, v in parameters.items()})
-    start = time.perf_counter()
-    try:
-        result = simulate(system, master, h, STOP)
-        wall = time.perf_counter() - start
-        v_error = np.max(np.abs(result["wheel.v"] - reference["v"])) / V0
-        omega_error = np.max(np.abs(result["wheel.omega"] - reference["omega"])) / OMEGA0
-        diverged = not omega_error <= 1.0
-    except CosimulationError:
-        wall, v_error, omega_error, diverged = time.perf_counter() - start, np.nan, np.nan, True
-    finally:
-        system.free()
-    return {"v": v_error, "omega": omega_error, "diverged": diverged, "wall": wall / STOP}
+    result, wall = timed_simulation(ssp, master, h, STOP, {f"tire.{k}": v for k, v in parameters.items()})
+    if isinstance(result, CosimulationError):
+        return {"v": np.nan, "omega": np.nan, "diverged": True, "wall": wall}
+    v_error = np.max(np.abs(result["wheel.v"] - reference["v"])) / V0
+    omega_error = np.max(np.abs(result["wheel.omega"] - reference["omega"])) / OMEGA0
+    return {"v": v_error, "omega": omega_error, "diverged": not omega_error <= 1.0, "wall": wall}
 
 
 def cell(row: dict) -> str:

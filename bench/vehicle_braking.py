@@ -15,10 +15,10 @@ import numpy as np
 
 from tirefriction.build import build_native_fmus, build_python_fmus, build_systems
 from tirefriction.cosim.braking_figures import stopping_point
-from tirefriction.cosim.masters import simulate
 from tirefriction.cosim.monolithic import vehicle_braking
-from tirefriction.cosim.system import CosimulationError, System, exit_process
+from tirefriction.cosim.system import CosimulationError, exit_process
 from tirefriction.fmi.interface import OMEGA0_VEHICLE, V0_VEHICLE
+from timed_run import timed_simulation
 
 ROOT = Path(__file__).resolve().parents[1]
 STOP = 5.0
@@ -48,19 +48,12 @@ def compare(result: np.ndarray, reference: dict, tire: str) -> dict:
 
 
 def run(ssp: Path, master: str, h: float, reference: dict, tire: str) -> dict:
-    system = System.from_ssp(ssp)
-    start = time.perf_counter()
-    try:
-        result = simulate(system, master, h, STOP)
-        row = compare(result, reference, tire)
-        row["diverged"] = not row["omega"] <= 1.0 or not np.isfinite(row["distance"])
-    except CosimulationError as error:
-        row = {"diverged": True, "message": str(error)[:60]}
-    finally:
-        wall = time.perf_counter() - start
-        system.free()
-    row["wall"] = wall / STOP
-    return row
+    result, wall = timed_simulation(ssp, master, h, STOP)
+    if isinstance(result, CosimulationError):
+        return {"diverged": True, "message": str(result)[:60], "wall": wall}
+    row = compare(result, reference, tire)
+    row["diverged"] = not row["omega"] <= 1.0 or not np.isfinite(row["distance"])
+    return dict(row, wall=wall)
 
 
 def cell(row: dict) -> str:

@@ -14,7 +14,8 @@ from tirefriction.models.vehicle import CORNERS
 
 STEP = 0.01
 TIMES = np.round(np.arange(0, 801) * STEP, 10)  # 8 s: the Dahl tire's mu_c = 0.5 stops the car in about 5.7 s
-NO_RESISTANCE = {"vehicle.c_air": 0.0, "vehicle.f_roll": 0.0}
+NO_RESISTANCE_CAR = {"c_air": 0.0, "f_roll": 0.0}
+NO_RESISTANCE = {f"vehicle.{name}": value for name, value in NO_RESISTANCE_CAR.items()}
 
 
 @pytest.fixture(scope="module")
@@ -26,7 +27,7 @@ def native(dist):
 
 @functools.lru_cache(maxsize=None)
 def reference(friction: str, with_abs: bool = False, resistance: bool = True, T_pedal: float = None) -> dict:
-    car = {} if resistance else {"c_air": 0.0, "f_roll": 0.0}
+    car = {} if resistance else NO_RESISTANCE_CAR
     pedal = {} if T_pedal is None else {"T_pedal": T_pedal}
     return vehicle_braking(friction, TIMES, vehicle_parameters=car, abs_parameters={} if with_abs else None,
                            rtol=1e-9, **pedal)
@@ -94,6 +95,23 @@ def test_abs_stops_within_1_2_times_the_grip_bound_on_a_tire_with_a_peak():
     assert distance <= 1.2 * grip_bound("MagicFormula", result)
     assert distance < stopping_point(*(reference("MagicFormula", False, resistance=False)[k]
                                        for k in ("time", "x", "v")))[0]  # shorter than locked wheels
+
+
+# An ABS tuned to a tire whose grip falls from zero slip on (the default lumped LuGre tire, kappa = 0):
+# thresholds below its curve's fall, and a controller fast enough to catch the wheel, which runs
+# from a slip of 0.05 to 0.5 within one 10 ms period of the default controller.
+ABS_FOR_FALLING_GRIP = {"T_s": 0.002, "tau": 0.005, "slip_release": 0.05, "slip_reapply": 0.02}
+
+
+@pytest.mark.slow
+def test_an_abs_tuned_to_the_lugre_tire_stops_within_1_2_times_its_grip_bound():
+    """The default lumped LuGre tire peaks at zero slip (mu_s = 0.9) and falls to 0.75 at a slip of
+    0.1: the default ABS (T_s = 10 ms, thresholds 0.15/0.08) stops in 1.27 times the bound, the
+    ABS_FOR_FALLING_GRIP within 1.2 times (1.14 measured)."""
+    result = vehicle_braking("LuGreLumped", TIMES, vehicle_parameters=NO_RESISTANCE_CAR,
+                             abs_parameters=ABS_FOR_FALLING_GRIP, rtol=1e-7)
+    distance = stopping_point(result["time"], result["x"], result["v"])[0]
+    assert 0.98 * grip_bound("LuGreLumped", result) <= distance <= 1.2 * grip_bound("LuGreLumped", result)
 
 
 @pytest.mark.slow

@@ -67,6 +67,27 @@ class _BeltHistory:
         return solution(s)[self.patch]
 
 
+def _radau_window(derivatives, t: float, end: float, y: np.ndarray, shrink: float, fastest: float,
+                  histories: list, patch_length: float, name: str, **options):
+    """Radau from t towards end [s]; with delayed patch values (histories), in windows shorter than
+    half the patch crossing time patch_length/fastest, times shrink (quartered whenever a window turns
+    out too long).  Returns the solution and the shrink factor for the next window."""
+    while True:
+        until = min(end, t + shrink * 0.5 * patch_length / fastest) if histories else end
+        try:
+            solution = solve_ivp(derivatives, (t, until), y, method="Radau", dense_output=True, **options)
+        except _WindowTooLong:
+            shrink /= 4.0  # the wheel speeds up within the window: solve it in shorter ones
+            if shrink < 1e-6:
+                raise
+            continue
+        if solution.status < 0:
+            raise RuntimeError(f"{name} failed at t = {t}: {solution.message}")
+        for history in histories:
+            history.record(t, solution.t[-1], solution.sol)
+        return solution, min(1.0, 2.0 * shrink)
+
+
 class _Bristles(NamedTuple):
     rate: Callable  # rate(t, z, v, omega) -> dz/dt of the bristle states
     force: Callable  # force(t, z, v, omega, Fn) -> F/Fn
@@ -168,25 +189,12 @@ def one_wheel_braking(friction: str, stop_time: float, times: np.ndarray, fricti
                 raise RuntimeError(f"monolithic reference: lock/unlock chatter at t = {t}")
             direction = direction_at(t, y, stalled)
             event = stops if direction != 0 else breaks_free
-            until = end
-            if history is not None:  # shorter than a bristle's time across the patch: the delayed values are known
-                until = min(end, t + shrink * 0.5 * p["L"] / max(abs(r * y[1]), abs(y[0]), 1e-3))
-            window = times[(times >= t) & (times <= until)]
-            try:
-                solution = solve_ivp(derivatives, (t, until), y, method="Radau", rtol=rtol, atol=atol,
-                                     args=(direction,), events=event, dense_output=True)
-            except _WindowTooLong:
-                shrink /= 4.0  # the wheel speeds up within the window: solve it in shorter ones
-                if shrink < 1e-6:
-                    raise
-                continue
-            shrink = min(1.0, 2.0 * shrink)
-            if solution.status < 0:
-                raise RuntimeError(f"monolithic reference failed at t = {t}: {solution.message}")
+            solution, shrink = _radau_window(
+                derivatives, t, end, y, shrink, max(abs(r * y[1]), abs(y[0]), 1e-3),
+                [history] if history is not None else [], p.get("L", 0.0), "monolithic reference",
+                rtol=rtol, atol=atol, args=(direction,), events=event)
             t_next = solution.t[-1]
-            if history is not None:
-                history.record(t, t_next, solution.sol)
-            inside = window[window <= t_next]
+            inside = times[(times >= t) & (times <= t_next)]
             out_t.append(inside)
             out_y.append(solution.sol(inside).T if inside.size else np.zeros((0, y.size)))
             y = solution.y[:, -1].copy()
@@ -309,25 +317,12 @@ def vehicle_braking(friction: str, times: np.ndarray, friction_parameters: dict 
     directions = [direction_of(0.0, y, 0), direction_of(0.0, y, 1)]
     for end in breakpoints:
         while t < end and not stopped:
-            until = end
-            if tires[0].history is not None:  # windows shorter than a bristle's time across the patch
-                fastest = max(abs(y[1]), *(abs(r * y[w]) for w in wheels), 1e-3)
-                until = min(end, t + shrink * 0.5 * p["L"] / fastest)
-            try:
-                solution = solve_ivp(derivatives, (t, until), y, method="Radau", rtol=rtol, atol=atol,
-                                     args=(directions, phases), events=events(directions), dense_output=True)
-            except _WindowTooLong:
-                shrink /= 4.0
-                if shrink < 1e-6:
-                    raise
-                continue
-            shrink = min(1.0, 2.0 * shrink)
-            if solution.status < 0:
-                raise RuntimeError(f"monolithic vehicle reference failed at t = {t}: {solution.message}")
+            solution, shrink = _radau_window(
+                derivatives, t, end, y, shrink, max(abs(y[1]), *(abs(r * y[w]) for w in wheels), 1e-3),
+                [tire.history for tire in tires if tire.history is not None], p.get("L", 0.0),
+                "monolithic vehicle reference", rtol=rtol, atol=atol, args=(directions, phases),
+                events=events(directions))
             t_next = solution.t[-1]
-            for tire in tires:
-                if tire.history is not None:
-                    tire.history.record(t, t_next, solution.sol)
             inside = times[(times >= t) & (times <= t_next)]
             out_t.append(inside)
             out_y.append(solution.sol(inside).T if inside.size else np.zeros((0, size)))
