@@ -3,6 +3,7 @@
 tirefriction cosim SYSTEM.ssp --master M --step H --stop T [--parameters [c=]F.ssv] [--set c.v=x ...] --out F.csv
 tirefriction fit --model M (--tir F.tir --load FZ | --mf B,C,D,E | --csv F.csv | --road R) [--ssv F.ssv] [--png F.png]
 tirefriction container SYSTEM.ssp --step H --out SYSTEM.fmu
+tirefriction sweep SPEC.toml --out RESULTS.parquet [--system S.ssp] [--scheduler ADDRESS] [--workers N] [--trajectories DIR]
 tirefriction build [--out DIR]
 """
 import argparse
@@ -17,6 +18,7 @@ from .cosim.masters import MASTERS, simulate, write_csv
 from .fmi.native import BuildError
 from .tools.fit import FitError
 from .tools.roads import ROADS
+from .tools.sweep import SweepSpecError
 from .tools.tir import TirError
 from .cosim.ssp import CosimulationFileError, component_of
 from .cosim.ssv import ParameterSetError, read_ssv
@@ -132,6 +134,15 @@ def parser() -> argparse.ArgumentParser:
     container.add_argument("--step", type=_positive, required=True,
                            help="fixed internal step of the container's Jacobi master [s]")
     container.add_argument("--out", required=True, help="FMU file to write")
+    sweep = commands.add_parser("sweep", help="run a sweep of an SSP system on Dask, results in Parquet")
+    sweep.add_argument("spec", help="sweep spec (TOML): system, master, step, stop and the values varied "
+                                    "(see examples/sweep_braking.toml)")
+    sweep.add_argument("--out", required=True, help="Parquet file, one row per run; runs already in it are skipped")
+    sweep.add_argument("--system", help="SSP file to sweep in place of the spec's system")
+    sweep.add_argument("--scheduler", help="address of a running Dask scheduler (default: a LocalCluster here)")
+    sweep.add_argument("--workers", type=_count, help="worker processes of the LocalCluster (default: one per core)")
+    sweep.add_argument("--trajectories", help="folder for every run's outputs at every step, one Parquet file per run")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
     fit = commands.add_parser("fit", help="fit a friction model's steady state to tire data")
     fit.add_argument("--model", required=True, help="Dahl, LuGreLumped, LuGreDistributed or MagicFormula")
     source = fit.add_mutually_exclusive_group(required=True)
@@ -242,7 +253,15 @@ def _build(args) -> str:
     return "\n".join(map(str, build_all(args.out, tuple(args.bind) or ("wet-asphalt",))))
 
 
-COMMANDS = {"cosim": _cosim, "fit": _fit, "container": _container, "build": _build}
+def _sweep(args) -> str:
+    from .tools.sweep import run_sweep
+    done = run_sweep(args.spec, args.out, scheduler=args.scheduler, workers=args.workers,
+                     trajectories=args.trajectories, progress=not args.quiet, system=args.system)
+    return (f"{args.out}: {done['runs']} runs, {done['skipped']} done before, {done['ok']} ok, "
+            f"{done['failed']} failed")
+
+
+COMMANDS = {"cosim": _cosim, "fit": _fit, "container": _container, "build": _build, "sweep": _sweep}
 
 
 def main(argv=None) -> int:
@@ -250,7 +269,7 @@ def main(argv=None) -> int:
     args = parser().parse_args(argv)
     try:
         print(COMMANDS[args.command](args))
-    except (CosimulationError, BuildError, FitError, TirError, OSError) as error:
+    except (CosimulationError, BuildError, FitError, TirError, SweepSpecError, OSError) as error:
         sys.stderr.write(f"tirefriction: error: {error}\n")
         return 2
     return 0

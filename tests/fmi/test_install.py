@@ -1,7 +1,6 @@
 """The package as users install it: the built wheel alone in a fresh virtual environment, used
 outside the repository (needs the package registry for the dependencies, as pip always does)."""
 import os
-import re
 import shutil
 import subprocess
 import sys
@@ -11,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from packaging.requirements import Requirement
 
 from fmu_runner import cosimulate
 from tirefriction import __version__
@@ -32,7 +32,8 @@ def run(command, cwd, **options):
 def base_dependency_pins() -> str:
     """The versions of this environment for the package's base dependencies, so that the fresh
     environment computes with the same numpy and scipy."""
-    names = [re.match(r"[A-Za-z0-9_.-]+", r).group() for r in requires("tirefriction") if "extra ==" not in r]
+    needed = [Requirement(r) for r in requires("tirefriction")]
+    names = [r.name for r in needed if r.marker is None or r.marker.evaluate()]  # extras and other Pythons out
     return "\n".join(f"{name}=={version(name)}" for name in names) + "\n"
 
 

@@ -36,3 +36,32 @@ def peak_friction(model, parameters: dict, speeds, loads=(4000.0,), slips=np.lin
 def braking_bound(v0: float, mu_peak: float, g: float = 9.81) -> float:
     """v0^2/(2*g*mu_peak) [m]: no car stops in less on a tire whose grip never exceeds mu_peak."""
     return v0 * v0 / (2.0 * g * mu_peak)
+
+
+def key_figures(result: np.ndarray) -> dict:
+    """The key figures of a braking co-simulation result (fields "time" and "<component>.<output>"):
+    stopping distance [m] and time [s] (v below STOPPED, v the vehicle's speed, or the wheel's in
+    the one-wheel system, whose distance is the trapezoidal integral of v over the communication
+    points), the first time any wheel locks [s], max |slip|, max |F|/Fn (the outputs mu) and the
+    mean deceleration (v0 - v_end)/t_end [m/s^2] up to the stop (or the end)."""
+    names = result.dtype.names
+    t = result["time"]
+    speed = "vehicle.v" if "vehicle.v" in names else "wheel.v"
+    v = result[speed]
+    if "vehicle.x" in names:
+        x = result["vehicle.x"]
+    else:
+        x = np.concatenate(([0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))))
+    distance, time = stopping_point(t, x, v)
+    if math.isnan(time):
+        end_speed, duration = float(v[-1]), float(t[-1] - t[0])
+    else:
+        end_speed, duration = STOPPED, time - float(t[0])
+    locks = [first_lock(t, result[n]) for n in names if n.endswith(".omega")]
+    slips = [n for n in names if n.endswith(".slip")]
+    mus = [n for n in names if n.endswith(".mu")]
+    return {"stopping_distance": distance, "stopping_time": time,
+            "first_lock": min((lock for lock in locks if not math.isnan(lock)), default=math.nan),
+            "max_slip": float(max(np.max(np.abs(result[n])) for n in slips)) if slips else math.nan,
+            "peak_mu": float(max(np.max(np.abs(result[n])) for n in mus)) if mus else math.nan,
+            "mean_deceleration": (float(v[0]) - end_speed) / duration if duration > 0.0 else math.nan}

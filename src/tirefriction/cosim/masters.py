@@ -5,29 +5,30 @@ Each macro step it saves the FMU states, and solves for the inputs held over the
 fed by an output named *_mean (a step mean, e.g. the tire's F_mean) takes that output's value at
 the end of the step; any other input takes the mean of its source's values at the start and the
 end of the step (trapezoidal coupling, second order in the step).  The interface equations
-U = G(U) are solved by Newton's method with a Jacobian estimated by finite differences and
-refreshed by Broyden updates (to 1e-10; an iteration that stagnates is accepted below 1e-3 of
-the local error tolerance, as FMUs with error control inside are smooth only to their tolerance).  The local error of each macro step is estimated by comparing one
-step with two half steps (the half steps are kept); where it exceeds the tolerance, or the
-iteration does not converge, the macro step is split in halves (down to a limit, then an error).
-The communication points stay those of the macro step.
+U = G(U) are solved by a quasi-Newton method (to 1e-10; an iteration that stagnates is accepted
+below 1e-3 of the local error tolerance, as FMUs with error control inside are smooth only to
+their tolerance): (I - dG/dU)^-1 from finite differences, kept from step to step and updated by
+Broyden's rule in its inverse form (Sherman-Morrison, no linear solve), estimated afresh only
+when the kept one fails to converge; the first iterate is predicted from the last step's.  The
+local error of each macro step is estimated by comparing one step with two half steps (the half
+steps are kept); where it exceeds the tolerance, or the iteration does not converge, the macro
+step is split in halves (down to a limit, then an error).  The communication points stay those of
+the macro step.
+Overhead: the outputs are read and the inputs set with one call per FMU (system.Exchange), and the
+components without connected inputs (the brake torque sources) step once per step, not once per
+iteration.
 """
 import math
 from functools import partial
 
 import numpy as np
+from numpy.lib.recfunctions import unstructured_to_structured
 from tqdm import tqdm
 
-from .system import CosimulationError, StepRefused, System
+from .system import CosimulationError, Exchange, StepRefused, System
 
 MASTERS = ("jacobi", "gauss-seidel", "implicit")
 MAX_STEPS = 10_000_000  # the result array holds every step
-
-
-def _check_finite(values: dict, t: float):
-    bad = [f"{c}.{n}" for (c, n), v in values.items() if not math.isfinite(v)]
-    if bad:
-        raise CosimulationError(f"diverged at t = {t:g}: {', '.join(bad)} not finite")
 
 
 def jacobi_step(system: System, t: float, h: float):
@@ -53,13 +54,19 @@ class ImplicitMaster:
         self.tolerance = tolerance  # convergence of the interface iteration
         self.max_iterations = max_iterations
         self.max_halvings = max_halvings
-        self.targets = [c.target for c in system.connections]
+        self.exchange = Exchange(system)
+        self.sources = self.exchange.sources  # per connection, its source in the exchange's outputs
+        self.means = np.array([c.carries_step_mean for c in system.connections], dtype=bool)
         # the local error is measured on the interface outputs that are states (v, omega, ...),
         # not on step means (F_mean), relative to their magnitude in the step (at least 1); it
         # depends only on the FMU states, so a restart from a saved state repeats the same steps
-        self.sources = sorted({c.source for c in system.connections if not c.carries_step_mean})
-        self.jacobian = None  # dG/dU, kept from step to step
+        self.measured = np.unique(self.sources[~self.means])
+        self.inverse = None  # (I - dG/dU)^-1, kept from step to step
+        self.drift = np.zeros(len(system.connections))  # (U - its sources' values at t)/h of the last step
         self.halvings = 0  # macro-step halvings so far (diagnostics)
+        targets = {c.target[0] for c in system.connections}
+        self.driven = [name for name in system.components if name in targets]  # with connected inputs
+        self.stepped = None  # the state from which every component has taken this step (then only the driven step again)
 
     def step(self, t: float, h: float, halvings: int = 0):
         """Advance from t to t + h within the local error tolerance."""
@@ -88,80 +95,103 @@ class ImplicitMaster:
         h/2, which are kept.  Second order: the half steps are about 3x more accurate than the
         difference, max over the measured outputs of |one - two| / (3 * rtol * scale)."""
         if self.rtol is None:
-            self._converged_step(t, h)
+            self._converged_step(t, h, start)
             return 0.0
-        initial = self.system.output_values()
-        self._converged_step(t, h)
-        coarse = self.system.output_values()
+        initial = self.exchange.read()[self.measured]
+        self._converged_step(t, h, start)
+        coarse = self.exchange.read()[self.measured]
         self.system.set_state(start)
-        self._converged_step(t, h / 2)
+        self._converged_step(t, h / 2, start)
         self._converged_step(t + h / 2, h / 2)
-        fine = self.system.output_values()
-        return max(abs(coarse[s] - fine[s]) / (3.0 * self.rtol * max(abs(initial[s]), abs(fine[s]), 1.0))
-                   for s in self.sources)
+        fine = self.exchange.read()[self.measured]
+        scale = np.maximum(np.maximum(np.abs(initial), np.abs(fine)), 1.0)
+        return float(np.max(np.abs(coarse - fine) / (3.0 * self.rtol * scale), initial=0.0))
 
-    def _evaluate(self, state, start_values: dict, U: np.ndarray, t: float, h: float) -> np.ndarray:
-        """Roll back, step every component with the held inputs U, return G(U)."""
+    def _evaluate(self, state, start: np.ndarray, U: np.ndarray, t: float, h: float,
+                  restore: bool = True) -> np.ndarray:
+        """Roll back (unless the FMUs are at `state` already), step the components with the held
+        inputs U, return G(U); start holds the sources' values at t.  The components without
+        connected inputs take the same step whatever U is: once stepped from `state`, they stay."""
         system = self.system
-        system.set_state(state)
-        system.set_inputs(dict(zip(self.targets, U)))
+        names = self.driven if self.stepped is state else None
+        if restore:
+            system.set_state(state, names)
+        self.exchange.write(U)
         try:
-            system.do_step(t, h)
+            system.do_step(t, h, names=names)
         except StepRefused as refusal:  # e.g. iterates out of an FMU's input range
             raise _NotConverged(str(refusal)) from None
-        end_values = system.output_values()
-        G = np.array([end_values[c.source] if c.carries_step_mean
-                      else 0.5 * (start_values[c.source] + end_values[c.source])
-                      for c in system.connections])
+        self.stepped = state
+        end = self.exchange.read()[self.sources]
+        G = np.where(self.means, end, 0.5 * (start + end))
         if not np.all(np.isfinite(G)):
             raise _NotConverged("non-finite outputs")
         return G
 
-    def _estimate_jacobian(self, state, start_values, U, G, t, h) -> np.ndarray:
+    def _estimate_inverse(self, state, start, U, G, t, h) -> np.ndarray:
+        """(I - dG/dU)^-1 with dG/dU by forward differences."""
         jacobian = np.zeros((U.size, U.size))
         for i in range(U.size):
             dU = 1e-7 * max(abs(U[i]), 1.0)
             perturbed = U.copy()
             perturbed[i] += dU
-            jacobian[:, i] = (self._evaluate(state, start_values, perturbed, t, h) - G) / dU
-        return jacobian
-
-    def _converged_step(self, t: float, h: float):
-        state = self.system.get_state()
-        start_values = self.system.output_values()
+            jacobian[:, i] = (self._evaluate(state, start, perturbed, t, h) - G) / dU
         try:
-            if self.jacobian is not None:
+            return np.linalg.inv(np.eye(U.size) - jacobian)
+        except np.linalg.LinAlgError:
+            raise _NotConverged("singular interface Jacobian") from None
+
+    def _converged_step(self, t: float, h: float, state=None):
+        """One step of h with converged inputs; state: the FMUs' state at t if one is saved."""
+        saved = state is None
+        if saved:
+            state = self.system.get_state()
+        self.stepped = None  # every component is at state
+        start = self.exchange.read()[self.sources]
+        try:
+            if self.inverse is not None:
                 try:
-                    return self._solve(state, start_values, t, h, fresh_jacobian=False)
+                    return self._solve(state, start, t, h, fresh_jacobian=False, at_state=True)
                 except _NotConverged:
                     pass  # the kept Jacobian may be stale: one more try with a fresh one
-            return self._solve(state, start_values, t, h, fresh_jacobian=True)
+                return self._solve(state, start, t, h, fresh_jacobian=True, at_state=False)
+            return self._solve(state, start, t, h, fresh_jacobian=True, at_state=True)
         finally:
-            self.system.free_state(state)
+            if saved:
+                self.system.free_state(state)
 
-    def _solve(self, state, start_values: dict, t: float, h: float, fresh_jacobian: bool):
-        """Quasi-Newton on U = G(U); leaves the FMUs at t + h, stepped with the converged U."""
-        U = np.array([start_values[c.source] for c in self.system.connections])
-        G = self._evaluate(state, start_values, U, t, h)
+    def _solve(self, state, start: np.ndarray, t: float, h: float, fresh_jacobian: bool, at_state: bool):
+        """Quasi-Newton on U = G(U) with Broyden's update of (I - dG/dU)^-1 (Sherman-Morrison);
+        leaves the FMUs at t + h, stepped with the converged U.  at_state: the FMUs are at state."""
+        U = start + self.drift * h  # predicted from the last converged step
+        G = self._evaluate(state, start, U, t, h, restore=not at_state)
         if fresh_jacobian:
-            self.jacobian = self._estimate_jacobian(state, start_values, U, G, t, h)
-            G = self._evaluate(state, start_values, U, t, h)  # leave the FMUs stepped with U
+            self.inverse = self._estimate_inverse(state, start, U, G, t, h)
+            G = self._evaluate(state, start, U, t, h)  # leave the FMUs stepped with U
+        inverse = self.inverse
         for _ in range(self.max_iterations):
             residual = G - U
             if np.all(np.abs(residual) <= self.tolerance * np.maximum(np.abs(U), 1.0)):
+                self.drift = (U - start) / h
                 return  # the last evaluation was at U
-            try:
-                dU = np.linalg.solve(np.eye(U.size) - self.jacobian, residual)
-            except np.linalg.LinAlgError:
-                raise _NotConverged("singular interface Jacobian") from None
-            G_new = self._evaluate(state, start_values, U + dU, t, h)
-            # Broyden update of dG/dU
-            self.jacobian += np.outer(G_new - G - self.jacobian @ dU, dU) / (dU @ dU if dU @ dU > 0 else 1.0)
+            dU = inverse @ residual
+            G_new = self._evaluate(state, start, U + dU, t, h)
+            # Broyden: dG/dU += r dU^T/(dU.dU), r = dG - (dG/dU) dU, so that (I - dG/dU) gains
+            # u dU^T with u = -r/(dU.dU), and r = dG - dU + (I - dG/dU) dU = dG - dU + inverse^-1 dU
+            change = G_new - G
+            dot = dU @ dU
+            if dot > 0.0:
+                u = (dU - change - residual) / dot  # (I - dG/dU) dU = residual: the Newton equation
+                inverse_u = inverse @ u
+                denominator = 1.0 + dU @ inverse_u
+                if abs(denominator) > 1e-12:
+                    inverse -= np.outer(inverse_u, dU @ inverse) / denominator
             U, G = U + dU, G_new
         # FMUs with error control inside (the corner modules) are smooth in their inputs only to
         # their own tolerance: an iteration that stagnates is accepted where its error is far
         # below the local error tolerance of the macro step
         if self.rtol is not None and np.all(np.abs(G - U) <= 1e-3 * self.rtol * np.maximum(np.abs(U), 1.0)):
+            self.drift = (U - start) / h
             return
         raise _NotConverged(f"residual {np.max(np.abs(G - U)):.3g} after {self.max_iterations} iterations")
 
@@ -181,19 +211,23 @@ def simulate(system: System, master: str, step: float, stop_time: float, start_t
         raise CosimulationError(f"stop time {stop_time!r} is not start time {start_time!r} plus a "
                                 f"positive multiple of the step {step!r}")
     if master == "implicit":
-        advance = ImplicitMaster(system, rtol).step
+        implicit = ImplicitMaster(system, rtol)
+        advance, exchange = implicit.step, implicit.exchange
     else:
         advance = partial(jacobi_step if master == "jacobi" else gauss_seidel_step, system)
-    names = list(system.output_values())
-    rows = np.zeros(steps + 1, dtype=[("time", float)] + [(f"{c}.{n}", float) for c, n in names])
-    rows[0] = (start_time, *system.output_values().values())
+        exchange = Exchange(system)
+    names = [f"{c}.{n}" for c, n in exchange.names]
+    rows = np.empty((steps + 1, 1 + len(names)))
+    rows[0, 0], rows[0, 1:] = start_time, exchange.read()
     for k in tqdm(range(1, steps + 1), disable=not progress, unit="step", desc=master):
         t = start_time + (k - 1) * step  # no accumulated drift
         advance(t, step)
-        values = system.output_values()
-        _check_finite(values, t + step)
-        rows[k] = (start_time + k * step, *values.values())
-    return rows
+        values = exchange.read()
+        if not np.all(np.isfinite(values)):
+            bad = [name for name, value in zip(names, values) if not math.isfinite(value)]
+            raise CosimulationError(f"diverged at t = {t + step:g}: {', '.join(bad)} not finite")
+        rows[k, 0], rows[k, 1:] = start_time + k * step, values
+    return unstructured_to_structured(rows, np.dtype([("time", float)] + [(name, float) for name in names]))
 
 
 def write_csv(result: np.ndarray, path) -> None:

@@ -17,8 +17,10 @@ from pathlib import Path
 from fmpy import calloc, extract, free, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Real, fmi2ValueReference)
 from fmpy.logging import addLoggerProxy
+
+import numpy as np
 
 from .ssp import CosimulationFileError, read_system
 
@@ -111,6 +113,52 @@ class Connection:
         return self.source[1].endswith("_mean")
 
 
+class Exchange:
+    """Every output of a system as one array, and the connected inputs set from a vector of the
+    connections' values: one fmi2GetReal per component for all its outputs and one fmi2SetReal
+    per component for all its connected inputs, with the value references and buffers built once
+    (fmpy's getReal and setReal build them on every call)."""
+
+    def __init__(self, system: "System"):
+        self.names = [(c.name, o) for c in system.components.values() for o in c.outputs]
+        position = {name: i for i, name in enumerate(self.names)}
+        self.sources = np.array([position[k.source] for k in system.connections], dtype=int)
+        self._reads, start = [], 0
+        for c in system.components.values():
+            if c.outputs:
+                self._reads.append((c.slave, *_buffers([c.variables[o].valueReference for o in c.outputs]),
+                                    slice(start, start + len(c.outputs))))
+            start += len(c.outputs)
+        self._writes = []
+        for c in system.components.values():
+            connected = [i for i, k in enumerate(system.connections) if k.target[0] == c.name]
+            if any(c.variables[system.connections[i].target[1]].type != "Real" for i in connected):
+                raise CosimulationError(f"component {c.name}: only Real inputs can be connected")
+            if connected:
+                references = [c.variables[system.connections[i].target[1]].valueReference for i in connected]
+                self._writes.append((c.slave, *_buffers(references), np.array(connected, dtype=int)))
+
+    def read(self) -> np.ndarray:
+        """The value of every output, in the order of names."""
+        values = np.empty(len(self.names))
+        for slave, references, size, buffer, view, where in self._reads:
+            slave.fmi2GetReal(slave.component, references, size, buffer)
+            values[where] = view
+        return values
+
+    def write(self, connection_values: np.ndarray):
+        """Each connected input set to its connection's value (in the order of the connections)."""
+        for slave, references, size, buffer, view, which in self._writes:
+            view[:] = connection_values[which]
+            slave.fmi2SetReal(slave.component, references, size, buffer)
+
+
+def _buffers(references: list) -> tuple:
+    """(value references, count, a value buffer and a numpy view of it) for fmi2Get/SetReal."""
+    buffer = (fmi2Real * len(references))()
+    return (fmi2ValueReference * len(references))(*references), len(references), buffer, np.ctypeslib.as_array(buffer)
+
+
 @dataclass
 class System:
     """Components in the order of the SSP, and the connections between them."""
@@ -118,6 +166,7 @@ class System:
     components: dict = field(default_factory=dict)
     connections: list = field(default_factory=list)
     directory: str = ""
+    bound: dict = field(default_factory=dict)  # the SSP's parameter bindings {"component.variable": value}
 
     @classmethod
     def from_ssp(cls, path, parameters: dict = None, start_time: float = 0.0,
@@ -140,6 +189,7 @@ class System:
                 system._add_component(name, Path(system.directory) / source)
             for source, target in ssd.connections:
                 system._connect(source, target)
+            system.bound = dict(ssd.parameters)
             system._initialize({**ssd.parameters, **(parameters or {})}, start_time, stop_time)
         except BaseException:
             system.free()
@@ -182,7 +232,18 @@ class System:
             raise CosimulationError(f"{path} is not an {causality}")
         return component, name
 
-    def _initialize(self, parameters: dict, start_time: float, stop_time):
+    def reset(self, parameters: dict = None, start_time: float = 0.0, stop_time: float = None):
+        """Back to the start (fmi2Reset of every FMU, loaded and instantiated once) and initialized
+        again with the SSP's bindings and then parameters, as from_ssp does."""
+        for component in self.components.values():
+            try:
+                component.slave.reset()
+            except FMICallException as error:
+                component.usable = False
+                raise CosimulationError(f"component {component.name}: reset failed ({error})") from error
+        self._initialize({**self.bound, **(parameters or {})}, start_time, stop_time, instantiate=False)
+
+    def _initialize(self, parameters: dict, start_time: float, stop_time, instantiate: bool = True):
         grouped = {}
         connected = {c.target: c.source for c in self.connections}
         for path, value in parameters.items():
@@ -198,8 +259,9 @@ class System:
                 raise CosimulationError(f"{path} = {value!r} must be a 32-bit integer")
             grouped.setdefault(component, {})[name] = value
         for component in self.components.values():
-            component.slave.instantiate(callbacks=CALLBACKS, loggingOn=True)
-            component.usable = True
+            if instantiate:
+                component.slave.instantiate(callbacks=CALLBACKS, loggingOn=True)
+                component.usable = True
             component.slave.setupExperiment(startTime=start_time, stopTime=stop_time)
             component.slave.enterInitializationMode()
             component.set(grouped.get(component.name, {}))
@@ -241,9 +303,10 @@ class System:
         for (component, name), value in values.items():
             self.components[component].set({name: value})
 
-    def do_step(self, t: float, h: float, component: str = None):
-        """Step one component (or all); StepRefused on fmi2Discard, CosimulationError if worse."""
-        for name in ([component] if component else self.components):
+    def do_step(self, t: float, h: float, component: str = None, names=None):
+        """Step one component (or those named, or all); StepRefused on fmi2Discard,
+        CosimulationError if worse."""
+        for name in ([component] if component else names if names is not None else self.components):
             c = self.components[name]
             logged = len(c.log)
             try:
@@ -267,9 +330,10 @@ class System:
     def get_state(self) -> dict:
         return {name: self._call(name, c.slave.getFMUstate) for name, c in self.components.items()}
 
-    def set_state(self, state: dict):
-        for name, c in self.components.items():
-            self._call(name, c.slave.setFMUstate, state[name])
+    def set_state(self, state: dict, names=None):
+        """Every component (or those named) back to its state in state (from get_state)."""
+        for name in self.components if names is None else names:
+            self._call(name, self.components[name].slave.setFMUstate, state[name])
 
     def serialize_state(self) -> dict:
         """{component: bytes} of the whole system state, for a restart in another process."""

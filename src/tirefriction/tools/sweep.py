@@ -1,0 +1,363 @@
+"""Scenario sweeps of an SSP system on Dask, one Parquet row per run.
+
+A sweep spec (TOML) names the system, the master, the step and the stop time, and the values varied:
+    system = "../dist/ssp/OneWheelBraking-LuGreLumped-native.ssp"   # relative to the spec
+    master = "implicit"          # jacobi, gauss-seidel or implicit
+    step = 0.01                  # [s]
+    stop = 3.0                   # [s]
+    [grid]                       # every combination
+    "tire.theta" = [0.5, 1.0]
+    "brake.T_max" = {start = 500.0, stop = 1500.0, num = 3}       # linspace (log = true: geomspace)
+    "tire" = ["../dist/roads/wet-asphalt-LuGreLumped.ssv"]      # a component: parameter sets (SSV)
+    [list]                       # varied together, all of one length
+    "wheel.v0" = [10.0, 20.0]
+    "wheel.omega0" = [33.3, 66.7]
+    [sample]                     # n points of scipy.stats.qmc, seeded
+    method = "sobol"             # sobol, lhs or random
+    n = 16
+    seed = 1
+    [sample.parameters]
+    "tire.sigma0" = {uniform = [100.0, 300.0]}      # also normal = [mean, sd], loguniform = [lo, hi]
+The runs are grid x list x sample.  Each run is one Dask task; a worker process keeps each system
+loaded and resets it between runs (fmi2Reset).  A run that fails becomes a row with its status
+(refused: an FMU refused a step; failed: any other error of the co-simulation) and message.
+"""
+import itertools
+import math
+import os
+import re
+import time
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
+
+from .. import __version__
+from ..cosim.braking_figures import key_figures
+from ..cosim.masters import MASTERS, simulate
+from ..cosim.ssp import CosimulationFileError, component_of
+from ..cosim.ssv import ParameterSetError, read_ssv
+from ..cosim.system import CosimulationError, StepRefused, System
+
+SPEC_KEYS = {"system", "master", "step", "stop", "rtol", "grid", "list", "sample"}
+SAMPLE_KEYS = {"method", "n", "seed", "parameters"}
+FIGURES = ("stopping_distance", "stopping_time", "first_lock", "max_slip", "peak_mu", "mean_deceleration")
+METADATA_SPEC, METADATA_SYSTEM = b"tirefriction.spec", b"tirefriction.system"
+METADATA_VERSION = b"tirefriction.version"
+# The workers of the LocalCluster a sweep starts: Dask's statistical profiler samples every task's
+# stack every 10 ms, which costs a co-simulation (many short Python calls) about 15 % of its time,
+# and the event loop's 20 ms ticks a few % more (bench/sweep_throughput.py)
+LOCAL_WORKER_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
+                       "distributed.admin.system-monitor.interval": "5s"}
+
+
+class SweepSpecError(Exception):
+    """A sweep spec that cannot be run: one line naming the file and the line."""
+
+
+class Sweep(NamedTuple):
+    system: Path
+    master: str
+    step: float
+    stop: float
+    rtol: float
+    names: tuple  # the varied names, "component.variable" (a number) or "component" (an SSV file)
+    runs: tuple  # per run, its values in the order of names
+    text: str  # the spec as written (stored with the results)
+
+
+class _Where:
+    """Lines of a spec file for its messages."""
+
+    def __init__(self, path: Path, text: str):
+        self.path, self.lines = path, text.splitlines()
+
+    def error(self, key: str, message: str) -> SweepSpecError:
+        """An error at the first line that assigns or opens key."""
+        pattern = re.compile(rf'^\s*(\[\s*)?"?{re.escape(key)}"?\s*(=|\])')
+        line = next((i + 1 for i, text in enumerate(self.lines) if pattern.match(text)), 1)
+        return SweepSpecError(f"{self.path}:{line}: {message}")
+
+
+def read_spec(path, system=None) -> Sweep:
+    """The sweep of a spec file (system: an .ssp in place of the spec's); SweepSpecError names the
+    file and the line of what is wrong."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise SweepSpecError(f"{path}: cannot read it ({error})") from None
+    try:
+        spec = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        found = re.search(r"line (\d+)", str(error))
+        raise SweepSpecError(f"{path}:{found.group(1) if found else 1}: not TOML ({error})") from None
+    where = _Where(path, text)
+    for key in spec:
+        if key not in SPEC_KEYS:
+            raise where.error(key, f"unknown key {key!r} (keys: {', '.join(sorted(SPEC_KEYS))})")
+    for key in ("master", "step", "stop") + (("system",) if system is None else ()):
+        if key not in spec:
+            raise SweepSpecError(f"{path}:1: {key} is missing")
+    if system is not None:
+        system = Path(system).resolve()
+        if not system.is_file():
+            raise SweepSpecError(f"{system}: no such system file")
+    else:
+        if not isinstance(spec["system"], str):
+            raise where.error("system", "system must be the path of an .ssp file")
+        system = (path.parent / spec["system"]).resolve()
+        if not system.is_file():
+            raise where.error("system", f"system {spec['system']!r}: no such file {system}")
+    if spec["master"] not in MASTERS:
+        raise where.error("master", f"master {spec['master']!r} is not one of {', '.join(MASTERS)}")
+    numbers = {}
+    for key, default in (("step", None), ("stop", None), ("rtol", 1e-4)):
+        value = spec.get(key, default)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 < value < math.inf:
+            raise where.error(key, f"{key} = {value!r} must be a positive number")
+        numbers[key] = float(value)
+    blocks = [_grid(spec.get("grid", {}), path, where), _list(spec.get("list", {}), path, where),
+              _sample(spec.get("sample"), where)]
+    names = tuple(name for block_names, _ in blocks for name in block_names)
+    if len(set(names)) < len(names):
+        twice = next(n for n in names if names.count(n) > 1)
+        raise where.error(twice, f"{twice!r} is varied twice")
+    runs = tuple(tuple(v for part in combination for v in part)
+                 for combination in itertools.product(*(rows for _, rows in blocks)))
+    return Sweep(system, spec["master"], numbers["step"], numbers["stop"], numbers["rtol"], names, runs, text)
+
+
+def _values(name: str, value, spec_path: Path, where: _Where) -> list:
+    """The values of one varied name: a list, or {start, stop, num[, log]} of numbers."""
+    if isinstance(value, dict):
+        if set(value) - {"start", "stop", "num", "log"} or not {"start", "stop", "num"} <= set(value):
+            raise where.error(name, f"{name}: a range is {{start, stop, num}} (log = true for geometric steps)")
+        start, stop, num = value["start"], value["stop"], value["num"]
+        if not (isinstance(num, int) and num >= 1 and all(isinstance(v, (int, float)) for v in (start, stop))):
+            raise where.error(name, f"{name}: start and stop must be numbers and num an integer >= 1")
+        if value.get("log") and not (start > 0 and stop > 0):
+            raise where.error(name, f"{name}: a log range needs start, stop > 0")
+        return list((np.geomspace if value.get("log") else np.linspace)(start, stop, num))
+    if not isinstance(value, list) or not value:
+        raise where.error(name, f"{name}: give a non-empty list of values or a range {{start, stop, num}}")
+    if "." in name:
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value):
+            raise where.error(name, f"{name}: every value must be a finite number")
+        return [float(v) for v in value]
+    if not all(isinstance(v, str) for v in value):
+        raise where.error(name, f"{name}: a component's values are parameter set files (.ssv)")
+    for v in value:
+        if not (spec_path.parent / v).is_file():
+            raise where.error(name, f"{name}: no such parameter set file {v!r}")
+    return list(value)
+
+
+def _grid(table: dict, path: Path, where: _Where) -> tuple:
+    if not isinstance(table, dict):
+        raise where.error("grid", "grid must be a table")
+    names = tuple(table)
+    return names, list(itertools.product(*(_values(n, table[n], path, where) for n in names)))
+
+
+def _list(table: dict, path: Path, where: _Where) -> tuple:
+    if not isinstance(table, dict):
+        raise where.error("list", "list must be a table")
+    names = tuple(table)
+    columns = [_values(n, table[n], path, where) for n in names]
+    if len({len(c) for c in columns}) > 1:
+        raise where.error(names[0], "the values under [list] vary together and must all be of one length "
+                                    f"(lengths {', '.join(str(len(c)) for c in columns)})")
+    return names, list(zip(*columns)) if names else [()]
+
+
+def _sample(table, where: _Where) -> tuple:
+    """n points of a Sobol, Latin hypercube or plain random sample, mapped to each distribution."""
+    from scipy.stats import norm, qmc
+    if table is None:
+        return (), [()]
+    if not isinstance(table, dict) or set(table) - SAMPLE_KEYS:
+        raise where.error("sample", f"sample is a table of {', '.join(sorted(SAMPLE_KEYS))}")
+    method, n, seed = table.get("method", "sobol"), table.get("n"), table.get("seed", 0)
+    if method not in ("sobol", "lhs", "random"):
+        raise where.error("method", f"method {method!r} is not one of sobol, lhs, random")
+    if not (isinstance(n, int) and n >= 1 and isinstance(seed, int)):
+        raise where.error("sample", "sample needs n, an integer >= 1, and an integer seed")
+    distributions = table.get("parameters", {})
+    if not distributions:
+        raise where.error("sample", "sample needs [sample.parameters] with at least one parameter")
+    names = tuple(distributions)
+    columns = []
+    for name in names:
+        law = distributions[name]
+        if "." not in name or not isinstance(law, dict) or len(law) != 1 or \
+                next(iter(law)) not in ("uniform", "normal", "loguniform"):
+            raise where.error(name, f"{name}: give component.variable = {{uniform | normal | loguniform = [a, b]}}")
+        kind, bounds = next(iter(law.items()))
+        if not (isinstance(bounds, list) and len(bounds) == 2 and
+                all(isinstance(v, (int, float)) and math.isfinite(v) for v in bounds)):
+            raise where.error(name, f"{name}: {kind} needs a list of two numbers")
+        a, b = bounds
+        if not (b > a if kind != "normal" else b > 0) or (kind == "loguniform" and a <= 0):
+            raise where.error(name, f"{name}: uniform and loguniform need [low, high] with low < high (low > 0 "
+                                    "for loguniform), normal [mean, sd] with sd > 0")
+        columns.append((kind, float(a), float(b)))
+    engine = {"sobol": lambda: qmc.Sobol(len(names), seed=seed), "lhs": lambda: qmc.LatinHypercube(len(names), seed=seed),
+              "random": lambda: None}[method]()
+    unit = engine.random(n) if engine is not None else np.random.default_rng(seed).random((n, len(names)))
+    mapped = [a + (b - a) * unit[:, i] if kind == "uniform"
+              else np.exp(math.log(a) + (math.log(b) - math.log(a)) * unit[:, i]) if kind == "loguniform"
+              else norm.ppf(unit[:, i], loc=a, scale=b)
+              for i, (kind, a, b) in enumerate(columns)]
+    return names, [tuple(float(column[k]) for column in mapped) for k in range(n)]
+
+
+def run_parameters(sweep: Sweep, values: tuple, spec_dir: Path) -> dict:
+    """{"component.variable": value} of one run: its numbers, and the sets of its SSV files."""
+    parameters = {}
+    for name, value in zip(sweep.names, values):
+        if "." in name:
+            parameters[name] = value
+            continue
+        file = spec_dir / value
+        try:
+            values_of_set = read_ssv(file)
+            component = component_of(sweep.system, values_of_set, str(file), name)
+        except (ParameterSetError, CosimulationFileError) as error:
+            raise CosimulationError(str(error)) from None
+        parameters.update({f"{component}.{k}": v for k, v in values_of_set.items()})
+    return parameters
+
+
+_LOADED = {}  # per worker process: system path -> System, loaded once, reset between runs
+
+
+def _system(path: Path, parameters: dict) -> System:
+    """The system at path, initialized with parameters: loaded once per process, then reset."""
+    system = _LOADED.get(path)
+    if system is None:
+        _LOADED[path] = system = System.from_ssp(path, parameters)
+        return system
+    system.reset(parameters)
+    return system
+
+
+def run_one(system: Path, master: str, step: float, stop: float, rtol: float, run: int, parameters: dict,
+            trajectory: str = None) -> dict:
+    """One run: its row (status, message, wall time [s] and the key figures); the trajectory as a
+    Parquet file when a path is given.  Failures are rows, not exceptions."""
+    start = time.perf_counter()
+    row = {"run": run, "status": "ok", "message": "", **dict.fromkeys(FIGURES, math.nan)}
+    try:
+        result = simulate(_system(system, parameters), master, step, stop, rtol=rtol)
+        row.update(key_figures(result))
+        if trajectory is not None:
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+            pq.write_table(pa.table({name: result[name] for name in result.dtype.names}), trajectory)
+    except Exception as error:  # the sweep goes on; the system is loaded afresh for the next run
+        row["status"] = "refused" if isinstance(error, StepRefused) else "failed"
+        row["message"] = " ".join(f"{type(error).__name__}: {error}".split())[:500]
+        broken = _LOADED.pop(system, None)
+        if broken is not None:
+            broken.free()
+    row["wall"] = time.perf_counter() - start
+    return row
+
+
+def _read_done(out: Path, sweep: Sweep) -> list:
+    """The rows of an earlier run of the same spec in out (resume), [] if there is none."""
+    import pyarrow.parquet as pq
+    if not out.exists():
+        return []
+    try:
+        table = pq.read_table(out)
+    except Exception as error:
+        raise SweepSpecError(f"{out}: not a results file of a sweep ({error})") from None
+    metadata = table.schema.metadata or {}
+    if metadata.get(METADATA_SPEC, b"").decode() != sweep.text or \
+            metadata.get(METADATA_SYSTEM, b"").decode() != str(sweep.system):
+        raise SweepSpecError(f"{out}: written by another spec or system; give another --out or remove it")
+    return table.to_pylist()
+
+
+def write_results(out: Path, rows: list, sweep: Sweep) -> None:
+    """out: one row per run, in run order, with the spec and the project version in the metadata
+    (written to a temporary file and moved, so that an interruption leaves the last complete file)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    columns = {"run": pa.int64()}
+    columns.update({name: pa.float64() if "." in name else pa.string() for name in sweep.names})
+    columns.update({"status": pa.string(), "message": pa.string(), "wall": pa.float64()})
+    columns.update({name: pa.float64() for name in FIGURES})
+    schema = pa.schema(list(columns.items()), metadata={METADATA_SPEC: sweep.text.encode(),
+                                                        METADATA_SYSTEM: str(sweep.system).encode(),
+                                                        METADATA_VERSION: __version__.encode()})
+    ordered = sorted(rows, key=lambda row: row["run"])
+    table = pa.Table.from_pylist([{name: row.get(name) for name in columns} for row in ordered], schema=schema)
+    temporary = out.with_name(out.name + ".part")
+    pq.write_table(table, temporary)
+    os.replace(temporary, out)
+
+
+def run_sweep(spec, out, scheduler: str = None, workers: int = None, trajectories=None, progress: bool = True,
+              flush_seconds: float = 10.0, system=None) -> dict:
+    """Every run of the spec (on system, if given, instead of the spec's system) not yet in out,
+    as Dask tasks on the cluster at scheduler (or on a
+    LocalCluster of `workers` processes, one per core by default); out is rewritten every
+    flush_seconds and at the end.  Returns {"runs", "skipped", "ok", "failed", "dashboard"}."""
+    import dask
+    from dask.distributed import Client, LocalCluster, as_completed
+    from tqdm import tqdm
+    spec, out = Path(spec), Path(out)
+    sweep = read_spec(spec, system)
+    rows = _read_done(out, sweep)
+    done = {row["run"] for row in rows}
+    todo = [k for k in range(len(sweep.runs)) if k not in done]
+    if trajectories is not None:
+        Path(trajectories).mkdir(parents=True, exist_ok=True)
+    tasks = [(k, run_parameters(sweep, sweep.runs[k], spec.parent)) for k in todo]
+    summary = {"runs": len(sweep.runs), "skipped": len(done), "ok": 0, "failed": 0, "dashboard": None}
+    if not tasks:
+        write_results(out, rows, sweep)
+        return summary
+    if workers is not None and workers < 1:
+        raise CosimulationError(f"--workers {workers} must be >= 1")
+    cluster = None
+    if not scheduler:
+        with dask.config.set(LOCAL_WORKER_CONFIG):
+            cluster = LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1, processes=True,
+                                   dashboard_address=":0")
+    client = Client(scheduler or cluster)
+    try:
+        if "dashboard" in client.scheduler_info().get("services", {}):
+            summary["dashboard"] = client.dashboard_link
+            if progress:
+                print(f"Dask dashboard: {client.dashboard_link}", flush=True)
+        futures = [client.submit(run_one, sweep.system, sweep.master, sweep.step, sweep.stop, sweep.rtol, k,
+                                 parameters, None if trajectories is None else
+                                 str(Path(trajectories).resolve() / f"run-{k:06d}.parquet"), pure=False)
+                   for k, parameters in tasks]
+        flushed = time.monotonic()
+        with tqdm(total=len(tasks), disable=not progress, unit="run", desc="sweep") as bar:
+            for future in as_completed(futures):
+                row = future.result()
+                row.update(zip(sweep.names, sweep.runs[row["run"]]))
+                rows.append(row)
+                summary["ok" if row["status"] == "ok" else "failed"] += 1
+                bar.set_postfix(failed=summary["failed"], refresh=False)
+                bar.update()
+                if time.monotonic() - flushed > flush_seconds:
+                    write_results(out, rows, sweep)
+                    flushed = time.monotonic()
+    finally:
+        write_results(out, rows, sweep)
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return summary

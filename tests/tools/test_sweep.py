@@ -1,0 +1,214 @@
+"""Sweeps on a real dask.distributed LocalCluster (worker processes) against plain runs and the
+monolithic reference."""
+import math
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+from dask.distributed import LocalCluster
+from scipy.stats import norm, qmc
+
+from tirefriction import __version__
+from tirefriction.cli import main
+from tirefriction.cosim.braking_figures import key_figures
+from tirefriction.cosim.masters import simulate
+from tirefriction.cosim.monolithic import one_wheel_braking
+from tirefriction.cosim.ssv import write_ssv
+from tirefriction.cosim.system import System
+from tirefriction.fmi.interface import LUGRE_LUMPED
+from tirefriction.tools.sweep import (FIGURES, METADATA_SPEC, METADATA_SYSTEM, METADATA_VERSION, SweepSpecError, read_spec,
+                                      run_sweep, write_results)
+
+STOP = 2.0
+SPEC = """system = "{system}"
+master = "implicit"
+step = 0.01
+stop = {stop}
+[grid]
+"tire.theta" = [0.6, 1.0]
+"brake.T_max" = [800.0, -5.0, 1200.0]
+[list]
+"wheel.v0" = [8.0, 10.0]
+"wheel.omega0" = [26.666666666666668, 33.333333333333336]
+"""
+RUNS = 2 * 3 * 2
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """Two worker processes, closed after the module's tests."""
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as local:
+        yield local.scheduler_address
+
+
+@pytest.fixture
+def system(dist):
+    path = dist / "ssp" / "OneWheelBraking-LuGreLumped-native.ssp"
+    if not path.exists():
+        pytest.skip("no native FMUs: build_fmu.py could not build them here")
+    return path
+
+
+def write_spec(tmp_path, system, text=SPEC, stop=STOP):
+    path = tmp_path / "spec.toml"
+    path.write_text(text.format(system=system.as_posix(), stop=stop))
+    return path
+
+
+def plain_run(system, parameters: dict) -> np.ndarray:
+    loaded = System.from_ssp(system, parameters)
+    try:
+        return simulate(loaded, "implicit", 0.01, STOP)
+    finally:
+        loaded.free()
+
+
+@pytest.fixture(scope="module")
+def swept(cluster, dist, tmp_path_factory):
+    """The sweep of SPEC, with its trajectories."""
+    tmp_path = tmp_path_factory.mktemp("sweep")
+    path = dist / "ssp" / "OneWheelBraking-LuGreLumped-native.ssp"
+    if not path.exists():
+        pytest.skip("no native FMUs: build_fmu.py could not build them here")
+    spec = write_spec(tmp_path, path)
+    summary = run_sweep(spec, tmp_path / "out.parquet", scheduler=cluster, trajectories=tmp_path / "runs",
+                        progress=False)
+    return spec, tmp_path, summary, pq.read_table(tmp_path / "out.parquet")
+
+
+def test_every_run_is_a_row_and_a_failing_one_does_not_stop_the_sweep(swept, system):
+    """A negative brake torque in the middle of the grid fails at initialization; the other runs
+    give exactly the figures of a plain run in this process (the workers reset and reuse their
+    FMUs between runs)."""
+    _, _, summary, table = swept
+    rows = table.to_pylist()
+    assert [row["run"] for row in rows] == list(range(RUNS))
+    assert summary == {"runs": RUNS, "skipped": 0, "ok": 8, "failed": 4, "dashboard": summary["dashboard"]}
+    for row in rows:
+        if row["brake.T_max"] < 0.0:
+            assert row["status"] == "failed" and "T_max" in row["message"]
+            assert all(math.isnan(row[name]) for name in FIGURES)
+            continue
+        assert row["status"] == "ok" and row["message"] == "" and row["wall"] > 0.0
+        parameters = {name: row[name] for name in ("tire.theta", "brake.T_max", "wheel.v0", "wheel.omega0")}
+        expected = key_figures(plain_run(system, parameters))
+        assert {name: row[name] for name in FIGURES} == pytest.approx(expected, rel=0, abs=0, nan_ok=True)
+
+
+def test_the_stopping_distance_of_a_run_against_the_monolithic_reference(swept):
+    """|x - x_ref| <= t_stop * max|v - v_ref| <= t_stop * 1e-3 * v0 (the implicit master's tested
+    bound on v at 10 ms), over a distance of about v0*t_stop/2: relative 2e-3."""
+    _, _, _, table = swept
+    row = next(r for r in table.to_pylist() if r["tire.theta"] == 1.0 and r["brake.T_max"] == 1200.0
+               and r["wheel.v0"] == 10.0)
+    times = np.round(np.arange(0.0, STOP + 0.005, 0.01), 10)
+    reference = one_wheel_braking("LuGreLumped", STOP, times, {"theta": 1.0}, brake_parameters={"T_max": 1200.0},
+                                  wheel_parameters={"v0": 10.0, "omega0": row["wheel.omega0"]})
+    result = np.zeros(times.size, dtype=[("time", float), ("wheel.v", float)])
+    result["time"], result["wheel.v"] = times, reference["v"]
+    expected = key_figures(result)["stopping_distance"]
+    assert math.isfinite(row["stopping_distance"])
+    assert row["stopping_distance"] == pytest.approx(expected, rel=2e-3)
+
+
+def test_trajectories_are_written_per_run(swept, system):
+    _, tmp_path, _, table = swept
+    row = table.to_pylist()[0]
+    trajectory = pq.read_table(tmp_path / "runs" / "run-000000.parquet")
+    expected = plain_run(system, {name: row[name] for name in ("tire.theta", "brake.T_max", "wheel.v0",
+                                                               "wheel.omega0")})
+    assert trajectory.column_names == list(expected.dtype.names)
+    np.testing.assert_array_equal(trajectory.column("wheel.v").to_numpy(), expected["wheel.v"])
+    for row in table.to_pylist():  # none for the failed runs
+        assert (tmp_path / "runs" / f"run-{row['run']:06d}.parquet").exists() == (row["status"] == "ok")
+
+
+def test_metadata_round_trip(swept):
+    spec, _, _, table = swept
+    assert table.schema.metadata[METADATA_SPEC].decode() == spec.read_text()
+    assert table.schema.metadata[METADATA_VERSION].decode() == __version__
+    assert table.schema.metadata[METADATA_SYSTEM].decode() == str(read_spec(spec).system)
+
+
+def rows_without_wall(table) -> list:
+    """The rows, NaN written as a string so that equal rows compare equal."""
+    return [{k: "nan" if isinstance(v, float) and math.isnan(v) else v for k, v in row.items() if k != "wall"}
+            for row in table.to_pylist()]
+
+
+def test_resume_runs_only_what_is_missing(swept, cluster, tmp_path):
+    """An interrupted sweep (its file holds 5 of the 12 rows) runs the other 7 and ends with the
+    same rows as the complete sweep; a second call runs nothing; another spec is refused."""
+    spec, _, _, complete = swept
+    sweep = read_spec(spec)
+    out = tmp_path / "out.parquet"
+    write_results(out, complete.to_pylist()[:5], sweep)
+    summary = run_sweep(spec, out, scheduler=cluster, progress=False)
+    assert (summary["skipped"], summary["ok"] + summary["failed"]) == (5, 7)
+    assert rows_without_wall(pq.read_table(out)) == rows_without_wall(complete)
+    assert run_sweep(spec, out, scheduler=cluster, progress=False)["skipped"] == RUNS
+    other = tmp_path / "other.toml"
+    other.write_text(spec.read_text().replace("stop = 2.0", "stop = 1.0"))
+    with pytest.raises(SweepSpecError, match="another spec or system"):
+        run_sweep(other, out, scheduler=cluster, progress=False)
+    dahl = sweep.system.with_name("OneWheelBraking-Dahl-native.ssp")
+    with pytest.raises(SweepSpecError, match="another spec or system"):
+        run_sweep(spec, out, scheduler=cluster, progress=False, system=dahl)
+
+
+def test_the_command_line_on_a_local_cluster(system, tmp_path, capsys):
+    """Without --scheduler: a LocalCluster of --workers processes; parameter sets as varied values."""
+    write_ssv(tmp_path / "stiff.ssv", "stiff", {"sigma0": 181.54, "mu_s": 1.2},
+              {v.name: v for v in LUGRE_LUMPED.parameters})
+    spec = tmp_path / "spec.toml"
+    spec.write_text(f'system = "{system.as_posix()}"\nmaster = "jacobi"\nstep = 0.001\nstop = 0.2\n'
+                    f'[grid]\n"tire" = ["stiff.ssv"]\n"tire.theta" = [0.5, 1.0]\n')
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "r.parquet"), "--workers", "1", "--quiet"]) == 0
+    assert "2 runs, 0 done before, 2 ok, 0 failed" in capsys.readouterr().out
+    rows = pq.read_table(tmp_path / "r.parquet").to_pylist()
+    assert [row["tire"] for row in rows] == ["stiff.ssv", "stiff.ssv"]
+    loaded = System.from_ssp(system, {"tire.sigma0": 181.54, "tire.mu_s": 1.2, "tire.theta": 1.0})
+    try:
+        expected = key_figures(simulate(loaded, "jacobi", 0.001, 0.2))
+    finally:
+        loaded.free()
+    assert rows[1]["peak_mu"] == expected["peak_mu"]
+
+
+def test_grid_list_and_sample_expand_as_specified(system, tmp_path):
+    spec = tmp_path / "spec.toml"
+    spec.write_text(f'system = "{system.as_posix()}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n'
+                    '[grid]\n"brake.T_max" = {start = 10.0, stop = 1000.0, num = 3, log = true}\n'
+                    '[sample]\nmethod = "sobol"\nn = 8\nseed = 3\n[sample.parameters]\n'
+                    '"tire.sigma0" = {loguniform = [10.0, 1000.0]}\n"tire.mu_c" = {normal = [0.5, 0.05]}\n')
+    sweep = read_spec(spec)
+    assert sweep.names == ("brake.T_max", "tire.sigma0", "tire.mu_c")
+    assert len(sweep.runs) == 3 * 8
+    assert sorted({run[0] for run in sweep.runs}) == pytest.approx([10.0, 100.0, 1000.0])
+    unit = qmc.Sobol(2, seed=3).random(8)
+    np.testing.assert_allclose([run[1] for run in sweep.runs[:8]], 10.0 * 100.0 ** unit[:, 0], rtol=1e-12)
+    np.testing.assert_allclose([run[2] for run in sweep.runs[:8]], norm.ppf(unit[:, 1], 0.5, 0.05), rtol=1e-12)
+    assert read_spec(spec).runs == sweep.runs  # seeded
+
+
+@pytest.mark.parametrize("text, line, message", [
+    ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\nstep = 2\n', 5, "not TOML"),
+    ('system = "{system}"\nmaster = "newton"\nstep = 0.01\nstop = 1\n', 2, "master 'newton'"),
+    ('system = "{system}"\nmaster = "implicit"\nstep = -0.01\nstop = 1\n', 3, "step = -0.01"),
+    ('system = "nowhere.ssp"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n', 1, "no such file"),
+    ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\nwarp = 3\n', 5, "unknown key 'warp'"),
+    ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[list]\n"a.b" = [1.0]\n"a.c" = [1.0, 2.0]\n',
+     6, "one length"),
+    ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[grid]\n"a.b" = [1.0, "x"]\n', 6,
+     "finite number"),
+    ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[sample]\nn = 4\n[sample.parameters]\n'
+     '"a.b" = {{uniform = [2.0, 1.0]}}\n', 8, "low < high"),
+])
+def test_a_bad_spec_is_one_line_naming_file_and_line(system, tmp_path, capsys, text, line, message):
+    spec = tmp_path / "spec.toml"
+    spec.write_text(text.format(system=system.as_posix()))
+    with pytest.raises(SweepSpecError, match=message) as error:
+        read_spec(spec)
+    assert str(error.value).startswith(f"{spec}:{line}: ") and "\n" not in str(error.value)
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "r.parquet")]) == 2
+    assert capsys.readouterr().err.startswith(f"tirefriction: error: {spec}:{line}: ")
