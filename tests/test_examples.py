@@ -15,6 +15,8 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
                                             ("cosim_braking.py", "cosim_braking.png"),
                                             ("fit_magic_formula.py", "fit_magic_formula_braking.png"),
                                             pytest.param("vehicle_braking.py", "vehicle_braking.png",
+                                                         marks=pytest.mark.slow),
+                                            pytest.param("sweep_braking.py", "sweep_braking.png",
                                                          marks=pytest.mark.slow)])
 def test_example_writes_png(dist, tmp_path, script, figure):
     subprocess.run([sys.executable, str(EXAMPLES / script), "--fmus", str(dist), "--out", str(tmp_path)],

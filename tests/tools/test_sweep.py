@@ -191,6 +191,17 @@ def test_grid_list_and_sample_expand_as_specified(system, tmp_path):
     assert read_spec(spec).runs == sweep.runs  # seeded
 
 
+def test_list_groups_vary_together_and_cross_each_other(system, tmp_path):
+    spec = tmp_path / "spec.toml"
+    spec.write_text(f'system = "{system.as_posix()}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n'
+                    '[[list]]\n"wheel.v0" = [10.0, 20.0]\n"wheel.omega0" = [33.0, 66.0]\n'
+                    '[[list]]\n"tire.theta" = [1.0, 2.0, 3.0]\n"tire.sigma0" = [40.0, 80.0, 120.0]\n')
+    sweep = read_spec(spec)
+    assert sweep.names == ("wheel.v0", "wheel.omega0", "tire.theta", "tire.sigma0")
+    assert sweep.runs == tuple((v, w, theta, sigma) for v, w in ((10.0, 33.0), (20.0, 66.0))
+                               for theta, sigma in ((1.0, 40.0), (2.0, 80.0), (3.0, 120.0)))
+
+
 @pytest.mark.parametrize("text, line, message", [
     ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\nstep = 2\n', 5, "not TOML"),
     ('system = "{system}"\nmaster = "newton"\nstep = 0.01\nstop = 1\n', 2, "master 'newton'"),

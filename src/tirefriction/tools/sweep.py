@@ -9,7 +9,7 @@ A sweep spec (TOML) names the system, the master, the step and the stop time, an
     "tire.theta" = [0.5, 1.0]
     "brake.T_max" = {start = 500.0, stop = 1500.0, num = 3}       # linspace (log = true: geomspace)
     "tire" = ["../dist/roads/wet-asphalt-LuGreLumped.ssv"]      # a component: parameter sets (SSV)
-    [list]                       # varied together, all of one length
+    [list]                       # varied together, all of one length ([[list]]: several such groups)
     "wheel.v0" = [10.0, 20.0]
     "wheel.omega0" = [33.3, 66.7]
     [sample]                     # n points of scipy.stats.qmc, seeded
@@ -18,9 +18,10 @@ A sweep spec (TOML) names the system, the master, the step and the stop time, an
     seed = 1
     [sample.parameters]
     "tire.sigma0" = {uniform = [100.0, 300.0]}      # also normal = [mean, sd], loguniform = [lo, hi]
-The runs are grid x list x sample.  Each run is one Dask task; a worker process keeps each system
-loaded and resets it between runs (fmi2Reset).  A run that fails becomes a row with its status
-(refused: an FMU refused a step; failed: any other error of the co-simulation) and message.
+The runs are grid x list (x each further [[list]] group) x sample.  Each run is one Dask task; a
+worker process keeps each system loaded and resets it between runs (fmi2Reset).  A run that fails
+becomes a row with its status (refused: an FMU refused a step; failed: any other error of the
+co-simulation) and message.
 """
 import itertools
 import math
@@ -122,7 +123,9 @@ def read_spec(path, system=None) -> Sweep:
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 < value < math.inf:
             raise where.error(key, f"{key} = {value!r} must be a positive number")
         numbers[key] = float(value)
-    blocks = [_grid(spec.get("grid", {}), path, where), _list(spec.get("list", {}), path, where),
+    groups = spec.get("list", {})
+    blocks = [_grid(spec.get("grid", {}), path, where),
+              *(_list(group, path, where) for group in (groups if isinstance(groups, list) else [groups])),
               _sample(spec.get("sample"), where)]
     names = tuple(name for block_names, _ in blocks for name in block_names)
     if len(set(names)) < len(names):
@@ -166,8 +169,9 @@ def _grid(table: dict, path: Path, where: _Where) -> tuple:
 
 
 def _list(table: dict, path: Path, where: _Where) -> tuple:
+    """One group of values varied together ([list], or each [[list]])."""
     if not isinstance(table, dict):
-        raise where.error("list", "list must be a table")
+        raise where.error("list", "list must be a table, or tables [[list]] (each a group varied together)")
     names = tuple(table)
     columns = [_values(n, table[n], path, where) for n in names]
     if len({len(c) for c in columns}) > 1:
