@@ -3,7 +3,8 @@
 tirefriction cosim SYSTEM.ssp --master M --step H --stop T [--parameters [c=]F.ssv] [--set c.v=x ...] --out F.csv
 tirefriction fit --model M (--tir F.tir --load FZ | --mf B,C,D,E | --csv F.csv | --road R) [--ssv F.ssv] [--png F.png]
 tirefriction container SYSTEM.ssp --step H --out SYSTEM.fmu
-tirefriction sweep SPEC.toml --out RESULTS.parquet [--system S.ssp] [--scheduler ADDRESS] [--workers N] [--trajectories DIR]
+tirefriction sweep SPEC.toml --out RESULTS.parquet [--system S.ssp] [--scheduler ADDRESS | --workers N]
+    [--trajectories DIR] [--quiet]
 tirefriction build [--out DIR]
 """
 import argparse

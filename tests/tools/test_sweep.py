@@ -1,6 +1,7 @@
 """Sweeps on a real dask.distributed LocalCluster (worker processes) against plain runs and the
 monolithic reference."""
 import math
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pyarrow.parquet as pq
@@ -16,8 +17,9 @@ from tirefriction.cosim.monolithic import one_wheel_braking
 from tirefriction.cosim.ssv import write_ssv
 from tirefriction.cosim.system import System
 from tirefriction.fmi.interface import LUGRE_LUMPED
+from tirefriction.tools import sweep as sweep_module
 from tirefriction.tools.sweep import (FIGURES, METADATA_SPEC, METADATA_SYSTEM, METADATA_VERSION, SweepSpecError, read_spec,
-                                      run_sweep, write_results)
+                                      run_one, run_parameters, run_sweep, write_results)
 
 STOP = 2.0
 SPEC = """system = "{system}"
@@ -214,6 +216,11 @@ def test_list_groups_vary_together_and_cross_each_other(system, tmp_path):
      "finite number"),
     ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[sample]\nn = 4\n[sample.parameters]\n'
      '"a.b" = {{uniform = [2.0, 1.0]}}\n', 8, "low < high"),
+    ('system = "{system}"\nmaster = "implicit"\nstep = 0.03\nstop = 1\n', 4, "multiple of step"),
+    ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[grid]\n"tire" = {{start = 1, stop = 2, num = 2}}\n',
+     6, "not a range"),
+    ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[grid]\n"a.b" = {{start = 1, stop = inf, num = 2}}\n',
+     6, "finite numbers"),
 ])
 def test_a_bad_spec_is_one_line_naming_file_and_line(system, tmp_path, capsys, text, line, message):
     spec = tmp_path / "spec.toml"
@@ -223,3 +230,38 @@ def test_a_bad_spec_is_one_line_naming_file_and_line(system, tmp_path, capsys, t
     assert str(error.value).startswith(f"{spec}:{line}: ") and "\n" not in str(error.value)
     assert main(["sweep", str(spec), "--out", str(tmp_path / "r.parquet")]) == 2
     assert capsys.readouterr().err.startswith(f"tirefriction: error: {spec}:{line}: ")
+
+
+def test_a_varied_number_wins_over_a_parameter_set_that_holds_it(system, tmp_path):
+    """As --set wins over --parameters in cosim: the set first, then the run's numbers."""
+    write_ssv(tmp_path / "set.ssv", "set", {"theta": 1.0, "sigma0": 181.54}, {v.name: v for v in LUGRE_LUMPED.parameters})
+    spec = tmp_path / "spec.toml"
+    spec.write_text(f'system = "{system.as_posix()}"\nmaster = "jacobi"\nstep = 0.001\nstop = 0.1\n'
+                    '[grid]\n"tire" = ["set.ssv"]\n"tire.theta" = [0.5, 2.0]\n')
+    sweep = read_spec(spec)
+    assert [run_parameters(sweep, values, tmp_path) for values in sweep.runs] == [
+        {"tire.theta": 0.5, "tire.sigma0": 181.54}, {"tire.theta": 2.0, "tire.sigma0": 181.54}]
+
+
+def test_runs_in_threads_of_one_worker_do_not_share_fmus(system):
+    """A worker with several threads (dask-jobqueue's default): each thread has its own FMUs."""
+    arguments = [(system, "implicit", 0.01, 0.5, 1e-4, k, {"tire.theta": 1.0 + 0.5 * (k % 2)}) for k in range(4)]
+    with ThreadPoolExecutor(4) as pool:
+        rows = list(pool.map(lambda a: run_one(*a), arguments))
+    assert [row["status"] for row in rows] == ["ok"] * 4
+    for row, (_, _, _, _, _, _, parameters) in zip(rows, arguments):
+        loaded = System.from_ssp(system, parameters)
+        try:
+            expected = key_figures(simulate(loaded, "implicit", 0.01, 0.5))
+        finally:
+            loaded.free()
+        assert row["peak_mu"] == expected["peak_mu"] and row["max_slip"] == expected["max_slip"]
+
+
+def test_results_of_another_version_are_not_resumed(system, tmp_path, monkeypatch):
+    spec = write_spec(tmp_path, system)
+    sweep = read_spec(spec)
+    write_results(tmp_path / "out.parquet", [], sweep)
+    monkeypatch.setattr(sweep_module, "__version__", "0.0.0")
+    with pytest.raises(SweepSpecError, match="written by tirefriction"):
+        run_sweep(spec, tmp_path / "out.parquet", progress=False)

@@ -41,13 +41,13 @@ def braking_bound(v0: float, mu_peak: float, g: float = 9.81) -> float:
 def key_figures(result: np.ndarray) -> dict:
     """The key figures of a braking co-simulation result (fields "time" and "<component>.<output>"):
     stopping distance [m] and time [s] (v below STOPPED, v the vehicle's speed, or the wheel's in
-    the one-wheel system, whose distance is the trapezoidal integral of v over the communication
+    the one-wheel system; NaN without either, whose distance is the trapezoidal integral of v over the communication
     points), the first time any wheel locks [s], max |slip|, max |F|/Fn (the outputs mu) and the
     mean deceleration (v0 - v_end)/t_end [m/s^2] up to the stop (or the end)."""
     names = result.dtype.names
     t = result["time"]
-    speed = "vehicle.v" if "vehicle.v" in names else "wheel.v"
-    v = result[speed]
+    speed = next((name for name in ("vehicle.v", "wheel.v") if name in names), None)
+    v = result[speed] if speed else np.full(t.size, math.nan)  # no vehicle speed: no stop to find
     if "vehicle.x" in names:
         x = result["vehicle.x"]
     else:

@@ -59,7 +59,8 @@ class ImplicitMaster:
         self.means = np.array([c.carries_step_mean for c in system.connections], dtype=bool)
         # the local error is measured on the interface outputs that are states (v, omega, ...),
         # not on step means (F_mean), relative to their magnitude in the step (at least 1); it
-        # depends only on the FMU states, so a restart from a saved state repeats the same steps
+        # depends on the FMU states and on the master's kept Jacobian and prediction only through
+        # the converged iteration, so a restart from a saved state repeats the steps to 1e-10
         self.measured = np.unique(self.sources[~self.means])
         self.inverse = None  # (I - dG/dU)^-1, kept from step to step
         self.drift = np.zeros(len(system.connections))  # (U - its sources' values at t)/h of the last step
@@ -153,7 +154,8 @@ class ImplicitMaster:
                 try:
                     return self._solve(state, start, t, h, fresh_jacobian=False, at_state=True)
                 except _NotConverged:
-                    pass  # the kept Jacobian may be stale: one more try with a fresh one
+                    pass  # the kept Jacobian (or the prediction) may be stale: once more, fresh, from start
+                self.drift[:] = 0.0
                 return self._solve(state, start, t, h, fresh_jacobian=True, at_state=False)
             return self._solve(state, start, t, h, fresh_jacobian=True, at_state=True)
         finally:

@@ -129,11 +129,10 @@ class Exchange:
                 self._reads.append((c.slave, *_buffers([c.variables[o].valueReference for o in c.outputs]),
                                     slice(start, start + len(c.outputs))))
             start += len(c.outputs)
-        self._writes = []
+        self._writes, self.not_real = [], [f"{k.target[0]}.{k.target[1]}" for k in system.connections
+                                           if system.components[k.target[0]].variables[k.target[1]].type != "Real"]
         for c in system.components.values():
             connected = [i for i, k in enumerate(system.connections) if k.target[0] == c.name]
-            if any(c.variables[system.connections[i].target[1]].type != "Real" for i in connected):
-                raise CosimulationError(f"component {c.name}: only Real inputs can be connected")
             if connected:
                 references = [c.variables[system.connections[i].target[1]].valueReference for i in connected]
                 self._writes.append((c.slave, *_buffers(references), np.array(connected, dtype=int)))
@@ -148,6 +147,8 @@ class Exchange:
 
     def write(self, connection_values: np.ndarray):
         """Each connected input set to its connection's value (in the order of the connections)."""
+        if self.not_real:
+            raise CosimulationError(f"the implicit master sets Real inputs only, not {', '.join(self.not_real)}")
         for slave, references, size, buffer, view, which in self._writes:
             view[:] = connection_values[which]
             slave.fmi2SetReal(slave.component, references, size, buffer)
@@ -297,11 +298,6 @@ class System:
         for name in ([component] if component else self.components):
             self.components[name].set({c.target[1]: output_values[c.source] for c in self.connections
                                        if c.target[0] == name})
-
-    def set_inputs(self, values: dict):
-        """Set inputs to given values: {(component, input): value}."""
-        for (component, name), value in values.items():
-            self.components[component].set({name: value})
 
     def do_step(self, t: float, h: float, component: str = None, names=None):
         """Step one component (or those named, or all); StepRefused on fmi2Discard,

@@ -23,10 +23,13 @@ worker process keeps each system loaded and resets it between runs (fmi2Reset). 
 becomes a row with its status (refused: an FMU refused a step; failed: any other error of the
 co-simulation) and message.
 """
+import atexit
 import itertools
 import math
 import os
 import re
+import shutil
+import threading
 import time
 from pathlib import Path
 from typing import NamedTuple
@@ -120,9 +123,12 @@ def read_spec(path, system=None) -> Sweep:
     numbers = {}
     for key, default in (("step", None), ("stop", None), ("rtol", 1e-4)):
         value = spec.get(key, default)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 < value < math.inf:
+        if not (_number(value) and value > 0.0):
             raise where.error(key, f"{key} = {value!r} must be a positive number")
         numbers[key] = float(value)
+    steps = round(numbers["stop"] / numbers["step"])
+    if steps < 1 or abs(steps * numbers["step"] - numbers["stop"]) > 1e-9 * numbers["stop"]:
+        raise where.error("stop", f"stop = {numbers['stop']!r} must be a multiple of step = {numbers['step']!r}")
     groups = spec.get("list", {})
     blocks = [_grid(spec.get("grid", {}), path, where),
               *(_list(group, path, where) for group in (groups if isinstance(groups, list) else [groups])),
@@ -141,16 +147,18 @@ def _values(name: str, value, spec_path: Path, where: _Where) -> list:
     if isinstance(value, dict):
         if set(value) - {"start", "stop", "num", "log"} or not {"start", "stop", "num"} <= set(value):
             raise where.error(name, f"{name}: a range is {{start, stop, num}} (log = true for geometric steps)")
+        if "." not in name:
+            raise where.error(name, f"{name}: a component's values are parameter set files (.ssv), not a range")
         start, stop, num = value["start"], value["stop"], value["num"]
-        if not (isinstance(num, int) and num >= 1 and all(isinstance(v, (int, float)) for v in (start, stop))):
-            raise where.error(name, f"{name}: start and stop must be numbers and num an integer >= 1")
+        if not (_integer(num) and num >= 1 and all(_number(v) for v in (start, stop))):
+            raise where.error(name, f"{name}: start and stop must be finite numbers and num an integer >= 1")
         if value.get("log") and not (start > 0 and stop > 0):
             raise where.error(name, f"{name}: a log range needs start, stop > 0")
         return list((np.geomspace if value.get("log") else np.linspace)(start, stop, num))
     if not isinstance(value, list) or not value:
         raise where.error(name, f"{name}: give a non-empty list of values or a range {{start, stop, num}}")
     if "." in name:
-        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value):
+        if not all(_number(v) for v in value):
             raise where.error(name, f"{name}: every value must be a finite number")
         return [float(v) for v in value]
     if not all(isinstance(v, str) for v in value):
@@ -159,6 +167,14 @@ def _values(name: str, value, spec_path: Path, where: _Where) -> list:
         if not (spec_path.parent / v).is_file():
             raise where.error(name, f"{name}: no such parameter set file {v!r}")
     return list(value)
+
+
+def _number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _integer(value) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
 
 
 def _grid(table: dict, path: Path, where: _Where) -> tuple:
@@ -190,10 +206,10 @@ def _sample(table, where: _Where) -> tuple:
     method, n, seed = table.get("method", "sobol"), table.get("n"), table.get("seed", 0)
     if method not in ("sobol", "lhs", "random"):
         raise where.error("method", f"method {method!r} is not one of sobol, lhs, random")
-    if not (isinstance(n, int) and n >= 1 and isinstance(seed, int)):
+    if not (_integer(n) and n >= 1 and _integer(seed)):
         raise where.error("sample", "sample needs n, an integer >= 1, and an integer seed")
     distributions = table.get("parameters", {})
-    if not distributions:
+    if not isinstance(distributions, dict) or not distributions:
         raise where.error("sample", "sample needs [sample.parameters] with at least one parameter")
     names = tuple(distributions)
     columns = []
@@ -203,8 +219,7 @@ def _sample(table, where: _Where) -> tuple:
                 next(iter(law)) not in ("uniform", "normal", "loguniform"):
             raise where.error(name, f"{name}: give component.variable = {{uniform | normal | loguniform = [a, b]}}")
         kind, bounds = next(iter(law.items()))
-        if not (isinstance(bounds, list) and len(bounds) == 2 and
-                all(isinstance(v, (int, float)) and math.isfinite(v) for v in bounds)):
+        if not (isinstance(bounds, list) and len(bounds) == 2 and all(_number(v) for v in bounds)):
             raise where.error(name, f"{name}: {kind} needs a list of two numbers")
         a, b = bounds
         if not (b > a if kind != "normal" else b > 0) or (kind == "loguniform" and a <= 0):
@@ -221,34 +236,75 @@ def _sample(table, where: _Where) -> tuple:
     return names, [tuple(float(column[k]) for column in mapped) for k in range(n)]
 
 
-def run_parameters(sweep: Sweep, values: tuple, spec_dir: Path) -> dict:
-    """{"component.variable": value} of one run: its numbers, and the sets of its SSV files."""
-    parameters = {}
+def run_parameters(sweep: Sweep, values: tuple, spec_dir: Path, sets: dict = None) -> dict:
+    """{"component.variable": value} of one run: the sets of its SSV files, then its numbers, which
+    win (as --set wins over --parameters in cosim); sets: a cache {(component, file): values}."""
+    parameters, numbers = {}, {}
+    sets = {} if sets is None else sets
     for name, value in zip(sweep.names, values):
         if "." in name:
-            parameters[name] = value
+            numbers[name] = value
             continue
-        file = spec_dir / value
-        try:
-            values_of_set = read_ssv(file)
-            component = component_of(sweep.system, values_of_set, str(file), name)
-        except (ParameterSetError, CosimulationFileError) as error:
-            raise CosimulationError(str(error)) from None
-        parameters.update({f"{component}.{k}": v for k, v in values_of_set.items()})
-    return parameters
+        if (name, value) not in sets:
+            file = spec_dir / value
+            try:
+                values_of_set = read_ssv(file)
+                component = component_of(sweep.system, values_of_set, str(file), name)
+            except (ParameterSetError, CosimulationFileError) as error:
+                raise CosimulationError(str(error)) from None
+            sets[name, value] = {f"{component}.{k}": v for k, v in values_of_set.items()}
+        parameters.update(sets[name, value])
+    return {**parameters, **numbers}
 
 
-_LOADED = {}  # per worker process: system path -> System, loaded once, reset between runs
+_LOADED = threading.local()  # per worker thread: {(path, mtime, size): System}, loaded once, reset between runs
+
+
+def _loaded() -> dict:
+    if not hasattr(_LOADED, "systems"):
+        _LOADED.systems = {}
+        _ALL_LOADED.append(_LOADED.systems)
+    return _LOADED.systems
+
+
+_ALL_LOADED = []  # every thread's systems, for the clean-up at exit
+
+
+@atexit.register
+def _remove_extracted():
+    """The extracted SSPs and FMUs of the loaded systems, without calling the FMUs (a worker exits
+    with them loaded; freeing pythonfmu instances at exit is not safe, see the README)."""
+    for systems in _ALL_LOADED:
+        for system in systems.values():
+            for component in system.components.values():
+                shutil.rmtree(component.unzip_directory, ignore_errors=True)
+            shutil.rmtree(system.directory, ignore_errors=True)
+
+
+def _key(path: Path) -> tuple:
+    """The file's identity: a rewritten SSP at the same path is loaded afresh."""
+    status = path.stat()
+    return str(path), status.st_mtime_ns, status.st_size
 
 
 def _system(path: Path, parameters: dict) -> System:
-    """The system at path, initialized with parameters: loaded once per process, then reset."""
-    system = _LOADED.get(path)
+    """The system at path, initialized with parameters: loaded once per thread, then reset."""
+    systems, key = _loaded(), _key(path)
+    system = systems.get(key)
     if system is None:
-        _LOADED[path] = system = System.from_ssp(path, parameters)
+        for stale in [k for k in systems if k[0] == key[0]]:
+            systems.pop(stale).free()
+        systems[key] = system = System.from_ssp(path, parameters)
         return system
     system.reset(parameters)
     return system
+
+
+def _drop(path: Path):
+    """Free the thread's systems of path (after a failed run: loaded afresh for the next)."""
+    systems = _loaded()
+    for key in [k for k in systems if k[0] == str(path)]:
+        systems.pop(key).free()
 
 
 def run_one(system: Path, master: str, step: float, stop: float, rtol: float, run: int, parameters: dict,
@@ -259,17 +315,25 @@ def run_one(system: Path, master: str, step: float, stop: float, rtol: float, ru
     row = {"run": run, "status": "ok", "message": "", **dict.fromkeys(FIGURES, math.nan)}
     try:
         result = simulate(_system(system, parameters), master, step, stop, rtol=rtol)
-        row.update(key_figures(result))
+    except Exception as error:  # the sweep goes on; the system is loaded afresh for the next run
+        _drop(system)
+        return _failed(row, error, start)
+    try:
+        figures = key_figures(result)
         if trajectory is not None:
             import pyarrow as pa
             import pyarrow.parquet as pq
             pq.write_table(pa.table({name: result[name] for name in result.dtype.names}), trajectory)
-    except Exception as error:  # the sweep goes on; the system is loaded afresh for the next run
-        row["status"] = "refused" if isinstance(error, StepRefused) else "failed"
-        row["message"] = " ".join(f"{type(error).__name__}: {error}".split())[:500]
-        broken = _LOADED.pop(system, None)
-        if broken is not None:
-            broken.free()
+    except Exception as error:
+        return _failed(row, error, start)
+    row.update(figures, wall=time.perf_counter() - start)
+    return row
+
+
+def _failed(row: dict, error: Exception, start: float) -> dict:
+    """The row of a run that failed (refused: an FMU refused a step; failed: anything else)."""
+    row["status"] = "refused" if isinstance(error, StepRefused) else "failed"
+    row["message"] = " ".join(f"{type(error).__name__}: {error}".split())[:500]
     row["wall"] = time.perf_counter() - start
     return row
 
@@ -287,6 +351,10 @@ def _read_done(out: Path, sweep: Sweep) -> list:
     if metadata.get(METADATA_SPEC, b"").decode() != sweep.text or \
             metadata.get(METADATA_SYSTEM, b"").decode() != str(sweep.system):
         raise SweepSpecError(f"{out}: written by another spec or system; give another --out or remove it")
+    written = metadata.get(METADATA_VERSION, b"").decode()
+    if written != __version__:
+        raise SweepSpecError(f"{out}: written by tirefriction {written}, this is {__version__}; give another --out "
+                             "or remove it")
     return table.to_pylist()
 
 
@@ -312,56 +380,76 @@ def write_results(out: Path, rows: list, sweep: Sweep) -> None:
 def run_sweep(spec, out, scheduler: str = None, workers: int = None, trajectories=None, progress: bool = True,
               flush_seconds: float = 10.0, system=None) -> dict:
     """Every run of the spec (on system, if given, instead of the spec's system) not yet in out,
-    as Dask tasks on the cluster at scheduler (or on a
-    LocalCluster of `workers` processes, one per core by default); out is rewritten every
-    flush_seconds and at the end.  Returns {"runs", "skipped", "ok", "failed", "dashboard"}."""
+    as Dask tasks on the cluster at the scheduler address, or on a LocalCluster of `workers`
+    processes (default: one per core this process may use); out is rewritten every flush_seconds
+    and at the end.  The paths (system, parameter sets, trajectories) must be the same on the
+    workers: a shared file system on a remote cluster.  Returns {"runs", "skipped", "ok",
+    "failed", "dashboard"}."""
     import dask
-    from dask.distributed import Client, LocalCluster, as_completed
-    from tqdm import tqdm
+    from dask.distributed import Client, LocalCluster
     spec, out = Path(spec), Path(out)
+    if scheduler and workers is not None:
+        raise CosimulationError("--workers applies to the LocalCluster started without --scheduler")
     sweep = read_spec(spec, system)
+    if not out.parent.is_dir():
+        raise CosimulationError(f"--out {out}: no folder {out.parent}")
     rows = _read_done(out, sweep)
     done = {row["run"] for row in rows}
-    todo = [k for k in range(len(sweep.runs)) if k not in done]
     if trajectories is not None:
         Path(trajectories).mkdir(parents=True, exist_ok=True)
-    tasks = [(k, run_parameters(sweep, sweep.runs[k], spec.parent)) for k in todo]
+    sets = {}
+    tasks = [(k, run_parameters(sweep, sweep.runs[k], spec.parent, sets)) for k in range(len(sweep.runs))
+             if k not in done]
     summary = {"runs": len(sweep.runs), "skipped": len(done), "ok": 0, "failed": 0, "dashboard": None}
+    write_results(out, rows, sweep)  # the file is writable before any work is done
     if not tasks:
-        write_results(out, rows, sweep)
         return summary
-    if workers is not None and workers < 1:
-        raise CosimulationError(f"--workers {workers} must be >= 1")
     cluster = None
     if not scheduler:
         with dask.config.set(LOCAL_WORKER_CONFIG):
-            cluster = LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1, processes=True,
-                                   dashboard_address=":0")
-    client = Client(scheduler or cluster)
+            cluster = LocalCluster(n_workers=workers or len(os.sched_getaffinity(0)), threads_per_worker=1,
+                                   processes=True, dashboard_address=":0")
     try:
-        if "dashboard" in client.scheduler_info().get("services", {}):
-            summary["dashboard"] = client.dashboard_link
-            if progress:
-                print(f"Dask dashboard: {client.dashboard_link}", flush=True)
-        futures = [client.submit(run_one, sweep.system, sweep.master, sweep.step, sweep.stop, sweep.rtol, k,
-                                 parameters, None if trajectories is None else
-                                 str(Path(trajectories).resolve() / f"run-{k:06d}.parquet"), pure=False)
-                   for k, parameters in tasks]
-        flushed = time.monotonic()
-        with tqdm(total=len(tasks), disable=not progress, unit="run", desc="sweep") as bar:
-            for future in as_completed(futures):
-                row = future.result()
-                row.update(zip(sweep.names, sweep.runs[row["run"]]))
-                rows.append(row)
-                summary["ok" if row["status"] == "ok" else "failed"] += 1
-                bar.set_postfix(failed=summary["failed"], refresh=False)
-                bar.update()
-                if time.monotonic() - flushed > flush_seconds:
-                    write_results(out, rows, sweep)
-                    flushed = time.monotonic()
+        with Client(scheduler or cluster) as client:
+            try:
+                _run_tasks(client, sweep, tasks, trajectories, rows, summary, progress, flush_seconds, out)
+            finally:
+                write_results(out, rows, sweep)
     finally:
-        write_results(out, rows, sweep)
-        client.close()
         if cluster is not None:
             cluster.close()
     return summary
+
+
+def _run_tasks(client, sweep: Sweep, tasks: list, trajectories, rows: list, summary: dict, progress: bool,
+               flush_seconds: float, out: Path):
+    """Submit the tasks and collect their rows as they complete (a task that did not come back,
+    e.g. its worker died, is a failed row too)."""
+    from dask.distributed import as_completed
+    from tqdm import tqdm
+    if "dashboard" in client.scheduler_info().get("services", {}):
+        summary["dashboard"] = client.dashboard_link
+        if progress:
+            print(f"Dask dashboard: {client.dashboard_link}", flush=True)
+    runs = {}
+    for k, parameters in tasks:
+        trajectory = None if trajectories is None else str(Path(trajectories).resolve() / f"run-{k:06d}.parquet")
+        future = client.submit(run_one, sweep.system, sweep.master, sweep.step, sweep.stop, sweep.rtol, k,
+                               parameters, trajectory, pure=False)
+        runs[future] = k
+    flushed = time.monotonic()
+    with tqdm(total=len(tasks), disable=not progress, unit="run", desc="sweep") as bar:
+        for future in as_completed(list(runs)):
+            try:
+                row = future.result()
+            except Exception as error:
+                row = dict(_failed({"run": runs[future], **dict.fromkeys(FIGURES, math.nan)}, error, 0.0),
+                           wall=math.nan)
+            row.update(zip(sweep.names, sweep.runs[row["run"]]))
+            rows.append(row)
+            summary["ok" if row["status"] == "ok" else "failed"] += 1
+            bar.set_postfix(failed=summary["failed"], refresh=False)
+            bar.update()
+            if time.monotonic() - flushed > flush_seconds:
+                write_results(out, rows, sweep)
+                flushed = time.monotonic()
