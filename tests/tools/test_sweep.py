@@ -216,7 +216,7 @@ def test_list_groups_vary_together_and_cross_each_other(system, tmp_path):
      "finite number"),
     ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[sample]\nn = 4\n[sample.parameters]\n'
      '"a.b" = {{uniform = [2.0, 1.0]}}\n', 8, "low < high"),
-    ('system = "{system}"\nmaster = "implicit"\nstep = 0.03\nstop = 1\n', 4, "multiple of step"),
+    ('system = "{system}"\nmaster = "implicit"\nstep = 0.03\nstop = 1\n', 4, "positive multiple of the step"),
     ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[grid]\n"tire" = {{start = 1, stop = 2, num = 2}}\n',
      6, "not a range"),
     ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[grid]\n"a.b" = {{start = 1, stop = inf, num = 2}}\n',

@@ -198,12 +198,9 @@ class ImplicitMaster:
         raise _NotConverged(f"residual {np.max(np.abs(G - U)):.3g} after {self.max_iterations} iterations")
 
 
-def simulate(system: System, master: str, step: float, stop_time: float, start_time: float = 0.0,
-             progress: bool = False, rtol: float = 1e-4) -> np.ndarray:
-    """Run a master with a fixed macro step; returns every output at every communication point
-    as a structured array with fields "time" and "<component>.<output>"."""
-    if master not in MASTERS:
-        raise CosimulationError(f"unknown master {master!r} (choose from {', '.join(MASTERS)})")
+def step_count(start_time: float, stop_time: float, step: float) -> int:
+    """The number of steps of size step [s] from start_time to stop_time [s]; CosimulationError
+    unless it is a positive whole number (to 1e-9) and at most MAX_STEPS."""
     if not (step > 0.0 and math.isfinite(step) and math.isfinite(stop_time)):
         raise CosimulationError(f"step {step!r} and stop time {stop_time!r} must be finite, step > 0")
     if (stop_time - start_time) / step > MAX_STEPS:
@@ -212,6 +209,16 @@ def simulate(system: System, master: str, step: float, stop_time: float, start_t
     if steps < 1 or abs(start_time + steps * step - stop_time) > 1e-9 * max(1.0, abs(stop_time)):
         raise CosimulationError(f"stop time {stop_time!r} is not start time {start_time!r} plus a "
                                 f"positive multiple of the step {step!r}")
+    return steps
+
+
+def simulate(system: System, master: str, step: float, stop_time: float, start_time: float = 0.0,
+             progress: bool = False, rtol: float = 1e-4) -> np.ndarray:
+    """Run a master with a fixed macro step; returns every output at every communication point
+    as a structured array with fields "time" and "<component>.<output>"."""
+    if master not in MASTERS:
+        raise CosimulationError(f"unknown master {master!r} (choose from {', '.join(MASTERS)})")
+    steps = step_count(start_time, stop_time, step)
     if master == "implicit":
         implicit = ImplicitMaster(system, rtol)
         advance, exchange = implicit.step, implicit.exchange

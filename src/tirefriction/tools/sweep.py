@@ -43,7 +43,7 @@ except ModuleNotFoundError:  # Python 3.10
 
 from .. import __version__
 from ..cosim.braking_figures import key_figures
-from ..cosim.masters import MASTERS, simulate
+from ..cosim.masters import MASTERS, simulate, step_count
 from ..cosim.ssp import CosimulationFileError, component_of
 from ..cosim.ssv import ParameterSetError, read_ssv
 from ..cosim.system import CosimulationError, StepRefused, System
@@ -126,9 +126,10 @@ def read_spec(path, system=None) -> Sweep:
         if not (_number(value) and value > 0.0):
             raise where.error(key, f"{key} = {value!r} must be a positive number")
         numbers[key] = float(value)
-    steps = round(numbers["stop"] / numbers["step"])
-    if steps < 1 or abs(steps * numbers["step"] - numbers["stop"]) > 1e-9 * numbers["stop"]:
-        raise where.error("stop", f"stop = {numbers['stop']!r} must be a multiple of step = {numbers['step']!r}")
+    try:
+        step_count(0.0, numbers["stop"], numbers["step"])  # what simulate will accept
+    except CosimulationError as error:
+        raise where.error("stop", f"stop = {numbers['stop']!r}, step = {numbers['step']!r}: {error}") from None
     groups = spec.get("list", {})
     blocks = [_grid(spec.get("grid", {}), path, where),
               *(_list(group, path, where) for group in (groups if isinstance(groups, list) else [groups])),
