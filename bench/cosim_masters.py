@@ -4,6 +4,9 @@ For each friction model and parameter set: max |v - v_ref| (as % of v0) and max 
 (as % of omega0) over 2 s, for Jacobi and Gauss-Seidel at 0.1 .. 10 ms and the implicit master at
 10 and 1 ms, with the wall time per simulated second; and the monolithic solve_ivp reference's
 wall time (on the 0.1 ms output grid), all in the same run.  "diverged": the run failed or |omega error| exceeded omega0.
+Beside the true errors of Jacobi and Gauss-Seidel: the largest coupling error estimate of their
+monitor (tirefriction.cosim.masters.CouplingMonitor, default settings) and the time it stops
+the run ("runs": not stopped); the errors are those of the whole run, the monitor only recording.
 Usage: python bench/cosim_masters.py [--fmus dist] [--friction NAME ...] (builds the FMUs and SSPs if missing)
 """
 import argparse
@@ -12,11 +15,11 @@ from pathlib import Path
 
 import numpy as np
 
-from tirefriction.build import build_python_fmus, build_systems
+from tirefriction.build import build_native_fmus, build_python_fmus, build_systems
 from tirefriction.fmi.interface import FRICTION_MODELS, STIFF_TIRE
 from tirefriction.cosim.monolithic import one_wheel_braking
 from tirefriction.cosim.system import CosimulationError, exit_process
-from timed_run import timed_simulation
+from timed_run import monitor_cell, timed_simulation, watching_monitor
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -37,12 +40,14 @@ def reference_run(friction: str, parameters: dict) -> tuple:
 def run(ssp: Path, parameters: dict, reference: dict, master: str, h: float) -> dict:
     every = int(round(h / min(EXPLICIT_STEPS)))
     reference = {k: v[::every] for k, v in reference.items()}
-    result, wall = timed_simulation(ssp, master, h, STOP, {f"tire.{k}": v for k, v in parameters.items()})
+    monitor = watching_monitor() if master != "implicit" else None
+    result, wall = timed_simulation(ssp, master, h, STOP, {f"tire.{k}": v for k, v in parameters.items()},
+                                    monitor or False)
     if isinstance(result, CosimulationError):
-        return {"v": np.nan, "omega": np.nan, "diverged": True, "wall": wall}
+        return {"v": np.nan, "omega": np.nan, "diverged": True, "wall": wall, "monitor": monitor}
     v_error = np.max(np.abs(result["wheel.v"] - reference["v"])) / V0
     omega_error = np.max(np.abs(result["wheel.omega"] - reference["omega"])) / OMEGA0
-    return {"v": v_error, "omega": omega_error, "diverged": not omega_error <= 1.0, "wall": wall}
+    return {"v": v_error, "omega": omega_error, "diverged": not omega_error <= 1.0, "wall": wall, "monitor": monitor}
 
 
 def cell(row: dict) -> str:
@@ -54,24 +59,29 @@ def cell(row: dict) -> str:
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--fmus", type=Path, default=ROOT / "dist")
+    parser.add_argument("--backend", choices=["python", "native"], default="python",
+                        help="the FMUs: pythonfmu (default) or native")
     parser.add_argument("--friction", nargs="+", choices=list(FRICTION_MODELS), default=list(FRICTION_MODELS),
                         help="the friction models to run (default: all)")
     args = parser.parse_args()
-    if not (args.fmus / "ssp").is_dir():
-        build_systems(args.fmus, build_python_fmus(args.fmus))
+    suffix = "-native" if args.backend == "native" else ""
+    if not (args.fmus / "ssp" / f"OneWheelBraking-Dahl{suffix}.ssp").is_file():
+        build_systems(args.fmus, build_native_fmus(args.fmus) if suffix else build_python_fmus(args.fmus), suffix[1:])
     for friction in args.friction:
-        ssp = args.fmus / "ssp" / f"OneWheelBraking-{friction}.ssp"
+        ssp = args.fmus / "ssp" / f"OneWheelBraking-{friction}{suffix}.ssp"
         for set_name, parameters in PARAMETER_SETS.items():
             p = FRICTION_MODELS[friction].own_parameters(parameters)
             print(f"\n{friction}, {set_name} parameters: max error of v, omega (% of v0, omega0); "
                   "wall time [s] per simulated second")
-            print(f"{'master':<13} {'step [ms]':>9} {'v err':>10} {'omega err':>10}  {'wall/s':>8}")
+            print(f"{'master':<13} {'step [ms]':>9} {'v err':>10} {'omega err':>10}  {'wall/s':>8} "
+                  f"{'estimate':>7} {'monitor':>14}")
             reference, reference_wall = reference_run(friction, p)
             for master, steps in (("jacobi", EXPLICIT_STEPS), ("gauss-seidel", EXPLICIT_STEPS),
                                   ("implicit", IMPLICIT_STEPS)):
                 for h in steps:
                     row = run(ssp, p, reference, master, h)
-                    print(f"{master:<13} {h * 1e3:9.1f} {cell(row)}{row['wall']:8.3f}", flush=True)
+                    print(f"{master:<13} {h * 1e3:9.1f} {cell(row)}{row['wall']:8.3f} {monitor_cell(row['monitor'])}",
+                          flush=True)
             print(f"{'monolithic':<13} {'Radau':>9} {'(reference)':>22}{reference_wall:8.3f}")
 
 

@@ -4,7 +4,9 @@ For each tire, with and without ABS: the stopping distance's relative error, max
 of v0) and max |omega - omega_ref| (% of omega0, front and rear) of the separate-FMU system
 (Vehicle, 4 Wheels, 4 tires) and of the corner-module system, for the implicit master at 10 ms
 and Jacobi and Gauss-Seidel at 10 and 1 ms, with native and pythonfmu FMUs, and the wall time per
-simulated second; the reference's own wall time in the same run.
+simulated second; the reference's own wall time in the same run.  Beside the errors of Jacobi and
+Gauss-Seidel: the largest coupling error estimate of their monitor (default settings, recording
+only) and the time it stops the run ("runs": not stopped).
 Usage: python bench/vehicle_braking.py [--fmus dist] [--friction NAME ...] [--backend native python]
 """
 import argparse
@@ -18,7 +20,7 @@ from tirefriction.cosim.braking_figures import stopping_point
 from tirefriction.cosim.monolithic import vehicle_braking
 from tirefriction.cosim.system import CosimulationError, exit_process
 from tirefriction.fmi.interface import OMEGA0_VEHICLE, V0_VEHICLE
-from timed_run import timed_simulation
+from timed_run import monitor_cell, timed_simulation, watching_monitor
 
 ROOT = Path(__file__).resolve().parents[1]
 STOP = 5.0
@@ -48,12 +50,13 @@ def compare(result: np.ndarray, reference: dict, tire: str) -> dict:
 
 
 def run(ssp: Path, master: str, h: float, reference: dict, tire: str) -> dict:
-    result, wall = timed_simulation(ssp, master, h, STOP)
+    monitor = watching_monitor() if master != "implicit" else None
+    result, wall = timed_simulation(ssp, master, h, STOP, monitor=monitor or False)
     if isinstance(result, CosimulationError):
-        return {"diverged": True, "message": str(result)[:60], "wall": wall}
+        return {"diverged": True, "message": str(result)[:60], "wall": wall, "monitor": monitor}
     row = compare(result, reference, tire)
     row["diverged"] = not row["omega"] <= 1.0 or not np.isfinite(row["distance"])
-    return dict(row, wall=wall)
+    return dict(row, wall=wall, monitor=monitor)
 
 
 def cell(row: dict) -> str:
@@ -79,7 +82,7 @@ def main():
             print(f"\n{friction}{', ABS' if with_abs else ''}: monolithic reference {reference_wall:.3g} s per "
                   f"simulated second, stops at {stopping_point(reference['time'], reference['x'], reference['v'])[0]:.3f} m")
             print(f"{'system':<10} {'backend':<7} {'master':<13} {'step':>5} {'distance':>11} {'v err':>10} "
-                  f"{'omega err':>10} {'wall/s':>8}")
+                  f"{'omega err':>10} {'wall/s':>8} {'estimate':>7} {'monitor':>14}")
             for backend in args.backend:
                 for tire, kind in ((friction, "separate"), (friction + "Corner", "corner")):
                     suffix = ("-ABS" if with_abs else "") + ("-native" if backend == "native" else "")
@@ -88,8 +91,8 @@ def main():
                         if backend == "python" and h < 0.01:
                             continue  # minutes per run with pythonfmu FMUs
                         row = run(ssp, master, h, reference, tire)
-                        print(f"{kind:<10} {backend:<7} {master:<13} {1000 * h:>4g}ms {cell(row)} {row['wall']:8.3g}",
-                              flush=True)
+                        print(f"{kind:<10} {backend:<7} {master:<13} {1000 * h:>4g}ms {cell(row)} {row['wall']:8.3g} "
+                              f"{monitor_cell(row['monitor'])}", flush=True)
 
 
 if __name__ == "__main__":

@@ -13,9 +13,10 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
 from . import __version__
-from .cosim.masters import MASTERS, simulate, write_csv
+from .cosim.masters import COUPLING_LIMIT, COUPLING_TOLERANCE, MASTERS, simulate, write_csv
 from .fmi.native import BuildError
 from .tools.fit import FitError
 from .tools.roads import ROADS
@@ -128,6 +129,14 @@ def parser() -> argparse.ArgumentParser:
                        help="start value of a parameter or input, e.g. tire.sigma0=181.54 (wins over --parameters)")
     cosim.add_argument("--rtol", type=_positive, default=1e-4,
                        help="implicit master: local error tolerance per step (default 1e-4)")
+    cosim.add_argument("--coupling-tol", type=_positive, default=COUPLING_TOLERANCE, metavar="X",
+                       help="jacobi, gauss-seidel: warn when the coupling error estimate passes X of a signal's "
+                            f"size (default {COUPLING_TOLERANCE:g})")
+    cosim.add_argument("--coupling-limit", type=_positive, default=COUPLING_LIMIT, metavar="X",
+                       help="jacobi, gauss-seidel: stop as diverged (exit 2) past X or when the estimate grows "
+                            f"(default {COUPLING_LIMIT:g})")
+    cosim.add_argument("--no-coupling-check", action="store_true",
+                       help="jacobi, gauss-seidel: no coupling error estimate, no warning, no stop")
     cosim.add_argument("--out", required=True, help="CSV file of every output at every step")
     cosim.add_argument("--quiet", action="store_true", help="no progress bar")
     container = commands.add_parser("container", help="export an SSP system as one container FMU")
@@ -196,11 +205,17 @@ def _cosim(args) -> str:
     system = System.from_ssp(args.system, parameters, stop_time=args.stop)
     try:
         result = simulate(system, args.master, args.step, args.stop, progress=not args.quiet,
-                          rtol=args.rtol)
+                          rtol=args.rtol, coupling_tolerance=args.coupling_tol, coupling_limit=args.coupling_limit,
+                          monitor=not args.no_coupling_check, on_warning=_warning)
         write_csv(result, args.out)
     finally:
         system.free()
     return f"{args.out}: {len(result)} rows, {args.master} master, step {args.step:g} s"
+
+
+def _warning(message: str):
+    """One line on stderr, between the lines of a progress bar."""
+    tqdm.write(f"tirefriction: warning: {message}", file=sys.stderr)
 
 
 def _fit_data(args):

@@ -19,7 +19,9 @@ components without connected inputs (the brake torque sources) step once per ste
 iteration.
 """
 import math
+import warnings
 from functools import partial
+from typing import Callable
 
 import numpy as np
 from numpy.lib.recfunctions import unstructured_to_structured
@@ -29,19 +31,134 @@ from .system import CosimulationError, Exchange, StepRefused, System
 
 MASTERS = ("jacobi", "gauss-seidel", "implicit")
 MAX_STEPS = 10_000_000  # the result array holds every step
+# Jacobi and Gauss-Seidel: warn above this coupling error estimate, stop above the limit (of each
+# signal's size; bench/cosim_masters.py and bench/vehicle_braking.py measure them against the true error)
+COUPLING_TOLERANCE = 0.1
+COUPLING_LIMIT = 0.7
+COUPLING_WINDOW = 60  # steps
 
 
-def jacobi_step(system: System, t: float, h: float):
-    """All components step in parallel with the inputs from the outputs at t."""
-    system.feed_inputs(system.output_values())
+def jacobi_step(system: System, exchange: Exchange, t: float, h: float) -> np.ndarray:
+    """All components step in parallel with the inputs from the outputs at t; returns the inputs
+    held over the step (one value per connection)."""
+    held = exchange.read()[exchange.sources]
+    exchange.write(held)
     system.do_step(t, h)
+    return held
 
 
-def gauss_seidel_step(system: System, t: float, h: float):
-    """Components step in SSP order, each with the newest outputs of the others."""
+def gauss_seidel_step(system: System, exchange: Exchange, t: float, h: float) -> np.ndarray:
+    """Components step in SSP order, each with the newest outputs of the others; returns the
+    inputs held over the step (one value per connection)."""
+    held = np.empty(len(system.connections))
     for name in system.components:
-        system.feed_inputs(system.output_values(), name)
+        targets = exchange.targets_of[name]
+        if targets.size:
+            held[targets] = exchange.read()[exchange.sources[targets]]
+            exchange.write(held, name)
         system.do_step(t, h, name)
+    return held
+
+
+class CouplingMonitor:
+    """The coupling error of an explicit master, estimated at every communication step from what
+    it has.  Per connection, the exchange error of a step is the input held over it against the
+    mean over the step of its source, d = u_held - mean(y) (the mean: a *_mean output's value at
+    the end of the step, any other output's mean of its values at the start and the end).  The
+    estimate is its mean over the last `window` steps relative to the source's size,
+        e = sum over the window of |d| / (window * size),
+        size = max(the largest |y| before the window, the mean of |mean(y)| over the window),
+    so that a single step's jump (a wheel locking) counts 1/window of a sustained oscillation, a
+    signal growing from 0 is judged on the size it grows to, one that decays to 0 (a stopped
+    car's force) on the size it had, and a divergence that begins with a spike does not hide
+    behind the spike.  Only connections whose source has connected inputs of its own are watched:
+    they close a loop, where an explicit master can go unstable (a source without inputs, like a
+    brake torque profile, is only sampled).  An estimate above `tolerance` is warned of once;
+    above `limit`, the run stops with CosimulationError (diverged), as it does above `tolerance`
+    when the exchange error has grown in each of the last `growth_steps` steps, by `growth` times
+    over them, changing its sign every step: an oscillating instability caught before it
+    saturates.  bench/cosim_masters.py and bench/vehicle_braking.py measure the defaults against
+    the true errors."""
+
+    def __init__(self, tolerance: float = COUPLING_TOLERANCE, limit: float = COUPLING_LIMIT,
+                 window: int = COUPLING_WINDOW, growth: float = 10.0, growth_steps: int = 5,
+                 warn: Callable[[str], None] = None, stop: bool = True):
+        if not (0 < growth_steps < window):
+            raise ValueError(f"growth_steps = {growth_steps!r} must be within [1, window - 1 = {window - 1}]")
+        self.tolerance, self.limit, self.window, self.warn = tolerance, limit, window, warn or _warn
+        self.growth, self.growth_steps = growth, growth_steps
+        self.stop = stop  # False: a divergence is only recorded (in diverged), the run goes on
+        self.watched = np.zeros(0, dtype=int)
+
+    def start(self, system: System, exchange: Exchange):
+        """Watch a run of system from its start (the connections' order is the exchange's)."""
+        fed = {c.target[0] for c in system.connections}
+        self.watched = np.array([i for i, c in enumerate(system.connections) if c.source[0] in fed], dtype=int)
+        self.names = [".".join(system.connections[i].target) for i in self.watched]
+        self.sources = exchange.sources[self.watched]
+        self.means = np.array([system.connections[i].carries_step_mean for i in self.watched], dtype=bool)
+        self.largest_size = np.zeros(self.watched.size)  # the largest |y| so far
+        ring = (self.window, self.watched.size)  # per step of the window, in slots k % window
+        self.errors, self.sizes, self.sizes_before = np.zeros(ring), np.zeros(ring), np.zeros(ring)
+        self.steps = 0
+        self.largest = (0.0, 0.0, "")  # (estimate, time, signal) of the largest estimate so far
+        self.warning = None  # the warning given, if any
+        self.diverged = None  # the message of the first divergence, if any
+
+    def observe(self, t: float, held: np.ndarray, start: np.ndarray, end: np.ndarray) -> float:
+        """The estimate after the step that ended at t, from the inputs held over it (per
+        connection) and every output at its start and its end; warns or raises as the class
+        docstring says."""
+        if not self.watched.size:
+            return 0.0
+        before, after = start[self.sources], end[self.sources]
+        mean = np.where(self.means, after, 0.5 * (before + after))
+        slot = self.steps % self.window
+        size_before_window = self.sizes_before[slot].copy()  # the largest |y| up to window steps ago
+        self.largest_size = np.maximum(self.largest_size, np.maximum(np.abs(before), np.abs(after)))
+        self.errors[slot], self.sizes[slot], self.sizes_before[slot] = held[self.watched] - mean, np.abs(mean), \
+            self.largest_size
+        self.steps += 1
+        size = np.maximum(size_before_window, self.sizes.sum(axis=0) / min(self.steps, self.window))
+        estimates = np.abs(self.errors).sum(axis=0) / (self.window * np.where(size > 0.0, size, 1.0))
+        worst = int(np.argmax(estimates))
+        estimate = float(estimates[worst])
+        if estimate > self.largest[0]:
+            self.largest = (estimate, t, self.names[worst])
+        if self.diverged is None:
+            grown = np.flatnonzero(self._grown() & (estimates > self.tolerance))
+            if estimate > self.limit or grown.size:
+                which = worst if estimate > self.limit else int(grown[np.argmax(estimates[grown])])
+                how = (f"above the limit {self.limit:g}" if estimate > self.limit else
+                       f"its exchange error grown {self.growth:g} times in {self.growth_steps} steps, "
+                       "changing sign every step")
+                self.diverged = (f"diverged at t = {t:g}: {self.names[which]} coupling error estimate "
+                                 f"{estimates[which]:.3g} of its size, {how}")
+                if self.stop:
+                    raise CosimulationError(self.diverged)
+        if estimate > self.tolerance and self.warning is None:
+            self.warning = (f"coupling error estimate {estimate:.3g} of its size at t = {t:g} on "
+                            f"{self.names[worst]}, above the tolerance {self.tolerance:g}")
+            self.warn(self.warning)
+        return estimate
+
+    def _grown(self) -> np.ndarray:
+        """Per connection: whether its exchange error rose in magnitude in each of the last
+        growth_steps steps, by at least growth times over them, changing its sign every step."""
+        if self.steps <= self.growth_steps:
+            return np.zeros(self.watched.size, dtype=bool)
+        last = self.errors[[(self.steps - 1 - k) % self.window for k in range(self.growth_steps, -1, -1)]]
+        magnitude = np.abs(last)
+        return (np.all(magnitude[1:] > magnitude[:-1], axis=0) & (magnitude[-1] >= self.growth * magnitude[0])
+                & np.all(last[1:] * last[:-1] < 0.0, axis=0))
+
+
+class CouplingWarning(UserWarning):
+    """An explicit master's coupling error estimate passed its tolerance."""
+
+
+def _warn(message: str):
+    warnings.warn(message, CouplingWarning, stacklevel=4)
 
 
 class ImplicitMaster:
@@ -213,9 +330,15 @@ def step_count(start_time: float, stop_time: float, step: float) -> int:
 
 
 def simulate(system: System, master: str, step: float, stop_time: float, start_time: float = 0.0,
-             progress: bool = False, rtol: float = 1e-4) -> np.ndarray:
+             progress: bool = False, rtol: float = 1e-4, coupling_tolerance: float = COUPLING_TOLERANCE,
+             coupling_limit: float = COUPLING_LIMIT, monitor=True,
+             on_warning: Callable[[str], None] = None) -> np.ndarray:
     """Run a master with a fixed macro step; returns every output at every communication point
-    as a structured array with fields "time" and "<component>.<output>"."""
+    as a structured array with fields "time" and "<component>.<output>".  Jacobi and Gauss-Seidel
+    watch their coupling error (CouplingMonitor: a CouplingWarning above coupling_tolerance,
+    CosimulationError above coupling_limit or on growth; on_warning(message) replaces the
+    CouplingWarning; monitor=False turns the check off, a CouplingMonitor replaces the default one
+    and holds the largest estimate afterwards)."""
     if master not in MASTERS:
         raise CosimulationError(f"unknown master {master!r} (choose from {', '.join(MASTERS)})")
     steps = step_count(start_time, stop_time, step)
@@ -223,20 +346,40 @@ def simulate(system: System, master: str, step: float, stop_time: float, start_t
         implicit = ImplicitMaster(system, rtol)
         advance, exchange = implicit.step, implicit.exchange
     else:
-        advance = partial(jacobi_step if master == "jacobi" else gauss_seidel_step, system)
         exchange = Exchange(system)
+        advance = partial(jacobi_step if master == "jacobi" else gauss_seidel_step, system, exchange)
+        if monitor is True:
+            monitor = CouplingMonitor(coupling_tolerance, coupling_limit, warn=on_warning)
+        if monitor:
+            monitor.start(system, exchange)
     names = [f"{c}.{n}" for c, n in exchange.names]
     rows = np.empty((steps + 1, 1 + len(names)))
-    rows[0, 0], rows[0, 1:] = start_time, exchange.read()
+    values = exchange.read()
+    rows[0, 0], rows[0, 1:] = start_time, values
     for k in tqdm(range(1, steps + 1), disable=not progress, unit="step", desc=master):
         t = start_time + (k - 1) * step  # no accumulated drift
-        advance(t, step)
+        start = values
+        held = advance(t, step)
         values = exchange.read()
         if not np.all(np.isfinite(values)):
             bad = [name for name, value in zip(names, values) if not math.isfinite(value)]
             raise CosimulationError(f"diverged at t = {t + step:g}: {', '.join(bad)} not finite")
+        if monitor and master != "implicit":
+            try:
+                monitor.observe(t + step, held, start, values)
+            except CosimulationError as error:
+                raise CosimulationError(f"{master} master {error}; {_remedy(system, step)}") from None
         rows[k, 0], rows[k, 1:] = start_time + k * step, values
     return unstructured_to_structured(rows, np.dtype([("time", float)] + [(name, float) for name in names]))
+
+
+def _remedy(system: System, step: float) -> str:
+    """What to do about a diverged explicit master: the implicit master where every FMU can get
+    and set its state, else a smaller step."""
+    smaller = f"a smaller step than {step:g} s"
+    if all(c.can_get_and_set_state for c in system.components.values()):
+        return f"use --master implicit (error-controlled; every FMU here can get and set its state) or {smaller}"
+    return f"use {smaller} (the implicit master needs FMUs that can get and set their state)"
 
 
 def write_csv(result: np.ndarray, path) -> None:

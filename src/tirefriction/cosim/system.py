@@ -77,6 +77,7 @@ class Component:
     inputs: list
     outputs: list
     unzip_directory: str
+    can_get_and_set_state: bool = False  # the FMU's canGetAndSetFMUstate
     usable: bool = False  # instantiated and not failed fatally (then FMI allows no further call)
     log: list = field(default_factory=list)  # (status, category, message) from the FMU
 
@@ -129,13 +130,17 @@ class Exchange:
                 self._reads.append((c.slave, *_buffers([c.variables[o].valueReference for o in c.outputs]),
                                     slice(start, start + len(c.outputs))))
             start += len(c.outputs)
-        self._writes, self.not_real = [], [f"{k.target[0]}.{k.target[1]}" for k in system.connections
-                                           if system.components[k.target[0]].variables[k.target[1]].type != "Real"]
+        self.targets_of = {name: np.array([i for i, k in enumerate(system.connections) if k.target[0] == name],
+                                          dtype=int) for name in system.components}
+        self._writes, self.not_real = {}, {}
         for c in system.components.values():
-            connected = [i for i, k in enumerate(system.connections) if k.target[0] == c.name]
-            if connected:
-                references = [c.variables[system.connections[i].target[1]].valueReference for i in connected]
-                self._writes.append((c.slave, *_buffers(references), np.array(connected, dtype=int)))
+            real = [i for i in self.targets_of[c.name] if c.variables[system.connections[i].target[1]].type == "Real"]
+            if real:
+                references = [c.variables[system.connections[i].target[1]].valueReference for i in real]
+                self._writes[c.name] = (c.slave, *_buffers(references), np.array(real, dtype=int))
+            others = {system.connections[i].target[1]: i for i in self.targets_of[c.name] if i not in real}
+            if others:
+                self.not_real[c.name] = (c, others)
 
     def read(self) -> np.ndarray:
         """The value of every output, in the order of names."""
@@ -145,13 +150,16 @@ class Exchange:
             values[where] = view
         return values
 
-    def write(self, connection_values: np.ndarray):
-        """Each connected input set to its connection's value (in the order of the connections)."""
-        if self.not_real:
-            raise CosimulationError(f"the implicit master sets Real inputs only, not {', '.join(self.not_real)}")
-        for slave, references, size, buffer, view, which in self._writes:
+    def write(self, connection_values: np.ndarray, component: str = None):
+        """Each connected input (of one component, or of all) set to its connection's value (in
+        the order of the connections); Real inputs with one fmi2SetReal per component."""
+        for name in (self._writes if component is None else (component,) if component in self._writes else ()):
+            slave, references, size, buffer, view, which = self._writes[name]
             view[:] = connection_values[which]
             slave.fmi2SetReal(slave.component, references, size, buffer)
+        for name in (self.not_real if component is None else (component,) if component in self.not_real else ()):
+            target, others = self.not_real[name]
+            target.set({variable: connection_values[i] for variable, i in others.items()})
 
 
 def _buffers(references: list) -> tuple:
@@ -213,7 +221,8 @@ class System:
         self.components[name] = Component(
             name, slave, variables,
             [v.name for v in description.modelVariables if v.causality == "input"],
-            [v.name for v in description.modelVariables if v.causality == "output"], directory, log=log)
+            [v.name for v in description.modelVariables if v.causality == "output"], directory,
+            bool(description.coSimulation.canGetAndSetFMUstate), log=log)
 
     def _connect(self, source: tuple, target: tuple):
         for (component, variable), causality in ((source, "output"), (target, "input")):

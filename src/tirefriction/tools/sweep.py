@@ -314,8 +314,9 @@ def run_one(system: Path, master: str, step: float, stop: float, rtol: float, ru
     Parquet file when a path is given.  Failures are rows, not exceptions."""
     start = time.perf_counter()
     row = {"run": run, "status": "ok", "message": "", **dict.fromkeys(FIGURES, math.nan)}
+    warned = []  # an explicit master's coupling warning: the row's message
     try:
-        result = simulate(_system(system, parameters), master, step, stop, rtol=rtol)
+        result = simulate(_system(system, parameters), master, step, stop, rtol=rtol, on_warning=warned.append)
     except Exception as error:  # the sweep goes on; the system is loaded afresh for the next run
         _drop(system)
         return _failed(row, error, start)
@@ -327,7 +328,7 @@ def run_one(system: Path, master: str, step: float, stop: float, rtol: float, ru
             pq.write_table(pa.table({name: result[name] for name in result.dtype.names}), trajectory)
     except Exception as error:
         return _failed(row, error, start)
-    row.update(figures, wall=time.perf_counter() - start)
+    row.update(figures, message=f"warning: {warned[0]}" if warned else "", wall=time.perf_counter() - start)
     return row
 
 
