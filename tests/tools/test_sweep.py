@@ -1,12 +1,14 @@
 """Sweeps on a real dask.distributed LocalCluster (worker processes) against plain runs and the
 monolithic reference."""
 import math
+import re
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
 from dask.distributed import LocalCluster
+from interrupting import interrupted
 from scipy.stats import norm, qmc
 
 from tirefriction import __version__
@@ -85,7 +87,9 @@ def test_every_run_is_a_row_and_a_failing_one_does_not_stop_the_sweep(swept, sys
     _, _, summary, table = swept
     rows = table.to_pylist()
     assert [row["run"] for row in rows] == list(range(RUNS))
-    assert summary == {"runs": RUNS, "skipped": 0, "ok": 8, "failed": 4, "dashboard": summary["dashboard"]}
+    assert summary == {"runs": RUNS, "skipped": 0, "ok": 8, "failed": 4, "failure": summary["failure"],
+                       "dashboard": summary["dashboard"]}
+    assert summary["failure"].startswith("run ") and "T_max" in summary["failure"]
     for row in rows:
         if row["brake.T_max"] < 0.0:
             assert row["status"] == "failed" and "T_max" in row["message"]
@@ -153,9 +157,9 @@ def test_resume_runs_only_what_is_missing(swept, cluster, tmp_path):
     other.write_text(spec.read_text().replace("stop = 2.0", "stop = 1.0"))
     with pytest.raises(SweepSpecError, match="another spec or system"):
         run_sweep(other, out, scheduler=cluster, progress=False)
-    dahl = sweep.system.with_name("OneWheelBraking-Dahl-native.ssp")
+    python_fmus = sweep.system.with_name("OneWheelBraking-LuGreLumped.ssp")  # the same variables
     with pytest.raises(SweepSpecError, match="another spec or system"):
-        run_sweep(spec, out, scheduler=cluster, progress=False, system=dahl)
+        run_sweep(spec, out, scheduler=cluster, progress=False, system=python_fmus)
 
 
 def test_the_command_line_on_a_local_cluster(system, tmp_path, capsys):
@@ -221,15 +225,81 @@ def test_list_groups_vary_together_and_cross_each_other(system, tmp_path):
      6, "not a range"),
     ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[grid]\n"a.b" = {{start = 1, stop = inf, num = 2}}\n',
      6, "finite numbers"),
+    (('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[grid]\n"tire.theta" = [1.0]\n'
+      '"tire.thetaX" = [0.5, 1.0]\n'), 7, "tire.thetaX: tire (LuGreLumped) has no parameter or unconnected input 'thetaX'"),
+    ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[list]\n"car.mass" = [1.0]\n', 6,
+     "car.mass: no component 'car' in OneWheelBraking-LuGreLumped-native.ssp (components: brake, wheel, tire)"),
+    ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[grid]\n"tire.v" = [1.0]\n', 6,
+     "tire (LuGreLumped) has no parameter or unconnected input 'v'"),  # driven by wheel.v
+    (('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[sample]\nn = 4\n[sample.parameters]\n'
+      '"brake.nope" = {{uniform = [1.0, 2.0]}}\n'), 8, "brake (BrakeTorque) has no parameter or unconnected input"),
 ])
 def test_a_bad_spec_is_one_line_naming_file_and_line(system, tmp_path, capsys, text, line, message):
     spec = tmp_path / "spec.toml"
     spec.write_text(text.format(system=system.as_posix()))
-    with pytest.raises(SweepSpecError, match=message) as error:
+    with pytest.raises(SweepSpecError, match=re.escape(message)) as error:
         read_spec(spec)
     assert str(error.value).startswith(f"{spec}:{line}: ") and "\n" not in str(error.value)
     assert main(["sweep", str(spec), "--out", str(tmp_path / "r.parquet")]) == 2
     assert capsys.readouterr().err.startswith(f"tirefriction: error: {spec}:{line}: ")
+
+
+def test_an_unknown_name_lists_what_the_component_can_be_given(system, tmp_path):
+    """The names listed are the model's declared parameters and its inputs that no connection of
+    the system drives (the tire's inputs all are; the wheel's T_drive is not)."""
+    from tirefriction.cosim.ssp import one_wheel_braking as declaration_of
+    from tirefriction.fmi.interface import MODELS
+    declaration = declaration_of("LuGreLumped")
+    connected = {end for _, end in declaration.connections}
+    for component in ("tire", "wheel"):
+        model = MODELS[declaration.components[component]]
+        expected = sorted([v.name for v in model.parameters]
+                          + [v.name for v in model.inputs if f"{component}.{v.name}" not in connected])
+        spec = write_spec(tmp_path, system, f'system = "{{system}}"\nmaster = "jacobi"\nstep = 0.01\nstop = 1\n'
+                                            f'[grid]\n"{component}.nope" = [1.0]\n')
+        with pytest.raises(SweepSpecError) as error:
+            read_spec(spec)
+        assert str(error.value).endswith(f"(it has: {', '.join(expected)})")
+    assert "T_drive" in expected
+
+
+def test_a_sweep_whose_every_run_failed_exits_1_and_one_with_failures_warns(system, cluster, tmp_path, capsys):
+    """Exit code 1 and one line with the first failure when no run succeeds; a warning line with the
+    count when some do (exit code 0)."""
+    text = f'system = "{system.as_posix()}"\nmaster = "jacobi"\nstep = 0.01\nstop = 0.1\n[grid]\n"brake.T_max" = {{}}\n'
+    spec = tmp_path / "spec.toml"
+    spec.write_text(text.format("[-5.0, -6.0]"))
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "r.parquet"), "--scheduler", cluster, "--quiet"]) == 1
+    captured = capsys.readouterr()
+    assert "2 runs, 0 done before, 0 ok, 2 failed" in captured.out
+    assert captured.err.count("\n") == 1 and captured.err.startswith(
+        "tirefriction: error: every one of the 2 runs failed (run ")
+    assert "T_max" in captured.err and str(tmp_path / "r.parquet") in captured.err
+    spec.write_text(text.format("[-5.0, 800.0, 900.0]"))
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "s.parquet"), "--scheduler", cluster, "--quiet"]) == 0
+    captured = capsys.readouterr()
+    assert "3 runs, 0 done before, 2 ok, 1 failed" in captured.out
+    assert captured.err.count("\n") == 1 and captured.err.startswith("tirefriction: warning: 1 of 3 runs failed (run 0: ")
+
+
+@pytest.mark.slow  # 14 to 33 s measured: a LocalCluster started in a subprocess
+def test_ctrl_c_ends_a_sweep_with_one_line_and_leaves_it_resumable(system, cluster, tmp_path):
+    """SIGINT to the command's process group (Ctrl-C) once runs are done: exit code 130, one line,
+    no traceback; the results file holds the runs done and a second call runs only the others."""
+    runs = 60
+    spec = tmp_path / "spec.toml"
+    spec.write_text(f'system = "{system.as_posix()}"\nmaster = "implicit"\nstep = 0.01\nstop = 0.2\n[grid]\n'
+                    f'"tire.theta" = {{start = 0.5, stop = 2.0, num = {runs}}}\n')
+    out = tmp_path / "r.parquet"
+    code, stderr = interrupted(["sweep", spec, "--out", out, "--workers", "1"], rf"\| [1-9]\d*/{runs} ", tmp_path)
+    assert code == 130, stderr
+    assert [line for line in stderr.splitlines() if line.strip() and not line.startswith("sweep:")] == \
+        ["tirefriction: interrupted"]  # and the progress bar's lines (split at its carriage returns)
+    rows = pq.read_table(out).to_pylist()
+    assert 1 <= len(rows) < runs and all(row["status"] == "ok" for row in rows)
+    summary = run_sweep(spec, out, scheduler=cluster, progress=False)
+    assert (summary["skipped"], summary["ok"]) == (len(rows), runs - len(rows))
+    assert [row["run"] for row in pq.read_table(out).to_pylist()] == list(range(runs))
 
 
 def test_a_varied_number_wins_over_a_parameter_set_that_holds_it(system, tmp_path):

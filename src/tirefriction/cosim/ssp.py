@@ -267,16 +267,37 @@ def write_vehicle_braking(out: Path, fmus: dict, tire: str, abs_control: bool, v
     return write_ssp(out / f"{stem}.ssp", system, fmus)
 
 
-def component_parameters(ssp) -> dict:
-    """{component: (model name, names of its parameters)} of an SSP's components."""
+def component_variables(ssp) -> dict:
+    """{component: (model name, {variable: causality})} of an SSP's components, read from the
+    modelDescription.xml of each FMU without loading it; a connected input's causality is
+    "connected input"."""
     path = Path(ssp)
+    system = read_system(path)
+    connected = {target for _, target in system.connections}
     components = {}
     with zipfile.ZipFile(path) as archive:
-        for name, source in read_system(path).elements:
-            description = read_model_description(io.BytesIO(archive.read(posixpath.normpath(source))))
-            components[name] = (description.modelName,
-                                {v.name for v in description.modelVariables if v.causality == "parameter"})
+        for name, source in system.elements:
+            member = posixpath.normpath(source)
+            if member not in archive.namelist():
+                raise CosimulationFileError(f"{path}: component {name}: FMU {source} is missing from the SSP")
+            description = read_model_description(io.BytesIO(archive.read(member)))
+            components[name] = (description.modelName, {
+                v.name: "connected input" if (name, v.name) in connected else v.causality
+                for v in description.modelVariables})
     return components
+
+
+def settable_variables(ssp) -> dict:
+    """{component: (model name, sorted names of its parameters and unconnected inputs)}: what a
+    --set, a parameter set or a sweep may give a value (System._initialize accepts the same)."""
+    return {name: (model, sorted(v for v, causality in variables.items() if causality in ("parameter", "input")))
+            for name, (model, variables) in component_variables(ssp).items()}
+
+
+def component_parameters(ssp) -> dict:
+    """{component: (model name, names of its parameters)} of an SSP's components."""
+    return {name: (model, {v for v, causality in variables.items() if causality == "parameter"})
+            for name, (model, variables) in component_variables(ssp).items()}
 
 
 def component_of(ssp, parameters: dict, where: str, component: str = None) -> str:

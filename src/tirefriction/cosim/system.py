@@ -228,10 +228,20 @@ class System:
                                f"(components: {', '.join(self.components)})")
         variables = self.components[component].variables
         if name not in variables:
-            raise CosimulationError(f"unknown variable {name!r} of component {component!r}")
+            kinds = f"{causality}s" if causality else "parameters and unconnected inputs"
+            raise CosimulationError(f"unknown variable {name!r} of component {component!r} ({kinds}: "
+                                    f"{', '.join(self.names_of(component, causality)) or 'none'})")
         if causality is not None and variables[name].causality != causality:
             raise CosimulationError(f"{path} is not an {causality}")
         return component, name
+
+    def names_of(self, component: str, causality: str | None = None) -> list:
+        """The sorted names of a component's variables of a causality, or (None) those that can be
+        given a value: its parameters and the inputs no connection drives."""
+        connected = {c.target for c in self.connections}
+        return sorted(n for n, v in self.components[component].variables.items()
+                      if (v.causality == causality if causality else
+                          v.causality == "parameter" or (v.causality == "input" and (component, n) not in connected)))
 
     def reset(self, parameters: dict = None, start_time: float = 0.0, stop_time: float = None):
         """Back to the start (fmi2Reset of every FMU, loaded and instantiated once) and initialized

@@ -18,17 +18,20 @@ A sweep spec (TOML) names the system, the master, the step and the stop time, an
     seed = 1
     [sample.parameters]
     "tire.sigma0" = {uniform = [100.0, 300.0]}      # also normal = [mean, sd], loguniform = [lo, hi]
-The runs are grid x list (x each further [[list]] group) x sample.  Each run is one Dask task; a
-worker process keeps each system loaded and resets it between runs (fmi2Reset).  A run that fails
-becomes a row with its status (refused: an FMU refused a step; failed: any other error of the
-co-simulation) and message.
+The runs are grid x list (x each further [[list]] group) x sample; every varied name is checked
+against the system's SSP (a component, or one of its parameters and unconnected inputs) before
+any run.  Each run is one Dask task; a worker process keeps each system loaded and resets it
+between runs (fmi2Reset).  A run that fails becomes a row with its status (refused: an FMU
+refused a step; failed: any other error of the co-simulation) and message.
 """
 import atexit
 import itertools
+import logging
 import math
 import os
 import re
 import shutil
+import signal
 import threading
 import time
 from pathlib import Path
@@ -44,7 +47,7 @@ except ModuleNotFoundError:  # Python 3.10
 from .. import __version__
 from ..cosim.braking_figures import key_figures
 from ..cosim.masters import MASTERS, simulate, step_count
-from ..cosim.ssp import CosimulationFileError, component_of
+from ..cosim.ssp import CosimulationFileError, component_of, settable_variables
 from ..cosim.ssv import ParameterSetError, read_ssv
 from ..cosim.system import CosimulationError, StepRefused, System
 
@@ -138,9 +141,29 @@ def read_spec(path, system=None) -> Sweep:
     if len(set(names)) < len(names):
         twice = next(n for n in names if names.count(n) > 1)
         raise where.error(twice, f"{twice!r} is varied twice")
+    _check_names(system, names, where)
     runs = tuple(tuple(v for part in combination for v in part)
                  for combination in itertools.product(*(rows for _, rows in blocks)))
     return Sweep(system, spec["master"], numbers["step"], numbers["stop"], numbers["rtol"], names, runs, text)
+
+
+def _check_names(system: Path, names: tuple, where: _Where) -> None:
+    """Each varied name is a component of the system (its values: parameter sets) or one of a
+    component's parameters and unconnected inputs (its values: numbers), what System._initialize
+    accepts: checked on the SSP before any run."""
+    try:
+        settable = settable_variables(system)
+    except (CosimulationFileError, OSError) as error:
+        raise SweepSpecError(str(error)) from None
+    for name in names:
+        component, dot, variable = name.partition(".")
+        if component not in settable:
+            raise where.error(name, f"{name}: no component {component!r} in {system.name} "
+                                    f"(components: {', '.join(settable)})")
+        model, valid = settable[component]
+        if dot and variable not in valid:
+            raise where.error(name, f"{name}: {component} ({model}) has no parameter or unconnected input "
+                                    f"{variable!r} (it has: {', '.join(valid)})")
 
 
 def _values(name: str, value, spec_path: Path, where: _Where) -> list:
@@ -385,9 +408,8 @@ def run_sweep(spec, out, scheduler: str = None, workers: int = None, trajectorie
     processes (default: one per core this process may use); out is rewritten every flush_seconds
     and at the end.  The paths (system, parameter sets, trajectories) must be the same on the
     workers: a shared file system on a remote cluster.  Returns {"runs", "skipped", "ok",
-    "failed", "dashboard"}."""
-    import dask
-    from dask.distributed import Client, LocalCluster
+    "failed", "failure" (the first failed run's message, "" if none), "dashboard"}."""
+    from dask.distributed import Client
     spec, out = Path(spec), Path(out)
     if scheduler and workers is not None:
         raise CosimulationError("--workers applies to the LocalCluster started without --scheduler")
@@ -401,15 +423,11 @@ def run_sweep(spec, out, scheduler: str = None, workers: int = None, trajectorie
     sets = {}
     tasks = [(k, run_parameters(sweep, sweep.runs[k], spec.parent, sets)) for k in range(len(sweep.runs))
              if k not in done]
-    summary = {"runs": len(sweep.runs), "skipped": len(done), "ok": 0, "failed": 0, "dashboard": None}
+    summary = {"runs": len(sweep.runs), "skipped": len(done), "ok": 0, "failed": 0, "failure": "", "dashboard": None}
     write_results(out, rows, sweep)  # the file is writable before any work is done
     if not tasks:
         return summary
-    cluster = None
-    if not scheduler:
-        with dask.config.set(LOCAL_WORKER_CONFIG):
-            cluster = LocalCluster(n_workers=workers or len(os.sched_getaffinity(0)), threads_per_worker=1,
-                                   processes=True, dashboard_address=":0")
+    cluster = None if scheduler else _local_cluster(workers or len(os.sched_getaffinity(0)))
     try:
         with Client(scheduler or cluster) as client:
             try:
@@ -420,6 +438,24 @@ def run_sweep(spec, out, scheduler: str = None, workers: int = None, trajectorie
         if cluster is not None:
             cluster.close()
     return summary
+
+
+def _local_cluster(workers: int):
+    """A LocalCluster of worker processes that ignore SIGINT (they inherit its disposition while
+    they start): a Ctrl-C in a terminal, sent to every process of the group, is the sweep's to
+    handle, which writes the runs done and closes the cluster.  Dask logs errors only (closing it
+    under a running task logs a warning about the cancelled task; a failed run is a row anyway)."""
+    import dask
+    from dask.distributed import LocalCluster
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if in_main_thread else None
+    try:
+        with dask.config.set(LOCAL_WORKER_CONFIG):
+            return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+                                silence_logs=logging.ERROR)
+    finally:
+        if in_main_thread:
+            signal.signal(signal.SIGINT, previous)
 
 
 def _run_tasks(client, sweep: Sweep, tasks: list, trajectories, rows: list, summary: dict, progress: bool,
@@ -449,6 +485,8 @@ def _run_tasks(client, sweep: Sweep, tasks: list, trajectories, rows: list, summ
             row.update(zip(sweep.names, sweep.runs[row["run"]]))
             rows.append(row)
             summary["ok" if row["status"] == "ok" else "failed"] += 1
+            if row["status"] != "ok" and not summary["failure"]:
+                summary["failure"] = f"run {row['run']}: {row['message']}"
             bar.set_postfix(failed=summary["failed"], refresh=False)
             bar.update()
             if time.monotonic() - flushed > flush_seconds:
