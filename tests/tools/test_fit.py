@@ -7,7 +7,7 @@ from tirefriction.cosim.ssp import one_wheel_braking, write_ssp
 from tirefriction.cosim.ssv import read_ssv
 from tirefriction.cosim.system import System
 from tirefriction.fmi.interface import FRICTION_MODELS
-from tirefriction.tools.fit import FitError, bcde_data, csv_data, fit, road_data, write_fit_ssv
+from tirefriction.tools.fit import RMS_WARNING, FitError, bcde_data, csv_data, fit, road_data, write_fit_ssv
 from tirefriction.tools.roads import ROADS
 
 
@@ -79,6 +79,8 @@ def test_a_fitted_set_through_ssv_and_the_system_gives_the_fitted_curve(dist, tm
     ("s,m\n-0.1,-0.5\n", "data.csv:1: the header must name the columns slip and mu"),
     ("slip,mu,v\n-0.1,-0.5,0\n-0.2,-0.6,10\n", "data.csv:2: v = 0.0 must be > 0"),
     ("slip,mu\n-0.1,0.5\n-0.2,0.6\n", "data.csv: mu has the opposite sign of slip in 2 of 2 rows"),
+    ("slip,mu\n0.1,0.5\n0.2,0.6\n", ("data.csv: every slip and mu is >= 0: braking data with positive slip and "
+                                     "mu? give --braking")),
 ])
 def test_bad_csv_is_a_one_line_error_with_exit_code_2(tmp_path, capsys, rows, message):
     path = tmp_path / "data.csv"
@@ -88,6 +90,57 @@ def test_bad_csv_is_a_one_line_error_with_exit_code_2(tmp_path, capsys, rows, me
     assert main(["fit", "--model", "LuGreLumped", "--csv", str(path)]) == 2
     error = capsys.readouterr().err
     assert error.count("\n") == 1 and message in error
+
+
+def test_braking_data_with_positive_slip_and_mu_is_read_as_braking_with_the_braking_flag(tmp_path, capsys):
+    """The same points as the signed convention's: s = -slip, mu = -mu."""
+    truth = road_data("wet-asphalt", slips=-np.linspace(0.0, 1.0, 21), speeds=(15.0,))
+    path = tmp_path / "positive.csv"
+    path.write_text("slip,mu\n" + "".join(f"{-float(s)!r},{-float(m)!r}\n" for s, m in zip(truth.slip, truth.mu)))
+    data = csv_data(path, speed=15.0, braking=True)
+    np.testing.assert_array_equal(data.slip, truth.slip)
+    np.testing.assert_array_equal(data.mu, truth.mu)
+    np.testing.assert_allclose(data.v, truth.v, rtol=1e-15)
+    np.testing.assert_allclose(data.omega, truth.omega, rtol=1e-15)
+    assert main(["fit", "--model", "Dahl", "--csv", str(path), "--speed", "15", "--braking", "--quiet"]) == 0
+    assert "Dahl fitted to positive.csv: 21 points" in capsys.readouterr().out
+    driving = csv_data(path, speed=15.0, braking=False)  # the same file said to be driving
+    np.testing.assert_array_equal(driving.slip, -truth.slip)
+
+
+@pytest.mark.parametrize("rows, flag, message", [
+    ("slip,mu\n0.1,0.5\n-0.2,0.6\n", "--braking", ("data.csv:3: slip = -0.2, mu = 0.6: with --braking slip and "
+                                                   "mu are the magnitudes (>= 0) of a braking curve")),
+    ("slip,mu\n0.1,0.5\n0.2,-0.6\n", "--braking", "data.csv:3: slip = 0.2, mu = -0.6: with --braking"),
+    ("slip,mu\n0.1,0.5\n-0.2,-0.6\n", "--driving", "data.csv:3: slip = -0.2: with --driving the slips are >= 0"),
+])
+def test_a_sign_flag_that_does_not_fit_the_file_is_refused(tmp_path, capsys, rows, flag, message):
+    path = tmp_path / "data.csv"
+    path.write_text(rows)
+    assert main(["fit", "--model", "Dahl", "--csv", str(path), flag]) == 2
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1 and message in error
+
+
+def test_the_sign_flags_apply_to_csv_only(capsys):
+    assert main(["fit", "--model", "Dahl", "--road", "snow", "--braking"]) == 2
+    assert capsys.readouterr().err == "tirefriction: error: --braking applies to --csv (the other sources give " \
+                                      "signed slips)\n"
+
+
+def test_a_fit_past_the_rms_threshold_warns(capsys):
+    """Dahl's steady state is Coulomb friction, mu_c*sgn(vr): its best fit to a Magic Formula curve
+    misses the rise to the peak, RMS above RMS_WARNING of the peak |mu|; the distributed model's
+    fit to a road preset (RMS <= 0.02 of mu, peak 0.8) is not warned about."""
+    assert main(["fit", "--model", "Dahl", "--mf", "10,1.9,1.0,0.97", "--quiet"]) == 0
+    captured = capsys.readouterr()
+    rms = float(captured.out.split("RMS ")[1].split(",")[0])
+    peak = float(np.max(np.abs(bcde_data(10.0, 1.9, 1.0, 0.97).mu)))  # D = 1 at the curve's peak
+    assert rms > RMS_WARNING * peak and peak == pytest.approx(1.0, abs=1e-3)
+    assert captured.err == (f"tirefriction: warning: the Dahl fit's RMS {rms:.3g} of mu is above 5% of the data's "
+                            f"peak |mu| {peak:.3g} ({RMS_WARNING * peak:.3g}): the model does not follow this curve\n")
+    assert main(["fit", "--model", "LuGreDistributed", "--road", "wet-asphalt", "--quiet"]) == 0
+    assert capsys.readouterr().err == ""
 
 
 def test_a_measured_curve_driving_and_braking(tmp_path):

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 from scipy.stats import qmc
+from tqdm import tqdm
 
 from ..fmi.interface import FRICTION_MODELS, FMUModel
 from ..models.kinematics import speeds_from_slip
@@ -36,6 +37,9 @@ FREE = {
 }
 # the fits keep mu_c >= 0.05 (ice): unconstrained, a fit to a falling curve drives mu_c to 0
 LOWER = {"mu_c": 0.05}
+# a fit whose RMS of mu is above this share of the data's peak |mu| does not follow the curve
+# (the LuGre fits of the road presets are under 1 %, Dahl's Coulomb friction to a Magic Formula curve 12 %)
+RMS_WARNING = 0.05
 DEFAULT_SLIPS = tuple(-np.linspace(0.0, 1.0, 41))  # braking, 0..1 (the road presets)
 TIRE_SLIPS = tuple(np.linspace(-1.0, 1.0, 81))  # braking and driving (Magic Formula data)
 
@@ -111,9 +115,12 @@ def road_data(road: str, speeds=(20.0,), slips=DEFAULT_SLIPS, r: float = 0.3, Fn
                   slips, speeds, r, Fn)
 
 
-def csv_data(path, speed: float = 20.0, r: float = 0.3, Fn: float = 4000.0) -> Data:
+def csv_data(path, speed: float = 20.0, r: float = 0.3, Fn: float = 4000.0, braking: bool | None = None) -> Data:
     """A measured curve: CSV with a header and the columns slip, mu and optionally v [m/s] (the
-    reference speed of each point; speed where there is no v column)."""
+    reference speed of each point; speed where there is no v column).  braking None: slip and mu
+    are signed (s < 0 braking, mu with the sign of the force), and a file whose slips and mu are
+    all >= 0 is refused as ambiguous; True: they are the magnitudes of a braking curve (read as
+    s = -slip, mu = -mu); False: a driving curve (slip >= 0)."""
     path = Path(path)
     if not speed > 0.0:
         raise FitError(f"{path}: the speed of the rows without v, {speed!r}, must be > 0")
@@ -142,9 +149,20 @@ def csv_data(path, speed: float = 20.0, r: float = 0.3, Fn: float = 4000.0) -> D
             raise FitError(f"{path}:{number}: slip = {values['slip']!r} must be in [-1, 1]")
         if values.get("v", speed) <= 0.0:
             raise FitError(f"{path}:{number}: v = {values['v']!r} must be > 0")
+        if braking and min(values["slip"], values["mu"]) < 0.0:
+            raise FitError(f"{path}:{number}: slip = {values['slip']!r}, mu = {values['mu']!r}: with --braking "
+                           "slip and mu are the magnitudes (>= 0) of a braking curve")
+        if braking is False and values["slip"] < 0.0:
+            raise FitError(f"{path}:{number}: slip = {values['slip']!r}: with --driving the slips are >= 0")
         slips.append(values["slip"]), mus.append(values["mu"]), speeds.append(values.get("v", speed))
     if len(slips) < 2:
         raise FitError(f"{path}: fewer than two data rows")
+    if braking is None and min(slips) >= 0.0 and min(mus) >= 0.0:
+        raise FitError(f"{path}: every slip and mu is >= 0: braking data with positive slip and mu? give --braking "
+                       "(slip and mu are then read as magnitudes of braking), or --driving for driving data "
+                       "(the signed convention: slip < 0 and mu < 0 braking)")
+    if braking:
+        slips, mus = [-s for s in slips], [-m for m in mus]
     opposite = sum(1 for s, m in zip(slips, mus) if s * m < 0.0)
     if opposite > len(slips) // 2:
         raise FitError(f"{path}: mu has the opposite sign of slip in {opposite} of {len(slips)} rows: slip < 0 is "
@@ -165,6 +183,14 @@ class FitResult:
     data: Data
     held: dict = field(default_factory=dict)
     bounds: dict = field(default_factory=dict)  # {free parameter: (lower, upper)} of the fit
+
+    def rms_warning(self) -> str:
+        """A line when the RMS of mu is above RMS_WARNING of the data's peak |mu|, else ''."""
+        peak = float(np.max(np.abs(self.data.mu)))
+        if not self.rms > RMS_WARNING * peak:
+            return ""
+        return (f"warning: the {self.model} fit's RMS {self.rms:.3g} of mu is above {RMS_WARNING:.0%} of the data's "
+                f"peak |mu| {peak:.3g} ({RMS_WARNING * peak:.3g}): the model does not follow this curve")
 
     def curve(self, v, omega) -> np.ndarray:
         model = FRICTION_MODELS[self.model]
@@ -244,7 +270,10 @@ def _held_parameters(model: FMUModel, data: Data, fixed: dict) -> dict:
 
 
 def _coupled_bounds(free: tuple, base: dict, lower: np.ndarray, upper: np.ndarray) -> None:
-    """mu_s >= mu_c when only one of them is free: the held one bounds the other."""
+    """mu_s >= mu_c: when only one of them is free the held one bounds the other; when both are
+    held they must meet it (refused before any fitting)."""
+    if "mu_s" in base and "mu_c" in base and not {"mu_s", "mu_c"} & set(free) and base["mu_s"] < base["mu_c"]:
+        raise FitError(f"held mu_s = {base['mu_s']!r} must be >= mu_c = {base['mu_c']!r}")
     if "mu_s" in free and "mu_c" not in free and "mu_c" in base:
         i = free.index("mu_s")
         lower[i] = max(lower[i], base["mu_c"])
@@ -275,11 +304,11 @@ def _starts(coordinates: "_Coordinates", base: dict, count: int, seed: int) -> l
 
 
 def fit(model_name: str, data: Data, free: tuple = None, fixed: dict = None, bounds: dict = None,
-        starts: int = 8, seed: int = 0, defaults: dict = None) -> FitResult:
+        starts: int = 8, seed: int = 0, defaults: dict = None, progress: bool = False) -> FitResult:
     """Least-squares fit of the steady F/Fn of a friction model to data, from the default
-    parameters (the model's, updated by defaults) and `starts` Latin-hypercube starts; the
-    parameters that are not free are held at those defaults or at fixed; standard errors from the
-    Jacobian."""
+    parameters (the model's, updated by defaults) and `starts` Latin-hypercube starts (a progress
+    bar over them on stderr if progress); the parameters that are not free are held at those
+    defaults or at fixed; standard errors from the Jacobian."""
     if model_name not in FRICTION_MODELS:
         raise FitError(f"unknown model {model_name!r} (models: {', '.join(FRICTION_MODELS)})")
     model = FRICTION_MODELS[model_name]
@@ -322,7 +351,8 @@ def fit(model_name: str, data: Data, free: tuple = None, fixed: dict = None, bou
         coordinates = _Coordinates(free, lower, upper)
         box = coordinates.box()
         best = None
-        for x0 in _starts(coordinates, base, starts, seed):
+        for x0 in tqdm(_starts(coordinates, base, starts, seed), disable=not progress, unit="start",
+                       desc=f"fit {model_name}"):
             solution = least_squares(lambda x: residuals_at(coordinates.physical(x)), x0, bounds=box, method="trf",
                                      x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=2000)
             if np.all(np.isfinite(solution.fun)) and (best is None or solution.cost < best.cost):
@@ -400,8 +430,8 @@ def speed_groups(speeds: np.ndarray, most: int = 4) -> list:
 
 
 def plot_fits(results: list, path) -> Path:
-    """PNG: the data and each fitted steady-state curve against the slip (one colour per speed, one
-    line style per model, the RMS of each at that speed), and the residuals."""
+    """PNG: the data and each fitted steady-state curve against the slip (one colour per model, one
+    line style and marker per speed, the RMS of each at that speed), and the residuals."""
     try:
         import matplotlib
     except ImportError:
@@ -410,17 +440,21 @@ def plot_fits(results: list, path) -> Path:
     import matplotlib.pyplot as plt
     data = results[0].data
     figure, (top, bottom) = plt.subplots(2, 1, figsize=(8, 7), sharex=True, gridspec_kw={"height_ratios": [3, 1]})
-    groups, styles = speed_groups(data.speeds), ("-", "--", ":", "-.")
+    groups, styles, markers = speed_groups(data.speeds), ("-", "--", ":", "-."), ("o", "s", "^", "v")
     for k, (speed, at) in enumerate(groups):
-        color, at_speed = f"C{k}", f" at {speed:.3g} m/s"
-        top.plot(data.slip[at], data.mu[at], "o", color=color, markersize=3, alpha=0.5, label=f"data{at_speed}")
+        style, marker, at_speed = styles[k % len(styles)], markers[k % len(markers)], f" at {speed:.3g} m/s"
+        top.plot(data.slip[at], data.mu[at], marker, color="0.2", markersize=3, alpha=0.7, linestyle="none", zorder=3,
+                 label=f"data{at_speed}")
         fine = np.linspace(data.slip[at].min(), data.slip[at].max(), 201)
         v, omega = slip_speeds(fine, speed, data.r)
         for j, result in enumerate(results):
+            # each model drawn narrower than the one before, so that curves that agree stay visible
+            color, wider = f"C{j}", len(results) - 1 - j
             rms = float(np.sqrt(np.mean(result.residuals[at] ** 2)))
-            top.plot(fine, result.curve(v, omega), styles[j % len(styles)], color=color,
+            top.plot(fine, result.curve(v, omega), style, color=color, linewidth=1.2 + wider,
                      label=f"{result.model}{at_speed} (RMS {rms:.3f})")
-            bottom.plot(data.slip[at], result.residuals[at], ".", color=color, markersize=3)
+            bottom.plot(data.slip[at], result.residuals[at], marker, color=color, markersize=3 + 1.5 * wider,
+                        linestyle="none")
     top.set_ylabel("F / Fn")
     top.set_title(f"Steady state fitted to {data.label}")
     top.grid(True)
