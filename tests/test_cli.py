@@ -1,4 +1,4 @@
-"""The tirefriction command line: a co-simulation to CSV, a container FMU, one-line errors."""
+"""The tirefriction command line: a co-simulation to CSV, a container FMU, one-line errors, Ctrl-C."""
 import os
 import subprocess
 import sys
@@ -9,9 +9,13 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
+from interrupting import interrupted
 
+from tirefriction.build import PYTHON_FMU_SCRIPTS
 from tirefriction.cosim.masters import simulate
+from tirefriction.cosim.ssp import one_wheel_braking
 from tirefriction.cosim.system import System
+from tirefriction.fmi.interface import MODELS
 
 
 def tirefriction(*args, **options):
@@ -74,6 +78,32 @@ def test_errors_are_one_line_with_exit_code_2(ssp_paths, tmp_path, arguments, me
     assert len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr
 
 
+def test_an_unknown_variable_lists_the_components_settable_names(ssp_paths, tmp_path):
+    """The names a --set can give: the wheel's parameters and its inputs that no connection drives
+    (T_drive; not T_brake and F), from the model declaration and the system's connections."""
+    declaration = one_wheel_braking("Dahl")
+    connected = {end for _, end in declaration.connections}
+    model = MODELS[declaration.components["wheel"]]
+    expected = sorted([v.name for v in model.parameters]
+                      + [v.name for v in model.inputs if f"wheel.{v.name}" not in connected])
+    assert "T_drive" in expected and "T_brake" not in expected
+    done = tirefriction("cosim", ssp_paths["Dahl"], *RUN, "--set", "wheel.nope=1", "--quiet")
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == [
+        (f"tirefriction: error: unknown variable 'nope' of component 'wheel' (parameters and unconnected inputs: "
+         f"{', '.join(expected)})")]
+
+
+def test_ctrl_c_in_cosim_is_one_line_and_exit_code_130(ssp_paths, tmp_path):
+    """Interrupted after its first steps (its progress bar counts them): no traceback, no CSV."""
+    code, stderr = interrupted(["cosim", ssp_paths["LuGreDistributed"], "--step", "1e-4", "--stop", "100",
+                                "--out", tmp_path / "r.csv"], r"implicit: +\d+%\|.*\| [1-9]\d*/", tmp_path)
+    assert code == 130, stderr
+    assert [line for line in stderr.splitlines() if line.strip() and not line.startswith("implicit:")] == \
+        ["tirefriction: interrupted"]  # and the progress bar's lines (split at its carriage returns)
+    assert not (tmp_path / "r.csv").exists()
+
+
 def test_version_and_help():
     from tirefriction import __version__
     done = tirefriction("--version")
@@ -89,9 +119,13 @@ def test_build_with_a_broken_compiler_is_a_one_line_error(tmp_path):
     fake.chmod(0o755)
     done = tirefriction("build", "--out", tmp_path / "dist", env={**os.environ, "PATH": str(fake.parent)})
     assert done.returncode == 2, done.stderr
-    assert done.stderr.strip().splitlines() == \
-        ["tirefriction: error: gcc failed on Dahl.so (1): model.c:1:1: error: no compiler here"]
-    assert "Traceback" not in done.stderr
+    lines = done.stderr.strip().splitlines()  # the progress bar's lines (split at \r), the warning, the error
+    assert lines[-1] == "tirefriction: error: gcc failed on Dahl.so (1): model.c:1:1: error: no compiler here"
+    assert sum("error" in line for line in lines) == 1 and "Traceback" not in done.stderr
+    # without mingw-w64 on the PATH the build says that it makes no win64 binaries
+    assert "WARNING: native FMUs without win64 binaries: no x86_64-w64-mingw32-gcc on this machine" in lines
+    # the progress bar counted the pythonfmu FMUs and was at the first native one when gcc failed
+    assert any(f" {len(PYTHON_FMU_SCRIPTS)}/" in line and "native/Dahl.fmu" in line for line in lines)
 
 
 def test_container_fmu(ssp_paths, tmp_path):

@@ -51,8 +51,19 @@ def fmu_sources() -> Path:
     return Path(next(iter(spec.submodule_search_locations)))
 
 
-def build_python_fmus(out: Path) -> list[Path]:
-    """Build every pythonfmu FMU into out/python/ and return their paths."""
+def _counted(items, bar, label=str):
+    """The items, each shown (label(item)) while it is made and counted once it is done on the progress
+    bar (a tqdm, or None)."""
+    for item in items:
+        if bar is not None:
+            bar.set_postfix_str(label(item))
+        yield item
+        if bar is not None:
+            bar.update()
+
+
+def build_python_fmus(out: Path, bar=None) -> list[Path]:
+    """Build every pythonfmu FMU into out/python/ and return their paths (each counted on bar)."""
     from pythonfmu.builder import FmuBuilder
     destination = out / "python"
     destination.mkdir(parents=True, exist_ok=True)
@@ -61,23 +72,27 @@ def build_python_fmus(out: Path) -> list[Path]:
         shutil.copytree(PACKAGE, package, ignore=shutil.ignore_patterns("__pycache__", "fmu_src"))
         sys.path.insert(0, staging)  # the scripts import the package at build time
         try:
-            return [FmuBuilder.build_FMU(fmu_sources() / script, dest=destination / f"{name}.fmu",
+            return [FmuBuilder.build_FMU(fmu_sources() / PYTHON_FMU_SCRIPTS[name], dest=destination / f"{name}.fmu",
                                          project_files=[package])
-                    for name, script in PYTHON_FMU_SCRIPTS.items()]
+                    for name in _counted(PYTHON_FMU_SCRIPTS, bar, lambda name: f"python/{name}.fmu")]
         finally:
             sys.path.remove(staging)
 
 
-def build_native_fmus(out: Path) -> list[Path]:
-    """Build every native FMU into out/native/ for every platform with a compiler; none, with a
-    warning, when there is no compiler for this machine's platform."""
+def build_native_fmus(out: Path, bar=None) -> list[Path]:
+    """Build every native FMU into out/native/ for every platform with a compiler (each counted on
+    bar); none, with a warning, when there is no compiler for this machine's platform, and a
+    warning for each other platform without one."""
     platforms = available_platforms()
     if HOST_PLATFORM not in platforms:
         logging.warning("native FMUs not built: no %s compiler (%s) on this machine", HOST_PLATFORM,
                         PLATFORMS[HOST_PLATFORM][0])
         return []
-    return [build_native_fmu(model, fmu_sources() / "native", out / "native", platforms)
-            for model in MODELS.values()]
+    for missing in (name for name in PLATFORMS if name not in platforms):
+        logging.warning("native FMUs without %s binaries: no %s on this machine", missing,
+                        PLATFORMS[missing][0])
+    return [build_native_fmu(MODELS[name], fmu_sources() / "native", out / "native", platforms)
+            for name in _counted(MODELS, bar, lambda name: f"native/{name}.fmu")]
 
 
 def build_systems(out: Path, fmus: list[Path], variant: str = "") -> list[Path]:
@@ -97,9 +112,10 @@ PRESET_SPEED = 20.0  # [m/s] the speed the road presets are fitted at
 BOUND_ROAD = ("LuGreDistributed", "wet-asphalt")  # the tire and road of the system built with a preset bound
 
 
-def fit_road_presets(roads=tuple(ROADS), models=PRESET_MODELS) -> dict:
-    """{(road, model): FitResult} of the Burckhardt roads at PRESET_SPEED."""
-    return {(road, model): fit(model, road_data(road, speeds=(PRESET_SPEED,))) for road in roads for model in models}
+def fit_road_presets(roads=tuple(ROADS), models=PRESET_MODELS, bar=None) -> dict:
+    """{(road, model): FitResult} of the Burckhardt roads at PRESET_SPEED (each counted on bar)."""
+    return {(road, model): fit(model, road_data(road, speeds=(PRESET_SPEED,)))
+            for road, model in _counted([(r, m) for r in roads for m in models], bar, lambda item: "-".join(item))}
 
 
 def build_road_presets(out: Path, fits: dict) -> list[Path]:
@@ -120,14 +136,23 @@ def build_bound_systems(out: Path, fmus: list[Path], fits: dict, variant: str = 
             for road, values in sets.items()]
 
 
-def build_all(out: Path, bound_roads=(BOUND_ROAD[1],)) -> list[Path]:
+def build_all(out: Path, bound_roads=(BOUND_ROAD[1],), progress: bool = False) -> list[Path]:
     """Every FMU, system and road preset into out, and the systems with the bound_roads' presets
-    bound to the tire; the paths written."""
+    bound to the tire (a progress bar on stderr over the FMUs, the preset fits and the systems if
+    progress); the paths written."""
+    from tqdm import tqdm
+    from tqdm.contrib.logging import logging_redirect_tqdm
     unknown = set(bound_roads) - set(ROADS)
     if unknown:
         raise BuildError(f"unknown road {sorted(unknown)[0]!r} (presets: {', '.join(ROADS)})")
-    python, native = build_python_fmus(out), build_native_fmus(out)
-    fits = fit_road_presets()
-    return (python + native + build_systems(out, python) + build_systems(out, native, "native")
-            + build_road_presets(out, fits) + build_bound_systems(out, python, fits, roads=bound_roads)
-            + build_bound_systems(out, native, fits, "native", roads=bound_roads))
+    out.mkdir(parents=True, exist_ok=True)  # a bad --out fails here, before any work
+    total = len(PYTHON_FMU_SCRIPTS) + len(MODELS) + len(ROADS) * len(PRESET_MODELS) + 1
+    with tqdm(total=total, disable=not progress, unit="item", desc="build") as bar, logging_redirect_tqdm():
+        python, native = build_python_fmus(out, bar), build_native_fmus(out, bar)
+        fits = fit_road_presets(bar=bar)
+        bar.set_postfix_str("systems")
+        written = (python + native + build_systems(out, python) + build_systems(out, native, "native")
+                   + build_road_presets(out, fits) + build_bound_systems(out, python, fits, roads=bound_roads)
+                   + build_bound_systems(out, native, fits, "native", roads=bound_roads))
+        bar.update(bar.total - bar.n)  # the systems, and the native FMUs when there is no compiler for them
+    return written

@@ -1,15 +1,21 @@
 """Command line.
 
 tirefriction cosim SYSTEM.ssp --master M --step H --stop T [--parameters [c=]F.ssv] [--set c.v=x ...] --out F.csv
-tirefriction fit --model M (--tir F.tir --load FZ | --mf B,C,D,E | --csv F.csv | --road R) [--ssv F.ssv] [--png F.png]
+tirefriction fit --model M (--tir F.tir --load FZ | --mf B,C,D,E | --csv F.csv [--braking | --driving] | --road R)
+    [--ssv F.ssv] [--png F.png] [--quiet]
 tirefriction container SYSTEM.ssp --step H --out SYSTEM.fmu
 tirefriction sweep SPEC.toml --out RESULTS.parquet [--system S.ssp] [--scheduler ADDRESS | --workers N]
     [--trajectories DIR] [--quiet]
-tirefriction build [--out DIR]
+tirefriction build [--out DIR] [--quiet]
+
+Exit codes: 0 done, 1 a sweep whose every run failed, 2 bad input (one line on stderr), 130
+interrupted (Ctrl-C: one line on stderr; a sweep's results file keeps the runs done).
 """
 import argparse
 import math
+import signal
 import sys
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +23,7 @@ import numpy as np
 from . import __version__
 from .cosim.masters import MASTERS, simulate, write_csv
 from .fmi.native import BuildError
-from .tools.fit import FitError
+from .tools.fit import RMS_WARNING, FitError
 from .tools.roads import ROADS
 from .tools.sweep import SweepSpecError
 from .tools.tir import TirError
@@ -151,6 +157,12 @@ def parser() -> argparse.ArgumentParser:
     source.add_argument("--mf", type=_numbers(4), metavar="B,C,D,E", help="Magic Formula coefficients")
     source.add_argument("--csv", help="measured curve: columns slip, mu and optionally v [m/s]")
     source.add_argument("--road", help="road preset: " + ", ".join(ROADS))
+    sense = fit.add_mutually_exclusive_group()
+    sense.add_argument("--braking", dest="braking", action="store_const", const=True, default=None,
+                       help="--csv: slip and mu are the magnitudes (>= 0) of a braking curve (read as s < 0, "
+                            "mu < 0); a file whose slips and mu are all >= 0 needs --braking or --driving")
+    sense.add_argument("--driving", dest="braking", action="store_const", const=False,
+                       help="--csv: a driving curve, slip >= 0 and mu >= 0")
     fit.add_argument("--load", type=_positive, default=4000.0,
                      help="normal load Fz [N] of the data (the .tir's Magic Formula is evaluated there; default 4000)")
     fit.add_argument("--speed", type=_positive, action="append", default=[],
@@ -169,12 +181,16 @@ def parser() -> argparse.ArgumentParser:
     fit.add_argument("--seed", type=int, default=0, help="seed of the Latin-hypercube starts")
     fit.add_argument("--ssv", help="write the fitted parameter set (SSP 1.0 .ssv)")
     fit.add_argument("--png", help="write a plot of the data, the fitted curve and the residuals")
+    fit.add_argument("--quiet", action="store_true", help="no progress bar over the least-squares starts")
+    fit.epilog = (f"A fit whose RMS of mu is above {RMS_WARNING:.0%} of the data's peak |mu| gets a warning on "
+                  "stderr: the model does not follow the curve.")
     build = commands.add_parser("build", help="build every FMU and SSP system of the project")
     build.add_argument("--out", type=Path, default=Path("dist"),
                        help="output folder: python/, native/, ssp/ and roads/ inside (default: dist)")
     build.add_argument("--bind", action="append", default=[], metavar="ROAD",
                        help="also write ssp/roads/OneWheelBraking-LuGreDistributed-ROAD[-native].ssp with the "
                             "road's preset bound to the tire; repeatable (default: wet-asphalt)")
+    build.add_argument("--quiet", action="store_true", help="no progress bar")
     return main
 
 
@@ -210,10 +226,13 @@ def _fit_data(args):
     if args.csv and (len(args.speed) > 1 or args.slips):
         raise CosimulationError("--csv: the file has its own slips and speeds (column v); --speed gives one speed "
                                 "for rows without v, and --slips does not apply")
+    if args.braking is not None and not args.csv:
+        raise CosimulationError(f"--{'braking' if args.braking else 'driving'} applies to --csv (the other sources "
+                                "give signed slips)")
     speeds = tuple(args.speed) or (20.0,)
     slips = {"slips": np.linspace(*args.slips)} if args.slips else {}
     if args.csv:
-        return fit.csv_data(args.csv, speed=speeds[0], Fn=args.load), {}, ""
+        return fit.csv_data(args.csv, speed=speeds[0], Fn=args.load, braking=args.braking), {}, ""
     if args.mf:
         return fit.bcde_data(*args.mf, speeds=speeds, Fz=args.load, **slips), {}, ""
     if args.road:
@@ -231,7 +250,9 @@ def _fit(args) -> str:
     data, defaults, warning = _fit_data(args)
     sys.stderr.write(warning)
     result = fit.fit(args.model, data, free=args.free, fixed=dict(args.fix), bounds=dict(args.bound),
-                     starts=args.starts, seed=args.seed, defaults=defaults)
+                     starts=args.starts, seed=args.seed, defaults=defaults, progress=not args.quiet)
+    if result.rms_warning():
+        sys.stderr.write(f"tirefriction: {result.rms_warning()}\n")
     lines = [result.table()]
     if args.ssv:
         lines.append(f"parameter set: {fit.write_fit_ssv(result, args.ssv)}")
@@ -251,28 +272,67 @@ def _build(args) -> str:
     import logging
     from .build import build_all
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s: %(message)s")
-    return "\n".join(map(str, build_all(args.out, tuple(args.bind) or ("wet-asphalt",))))
+    return "\n".join(map(str, build_all(args.out, tuple(args.bind) or ("wet-asphalt",), progress=not args.quiet)))
 
 
 def _sweep(args) -> str:
     from .tools.sweep import run_sweep
     done = run_sweep(args.spec, args.out, scheduler=args.scheduler, workers=args.workers,
                      trajectories=args.trajectories, progress=not args.quiet, system=args.system)
-    return (f"{args.out}: {done['runs']} runs, {done['skipped']} done before, {done['ok']} ok, "
-            f"{done['failed']} failed")
+    summary = (f"{args.out}: {done['runs']} runs, {done['skipped']} done before, {done['ok']} ok, "
+               f"{done['failed']} failed")
+    if done["failed"] and not done["ok"]:
+        raise RunsFailed(summary, f"every one of the {done['failed']} runs failed ({done['failure']}); their "
+                                  f"status and message are in {args.out}")
+    if done["failed"]:
+        sys.stderr.write(f"tirefriction: warning: {done['failed']} of {done['failed'] + done['ok']} runs failed "
+                         f"({done['failure']}); their status and message are in {args.out}\n")
+    return summary
+
+
+class RunsFailed(Exception):
+    """A command that ran but whose every run failed (exit code 1): its output and the reason."""
+
+    def __init__(self, output: str, reason: str):
+        super().__init__(reason)
+        self.output = output
 
 
 COMMANDS = {"cosim": _cosim, "fit": _fit, "container": _container, "build": _build, "sweep": _sweep}
+INTERRUPTED = 130  # the shell's code of a process ended by SIGINT (128 + 2)
+
+
+def _interrupt(signum, frame):
+    """SIGINT: remembered (an FMU may turn the KeyboardInterrupt into its own error) and raised."""
+    _interrupt.received = True
+    raise KeyboardInterrupt
 
 
 def main(argv=None) -> int:
-    """Run a command; errors are one line on stderr and exit code 2."""
+    """Run a command; errors are one line on stderr and exit code 2, an interruption (Ctrl-C) one
+    line and exit code 130."""
     args = parser().parse_args(argv)
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, _interrupt) if in_main_thread else None
+    _interrupt.received = False
     try:
         print(COMMANDS[args.command](args))
+    except KeyboardInterrupt:
+        sys.stderr.write("tirefriction: interrupted\n")
+        return INTERRUPTED
+    except RunsFailed as failed:
+        print(failed.output)
+        sys.stderr.write(f"tirefriction: error: {failed}\n")
+        return 1
     except (CosimulationError, BuildError, FitError, TirError, SweepSpecError, OSError) as error:
+        if _interrupt.received:  # a pythonfmu FMU reports the interrupt as its own failure
+            sys.stderr.write("tirefriction: interrupted\n")
+            return INTERRUPTED
         sys.stderr.write(f"tirefriction: error: {error}\n")
         return 2
+    finally:
+        if in_main_thread:
+            signal.signal(signal.SIGINT, previous)
     return 0
 
 
