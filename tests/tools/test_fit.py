@@ -201,4 +201,7 @@ def test_standard_errors_at_a_bound_and_of_parameters_the_data_do_not_determine(
     errors = result.standard_errors
     assert np.isfinite(errors["mu_c"]) and errors["mu_c"] < 1e-3
     assert "at its bound" in result.table() or result.parameters["mu_c"] > 0.05
-    assert not np.isfinite(errors["v_s"])
+    # v_s is not determined: its error is infinite (a singular direction) or larger than its value
+    # (which of the two depends on where the optimizer stops on the flat curve: scipy 1.17 stops
+    # at v_s = 0.069 +- 0.43)
+    assert not errors["v_s"] < result.parameters["v_s"]
