@@ -60,7 +60,7 @@ static double residual(double *values, const Substep *s, double omega, double *i
     double mu;
     copy_law(values, into, s->law);
     values[VR_omega] = 0.5 * (s->omega0 + omega);
-    mu = law_step(values, into, s->work, s->delta);
+    mu = contact_step(values, into, s->work, s->delta);
     *force = s->load * mu;
     return P(J) * (omega - s->omega0) / s->delta - P(T_drive) + P(r) * *force;
 }
@@ -125,7 +125,7 @@ void model_outputs(double *values, const double *state, double *work, double t) 
     double load = fmax(P(Fn), 0.0), z, mu;
     (void)t;
     values[VR_omega] = state[0];
-    law_friction(values, state + LAW, work, &z, &mu);
+    contact_friction(values, state + LAW, work, &z, &mu);
     values[VR_F] = load * mu;
     values[VR_F_mean] = load * mu;
     values[VR_mu] = load > 0.0 ? mu : 0.0;

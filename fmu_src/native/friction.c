@@ -27,7 +27,7 @@ void model_initial_state(const double *values, double *state) {
 void model_outputs(double *values, const double *state, double *work, double t) {
     double load = fmax(values[VR_Fn], 0.0), z, mu;
     (void)t;
-    law_friction(values, state, work, &z, &mu);
+    contact_friction(values, state, work, &z, &mu);
     values[VR_F] = load * mu;
     values[VR_F_mean] = load * mu;
     values[VR_mu] = load > 0.0 ? mu : 0.0;
@@ -37,7 +37,7 @@ void model_outputs(double *values, const double *state, double *work, double t) 
 }
 
 const char *model_step(double *values, double *state, double *work, double t, double h) {
-    double mu_mean = law_step(values, state, work, h);
+    double mu_mean = contact_step(values, state, work, h);
     model_outputs(values, state, work, t + h);
     values[VR_F_mean] = fmax(values[VR_Fn], 0.0) * mu_mean;
     return NULL;

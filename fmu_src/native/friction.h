@@ -18,6 +18,11 @@ double law_step(const double *values, double *state, double *work, double h);
 /* The mean bristle deflection z [m] and F/Fn at a state with v, omega applied. */
 void law_friction(const double *values, const double *state, double *work, double *z, double *mu);
 
+/* law_step and law_friction, but at rest (|v|, |omega| <= REST_SPEED) the state is released to the law's initial
+ * state and F = 0 (friction_checks.c); what the friction FMU and the corner module call. */
+double contact_step(const double *values, double *state, double *work, double h);
+void contact_friction(const double *values, const double *state, double *work, double *z, double *mu);
+
 /* Only where config.h sets LAW_OWN_CHECKS (the law's own constraints instead of mu_s >= mu_c, and
  * its own warnings besides the lifted wheel): as model_cross_check and model_input_warning. */
 int law_cross_check(const double *values, char *message, size_t size);

@@ -1,11 +1,15 @@
-/* The parameter constraints and input warnings of a friction law, shared by its friction FMU
- * (friction.c) and its corner module (corner.c): the law's own (LAW_OWN_CHECKS) or mu_s >= mu_c,
- * and the lifted wheel (Fn < 0: F = 0). */
+/* The parameter constraints, input warnings and the contact at rest of a friction law, shared by
+ * its friction FMU (friction.c) and its corner module (corner.c): the law's own (LAW_OWN_CHECKS) or
+ * mu_s >= mu_c, the lifted wheel (Fn < 0: F = 0), and at rest (|v|, |omega| <= REST_SPEED,
+ * tirefriction.models.kinematics.at_rest) the state released and F = 0. */
+#include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "config.h"
 #include "friction.h"
 #include "model.h"
+#include "numerics.h"
 
 int model_cross_check(const double *values, char *message, size_t size) {
 #if LAW_OWN_CHECKS
@@ -33,4 +37,20 @@ int model_input_warning(const double *values, char *message, size_t size) {
     snprintf(message, size, "Fn = %s < 0: wheel off the ground, F = 0",
              format_number(values[VR_Fn], Fn));
     return 1;
+}
+
+static int at_rest(const double *values) {
+    return fabs(values[VR_v]) <= REST_SPEED && fabs(values[VR_omega]) <= REST_SPEED;
+}
+
+double contact_step(const double *values, double *state, double *work, double h) {
+    if (!at_rest(values)) return law_step(values, state, work, h);
+    memset(state, 0, law_state_size(values) * sizeof(double));
+    law_initial_state(values, state);
+    return 0.0;
+}
+
+void contact_friction(const double *values, const double *state, double *work, double *z, double *mu) {
+    law_friction(values, state, work, z, mu);
+    if (at_rest(values)) *mu = 0.0;
 }

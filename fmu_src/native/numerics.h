@@ -12,6 +12,9 @@ void relaxation_integrals(double a, double h, double weights[3]);
 double exponential_cell_weight(double x);
 /* vr = r*omega - v [m/s] */
 double relative_velocity(double v, double omega, double r);
+
+/* Speeds below it count as at rest [m/s, and rad/s for a wheel] (tirefriction.models.kinematics.REST_SPEED). */
+#define REST_SPEED 1e-5
 /* Braking (|r*omega| <= |v|): (v - r*omega)/v; driving: (r*omega - v)/(r*omega); 0 at standstill. */
 double slip_ratio(double v, double omega, double r);
 /* g(vr) = mu_c + (mu_s - mu_c)*exp(-|vr/v_s|^alpha) */

@@ -159,3 +159,41 @@ def test_a_car_at_rest_stays_at_rest_with_zero_force(native, tire):
     forces = [result[f"{'corner' if unit == 'corner' else 'tire'}_{c}.F_mean"] for c in CORNERS]
     assert all(np.all(f == 0.0) for f in forces)
     assert np.all(result["vehicle.pitch"] == 0.0)
+
+
+# A stopped car stays stopped: from STOP_V0 with the full pedal at once, the masters the README
+# uses for the car (implicit; Jacobi on corner modules) at 10 ms and 1 ms
+STOP_V0, STOP_TIME = 2.0, 0.8
+STOP_CASES = [(f"{friction}{unit}", master, step) for friction in FRICTION_MODELS for unit in ("", "Corner")
+              for master in ("implicit", "jacobi") if master == "implicit" or unit for step in (0.01, 0.001)]
+
+
+def stop_and_hold(path, tire: str, master: str, step: float):
+    """Run the stop; assert the car never rolls back and stays stopped once it has stopped, on locked
+    wheels with the tires released (F = 0).  The hold is exact (a set-valued stop): v = 0 and x held."""
+    unit = "corner" if tire.endswith("Corner") else "wheel"
+    parameters = {"vehicle.v0": STOP_V0, "brake_front.t_ramp": 0.0, "brake_rear.t_ramp": 0.0,
+                  **{f"{unit}_{c}.omega0": STOP_V0 / 0.3 for c in CORNERS}}
+    system = System.from_ssp(path, parameters)
+    try:
+        result = simulate(system, master, step, STOP_TIME)
+    finally:
+        system.free()
+    v, x = result["vehicle.v"], result["vehicle.x"]
+    assert np.all(v >= 0.0) and np.all(np.diff(x) >= 0.0)
+    stopped = np.flatnonzero(v == 0.0)
+    assert stopped.size and stopped[0] < len(v) - 10, "the car did not stop with 10 steps to spare"
+    assert np.all(v[stopped[0]:] == 0.0) and np.all(x[stopped[0]:] == x[stopped[0]])
+    forces = "corner" if unit == "corner" else "tire"
+    for corner in CORNERS:
+        assert result[f"{unit}_{corner}.omega"][-1] == 0.0 and result[f"{forces}_{corner}.F_mean"][-1] == 0.0
+
+
+@pytest.mark.parametrize("tire, master, step", STOP_CASES)
+def test_a_stopped_car_stays_stopped(native, tire, master, step):
+    stop_and_hold(native(tire), tire, master, step)
+
+
+@pytest.mark.parametrize("tire, master", [("LuGreLumped", "implicit"), ("MagicFormulaCorner", "jacobi")])
+def test_a_stopped_car_stays_stopped_with_pythonfmu(dist, tire, master):
+    stop_and_hold(dist / "ssp" / f"VehicleBraking-{tire}.ssp", tire, master, 0.01)

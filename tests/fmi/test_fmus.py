@@ -151,9 +151,11 @@ def test_nearly_locked_wheel(fmu_paths, name, omega):
 def test_standstill_and_sign_reversal(fmu_paths, name):
     fmu = FMUInstance(fmu_paths[name])
     loaded = fmu.step(0.05, v=10.0, omega=40.0, Fn=3000.0)
+    assert loaded["z"] != 0.0 and loaded["F"] != 0.0
     still = fmu.step(0.5, v=0.0, omega=0.0, Fn=3000.0)
-    assert still["z"] == loaded["z"]  # z holds
-    assert math.isfinite(still["F"]) and still["slip"] == 0.0 and still["vr"] == 0.0
+    # at rest (the car stopped on a locked wheel) the contact sticks: the deflection is released, F = 0
+    assert still["z"] == still["F"] == still["F_mean"] == still["mu"] == 0.0
+    assert still["slip"] == 0.0 and still["vr"] == 0.0
     reversed_ = fmu.step(0.5, v=10.0, omega=20.0, Fn=3000.0)
     assert reversed_["F"] < 0.0 < loaded["F"]
     fmu.free()

@@ -3,7 +3,8 @@
 FMI 2.0: an output in <InitialUnknowns> may depend (in initialization mode) only on the knowns
 (inputs, parameters) its `dependencies` list; an output in <Outputs> with dependencies="" does
 not feed through from any input after initialization.  The declared dependencies must also be
-real (each one moves the output), so that hosts see no algebraic loop that is not there.
+real (each one moves the output, at the generic operating point or at rest), so that hosts see no
+algebraic loop that is not there.
 """
 import pytest
 from fmpy import read_model_description
@@ -16,12 +17,16 @@ START_TIME = 0.25
 INPUTS = {"v": 20.0, "omega": 60.0, "Fn": 3000.0, "F": -1500.0, "T_drive": 40.0, "T_brake": 300.0,
           "F_FL": -1500.0, "F_FR": -1400.0, "F_RL": -700.0, "F_RR": -600.0,  # the vehicle
           "omega_FL": 60.0, "omega_FR": 61.0, "omega_RL": 62.0, "omega_RR": 63.0, "T_front": 800.0, "T_rear": 300.0}
+# at rest: the car stopped on locked wheels, where the tires' force is the reaction 0 and the car is
+# held (dependencies through that switch move nothing at the generic point)
+AT_REST = {"v": 0.0, "omega": 0.0, "omega_FL": 0.0, "omega_FR": 0.0, "omega_RL": 0.0, "omega_RR": 0.0,
+           "v0": 0.0, "omega0": 0.0}
 
 
-def perturbations(variable) -> list:
+def perturbations(variable, point: dict) -> list:
     """Other values inside the variable's bounds (mu_s >= mu_c holds too: mu_c 0.5 -> 0.625 stays
     below mu_s 0.9); an input also changes its sign (mu = F/Fn depends on Fn only through its sign)."""
-    value = INPUTS.get(variable.name, variable.start)
+    value = point.get(variable.name, INPUTS.get(variable.name, variable.start))
     if variable.type == "Integer":
         values = [37 if variable.max >= 37 else int(variable.max if value != variable.max else variable.min)]
     elif value == 0.0:
@@ -40,11 +45,14 @@ def declared(path):
             for u in description.outputs}
 
 
-def instance_at_operating_point(path, model, initialize: bool):
+def instance_at_operating_point(path, model, initialize: bool, point: dict = None):
+    """An instance at INPUTS, or with the values of point instead (inputs and parameters)."""
+    point = point or {}
     instance = FMUInstance(path, "structure", initialize=False)
     instance.slave.setupExperiment(startTime=START_TIME)
     instance.slave.enterInitializationMode()
-    instance.set(**{v.name: INPUTS[v.name] for v in model.inputs})
+    instance.set(**{v.name: point.get(v.name, INPUTS[v.name]) for v in model.inputs},
+                 **{p.name: point[p.name] for p in model.parameters if p.name in point})
     if initialize:
         instance.slave.exitInitializationMode()
         instance.time = START_TIME
@@ -52,11 +60,11 @@ def instance_at_operating_point(path, model, initialize: bool):
     return instance
 
 
-def moved_outputs(instance, variable, before: dict) -> set:
+def moved_outputs(instance, variable, before: dict, point: dict = None) -> set:
     """The outputs that change when variable is perturbed (then restored)."""
     (original,) = instance.get(variable.name)
     moved = set()
-    for value in perturbations(variable):
+    for value in perturbations(variable, point or {}):
         instance.set(**{variable.name: value})
         after = instance.outputs()
         moved |= {name for name in before if after[name] != before[name]}
@@ -70,20 +78,23 @@ def test_initial_unknowns_have_the_dependencies_they_really_have(fmu_paths, name
     model = MODELS[name]
     dependencies = declared(fmu_paths[name])
     assert set(dependencies) == {v.name for v in model.outputs}
-    instance = instance_at_operating_point(fmu_paths[name], model, initialize=False)
+    instances = [instance_at_operating_point(fmu_paths[name], model, False, point) for point in ({}, AT_REST)]
     try:
-        before = instance.outputs()
+        befores = [instance.outputs() for instance in instances]
         for variable in model.inputs + model.parameters:
-            for output in moved_outputs(instance, variable, before):
+            moved = [moved_outputs(instance, variable, before, point)
+                     for instance, before, point in zip(instances, befores, ({}, AT_REST))]
+            for output in moved[0] | moved[1]:
                 assert variable.name in dependencies[output][0], \
                     f"{name}.{output} changes with {variable.name} in initialization mode, not declared"
             for output, (initial, _) in dependencies.items():
                 if variable.name in initial:
-                    assert output in moved_outputs(instance, variable, before), \
+                    assert output in moved[0] | moved[1], \
                         f"{name}.{output} declared to depend on {variable.name}, but it does not"
     finally:
-        instance.slave.exitInitializationMode()
-        instance.free()
+        for instance in instances:
+            instance.slave.exitInitializationMode()
+            instance.free()
 
 
 @pytest.mark.parametrize("name", MODELS)

@@ -27,14 +27,16 @@ RELATIVE = 1e-12  # agreement of native and Python on the shared vectors
 
 
 def friction_rows(seed: int, n: int = 40) -> list:
-    """(h, v, omega, Fn): braking, driving, reversals, standstill, locked, lifted, tiny and huge steps."""
+    """(h, v, omega, Fn): braking, driving, reversals, standstill (at rest within REST_SPEED and just
+    beyond), locked, lifted, tiny and huge steps."""
     rng = np.random.default_rng(seed)
     rows = []
     for _ in range(n):
         v = rng.uniform(-5.0, 40.0)
         rows.append((float(rng.choice([1e-6, 1e-3, 1e-2, 0.1, 1.0])), v, (v + rng.uniform(-30.0, 30.0)) / 0.3,
                      rng.uniform(100.0, 6000.0)))
-    rows[5:5] = [(0.01, 0.0, 0.0, 3000.0), (0.01, 20.0, 0.0, 3000.0), (1e-3, 20.0, 1e-300, 3000.0),
+    rows[5:5] = [(0.01, 0.0, 0.0, 3000.0), (0.05, 20.0, 0.0, 3000.0), (0.01, 1e-5, -1e-5, 3000.0),
+                 (0.05, 20.0, 0.0, 3000.0), (0.01, 2e-5, 0.0, 3000.0), (0.01, 20.0, 0.0, 3000.0), (1e-3, 20.0, 1e-300, 3000.0),
                  (0.01, 20.0, 60.0, -50.0), (10.0, 15.0, 40.0, 2000.0), (1e306, 15.0, 40.0, 2000.0)]
     return rows
 
@@ -59,10 +61,16 @@ CASE_IDS = [f"{name}-{k}" for k, (name, _) in enumerate(CASES)]
 
 
 def vehicle_rows(seed: int, n: int = 40) -> list:
-    """(h, F_FL, F_FR, F_RL, F_RR): braking, driving, uneven corners, a stop and a hold."""
+    """(h, F_FL, F_FR, F_RL, F_RR, omega_FL, omega_FR, omega_RL, omega_RR): braking, driving, uneven
+    corners, wheels turning and locked; a stop on locked wheels and the holds, a move-off, a stop
+    with the wheels turning."""
     rng = np.random.default_rng(seed)
-    rows = [(float(rng.choice([1e-3, 1e-2, 0.1])), *rng.uniform(-4000.0, 1500.0, 4)) for _ in range(n)]
-    rows[10:10] = [(5.0, -3000.0, -3000.0, -1000.0, -1000.0), (1.0, 10.0, 10.0, 0.0, 0.0)]
+    rows = [(float(rng.choice([1e-3, 1e-2, 0.1])), *rng.uniform(-4000.0, 1500.0, 4), *rng.choice([0.0, 60.0], 4))
+            for _ in range(n)]
+    rows[10:10] = [(5.0, -4000.0, -4000.0, -3000.0, -3000.0, 0.0, 0.0, 0.0, 0.0),
+                   (1.0, -3000.0, -3000.0, 500.0, 0.0, 1e-5, 0.0, -1e-5, 0.0),
+                   (1.0, 10.0, 10.0, 0.0, 0.0, 30.0, 30.0, 0.0, 0.0), (1.0, 2000.0, 2000.0, 0.0, 0.0, 30.0, 30.0, 0.0, 0.0),
+                   (5.0, -3000.0, -3000.0, -1000.0, -1000.0, 2e-5, 0.0, 0.0, 0.0)]
     return rows
 
 
@@ -79,10 +87,14 @@ def abs_rows(seed: int, n: int = 60) -> list:
 
 
 def corner_rows(seed: int, n: int = 30) -> list:
-    """(h, v, Fn, T_drive, T_brake): rolling, braking to lock, releasing, driving, standstill."""
+    """(h, v, Fn, T_drive, T_brake): rolling, braking to lock, releasing, driving; the car at rest on
+    the locked wheel (the tire released), and the wheel driven off from rest."""
     rng = np.random.default_rng(seed)
-    return [(float(rng.choice([1e-3, 1e-2, 0.05])), 20.0 + rng.uniform(-1.0, 1.0), rng.uniform(2000.0, 5000.0),
+    rows = [(float(rng.choice([1e-3, 1e-2, 0.05])), 20.0 + rng.uniform(-1.0, 1.0), rng.uniform(2000.0, 5000.0),
              float(rng.choice([0.0, 300.0])), float(rng.choice([0.0, 500.0, 1500.0, 5000.0]))) for _ in range(n)]
+    rows[8:8] = [(0.05, 20.0, 3000.0, 0.0, 5000.0), (0.01, 0.0, 3000.0, 0.0, 5000.0), (0.01, 1e-6, 3000.0, 0.0, 5000.0),
+                 (0.01, 0.0, 3000.0, 300.0, 0.0), (0.01, 0.0, 3000.0, 0.0, 0.0)]
+    return rows
 
 
 def rows_of(name: str, seed: int) -> list:

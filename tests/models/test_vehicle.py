@@ -78,3 +78,27 @@ def test_the_car_stops_and_stays_stopped_within_the_rolling_resistance():
 def test_a_car_at_rest_without_forces_stays_at_rest():
     state = VehicleState(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     assert vehicle_step(state, (0.0,) * 4, 5.0, **P) == state
+
+
+def test_a_car_that_stops_on_locked_wheels_is_held_for_the_rest_of_the_step():
+    """The tire forces held over the step are the sliding friction of the moving car: on locked
+    wheels the stop is set-valued (the car held whatever the force), with turning wheels the
+    force beyond the rolling resistance reverses it."""
+    p = dict(P, c_air=0.4, f_roll=0.01)
+    rolling, F = p["f_roll"] * p["m"] * p["g"], -12000.0
+    keywords = {"m": p["m"], "g": p["g"], "f_roll": p["f_roll"], "c_air": p["c_air"]}
+    pieces = longitudinal_motion(2.0, F, 1.0, locked=True, **keywords)
+    B, c = (F - rolling) / p["m"], p["c_air"] / p["m"]  # dv/dt = B - c*v^2 until the stop
+    stop = math.atan(2.0 / math.sqrt(-B / c)) / math.sqrt(-B * c)
+    assert len(pieces) == 2 and math.isclose(pieces[0][0], stop, rel_tol=1e-12) and pieces[0][1] == 0.0
+    assert math.isclose(pieces[0][2], math.log1p(4.0 * c / -B) / (2.0 * c), rel_tol=1e-12)  # the stopping distance
+    assert pieces[1] == (1.0 - stop, 0.0, 0.0, 0.0)
+    turning = longitudinal_motion(2.0, F, 1.0, locked=False, **keywords)
+    assert turning[0] == pieces[0] and turning[1][1] < 0.0  # the held force reverses it
+
+
+def test_a_car_at_rest_on_locked_wheels_is_held_against_any_tire_force():
+    state = VehicleState(7.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    for forces in [(-3000.0, -3000.0, -2000.0, -2000.0), (4000.0, 0.0, 4000.0, 0.0)]:
+        assert vehicle_step(state, forces, 5.0, locked=True, **P) == state
+        assert vehicle_step(state, forces, 5.0, locked=False, **P).v != 0.0

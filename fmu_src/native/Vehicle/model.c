@@ -3,7 +3,8 @@
  *   m*dv/dt = sum F_i - f_roll*m*g*sgn(v) - c_air*v*|v|,   heave and pitch linear on four spring/damper
  *   units, forced by the pitch moment -h_cg*(sum F_i - rolling resistance) of the road forces.
  * For held tire forces v and x follow in closed form (Riccati), heave and pitch by the matrix
- * exponential, split where the car stops; a stopped car stays while |sum F_i| <= f_roll*m*g.
+ * exponential, split where the car stops; a car at rest is held if every wheel is locked (|omega_i| <= REST_SPEED),
+ * else while |sum F_i| <= f_roll*m*g.
  * a_x: the mean acceleration over the last step (at the start, the one the inputs give).
  * State: x, v, heave, pitch, heave_rate, pitch_rate.  Work: the propagators of the last step size. */
 #include <math.h>
@@ -39,6 +40,14 @@ int model_cross_check(const double *values, char *message, size_t size) {
 }
 
 static double force_sum(const double *values) { return ((P(F_FL) + P(F_FR)) + P(F_RL)) + P(F_RR); }
+
+/* a car at v = 0 is held: every wheel locked (|omega_i| <= REST_SPEED), or the tire forces within the
+ * rolling resistance (tirefriction.models.vehicle.held_at_rest) */
+static int held_at_rest(const double *values, double v, double total) {
+    int locked = fabs(P(omega_FL)) <= REST_SPEED && fabs(P(omega_FR)) <= REST_SPEED && fabs(P(omega_RL)) <= REST_SPEED
+                 && fabs(P(omega_RR)) <= REST_SPEED;
+    return v == 0.0 && (locked || fabs(total) <= P(f_roll) * P(m) * P(g));
+}
 
 /* A of d/dt [heave, pitch, heave_rate, pitch_rate] = A*y + forcing (row major 4 x 4) */
 static void body_matrix(const double *values, double A[16]) {
@@ -133,7 +142,7 @@ const char *model_step(double *values, double *state, double *work, double t, do
         double direction, road, B, speed = fabs(state[V]), duration = left, v_end, distance, *E, *G, e[16], g[16];
         int stopped = 0;
         if (state[V] == 0.0) {
-            if (fabs(total) <= rolling) {  /* held by the rolling resistance: the body moves alone */
+            if (held_at_rest(values, 0.0, total)) {  /* held: the body moves alone */
                 duration = left;
                 road = 0.0;
                 v_end = distance = 0.0;
@@ -193,7 +202,7 @@ void model_outputs(double *values, const double *state, double *work, double t) 
     (void)work, (void)t;
     values[VR_x] = state[X];
     values[VR_v] = state[V];
-    if (state[V] == 0.0 && fabs(total) <= P(f_roll) * m * g) {
+    if (held_at_rest(values, state[V], total)) {
         values[VR_a_x] = 0.0;
     } else {
         double direction = copysign(1.0, state[V] != 0.0 ? state[V] : total);

@@ -107,6 +107,7 @@ def vehicle_braking(tire: str, abs_control: bool) -> SystemDeclaration:
                             (f"vehicle.Fn_{corner}", f"{unit}.Fn"), (f"{unit}.F_mean", f"{wheel}.F"),
                             (f"{unit}.F_mean", f"vehicle.F_{corner}")]
             wheel_speed = f"{wheel}.omega"
+        connections.append((wheel_speed, f"vehicle.omega_{corner}"))  # a car at rest on locked wheels is held
         if abs_control:
             connections.append((wheel_speed, f"abs.omega_{corner}"))
     components["vehicle"] = "Vehicle"

@@ -13,13 +13,13 @@ from ..models.dahl import dahl_friction, dahl_steady_state, dahl_step
 from ..models.distributed import (MAX_LENGTH, distributed_lugre_friction, distributed_lugre_steady_state,
                                   distributed_lugre_step, patch_at_rest, patch_state_from_json,
                                   patch_state_to_json, patch_state_valid)
-from ..models.kinematics import relative_velocity, slip_ratio
+from ..models.kinematics import at_rest, relative_velocity, slip_ratio
 from ..models.lumped import lumped_lugre_friction, lumped_lugre_steady_state, lumped_lugre_step
 from ..models.magic_formula import magic_formula_friction, magic_formula_steady_state, magic_formula_step
 from ..models.abs_control import ControllerState, controller_at_rest, controller_step
 from ..models.corner import CornerError, CornerState, corner_step
 from ..models.vehicle import (CORNERS, VehicleState, body_propagators, suspension_forces,
-                              vehicle_acceleration, vehicle_step)
+                              vehicle_acceleration, vehicle_step, wheels_locked)
 from ..models.wheel import brake_ramp, one_wheel_step, wheel_step
 
 
@@ -219,7 +219,20 @@ def friction_model(name: str, description: str, parameters: tuple, step: Callabl
     F = max(Fn, 0) * F/Fn: a lifted wheel (Fn < 0) transmits no force.
     initial_force_dependencies: the inputs and parameters F, F_mean and mu depend on at the
     initial state (bristles at rest, z = 0); deflection: the description of the output z.
+    At rest (tirefriction.models.kinematics.at_rest: v = omega = 0) a step releases the state to
+    initial_state and F = 0 (the FMU and its corner module alike).
     """
+    law_step, law_friction = step, friction
+
+    def step(state, v, omega, h, **p):
+        if at_rest(v, omega):
+            return initial_state(p), 0.0
+        return law_step(state, v, omega, h, **p)
+
+    def friction(state, v, omega, **p):
+        z, mu = law_friction(state, v, omega, **p)
+        return (z, 0.0) if at_rest(v, omega) else (z, mu)
+
     def keywords(inputs, p):
         return dict(p, Fn=max(inputs["Fn"], 0.0)) if load_dependent else p
 
@@ -234,6 +247,8 @@ def friction_model(name: str, description: str, parameters: tuple, step: Callabl
         return state, {"F_mean": max(inputs["Fn"], 0.0) * mu_mean}
 
     def steady(v, omega, Fn, p):
+        if at_rest(v, omega):
+            return 0.0
         return steady_state(v, omega, **keywords({"Fn": Fn}, model.own_parameters(p)))
 
     kinematic = ("v", "omega", "r")
@@ -362,8 +377,9 @@ MAGIC_FORMULA = friction_model(
     "MagicFormula", "Magic Formula longitudinal pure-slip force with a relaxation-length transient",
     MAGIC_FORMULA_PARAMETERS + (R,),
     magic_formula_step, magic_formula_friction, magic_formula_steady_state,
-    # at u = 0 the force is Fx(0, Fn): the load and every coefficient (not the relaxation length)
-    initial_force_dependencies=("Fn",) + tuple(v.name for v in MAGIC_FORMULA_PARAMETERS[:15]),
+    # at u = 0 the force is Fx(0, Fn) (0 at rest, v = omega = 0): the load, the inputs and every
+    # coefficient (not the relaxation length)
+    initial_force_dependencies=("v", "omega", "Fn") + tuple(v.name for v in MAGIC_FORMULA_PARAMETERS[:15]),
     load_dependent=True, cross_checks=_magic_formula_checks, input_warning=_magic_formula_warning,
     deflection="Longitudinal deflection u of the contact point (transient slip kappa' = u/relaxation_length)")
 
@@ -428,6 +444,9 @@ WHEEL_RADIUS = 0.3
 OMEGA0_VEHICLE = V0_VEHICLE / WHEEL_RADIUS
 CORNER_FORCES = tuple(Variable(f"F_{c}", "input", "N", f"Longitudinal force of the {c} tire", 0.0, min=-1e7, max=1e7)
                       for c in CORNERS)
+# a car at rest with every wheel locked is held (tirefriction.models.vehicle.held_at_rest); the ABS's inputs alike
+WHEEL_SPEEDS = tuple(Variable(f"omega_{c}", "input", "rad/s", f"Speed of the {c} wheel", 0.0, min=-1e4, max=1e4)
+                     for c in CORNERS)
 CORNER_LOADS = tuple(Variable(f"Fn_{c}", "output", "N", f"Normal load of the {c} tire (its suspension force, "
                               "0 once the wheel would lift)") for c in CORNERS)
 VEHICLE_PARAMETERS = (
@@ -458,25 +477,30 @@ def _cached_propagators(h: float, m: float, I_pitch: float, k: float, d: float, 
     return body_propagators(dict(m=m, I_pitch=I_pitch, k=k, d=d, a=a, wheelbase=wheelbase), h)
 
 
+def _wheels_locked(inputs) -> bool:
+    return wheels_locked(tuple(inputs[w.name] for w in WHEEL_SPEEDS))
+
+
 def _vehicle_step(state, inputs, t, h, p):
     propagators = _cached_propagators(h, p["m"], p["I_pitch"], p["k"], p["d"], p["a"], p["wheelbase"])
-    forces = tuple(inputs[f.name] for f in CORNER_FORCES)
-    end = vehicle_step(state, forces, h, propagators, **p)
+    forces, locked = tuple(inputs[f.name] for f in CORNER_FORCES), _wheels_locked(inputs)
+    end = vehicle_step(state, forces, h, propagators, locked=locked, **p)
     # the step mean; below 1 ns the difference quotient loses its digits: the acceleration at the start
-    return end, {"a_x": (end.v - state.v) / h if h >= 1e-9 else vehicle_acceleration(state, forces, **p)}
+    return end, {"a_x": (end.v - state.v) / h if h >= 1e-9
+                 else vehicle_acceleration(state, forces, locked=locked, **p)}
 
 
 def _vehicle_outputs(state, inputs, t, p):
     forces = tuple(inputs[f.name] for f in CORNER_FORCES)
-    outputs = {"x": state.x, "v": state.v, "a_x": vehicle_acceleration(state, forces, **p), "pitch": state.pitch,
-               "heave": state.heave}
+    outputs = {"x": state.x, "v": state.v, "a_x": vehicle_acceleration(state, forces, locked=_wheels_locked(inputs), **p),
+               "pitch": state.pitch, "heave": state.heave}
     outputs.update({load.name: max(force, 0.0) for load, force in zip(CORNER_LOADS, suspension_forces(state, p))})
     return outputs
 
 
 VEHICLE = FMUModel(
     "Vehicle", "Longitudinal two-axle car with pitch and heave on four suspension spring/damper units",
-    CORNER_FORCES,
+    CORNER_FORCES + WHEEL_SPEEDS,
     (Variable("x", "output", "m", "Distance travelled"),
      Variable("v", "output", "m/s", "Speed (of the body and of every hub)"),
      Variable("a_x", "output", "m/s2", "Mean longitudinal acceleration over the last step (at the start and "
@@ -488,7 +512,7 @@ VEHICLE = FMUModel(
     state_to_json=list, state_from_json=lambda data: VehicleState(*data), cross_checks=_vehicle_checks,
     initial_dependencies=dict(
         {"x": (), "v": ("v0",), "pitch": (), "heave": (),
-         "a_x": tuple(f.name for f in CORNER_FORCES) + ("m", "g", "f_roll", "c_air", "v0")},
+         "a_x": tuple(f.name for f in CORNER_FORCES + WHEEL_SPEEDS) + ("m", "g", "f_roll", "c_air", "v0")},
         **{load.name: ("m", "g", "wheelbase", "a") for load in CORNER_LOADS}))
 
 WHEEL_INERTIA = _parameter("J", "kg.m2", "Wheel moment of inertia", 1.2, 1e-3, 1e3)

@@ -1,10 +1,26 @@
 """Contact kinematics shared by all friction models."""
 import math
 
+# [m/s, and rad/s for a wheel: 3 um/s at the tread of a 0.3 m wheel] speeds up to it count as at rest:
+# far below any motion of the car, above the implicit master's interface tolerance (an iterate
+# of an input that is 0 may be off by 1e-7 at its default rtol) and its difference quotients
+REST_SPEED = 1e-5
+
 
 def relative_velocity(v: float, omega: float, r: float) -> float:
     """Slip velocity of the bristle base against the road, vr = r*omega - v [m/s]."""
     return r * omega - v
+
+
+def at_rest(v: float, omega: float) -> bool:
+    """The contact at rest, the car stopped on a locked wheel: |v|, |omega| <= REST_SPEED.
+
+    The contact sticks there: it carries the reaction the car needs, which on a level road is 0
+    (the wheel's torque goes into its brake), so every friction law's stored deflection (bristles,
+    the Magic Formula's relaxation state) is released, F = 0, and does not push the car back (the
+    rigid-contact limit of the few millimetres a real tire rebounds).
+    """
+    return abs(v) <= REST_SPEED and abs(omega) <= REST_SPEED
 
 
 def slip_ratio(v: float, omega: float, r: float) -> float:

@@ -11,13 +11,20 @@ m*g*a/(2l) rear (massless wheels: the normal load of a tire is its suspension fo
     I_y*d2theta/dt2  = -h*(sum F_i - f_r*m*g*sgn(v)) - a*(Fs_FL + Fs_FR) + b*(Fs_RL + Fs_RR)
 
 Rolling resistance acts at the road (it pitches the body), drag at the CG (no aerodynamic pitch
-moment or lift).  A stopped car stays stopped while |sum F_i| <= f_r*m*g.  For held tire forces
+moment or lift).  The stop is set-valued, like the Coulomb brake of a wheel: a car at rest whose
+wheels are all locked (|omega_i| <= REST_SPEED) is held, the tire forces being static reactions then (on a
+level road the reaction needed is 0, within what any brake and road can hold; the tires' stored
+deflection does not push it back); with a wheel turning, a stopped car stays stopped while
+|sum F_i| <= f_r*m*g.  A car that reaches v = 0 within a step on locked wheels is held for the rest
+of the step (the held tire forces were the sliding friction of the moving car).  For held tire forces
 each piece is solved exactly: v and x in closed form (a Riccati equation), heave and pitch by the
 matrix exponential of their linear equations (split where the car stops).  Sums run left to right,
 as in the C port (fmu_src/native/Vehicle), so that both round alike.
 """
 import math
 from typing import NamedTuple
+
+from .kinematics import REST_SPEED
 
 CORNERS = ("FL", "FR", "RL", "RR")
 
@@ -133,16 +140,28 @@ def _stop_time(v: float, B: float, c: float) -> float:
     return math.atan(v / math.sqrt(-B / c)) / math.sqrt(-B * c)
 
 
+def wheels_locked(omegas: tuple) -> bool:
+    """Every wheel speed [rad/s] within REST_SPEED of 0 (the wheels locked by their brakes)."""
+    return all(abs(omega) <= REST_SPEED for omega in omegas)
+
+
+def held_at_rest(v: float, F_tires: float, locked: bool, rolling: float) -> bool:
+    """Whether a car at speed v [m/s] is held at rest: v = 0 and every wheel locked, or
+    |F_tires| <= rolling resistance [N]."""
+    return v == 0.0 and (locked or abs(F_tires) <= rolling)
+
+
 def longitudinal_motion(v: float, F_tires: float, h: float, *, m: float, g: float, f_roll: float,
-                        c_air: float) -> list:
+                        c_air: float, locked: bool = False) -> list:
     """Pieces [(duration, v at its end, distance, road force sum F_i - rolling resistance)] of the
     longitudinal motion over h with the tire force sum F_tires held: the car stops where v reaches
-    0 and stays stopped while |F_tires| <= f_roll*m*g (then moves off with the excess)."""
+    0 and stays stopped if every wheel is locked (locked) or while |F_tires| <= f_roll*m*g (else it
+    moves off with the excess)."""
     rolling, c = f_roll * m * g, c_air / m
     pieces, left = [], h
     while left > 0.0:
         if v == 0.0:
-            if abs(F_tires) <= rolling:
+            if held_at_rest(v, F_tires, locked, rolling):
                 pieces.append((left, 0.0, 0.0, 0.0))
                 return pieces
             direction = math.copysign(1.0, F_tires)
@@ -163,13 +182,16 @@ def longitudinal_motion(v: float, F_tires: float, h: float, *, m: float, g: floa
     return pieces
 
 
-def vehicle_step(state: VehicleState, forces: tuple, h: float, propagators=None, **p) -> VehicleState:
-    """The state after h [s] with the tire forces (FL, FR, RL, RR) [N] held; propagators:
-    body_propagators(p, h), reused by the caller for repeated steps of one size."""
+def vehicle_step(state: VehicleState, forces: tuple, h: float, propagators=None, *, locked: bool = False,
+                 **p) -> VehicleState:
+    """The state after h [s] with the tire forces (FL, FR, RL, RR) [N] held, locked: every wheel
+    locked over the step; propagators: body_propagators(p, h), reused by the caller for repeated
+    steps of one size."""
     y = list(state[2:])
     x, v = state.x, state.v
     for duration, v_end, distance, road in longitudinal_motion(
-            state.v, sum_in_order(forces), h, m=p["m"], g=p["g"], f_roll=p["f_roll"], c_air=p["c_air"]):
+            state.v, sum_in_order(forces), h, m=p["m"], g=p["g"], f_roll=p["f_roll"], c_air=p["c_air"],
+            locked=locked):
         E, G = propagators if propagators is not None and duration == h else body_propagators(p, duration)
         pitching = -p["h_cg"] * road / p["I_pitch"]
         y = [sum_in_order(E[i][j] * y[j] for j in range(4)) + G[i][3] * pitching for i in range(4)]
@@ -178,10 +200,10 @@ def vehicle_step(state: VehicleState, forces: tuple, h: float, propagators=None,
 
 
 def vehicle_acceleration(state: VehicleState, forces: tuple, *, m: float, g: float, f_roll: float,
-                         c_air: float, **_) -> float:
-    """dv/dt [m/s^2] at a state with the tire forces applied (0 for a car held by rolling resistance)."""
+                         c_air: float, locked: bool = False, **_) -> float:
+    """dv/dt [m/s^2] at a state with the tire forces applied (0 for a car held at rest)."""
     total = sum_in_order(forces)
-    if state.v == 0.0 and abs(total) <= f_roll * m * g:
+    if held_at_rest(state.v, total, locked, f_roll * m * g):
         return 0.0
     direction = math.copysign(1.0, state.v if state.v != 0.0 else total)
     return (total - direction * f_roll * m * g - c_air * state.v * abs(state.v)) / m
