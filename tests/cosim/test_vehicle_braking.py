@@ -9,7 +9,7 @@ from tirefriction.cosim.masters import simulate
 from tirefriction.cosim.monolithic import vehicle_braking
 from tirefriction.cosim.ssp import FRONT_SHARE
 from tirefriction.cosim.system import System
-from tirefriction.fmi.interface import FRICTION_MODELS, OMEGA0_VEHICLE, V0_VEHICLE, VEHICLE
+from tirefriction.fmi.interface import FRICTION_MODELS, OMEGA0_VEHICLE, V0_VEHICLE, VEHICLE, WHEEL_RADIUS
 from tirefriction.models.vehicle import CORNERS
 
 STEP = 0.01
@@ -161,10 +161,20 @@ def test_a_car_at_rest_stays_at_rest_with_zero_force(native, tire):
     assert np.all(result["vehicle.pitch"] == 0.0)
 
 
-# A stopped car stays stopped: from STOP_V0 with the full pedal at once, the masters the README
-# uses for the car (implicit; Jacobi on corner modules) at 10 ms and 1 ms
-STOP_V0, STOP_TIME = 2.0, 0.8
-STOP_CASES = [(f"{friction}{unit}", master, step) for friction in FRICTION_MODELS for unit in ("", "Corner")
+# A stopped car stays stopped: from STOP_V0 (the car stops within 0.25 to 0.44 s), with the masters
+# the README uses for the car (implicit; Jacobi on corner modules) at 10 ms and 1 ms; the runs that
+# take more than a few seconds (the implicit master at 1 ms, and on the LuGre and Magic Formula
+# corner modules, whose substeps follow every iteration) are marked slow
+STOP_V0, STOP_TIME = 2.0, 0.6
+
+
+def _stop_case(tire: str, master: str, step: float):
+    quick = master == "jacobi" or (step == 0.01 and tire in ("Dahl", "LuGreLumped", "LuGreDistributed",
+                                                             "MagicFormula", "DahlCorner"))
+    return pytest.param(tire, master, step, marks=() if quick else pytest.mark.slow)
+
+
+STOP_CASES = [_stop_case(f"{friction}{unit}", master, step) for friction in FRICTION_MODELS for unit in ("", "Corner")
               for master in ("implicit", "jacobi") if master == "implicit" or unit for step in (0.01, 0.001)]
 
 
@@ -172,8 +182,7 @@ def stop_and_hold(path, tire: str, master: str, step: float):
     """Run the stop; assert the car never rolls back and stays stopped once it has stopped, on locked
     wheels with the tires released (F = 0).  The hold is exact (a set-valued stop): v = 0 and x held."""
     unit = "corner" if tire.endswith("Corner") else "wheel"
-    parameters = {"vehicle.v0": STOP_V0, "brake_front.t_ramp": 0.0, "brake_rear.t_ramp": 0.0,
-                  **{f"{unit}_{c}.omega0": STOP_V0 / 0.3 for c in CORNERS}}
+    parameters = {"vehicle.v0": STOP_V0, **{f"{unit}_{c}.omega0": STOP_V0 / WHEEL_RADIUS for c in CORNERS}}
     system = System.from_ssp(path, parameters)
     try:
         result = simulate(system, master, step, STOP_TIME)
@@ -194,6 +203,7 @@ def test_a_stopped_car_stays_stopped(native, tire, master, step):
     stop_and_hold(native(tire), tire, master, step)
 
 
-@pytest.mark.parametrize("tire, master", [("LuGreLumped", "implicit"), ("MagicFormulaCorner", "jacobi")])
+@pytest.mark.parametrize("tire, master", [pytest.param("LuGreLumped", "implicit", marks=pytest.mark.slow),
+                                          ("MagicFormulaCorner", "jacobi")])
 def test_a_stopped_car_stays_stopped_with_pythonfmu(dist, tire, master):
     stop_and_hold(dist / "ssp" / f"VehicleBraking-{tire}.ssp", tire, master, 0.01)

@@ -45,7 +45,7 @@ def declared(path):
             for u in description.outputs}
 
 
-def instance_at_operating_point(path, model, initialize: bool, point: dict = None):
+def instance_at_operating_point(path, model, initialize: bool, point: dict | None = None):
     """An instance at INPUTS, or with the values of point instead (inputs and parameters)."""
     point = point or {}
     instance = FMUInstance(path, "structure", initialize=False)
@@ -60,7 +60,7 @@ def instance_at_operating_point(path, model, initialize: bool, point: dict = Non
     return instance
 
 
-def moved_outputs(instance, variable, before: dict, point: dict = None) -> set:
+def moved_outputs(instance, variable, before: dict, point: dict | None = None) -> set:
     """The outputs that change when variable is perturbed (then restored)."""
     (original,) = instance.get(variable.name)
     moved = set()

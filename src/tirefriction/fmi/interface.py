@@ -492,8 +492,8 @@ def _vehicle_step(state, inputs, t, h, p):
 
 def _vehicle_outputs(state, inputs, t, p):
     forces = tuple(inputs[f.name] for f in CORNER_FORCES)
-    outputs = {"x": state.x, "v": state.v, "a_x": vehicle_acceleration(state, forces, locked=_wheels_locked(inputs), **p),
-               "pitch": state.pitch, "heave": state.heave}
+    a_x = vehicle_acceleration(state, forces, locked=_wheels_locked(inputs), **p)
+    outputs = {"x": state.x, "v": state.v, "a_x": a_x, "pitch": state.pitch, "heave": state.heave}
     outputs.update({load.name: max(force, 0.0) for load, force in zip(CORNER_LOADS, suspension_forces(state, p))})
     return outputs
 
