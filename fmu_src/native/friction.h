@@ -18,8 +18,8 @@ double law_step(const double *values, double *state, double *work, double h);
 /* The mean bristle deflection z [m] and F/Fn at a state with v, omega applied. */
 void law_friction(const double *values, const double *state, double *work, double *z, double *mu);
 
-/* law_step and law_friction, but at rest (|v|, |omega| <= REST_SPEED) the state is released to the law's initial
- * state and F = 0 (friction_checks.c); what the friction FMU and the corner module call. */
+/* law_step and law_friction, but at rest (|v|, |omega| <= REST_SPEED) the state is released to the
+ * law's initial state and F = 0 (friction_checks.c); what the friction FMU and the corner module call. */
 double contact_step(const double *values, double *state, double *work, double h);
 void contact_friction(const double *values, const double *state, double *work, double *z, double *mu);
 

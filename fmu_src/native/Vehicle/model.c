@@ -3,8 +3,8 @@
  *   m*dv/dt = sum F_i - f_roll*m*g*sgn(v) - c_air*v*|v|,   heave and pitch linear on four spring/damper
  *   units, forced by the pitch moment -h_cg*(sum F_i - rolling resistance) of the road forces.
  * For held tire forces v and x follow in closed form (Riccati), heave and pitch by the matrix
- * exponential, split where the car stops; a car at rest is held if every wheel is locked (|omega_i| <= REST_SPEED),
- * else while |sum F_i| <= f_roll*m*g.
+ * exponential, split where the car stops; a car at rest is held if every wheel is locked
+ * (|omega_i| <= REST_SPEED), else while |sum F_i| <= f_roll*m*g.
  * a_x: the mean acceleration over the last step (at the start, the one the inputs give).
  * State: x, v, heave, pitch, heave_rate, pitch_rate.  Work: the propagators of the last step size. */
 #include <math.h>

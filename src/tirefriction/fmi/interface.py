@@ -219,8 +219,8 @@ def friction_model(name: str, description: str, parameters: tuple, step: Callabl
     F = max(Fn, 0) * F/Fn: a lifted wheel (Fn < 0) transmits no force.
     initial_force_dependencies: the inputs and parameters F, F_mean and mu depend on at the
     initial state (bristles at rest, z = 0); deflection: the description of the output z.
-    At rest (tirefriction.models.kinematics.at_rest: v = omega = 0) a step releases the state to
-    initial_state and F = 0 (the FMU and its corner module alike).
+    At rest (tirefriction.models.kinematics.at_rest: |v|, |omega| <= REST_SPEED) a step releases the
+    state to initial_state and F = 0 (the FMU and its corner module alike).
     """
     law_step, law_friction = step, friction
 
@@ -377,7 +377,7 @@ MAGIC_FORMULA = friction_model(
     "MagicFormula", "Magic Formula longitudinal pure-slip force with a relaxation-length transient",
     MAGIC_FORMULA_PARAMETERS + (R,),
     magic_formula_step, magic_formula_friction, magic_formula_steady_state,
-    # at u = 0 the force is Fx(0, Fn) (0 at rest, v = omega = 0): the load, the inputs and every
+    # at u = 0 the force is Fx(0, Fn), 0 at rest (kinematics.at_rest): the load, v, omega and every
     # coefficient (not the relaxation length)
     initial_force_dependencies=("v", "omega", "Fn") + tuple(v.name for v in MAGIC_FORMULA_PARAMETERS[:15]),
     load_dependent=True, cross_checks=_magic_formula_checks, input_warning=_magic_formula_warning,

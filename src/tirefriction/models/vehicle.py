@@ -12,14 +12,14 @@ m*g*a/(2l) rear (massless wheels: the normal load of a tire is its suspension fo
 
 Rolling resistance acts at the road (it pitches the body), drag at the CG (no aerodynamic pitch
 moment or lift).  The stop is set-valued, like the Coulomb brake of a wheel: a car at rest whose
-wheels are all locked (|omega_i| <= REST_SPEED) is held, the tire forces being static reactions then (on a
-level road the reaction needed is 0, within what any brake and road can hold; the tires' stored
-deflection does not push it back); with a wheel turning, a stopped car stays stopped while
-|sum F_i| <= f_r*m*g.  A car that reaches v = 0 within a step on locked wheels is held for the rest
-of the step (the held tire forces were the sliding friction of the moving car).  For held tire forces
-each piece is solved exactly: v and x in closed form (a Riccati equation), heave and pitch by the
-matrix exponential of their linear equations (split where the car stops).  Sums run left to right,
-as in the C port (fmu_src/native/Vehicle), so that both round alike.
+wheels are all locked (|omega_i| <= REST_SPEED) is held, the tire forces being static reactions
+then (on a level road the reaction needed is 0, within what any brake and road can hold; the
+tires' stored deflection does not push it back); with a wheel turning, a stopped car stays
+stopped while |sum F_i| <= f_r*m*g.  A car that reaches v = 0 within a step on locked wheels is
+held for the rest of the step (the held tire forces were the sliding friction of the moving car).
+For held tire forces each piece is solved exactly: v and x in closed form (a Riccati equation),
+heave and pitch by the matrix exponential of their linear equations (split where the car stops).
+Sums run left to right, as in the C port (fmu_src/native/Vehicle), so that both round alike.
 """
 import math
 from typing import NamedTuple
