@@ -71,6 +71,8 @@ def main():
         ssp = args.fmus / "ssp" / f"OneWheelBraking-{friction}{suffix}.ssp"
         for set_name, parameters in PARAMETER_SETS.items():
             p = FRICTION_MODELS[friction].own_parameters(parameters)
+            if parameters and not p:
+                continue  # the set has no parameter of this model (the Magic Formula)
             print(f"\n{friction}, {set_name} parameters: max error of v, omega (% of v0, omega0); "
                   "wall time [s] per simulated second")
             print(f"{'master':<13} {'step [ms]':>9} {'v err':>10} {'omega err':>10}  {'wall/s':>8} "
