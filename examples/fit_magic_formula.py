@@ -27,8 +27,7 @@ def main():
     print(plot_fits(results, args.out / "fit_magic_formula.png"))
 
     figure, (speed_axis, force_axis) = plt.subplots(1, 2, figsize=(11, 4.5))
-    wheel = {"wheel.m": LOAD / 9.81, "wheel.r": tire.unloaded_radius, "wheel.v0": SPEED,
-             "wheel.omega0": SPEED / tire.unloaded_radius}
+    wheel = {"wheel.m": LOAD / 9.81, "wheel.r": tire.unloaded_radius, "wheel.v0": SPEED}  # rolling freely at the start
     # fitted at 20 m/s, the LuGre sets grip more at lower speeds (their Stribeck function is one of
     # vr = -s*v): a joint fit over the speeds of the stop follows the speed-independent Magic Formula
     joint = fit("LuGreDistributed", tir_data(tire, LOAD, speeds=(5.0, 10.0, 15.0, 20.0),

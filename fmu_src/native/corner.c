@@ -32,7 +32,7 @@ size_t model_state_used(const double *values, const double *state) {
 
 void model_initial_state(const double *values, double *state) {
     memset(state, 0, model_state_size(values) * sizeof(double));
-    state[0] = P(omega0);
+    state[0] = initial_wheel_speed(P(v0), P(slip0), P(r));
     law_initial_state(values, state + LAW);
 }
 

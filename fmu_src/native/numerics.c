@@ -179,6 +179,8 @@ double bristle_decay_rate(double vr, double sigma0, double mu_c, double mu_s, do
     return theta * sigma0 * fabs(vr) / stribeck(vr, mu_c, mu_s, v_s, alpha);
 }
 
+double initial_wheel_speed(double v0, double slip0, double r) { return v0 * (1.0 - slip0) / r; }
+
 double wheel_rotation_step(double omega, double F, double T_drive, double T_brake, double h, double J, double r) {
     double free_torque = T_drive - r * F, h_stopped = h;  /* the torque without the brake [N*m] */
     if (omega != 0.0) {

@@ -30,6 +30,9 @@ void simplex_integrals(double x, double q, double *triangle, double *tetrahedron
 /* The 12-point Gauss-Legendre rule on [0, 1] (numerics.GAUSS_LEGENDRE_12) */
 extern const double GAUSS_LEGENDRE_12_NODES[12], GAUSS_LEGENDRE_12_WEIGHTS[12];
 
+/* omega0 = v0*(1 - slip0)/r [rad/s]: the wheel at the initial braking slip slip0 of a hub at v0 [m/s]
+ * (tirefriction.models.wheel.initial_wheel_speed). */
+double initial_wheel_speed(double v0, double slip0, double r);
 /* omega [rad/s] after h [s] of J*domega/dt = T_drive - T_brake*sgn(omega) - r*F with F and the torques
  * held, the Coulomb brake locking (and releasing) the wheel within the step
  * (tirefriction.models.wheel.wheel_step). */

@@ -50,8 +50,8 @@ CASES = [("Dahl", {}), ("Dahl", {"beta": 2.5}), ("Dahl", {"beta": 0.4}), ("Dahl"
          ("LuGreLumped", {}), ("LuGreLumped", STIFF_TIRE), ("LuGreLumped", {"kappa": 2.0}),
          ("LuGreDistributed", {}), ("LuGreDistributed", {"N": 7}), ("LuGreDistributed", dict(STIFF_TIRE, N=250)),
          ("LuGreDistributed", {"N": 10000}),
-         ("OneWheel", {}), ("OneWheel", {"v0": 5.0, "omega0": 0.0}), ("BrakeTorque", {"t_ramp": 0.3}),
-         ("Wheel", {}), ("Wheel", {"omega0": 0.0}), ("Vehicle", {}), ("Vehicle", {"c_air": 0.0, "f_roll": 0.0}),
+         ("OneWheel", {}), ("OneWheel", {"v0": 5.0, "slip0": 1.0}), ("OneWheel", {"v0": -7.0, "slip0": 0.3, "r": 0.25}), ("BrakeTorque", {"t_ramp": 0.3}),
+         ("Wheel", {}), ("Wheel", {"slip0": 1.0}), ("Wheel", {"v0": 12.0, "slip0": 0.25, "r": 0.31}), ("Vehicle", {}), ("Vehicle", {"c_air": 0.0, "f_roll": 0.0}),
          ("Vehicle", {"v0": 1.0, "d": 0.0}), ("ABS", {}), ("ABS", {"tau": 0.0, "T_s": 0.005}),
          ("DahlCorner", {}), ("LuGreLumpedCorner", {}), ("LuGreLumpedCorner", STIFF_TIRE),
          ("LuGreDistributedCorner", {}), ("MagicFormulaCorner", {})]

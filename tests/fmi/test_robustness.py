@@ -85,8 +85,9 @@ def test_a_nearly_stopped_wheel_without_torque_keeps_its_speed():
 
 
 def test_the_wheel_fmu_with_a_tiny_initial_speed(fmu_paths):
-    wheel = FMUInstance(fmu_paths["OneWheel"], parameters={"omega0": 1e-170})
-    assert wheel.step(1e-3)["omega"] == 1e-170
+    wheel = FMUInstance(fmu_paths["OneWheel"], parameters={"v0": 3e-171})  # omega0 = v0/r, about 1e-170
+    omega0 = wheel.outputs()["omega"]
+    assert 0.0 < omega0 < 1e-169 and wheel.step(1e-3)["omega"] == omega0
     wheel.free()
 
 

@@ -62,8 +62,8 @@ def test_outputs_in_initialization_mode_are_those_of_the_initial_state(fmu_paths
     wheel = FMUInstance(fmu_paths["OneWheel"], initialize=False)
     wheel.slave.setupExperiment(startTime=0.0)
     wheel.slave.enterInitializationMode()
-    wheel.set(v0=12.0, omega0=40.0)
-    assert wheel.get("v", "omega", "Fn") == [12.0, 40.0, 350.0 * 9.81]
+    wheel.set(v0=12.0, slip0=0.5)  # omega0 = v0*(1 - slip0)/r = 20 rad/s
+    assert wheel.get("v", "omega", "Fn") == pytest.approx([12.0, 20.0, 350.0 * 9.81], rel=1e-15)
     wheel.slave.exitInitializationMode()
     wheel.free()
     tire = FMUInstance(fmu_paths["LuGreLumped"], initialize=False)

@@ -12,7 +12,7 @@ V, LOAD, BRAKE, STEP = 20.0, 350.0 * 9.81, 1500.0, 0.01
 def run_corner(name: str, rtol: float, steps: int, counted: list):
     """omega at each step of the corner module at held v, Fn and brake torque (counting substeps)."""
     model = CORNER_MODELS[name + "Corner"]
-    p = dict(model.default_parameters(), omega0=V / 0.3, rtol=rtol)
+    p = dict(model.default_parameters(), v0=V, rtol=rtol)  # rolling freely: V/0.3
     state, omegas = model.initial_state(p), [V / 0.3]
     inputs = dict(v=V, Fn=LOAD, T_drive=0.0, T_brake=BRAKE)
     for k in range(steps):
@@ -33,7 +33,7 @@ def test_a_locking_wheel_follows_the_reference_within_the_substep_tolerance(name
     steps, rtol, mass = 40, 1e-6, 1e13
     times = np.arange(steps + 1) * STEP
     reference = one_wheel_braking(name, times[-1], times, rtol=1e-11,
-                                  wheel_parameters=dict(m=mass, J=1.2, v0=V, omega0=V / 0.3, g=LOAD / mass),
+                                  wheel_parameters=dict(m=mass, J=1.2, v0=V, g=LOAD / mass),
                                   brake_parameters=dict(t_start=0.0, t_ramp=0.0, T_max=BRAKE))
     got = run_corner(name, rtol, steps, accepted)
     substeps = len(accepted) / 3  # three midpoint solves per substep tried
@@ -48,7 +48,7 @@ def test_the_error_falls_with_the_tolerance():
     steps = 20
     times = np.arange(steps + 1) * STEP
     reference = one_wheel_braking("LuGreLumped", times[-1], times, rtol=1e-12,
-                                  wheel_parameters=dict(m=1e13, J=1.2, v0=V, omega0=V / 0.3, g=LOAD / 1e13),
+                                  wheel_parameters=dict(m=1e13, J=1.2, v0=V, g=LOAD / 1e13),
                                   brake_parameters=dict(t_start=0.0, t_ramp=0.0, T_max=BRAKE))
     errors = [np.max(np.abs(run_corner("LuGreLumped", rtol, steps, []) - reference["omega"])) for rtol in (1e-5, 1e-7)]
     assert errors[1] < errors[0] / 20
@@ -56,7 +56,7 @@ def test_the_error_falls_with_the_tolerance():
 
 def test_a_locked_wheel_stays_locked_and_passes_the_brake_limit_force():
     model = CORNER_MODELS["LuGreLumpedCorner"]
-    p = dict(model.default_parameters(), omega0=0.0)
+    p = dict(model.default_parameters(), slip0=1.0)  # locked
     state = model.initial_state(p)
     for k in range(100):  # at rest, braked, pushed by a drive torque below the brake torque
         state, means = model.step(state, dict(v=0.0, Fn=LOAD, T_drive=200.0, T_brake=500.0), k * STEP, STEP, p)

@@ -90,7 +90,7 @@ def test_two_half_steps_of_the_wheel_equal_one_step(data, h):
     (v2, omega2), _ = stepped(ONE_WHEEL, p, inputs, h / 2, steps=2)
     # piecewise linear: rounding of a few operations relative to the speeds' scale
     torque = abs(inputs["T_drive"]) + p["r"] * abs(inputs["F"]) + inputs["T_brake"]
-    scale = abs(p["v0"]) + abs(p["omega0"]) + (abs(inputs["F"]) / p["m"] + torque / p["J"]) * h
+    scale = abs(p["v0"]) + abs(p["v0"] / p["r"]) + (abs(inputs["F"]) / p["m"] + torque / p["J"]) * h
     assert abs(v - v2) <= 1e-13 * scale and abs(omega - omega2) <= 1e-13 * scale
 
 

@@ -17,7 +17,7 @@ size_t model_state_used(const double *values, const double *state) { (void)value
 
 void model_initial_state(const double *values, double *state) {
     state[0] = P(v0);
-    state[1] = P(omega0);
+    state[1] = initial_wheel_speed(P(v0), P(slip0), P(r));
 }
 
 void model_outputs(double *values, const double *state, double *work, double t) {

@@ -31,7 +31,7 @@ from .ssp import BRAKE_RAMP, FRONT_SHARE, T_PEDAL
 from ..models.kinematics import bristle_decay_rate, relative_velocity
 from ..models.lumped import lumped_lugre_friction, lumped_lugre_rate
 from ..models.magic_formula import magic_formula_friction
-from ..models.wheel import brake_ramp
+from ..models.wheel import brake_ramp, initial_wheel_speed
 
 
 class _WindowTooLong(RuntimeError):
@@ -175,7 +175,7 @@ def one_wheel_braking(friction: str, stop_time: float, times: np.ndarray, fricti
         excess = T_drive - r * Fn * force(t, y[2:], y[0], 0.0)
         return 0.0 if abs(excess) <= torque(t) and not stalled else math.copysign(1.0, excess)
 
-    y = np.concatenate(([wheel["v0"], wheel["omega0"]], np.zeros(len(bristles.atol))))
+    y = np.concatenate(([wheel["v0"], initial_wheel_speed(wheel["v0"], wheel["slip0"], r)], np.zeros(len(bristles.atol))))
     t = 0.0
     breakpoints = sorted({b for b in (brake["t_start"], brake["t_start"] + brake["t_ramp"], stop_time)
                           if 0.0 < b <= stop_time})
@@ -305,7 +305,7 @@ def vehicle_braking(friction: str, times: np.ndarray, friction_parameters: dict 
 
     y = np.zeros(size)
     y[1] = car["v0"]
-    y[wheels[0]] = y[wheels[1]] = wheel["omega0"]
+    y[wheels[0]] = y[wheels[1]] = initial_wheel_speed(car["v0"], wheel["slip0"], r)  # the system's one v0
     stop_time = float(times[-1])
     breakpoints = {t_ramp, stop_time}
     if control:

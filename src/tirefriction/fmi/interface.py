@@ -20,7 +20,7 @@ from ..models.abs_control import ControllerState, controller_at_rest, controller
 from ..models.corner import CornerError, CornerState, corner_step
 from ..models.vehicle import (CORNERS, VehicleState, body_propagators, suspension_forces,
                               vehicle_acceleration, vehicle_step)
-from ..models.wheel import brake_ramp, one_wheel_step, wheel_step
+from ..models.wheel import brake_ramp, initial_wheel_speed, one_wheel_step, wheel_step
 
 
 @dataclass(frozen=True)
@@ -389,6 +389,12 @@ WHEEL_TORQUES = (
     Variable("T_brake", "input", "N.m", "Brake torque magnitude; opposes rotation, holds a stopped wheel",
              0.0, min=0.0, max=1e6))
 
+# A start that is not given follows the one that is: the wheel at slip0 of the speed v0
+INITIAL_SLIP = Variable("slip0", "parameter", "1", "Initial braking slip (v0 - r*omega0)/v0: the wheel starts at "
+                        "omega0 = v0*(1 - slip0)/r (0: rolling freely at v0, 1: locked)", 0.0, min=0.0, max=1.0,
+                        tunable=False)
+INITIAL_WHEEL_SPEED = ("v0", "slip0", "r")  # what omega0 depends on
+
 ONE_WHEEL = FMUModel(
     "OneWheel", "One-wheel (quarter-car longitudinal) system with a Coulomb brake",
     (TIRE_FORCE,) + WHEEL_TORQUES,
@@ -400,12 +406,11 @@ ONE_WHEEL = FMUModel(
      R,
      _parameter("g", "m/s2", "Gravitational acceleration", 9.81, 0.1, 100.0),
      Variable("v0", "parameter", "m/s", "Initial vehicle speed", 20.0, min=-1e3, max=1e3, tunable=False),
-     Variable("omega0", "parameter", "rad/s", "Initial wheel speed (default: v0/r of the defaults; "
-              "set it with v0)", 20.0 / 0.3, min=-1e4, max=1e4, tunable=False)),
+     INITIAL_SLIP),
     _wheel_step, _wheel_outputs,
-    initial_state=lambda p: (p["v0"], p["omega0"]),
+    initial_state=lambda p: (p["v0"], initial_wheel_speed(p["v0"], p["slip0"], p["r"])),
     state_to_json=list, state_from_json=tuple,
-    initial_dependencies={"v": ("v0",), "omega": ("omega0",), "Fn": ("m", "g")})
+    initial_dependencies={"v": ("v0",), "omega": INITIAL_WHEEL_SPEED, "Fn": ("m", "g")})
 
 
 def _brake_outputs(state, inputs, t, p):
@@ -493,19 +498,19 @@ VEHICLE = FMUModel(
 
 WHEEL_INERTIA = _parameter("J", "kg.m2", "Wheel moment of inertia", 1.2, 1e-3, 1e3)
 WHEEL_RADIUS_PARAMETER = _parameter("r", "m", "Effective tire radius", WHEEL_RADIUS, 1e-2, 10.0)
-WHEEL_START = Variable("omega0", "parameter", "rad/s", "Initial wheel speed (default: 100 km/h rolling, v0/r)",
-                       OMEGA0_VEHICLE, min=-1e4, max=1e4, tunable=False)
+WHEEL_START = (Variable("v0", "parameter", "m/s", "Initial hub speed (100 km/h: the car's v0)", V0_VEHICLE,
+                        min=-1e3, max=1e3, tunable=False), INITIAL_SLIP)
 
 WHEEL = FMUModel(
     "Wheel", "Rotation of one wheel with a Coulomb brake: J*domega/dt = T_drive - T_brake*sgn(omega) - r*F",
     (TIRE_FORCE,) + WHEEL_TORQUES,
     (Variable("omega", "output", "rad/s", "Wheel angular velocity"),),
-    (WHEEL_INERTIA, WHEEL_RADIUS_PARAMETER, WHEEL_START),
+    (WHEEL_INERTIA, WHEEL_RADIUS_PARAMETER) + WHEEL_START,
     lambda state, inputs, t, h, p: (wheel_step(state, inputs["F"], inputs["T_drive"], inputs["T_brake"], h,
                                                J=p["J"], r=p["r"]), {}),
     lambda state, inputs, t, p: {"omega": state},
-    initial_state=lambda p: p["omega0"], state_to_json=float, state_from_json=float,
-    initial_dependencies={"omega": ("omega0",)})
+    initial_state=lambda p: initial_wheel_speed(p["v0"], p["slip0"], p["r"]), state_to_json=float,
+    state_from_json=float, initial_dependencies={"omega": INITIAL_WHEEL_SPEED})
 
 
 ABS_WHEELS = tuple(f"omega_{c}" for c in CORNERS)
@@ -600,23 +605,28 @@ def corner_model(friction: FMUModel) -> FMUModel:
         state, F_mean = step(state, inputs, t, h, p)
         return state, {"F_mean": F_mean}
 
-    force = tuple("omega0" if k == "omega" else k for k in law["initial_force_dependencies"])
+    # the laws see the wheel through r*omega (vr, slip), which starts at v0*(1 - slip0): no r
+    rolling = ("v0", "slip0")
+    knowns = law["initial_force_dependencies"]
+    force = tuple(dict.fromkeys(n for k in knowns if not (k == "r" and "omega" in knowns)
+                                for n in (rolling if k == "omega" else (k,))))
     outputs = {o.name: o for o in friction.outputs}
     return FMUModel(
         f"{friction.name}Corner", f"Corner module: one wheel's rotation and its tire ({friction.description})",
         (INPUTS[0], INPUTS[2]) + WHEEL_TORQUES,
         (outputs["F"], outputs["F_mean"], Variable("omega", "output", "rad/s", "Wheel angular velocity"),
          outputs["slip"], outputs["mu"]),
-        law["parameters"] + (WHEEL_INERTIA, WHEEL_START, CORNER_RTOL),
+        law["parameters"] + (WHEEL_INERTIA,) + WHEEL_START + (CORNER_RTOL,),
         corner_step_means, evaluate,
-        initial_state=lambda p: CornerState(law["initial_state"](p), p["omega0"], 0.0),
+        initial_state=lambda p: CornerState(law["initial_state"](p), initial_wheel_speed(p["v0"], p["slip0"], p["r"]),
+                                            0.0),
         state_to_json=lambda s: [law["state_to_json"](s.law), s.omega, s.substep],
         state_from_json=lambda data: CornerState(law["state_from_json"](data[0]), data[1], data[2]),
         cross_checks=friction.cross_checks, input_warning=friction.input_warning,
         state_is_valid=lambda data, p: (finite_state(data[1:]) and data[2] >= 0.0
                                         and law["state_is_valid"](data[0], p)),
-        initial_dependencies={"F": force, "F_mean": force, "mu": force, "omega": ("omega0",),
-                              "slip": ("v", "omega0", "r")},
+        initial_dependencies={"F": force, "F_mean": force, "mu": force, "omega": INITIAL_WHEEL_SPEED,
+                              "slip": ("v",) + rolling},
         law_checks=friction.law_checks)
 
 

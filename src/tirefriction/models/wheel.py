@@ -10,6 +10,12 @@ one_wheel_step is exact, including locking and unlocking within the step (no cha
 import math
 
 
+def initial_wheel_speed(v0: float, slip0: float, r: float) -> float:
+    """omega0 = v0*(1 - slip0)/r [rad/s]: the wheel at the initial braking slip slip0 = (v0 - r*omega0)/v0
+    of a hub at v0 [m/s] (slip0 = 0: rolling freely, 1: locked)."""
+    return v0 * (1.0 - slip0) / r
+
+
 def wheel_step(omega: float, F: float, T_drive: float, T_brake: float, h: float, *, J: float, r: float) -> float:
     """omega [rad/s] at the end of a step h [s] with F, T_drive, T_brake held: exact, the brake
     locking (and releasing) the wheel within the step."""

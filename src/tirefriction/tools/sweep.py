@@ -11,7 +11,7 @@ A sweep spec (TOML) names the system, the master, the step and the stop time, an
     "tire" = ["../dist/roads/wet-asphalt-LuGreLumped.ssv"]      # a component: parameter sets (SSV)
     [list]                       # varied together, all of one length ([[list]]: several such groups)
     "wheel.v0" = [10.0, 20.0]
-    "wheel.omega0" = [33.3, 66.7]
+    "wheel.slip0" = [0.0, 0.1]
     [sample]                     # n points of scipy.stats.qmc, seeded
     method = "sobol"             # sobol, lhs or random
     n = 16
