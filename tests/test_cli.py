@@ -12,6 +12,7 @@ from fmpy.validation import validate_fmu
 
 from tirefriction.cosim.masters import simulate
 from tirefriction.cosim.system import System
+from tirefriction.models.vehicle import CORNERS
 
 
 def tirefriction(*args, **options):
@@ -106,3 +107,53 @@ def test_container_fmu(ssp_paths, tmp_path):
     system.free()
     np.testing.assert_allclose(result["wheel.omega"], ours["wheel.omega"], rtol=1e-12)
     np.testing.assert_allclose(result["wheel.v"], ours["wheel.v"], rtol=1e-12)
+
+
+def csv_rows(path) -> np.ndarray:
+    return np.genfromtxt(path, delimiter=",", names=True, deletechars="")
+
+
+@pytest.mark.parametrize("stem, change, speed, wheels, tires", [
+    ("OneWheelBraking-LuGreLumped", "wheel.v0=30", "wheel.v", ["wheel"], {"tire": "wheel.Fn"}),
+    ("VehicleBraking-LuGreLumpedCorner-ABS", "system.v0=20", "vehicle.v", [f"corner_{c}" for c in CORNERS],
+     {f"corner_{c}": f"vehicle.Fn_{c}" for c in CORNERS}),
+    ("VehicleBraking-LuGreLumped", "system.v0=20", "vehicle.v", [f"wheel_{c}" for c in CORNERS],
+     {f"tire_{c}": f"vehicle.Fn_{c}" for c in CORNERS}),
+    # the body's own v0 is the system's: the corners follow (it gave F_FL = 157 kN in the first step)
+    ("VehicleBraking-LuGreLumpedCorner", "vehicle.v0=20", "vehicle.v", [f"corner_{c}" for c in CORNERS],
+     {f"corner_{c}": f"vehicle.Fn_{c}" for c in CORNERS})])
+def test_a_changed_initial_speed_starts_every_wheel_rolling_freely(dist, tmp_path, stem, change, speed, wheels,
+                                                                    tires):
+    """One --set moves every start that follows it: omega0 = v0/r (slip0 = 0), so each tire gives
+    its zero-slip force, F = Fn*(sigma1 + sigma2)*vr = 0 but for the rounding of vr = r*omega0 - v0
+    (a few ulp of v0); the car's first acceleration is its rolling resistance and drag alone."""
+    if not (dist / "native").is_dir():
+        pytest.skip("no native FMUs")
+    v0 = float(change.partition("=")[2])
+    out = tmp_path / "out.csv"
+    done = tirefriction("cosim", dist / "ssp" / f"{stem}-native.ssp", "--master", "jacobi", "--step", 1e-3,
+                        "--stop", 1e-3, "--set", change, "--out", out, "--quiet")
+    assert done.returncode == 0, done.stderr
+    rows = csv_rows(out)
+    assert rows[speed][0] == v0
+    for wheel in wheels:
+        assert rows[f"{wheel}.omega"][0] == pytest.approx(v0 / 0.3, rel=1e-15)
+    for tire, load in tires.items():  # at the start and after the first step (its brake torque is 0)
+        # (sigma1 + sigma2)*|vr| <= 5*1e-15*v0; the 33 % slip step of omega0 = 66.67 rad/s gave 170 kN
+        assert np.all(np.abs(rows[f"{tire}.F"]) <= 5e-15 * v0 * rows[load])
+    if speed == "vehicle.v":  # a_x = -(f_roll*g + c_air*v0^2/m) with the Vehicle's defaults
+        assert rows["vehicle.a_x"][0] == pytest.approx(-(0.01 * 9.81 + 0.4 * v0 ** 2 / 1500.0), rel=1e-12)
+
+
+@pytest.mark.parametrize("sets, message", [
+    (["system.v0=20", "corner_FL.v0=25"], "the parameters: system.v0 = 20.0 but corner_FL.v0 = 25.0: both are the "
+                                          "system's one parameter system.v0"),
+    (["system.v1=20"], "unknown system parameter 'system.v1' (system parameters: system.v0)")])
+def test_a_system_parameter_given_two_values_or_unknown_is_one_line_with_exit_code_2(dist, tmp_path, sets, message):
+    if not (dist / "native").is_dir():
+        pytest.skip("no native FMUs")
+    done = tirefriction("cosim", dist / "ssp" / "VehicleBraking-LuGreLumpedCorner-native.ssp", "--step", 1e-3,
+                        "--stop", 1e-3, "--out", tmp_path / "out.csv", "--quiet",
+                        *[a for value in sets for a in ("--set", value)])
+    assert done.returncode == 2 and message in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr

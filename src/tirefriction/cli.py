@@ -125,7 +125,8 @@ def parser() -> argparse.ArgumentParser:
                        help="an SSP parameter set applied to component C (default: the one component that has "
                             "every parameter of the set); after the SSP's own bindings")
     cosim.add_argument("--set", type=_assignment, action="append", default=[], metavar="C.V=X",
-                       help="start value of a parameter or input, e.g. tire.sigma0=181.54 (wins over --parameters)")
+                       help="start value of a parameter or input, e.g. tire.sigma0=181.54 (wins over --parameters); "
+                            "system.v0=20: the car's initial speed (body and every wheel)")
     cosim.add_argument("--rtol", type=_positive, default=1e-4,
                        help="implicit master: local error tolerance per step (default 1e-4)")
     cosim.add_argument("--out", required=True, help="CSV file of every output at every step")

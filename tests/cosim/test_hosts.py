@@ -14,6 +14,7 @@ import os
 import shutil
 import subprocess
 import sys
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +25,9 @@ from fmpy.validation import validate_fmu
 from fmu_runner import cosimulate
 from tirefriction.build import BOUND_ROAD
 from tirefriction.cosim.ssp import BRAKE_SET
-from tirefriction.fmi.interface import FRICTION_MODELS, MODELS
+from tirefriction.cosim.ssv import ssv_bytes
+from tirefriction.fmi.interface import FRICTION_MODELS, MODELS, VEHICLE
+from tirefriction.models.vehicle import CORNERS
 
 HOSTS_SCRIPT = Path(__file__).parents[1] / "hosts" / "third_party.py"
 FRICTIONS = list(FRICTION_MODELS)
@@ -179,3 +182,43 @@ def test_the_car_on_corner_modules_runs_in_the_host_at_10_ms_as_in_the_jacobi_ma
         expected = ours[name][1:]
         assert np.max(np.abs(got[:, column] - expected)) <= RTOL * np.max(np.abs(expected)), name
     assert got[-1, 1] < 0.6 * got[0, 1]  # braking hard
+
+
+def with_start_speed(ssp: Path, out: Path, v0: float) -> Path:
+    """A copy of a car's SSP whose start .ssv (the one file of the system's initial speed, bound to
+    the system, the body and every wheel) says v0."""
+    variables = {"v0": next(v for v in VEHICLE.parameters if v.name == "v0")}
+    with zipfile.ZipFile(ssp) as source, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as copy:
+        starts = [name for name in source.namelist() if name.endswith("-start.ssv")]
+        assert len(starts) == 1
+        for item in source.infolist():
+            data = source.read(item.filename)
+            copy.writestr(item, ssv_bytes(BRAKE_SET, {"v0": v0}, variables) if item.filename == starts[0] else data)
+    return out
+
+
+@pytest.mark.parametrize("host, module, package", [("libcosim", "libcosimpy", "libcosimpy"),
+                                                   ("ecos", "ecospy", "ecospy")])
+def test_the_car_starts_consistently_at_the_speed_of_its_start_file_in_the_host(dist, tmp_path, host, module,
+                                                                                  package):
+    """The system's v0 changed where a third-party user changes it, in its one .ssv: the host
+    starts the body and every corner at it, rolling freely, as the Jacobi master does with
+    --set system.v0 on the unchanged file (ecos: with the car's set name selected)."""
+    require(module, package)
+    if not (dist / "native").is_dir():
+        pytest.skip("no native FMUs: build_fmu.py could not build them here")
+    ssp, step, stop, v0 = dist / "ssp" / "VehicleBraking-LuGreLumpedCorner-ABS-native.ssp", 0.01, 0.5, 20.0
+    changed, out = with_start_speed(ssp, tmp_path / ssp.name, v0), tmp_path / f"{host}.npy"
+    names = VEHICLE_SIGNALS + [f"corner_{c}.F" for c in CORNERS]
+    selected = ["--parameter-set", BRAKE_SET] if host == "ecos" else []
+    done = subprocess.run([sys.executable, str(HOSTS_SCRIPT), host, str(changed), repr(step), repr(stop), str(out),
+                           *selected, *names], capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr[-2000:]
+    got, ours = np.load(out), cosimulate(ssp, "jacobi", step, stop, {"system.v0": v0}, progress=False)
+    assert ours["vehicle.v"][0] == v0 and ours["corner_FL.omega"][0] == pytest.approx(v0 / 0.3, rel=1e-15)
+    assert got.shape == (ours.size - 1, len(names) + 1)
+    for column, name in enumerate(names, start=1):
+        expected = ours[name][1:]
+        assert np.max(np.abs(got[:, column] - expected)) <= RTOL * np.max(np.abs(expected)), name
+    # after the first step, with the brake torque still 0: rolling freely, the tire's zero-slip force
+    assert all(abs(got[0, names.index(f"corner_{c}.F") + 1]) <= 5e-15 * v0 * 4000.0 for c in CORNERS)

@@ -151,9 +151,8 @@ def test_without_abs_the_rear_wheels_lock_before_the_front(friction, native):
 
 @pytest.mark.parametrize("tire", ["LuGreDistributedCorner", "LuGreDistributed"])
 def test_a_car_at_rest_stays_at_rest_with_zero_force(native, tire):
-    at_rest = {"vehicle.v0": 0.0, "brake_front.T_max": 0.0, "brake_rear.T_max": 0.0}
+    at_rest = {"system.v0": 0.0, "brake_front.T_max": 0.0, "brake_rear.T_max": 0.0}  # body and wheels
     unit = "corner" if tire.endswith("Corner") else "wheel"
-    at_rest.update({f"{unit}_{c}.omega0": 0.0 for c in CORNERS})
     result = run(native(tire), "jacobi", at_rest, stop=1.0)
     assert np.all(result["vehicle.x"] == 0.0) and np.all(result["vehicle.v"] == 0.0)
     forces = [result[f"{'corner' if unit == 'corner' else 'tire'}_{c}.F_mean"] for c in CORNERS]

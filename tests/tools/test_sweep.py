@@ -17,6 +17,7 @@ from tirefriction.cosim.monolithic import one_wheel_braking
 from tirefriction.cosim.ssv import write_ssv
 from tirefriction.cosim.system import System
 from tirefriction.fmi.interface import LUGRE_LUMPED
+from tirefriction.models.vehicle import CORNERS
 from tirefriction.tools import sweep as sweep_module
 from tirefriction.tools.sweep import (FIGURES, METADATA_SPEC, METADATA_SYSTEM, METADATA_VERSION, SweepSpecError, read_spec,
                                       run_one, run_parameters, run_sweep, write_results)
@@ -31,7 +32,7 @@ stop = {stop}
 "brake.T_max" = [800.0, -5.0, 1200.0]
 [list]
 "wheel.v0" = [8.0, 10.0]
-"wheel.omega0" = [26.666666666666668, 33.333333333333336]
+"wheel.slip0" = [0.0, 0.05]
 """
 RUNS = 2 * 3 * 2
 
@@ -92,7 +93,7 @@ def test_every_run_is_a_row_and_a_failing_one_does_not_stop_the_sweep(swept, sys
             assert all(math.isnan(row[name]) for name in FIGURES)
             continue
         assert row["status"] == "ok" and row["message"] == "" and row["wall"] > 0.0
-        parameters = {name: row[name] for name in ("tire.theta", "brake.T_max", "wheel.v0", "wheel.omega0")}
+        parameters = {name: row[name] for name in ("tire.theta", "brake.T_max", "wheel.v0", "wheel.slip0")}
         expected = key_figures(plain_run(system, parameters))
         assert {name: row[name] for name in FIGURES} == pytest.approx(expected, rel=0, abs=0, nan_ok=True)
 
@@ -105,7 +106,7 @@ def test_the_stopping_distance_of_a_run_against_the_monolithic_reference(swept):
                and r["wheel.v0"] == 10.0)
     times = np.round(np.arange(0.0, STOP + 0.005, 0.01), 10)
     reference = one_wheel_braking("LuGreLumped", STOP, times, {"theta": 1.0}, brake_parameters={"T_max": 1200.0},
-                                  wheel_parameters={"v0": 10.0, "omega0": row["wheel.omega0"]})
+                                  wheel_parameters={"v0": 10.0, "slip0": row["wheel.slip0"]})
     result = np.zeros(times.size, dtype=[("time", float), ("wheel.v", float)])
     result["time"], result["wheel.v"] = times, reference["v"]
     expected = key_figures(result)["stopping_distance"]
@@ -118,7 +119,7 @@ def test_trajectories_are_written_per_run(swept, system):
     row = table.to_pylist()[0]
     trajectory = pq.read_table(tmp_path / "runs" / "run-000000.parquet")
     expected = plain_run(system, {name: row[name] for name in ("tire.theta", "brake.T_max", "wheel.v0",
-                                                               "wheel.omega0")})
+                                                               "wheel.slip0")})
     assert trajectory.column_names == list(expected.dtype.names)
     np.testing.assert_array_equal(trajectory.column("wheel.v").to_numpy(), expected["wheel.v"])
     for row in table.to_pylist():  # none for the failed runs
@@ -196,11 +197,11 @@ def test_grid_list_and_sample_expand_as_specified(system, tmp_path):
 def test_list_groups_vary_together_and_cross_each_other(system, tmp_path):
     spec = tmp_path / "spec.toml"
     spec.write_text(f'system = "{system.as_posix()}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n'
-                    '[[list]]\n"wheel.v0" = [10.0, 20.0]\n"wheel.omega0" = [33.0, 66.0]\n'
+                    '[[list]]\n"wheel.v0" = [10.0, 20.0]\n"wheel.slip0" = [0.0, 0.2]\n'
                     '[[list]]\n"tire.theta" = [1.0, 2.0, 3.0]\n"tire.sigma0" = [40.0, 80.0, 120.0]\n')
     sweep = read_spec(spec)
-    assert sweep.names == ("wheel.v0", "wheel.omega0", "tire.theta", "tire.sigma0")
-    assert sweep.runs == tuple((v, w, theta, sigma) for v, w in ((10.0, 33.0), (20.0, 66.0))
+    assert sweep.names == ("wheel.v0", "wheel.slip0", "tire.theta", "tire.sigma0")
+    assert sweep.runs == tuple((v, w, theta, sigma) for v, w in ((10.0, 0.0), (20.0, 0.2))
                                for theta, sigma in ((1.0, 40.0), (2.0, 80.0), (3.0, 120.0)))
 
 
@@ -265,3 +266,26 @@ def test_results_of_another_version_are_not_resumed(system, tmp_path, monkeypatc
     monkeypatch.setattr(sweep_module, "__version__", "0.0.0")
     with pytest.raises(SweepSpecError, match="written by tirefriction"):
         run_sweep(spec, tmp_path / "out.parquet", progress=False)
+
+
+def test_a_swept_system_v0_starts_the_whole_car_rolling_freely(dist, tmp_path):
+    """The car's one initial speed through the sweep's own path: a spec varying "system.v0", its
+    run parameters, and the worker's system loaded once and then reset for each run."""
+    path = dist / "ssp" / "VehicleBraking-LuGreLumpedCorner-ABS-native.ssp"
+    if not path.exists():
+        pytest.skip("no native FMUs: build_fmu.py could not build them here")
+    spec = tmp_path / "spec.toml"
+    spec.write_text(f'system = "{path.as_posix()}"\nmaster = "jacobi"\nstep = 0.01\nstop = 0.1\n'
+                    '[list]\n"system.v0" = [15.0, 20.0, 15.0]\n')
+    sweep = read_spec(spec)
+    try:
+        for values in sweep.runs:
+            parameters = run_parameters(sweep, values, tmp_path)
+            assert parameters == {"system.v0": values[0]}
+            outputs = sweep_module._system(path, parameters).output_values()
+            assert outputs["vehicle", "v"] == values[0]
+            for corner in CORNERS:
+                assert outputs[f"corner_{corner}", "omega"] == pytest.approx(values[0] / 0.3, rel=1e-15)
+                assert abs(outputs[f"corner_{corner}", "F"]) <= 5e-15 * values[0] * outputs["vehicle", f"Fn_{corner}"]
+    finally:
+        sweep_module._drop(path)

@@ -24,24 +24,36 @@ from .ssv import SSV, ParameterSetError, parameters_of, ssv_bytes
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 NAMESPACES = {"ssd": SSD, "ssc": SSC}
+OMS = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"
 IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+SYSTEM = "system"  # parameters of the system itself are "system.<name>" among the "component.variable"
 
 
 @dataclass(frozen=True)
 class SystemDeclaration:
     """A system of FMUs: components {component name: FMU model name} in stepping order and
     connections (("component.output", "component.input"), ...); parameter_sets {component: (set
-    name, {parameter: value})} are written as .ssv files under resources/ and bound to the component."""
+    name, {parameter: value})} are written as .ssv files under resources/ and bound to the component;
+    system_parameters {name: (component, ...)}: one value of the system for the parameter of that
+    name of each component listed, at the components' declared default, written as the system's
+    start .ssv (the set start_set) and bound to the system and to each of those components; step
+    [s]: the fixed step of an explicit master written for the tools that take it from the file
+    (OMSimulator's command line; its --stepSize overrides it)."""
     name: str
     components: dict
     connections: tuple
     stop_time: float = 2.0
     parameter_sets: dict = field(default_factory=dict)
+    system_parameters: dict = field(default_factory=dict)
+    start_set: str = "start"
+    step: float = 1e-4
 
     def __post_init__(self):
-        for name in (self.name, *self.components):
+        for name in (self.name, *self.components, *self.system_parameters):
             if not IDENTIFIER.match(name):
-                raise ValueError(f"system or component name {name!r} is not an identifier")
+                raise ValueError(f"system, component or system parameter name {name!r} is not an identifier")
+        if SYSTEM in self.components:
+            raise ValueError(f"system {self.name}: {SYSTEM!r} names the system's own parameters, not a component")
         for end in (end for connection in self.connections for end in connection):
             component, dot, variable = end.partition(".")
             if component not in self.components or not dot or not variable:
@@ -54,6 +66,28 @@ class SystemDeclaration:
             if unknown:
                 raise ValueError(f"system {self.name}: the parameter set of {component} names {sorted(unknown)}, "
                                  "not parameters of its model")
+        for name in self.system_parameters:
+            self.system_parameter(name)  # checks the targets
+
+    def system_parameter(self, name: str):
+        """The interface Variable of a system parameter: the one of that name its components share
+        (ValueError if one lacks it or they differ in unit or default)."""
+        found = set()
+        for component in self.system_parameters[name]:
+            variables = {v.name: v for v in MODELS[self.components[component]].parameters} \
+                if component in self.components else {}
+            if name not in variables:
+                raise ValueError(f"system {self.name}: system parameter {name}: {component!r} is not a declared "
+                                 f"component with a parameter {name}")
+            found.add(variables[name])
+        if len({(v.unit, v.start) for v in found}) != 1:
+            raise ValueError(f"system {self.name}: system parameter {name}: its components' {name} differ in unit "
+                             "or default")
+        return found.pop()
+
+    def start_file(self) -> str:
+        """resources/<system>-start.ssv: the values of the system parameters."""
+        return f"resources/{self.name}-start.ssv"
 
     def parameter_file(self, component: str) -> str:
         """resources/<component>-<set name>.ssv: the file of a component's parameter set in the SSP
@@ -77,7 +111,7 @@ T_PEDAL = 8000.0
 FRONT_SHARE = 0.7
 BRAKE_RAMP = 0.2
 VEHICLE_STOP_TIME = 5.0
-BRAKE_SET = "emergency-stop"  # the name of both brakes' parameter sets (ecos selects sets by name)
+BRAKE_SET = "emergency-stop"  # the name of every parameter set of the car (ecos applies the sets of a name selected)
 
 
 def vehicle_braking(tire: str, abs_control: bool) -> SystemDeclaration:
@@ -111,14 +145,30 @@ def vehicle_braking(tire: str, abs_control: bool) -> SystemDeclaration:
             connections.append((wheel_speed, f"abs.omega_{corner}"))
     components["vehicle"] = "Vehicle"
     per_wheel = {"front": FRONT_SHARE / 2 * T_PEDAL, "rear": (1.0 - FRONT_SHARE) / 2 * T_PEDAL}
+    wheels = [f"{'corner' if corner_module else 'wheel'}_{corner}" for corner in CORNERS]
     return SystemDeclaration(
         f"VehicleBraking_{tire}{'_ABS' if abs_control else ''}", components, tuple(connections), VEHICLE_STOP_TIME,
         {f"brake_{axle}": (BRAKE_SET, {"T_max": torque, "t_ramp": BRAKE_RAMP, "t_start": 0.0})
-         for axle, torque in per_wheel.items()})
+         for axle, torque in per_wheel.items()},
+        {"v0": ("vehicle", *wheels)}, BRAKE_SET,  # one initial speed: the body's and every hub's
+        1e-3 if corner_module else 1e-4)  # Jacobi's step on the stiff tire/wheel loop, or on the mild loop left
 
 
 def _ssd(tag: str) -> str:
     return f"{{{SSD}}}{tag}"
+
+
+def _oms_annotation(parent: etree._Element, step: float) -> etree._Element:
+    """OMSimulator's annotation (ssd:Annotations/ssc:Annotation type="org.openmodelica", SSP's own
+    extension mechanism that other tools ignore): its command line takes the system type from an
+    oms:SimulationInformation with a FixedStepMaster (Jacobi at the step [s]) on the root system."""
+    annotations = etree.SubElement(parent, _ssd("Annotations"))
+    annotation = etree.SubElement(annotations, f"{{{SSC}}}Annotation", type="org.openmodelica")
+    information = etree.SubElement(etree.SubElement(annotation, f"{{{OMS}}}Annotations", nsmap={"oms": OMS}),
+                                   f"{{{OMS}}}SimulationInformation")
+    etree.SubElement(information, f"{{{OMS}}}FixedStepMaster", description="oms-ma", stepSize=repr(step),
+                     relativeTolerance="0.0001")
+    return information
 
 
 def system_structure(system: SystemDeclaration, fmus: dict) -> etree._Element:
@@ -127,10 +177,22 @@ def system_structure(system: SystemDeclaration, fmus: dict) -> etree._Element:
     Connectors: every output and every connected input of each component.  Unconnected inputs
     (a wheel's T_drive) and parameters are not connectors: fmpy 0.3.32's get_connections feeds
     an unconnected input connector from the previous connection it resolved (it would drive
-    wheel.T_drive with tire.F_mean); parameters are set by name in every host."""
+    wheel.T_drive with tire.F_mean); parameters are set by name in every host.  A system parameter
+    is a parameter connector of the system; its one value, the system's start .ssv, is bound to
+    the system and to each of its components (not a connection from the system's connector:
+    libcosim and ecos refuse a connection without a startElement, and neither applies a system's
+    own bindings)."""
     connected = {end for _, end in system.connections}
+    starting = {component for components in system.system_parameters.values() for component in components}
     root = etree.Element(_ssd("SystemStructureDescription"), nsmap=NAMESPACES, version="1.0", name=system.name)
     structure = etree.SubElement(root, _ssd("System"), name=system.name)
+    if system.system_parameters:
+        connectors = etree.SubElement(structure, _ssd("Connectors"))
+        for name in system.system_parameters:
+            etree.SubElement(etree.SubElement(connectors, _ssd("Connector"), name=name, kind="parameter"),
+                             f"{{{SSC}}}Real")
+        etree.SubElement(etree.SubElement(structure, _ssd("ParameterBindings")), _ssd("ParameterBinding"),
+                         source=system.start_file())
     elements = etree.SubElement(structure, _ssd("Elements"))
     for component, model in system.components.items():
         fmu = Path(fmus[model])
@@ -142,15 +204,20 @@ def system_structure(system: SystemDeclaration, fmus: dict) -> etree._Element:
                 connector = etree.SubElement(connectors, _ssd("Connector"), name=variable.name,
                                              kind=variable.causality)
                 etree.SubElement(connector, f"{{{SSC}}}{variable.type}")
-        if component in system.parameter_sets:
+        sources = ([system.start_file()] if component in starting else []) + \
+            ([system.parameter_file(component)] if component in system.parameter_sets else [])
+        if sources:
             bindings = etree.SubElement(element, _ssd("ParameterBindings"))
-            etree.SubElement(bindings, _ssd("ParameterBinding"), source=system.parameter_file(component))
+            for source in sources:
+                etree.SubElement(bindings, _ssd("ParameterBinding"), source=source)
     links = etree.SubElement(structure, _ssd("Connections"))
     for start, end in system.connections:
         (start_element, start_connector), (end_element, end_connector) = start.split(".", 1), end.split(".", 1)
         etree.SubElement(links, _ssd("Connection"), startElement=start_element, startConnector=start_connector,
                          endElement=end_element, endConnector=end_connector)
-    etree.SubElement(root, _ssd("DefaultExperiment"), startTime="0.0", stopTime=repr(system.stop_time))
+    _oms_annotation(structure, system.step)
+    experiment = etree.SubElement(root, _ssd("DefaultExperiment"), startTime="0.0", stopTime=repr(system.stop_time))
+    _oms_annotation(experiment, system.step)
     return root
 
 
@@ -164,6 +231,10 @@ def write_ssp(path: Path, system: SystemDeclaration, fmus: dict) -> Path:
         archive.writestr("SystemStructure.ssd", ssd)
         for fmu in {Path(fmus[model]) for model in system.components.values()}:
             archive.write(fmu, f"resources/{fmu.name}")
+        if system.system_parameters:
+            variables = {name: system.system_parameter(name) for name in system.system_parameters}
+            archive.writestr(system.start_file(), ssv_bytes(system.start_set, {n: v.start for n, v in variables.items()},
+                                                            variables))
         for component, (name, values) in system.parameter_sets.items():
             variables = {v.name: v for v in MODELS[system.components[component]].parameters}
             archive.writestr(system.parameter_file(component), ssv_bytes(name, values, variables))
@@ -172,12 +243,16 @@ def write_ssp(path: Path, system: SystemDeclaration, fmus: dict) -> Path:
 
 class SystemFile(NamedTuple):
     """What an SSP holds: the system name, its elements [(name, FMU path in the archive)],
-    connections [((element, connector), (element, connector))] and the values of its parameter
-    bindings {"component.variable": value} (later bindings win)."""
+    connections [((element, connector), (element, connector))], the values of its parameter
+    bindings {"component.variable": value} (later bindings win; a system parameter, a parameter
+    connector of the system, as "system.<name>") and the system parameters {name: [(element,
+    parameter), ...]}: the parameters of that name of the components that bind the file that
+    gives the system its value."""
     name: str
     elements: list
     connections: list
     parameters: dict
+    system_parameters: dict
 
 
 def _binding_source(archive: zipfile.ZipFile, ssp: Path, source: str, line: int) -> tuple:
@@ -197,9 +272,10 @@ class CosimulationFileError(ValueError):
     """An SSP file that cannot be read (one line naming the file and, where known, the line)."""
 
 
-def _bound_values(archive: zipfile.ZipFile, ssp: Path, element: etree._Element) -> dict:
+def _bound_values(archive: zipfile.ZipFile, ssp: Path, element: etree._Element, sources: dict | None = None) -> dict:
     """{name: value} of an element's ParameterBindings, later ones winning, each binding's prefix
-    prepended to the names of its source (SSP 1.0)."""
+    prepended to the names of its source (SSP 1.0); sources, if given, gets {source: {names}} of
+    the bindings with a source file."""
     values = {}
     for binding in element.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NAMESPACES):
         prefix = binding.get("prefix") or ""
@@ -214,9 +290,11 @@ def _bound_values(archive: zipfile.ZipFile, ssp: Path, element: etree._Element) 
         if binding.get("source"):
             where, data = _binding_source(archive, ssp, binding.get("source"), binding.sourceline)
             sets.insert(0, (where, etree.fromstring(data)))
-        for where, parameter_set in sets:
-            for name, value in parameters_of(parameter_set, where).items():
-                values[prefix + name] = value
+        for k, (where, parameter_set) in enumerate(sets):
+            read = {prefix + name: value for name, value in parameters_of(parameter_set, where).items()}
+            if k == 0 and binding.get("source") and sources is not None:
+                sources.setdefault(posixpath.normpath(binding.get("source")), set()).update(read)
+            values.update(read)
     return values
 
 
@@ -233,17 +311,35 @@ def read_system(path: Path) -> SystemFile:
             system = root.find("ssd:System", NAMESPACES)
             components = system.findall("ssd:Elements/ssd:Component", NAMESPACES)
             elements = [(c.get("name"), c.get("source")) for c in components]
+            bound = {c.get("name"): {} for c in components}  # component: {source: {names}}
             parameters = {f"{c.get('name')}.{name}": value for c in components
-                          for name, value in _bound_values(archive, path, c).items()}
-            parameters.update(_bound_values(archive, path, system))  # a system's bindings take precedence (SSP 1.0)
+                          for name, value in _bound_values(archive, path, c, bound[c.get("name")]).items()}
+            own = [c.get("name") for c in system.iterfind("ssd:Connectors/ssd:Connector[@kind='parameter']",
+                                                          NAMESPACES)]
+            system_sources = {}
+            # a system's bindings take precedence (SSP 1.0); its own parameters' values as "system.<name>"
+            parameters.update({f"{SYSTEM}.{k}" if k in own else k: v
+                               for k, v in _bound_values(archive, path, system, system_sources).items()})
+            system_parameters = {name: [(component, name) for component, sources in bound.items()
+                                        if any(name in names and name in system_sources.get(source, ())
+                                               for source, names in sources.items())]
+                                 for name in own}
+            if system_parameters and SYSTEM in bound:
+                raise CosimulationFileError(f"{path}: a component named {SYSTEM!r} beside system parameters "
+                                            f"(addressed as {SYSTEM}.<name>): rename the component")
             connections = [((c.get("startElement"), c.get("startConnector")),
                             (c.get("endElement"), c.get("endConnector")))
                            for c in system.iterfind("ssd:Connections/ssd:Connection", NAMESPACES)]
+            outside = next((c for c in system.iterfind("ssd:Connections/ssd:Connection", NAMESPACES)
+                            if c.get("startElement") is None or c.get("endElement") is None), None)
+            if outside is not None:
+                raise CosimulationFileError(f"{path}: SystemStructure.ssd:{outside.sourceline}: a connection to the "
+                                            "system's own connectors: not supported")
     except (CosimulationFileError, ParameterSetError) as error:  # they name the file and line
         raise CosimulationFileError(str(error)) from None
     except Exception as error:  # zip, XML and schema errors (fmpy's check raises Exception with the schema's messages)
         raise CosimulationFileError(f"{path}: not a valid SSP ({' '.join(str(error).split())})") from error
-    return SystemFile(root.get("name") or path.stem, elements, connections, parameters)
+    return SystemFile(root.get("name") or path.stem, elements, connections, parameters, system_parameters)
 
 
 def write_one_wheel_braking(out: Path, fmus: dict, friction: str, variant: str = "", road: tuple = None) -> Path:

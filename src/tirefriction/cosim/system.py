@@ -22,7 +22,7 @@ from fmpy.logging import addLoggerProxy
 
 import numpy as np
 
-from .ssp import CosimulationFileError, read_system
+from .ssp import SYSTEM, CosimulationFileError, read_system
 
 STATUS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
 _LOGS = {}  # instance name -> [(status, category, message), ...]
@@ -168,13 +168,15 @@ class System:
     connections: list = field(default_factory=list)
     directory: str = ""
     bound: dict = field(default_factory=dict)  # the SSP's parameter bindings {"component.variable": value}
+    system_parameters: dict = field(default_factory=dict)  # {"system.<name>": ["component.parameter", ...]}
 
     @classmethod
     def from_ssp(cls, path, parameters: dict = None, start_time: float = 0.0,
                  stop_time: float = None) -> "System":
         """Read an SSP, instantiate every FMU with its parameter bindings and then parameters
-        {"component.variable": value} (which win) and initialize the system consistently (inputs
-        from connected outputs, sources first)."""
+        {"component.variable": value} (which win; "system.<name>", a parameter of the system,
+        sets that parameter of each component bound to the system's value) and initialize the
+        system consistently (inputs from connected outputs, sources first)."""
         path = Path(path)
         if not path.is_file():
             raise CosimulationError(f"{path}: no such file")
@@ -190,8 +192,11 @@ class System:
                 system._add_component(name, Path(system.directory) / source)
             for source, target in ssd.connections:
                 system._connect(source, target)
+            for name, targets in ssd.system_parameters.items():
+                system.system_parameters[f"{SYSTEM}.{name}"] = [".".join(system.variable(".".join(t), "parameter"))
+                                                                for t in targets]
             system.bound = dict(ssd.parameters)
-            system._initialize({**ssd.parameters, **(parameters or {})}, start_time, stop_time)
+            system._initialize(system.resolved(parameters), start_time, stop_time)
         except BaseException:
             system.free()
             raise
@@ -220,6 +225,31 @@ class System:
             self.variable(f"{component}.{variable}", causality)
         self.connections.append(Connection(source, target))
 
+    def resolved(self, parameters: dict | None = None) -> dict:
+        """{"component.variable": value} of the SSP's bindings and then parameters (which win), each
+        system parameter "system.<name>" given to every component parameter it stands for: those
+        are one value (the body and every wheel start at one speed), so giving any of them gives
+        it, and two different values are refused."""
+        return {**self._spread(self.bound, "the SSP's bindings"), **self._spread(parameters or {}, "the parameters")}
+
+    def _spread(self, values: dict, where: str) -> dict:
+        unknown = [k for k in values if k.partition(".")[0] == SYSTEM and k not in self.system_parameters]
+        if unknown:
+            raise CosimulationError(f"unknown system parameter {unknown[0]!r} (system parameters: "
+                                    f"{', '.join(self.system_parameters) or 'none'})")
+        values = dict(values)
+        for name, targets in self.system_parameters.items():
+            given = [(k, values.pop(k)) for k in (name, *targets) if k in values]
+            if not given:
+                continue
+            (first, value), *rest = given
+            other = next(((k, v) for k, v in rest if v != value), None)
+            if other:
+                raise CosimulationError(f"{where}: {first} = {value!r} but {other[0]} = {other[1]!r}: both are "
+                                        f"the system's one parameter {name} ({', '.join(targets)}); give one value")
+            values.update(dict.fromkeys(targets, value))
+        return values
+
     def variable(self, path: str, causality: str = None):
         """(component, variable name) of "component.variable", checked."""
         component, _, name = path.partition(".")
@@ -242,7 +272,7 @@ class System:
             except FMICallException as error:
                 component.usable = False
                 raise CosimulationError(f"component {component.name}: reset failed ({error})") from error
-        self._initialize({**self.bound, **(parameters or {})}, start_time, stop_time, instantiate=False)
+        self._initialize(self.resolved(parameters), start_time, stop_time, instantiate=False)
 
     def _initialize(self, parameters: dict, start_time: float, stop_time, instantiate: bool = True):
         grouped = {}
