@@ -146,8 +146,8 @@ def test_a_changed_initial_speed_starts_every_wheel_rolling_freely(dist, tmp_pat
 
 
 @pytest.mark.parametrize("sets, message", [
-    (["system.v0=20", "corner_FL.v0=25"], "the parameters: system.v0 = 20.0 but corner_FL.v0 = 25.0: both are the "
-                                          "system's one parameter system.v0"),
+    (["system.v0=20", "corner_FL.v0=25"],
+     "the parameters: system.v0 = 20.0 but corner_FL.v0 = 25.0: both are the system's one parameter system.v0"),
     (["system.v1=20"], "unknown system parameter 'system.v1' (system parameters: system.v0)")])
 def test_a_system_parameter_given_two_values_or_unknown_is_one_line_with_exit_code_2(dist, tmp_path, sets, message):
     if not (dist / "native").is_dir():

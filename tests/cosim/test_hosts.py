@@ -222,3 +222,21 @@ def test_the_car_starts_consistently_at_the_speed_of_its_start_file_in_the_host(
         assert np.max(np.abs(got[:, column] - expected)) <= RTOL * np.max(np.abs(expected)), name
     # after the first step, with the brake torque still 0: rolling freely, the tire's zero-slip force
     assert all(abs(got[0, names.index(f"corner_{c}.F") + 1]) <= 5e-15 * v0 * 4000.0 for c in CORNERS)
+
+
+def test_ecos_applies_no_bound_set_unless_its_name_is_selected(dist, tmp_path):
+    """What the README's ecos row says first: without init(parameter_set=...) ecos keeps the FMUs'
+    own start values, so the car's brakes ramp to BrakeTorque's default 1200 N m over 0.5 s instead
+    of the bound 2800 N m over 0.2 s (if this fails, ecos applies bound sets now: update the README)."""
+    require("ecospy", "ecospy")
+    if not (dist / "native").is_dir():
+        pytest.skip("no native FMUs: build_fmu.py could not build them here")
+    ssp, out = dist / "ssp" / "VehicleBraking-LuGreLumpedCorner-native.ssp", tmp_path / "ecos.npy"
+    changed = with_start_speed(ssp, tmp_path / ssp.name, 20.0)
+    done = subprocess.run([sys.executable, str(HOSTS_SCRIPT), "ecos", str(changed), "0.01", "0.05", str(out),
+                           "brake_front.T_brake", "vehicle.v"], capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr[-2000:]
+    got = np.load(out)
+    brake = MODELS["BrakeTorque"].default_parameters()
+    assert got[:, 1] == pytest.approx(brake["T_max"] * got[:, 0] / brake["t_ramp"], rel=1e-9)
+    assert got[0, 2] > 27.0  # the Vehicle's own v0 (100 km/h), not the 20 m/s of the start file
