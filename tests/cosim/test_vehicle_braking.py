@@ -9,7 +9,7 @@ from tirefriction.cosim.masters import simulate
 from tirefriction.cosim.monolithic import vehicle_braking
 from tirefriction.cosim.ssp import FRONT_SHARE
 from tirefriction.cosim.system import System
-from tirefriction.fmi.interface import FRICTION_MODELS, OMEGA0_VEHICLE, V0_VEHICLE, VEHICLE, WHEEL_RADIUS
+from tirefriction.fmi.interface import FRICTION_MODELS, OMEGA0_VEHICLE, V0_VEHICLE, VEHICLE
 from tirefriction.models.vehicle import CORNERS
 
 STEP = 0.01
@@ -181,8 +181,7 @@ def stop_and_hold(path, tire: str, master: str, step: float):
     """Run the stop; assert the car never rolls back and stays stopped once it has stopped, on locked
     wheels with the tires released (F = 0).  The hold is exact (a set-valued stop): v = 0 and x held."""
     unit = "corner" if tire.endswith("Corner") else "wheel"
-    parameters = {"vehicle.v0": STOP_V0, **{f"{unit}_{c}.omega0": STOP_V0 / WHEEL_RADIUS for c in CORNERS}}
-    system = System.from_ssp(path, parameters)
+    system = System.from_ssp(path, {"system.v0": STOP_V0})  # the car and every wheel rolling at STOP_V0
     try:
         result = simulate(system, master, step, STOP_TIME)
     finally:

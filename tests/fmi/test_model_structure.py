@@ -20,7 +20,7 @@ INPUTS = {"v": 20.0, "omega": 60.0, "Fn": 3000.0, "F": -1500.0, "T_drive": 40.0,
 # at rest: the car stopped on locked wheels, where the tires' force is the reaction 0 and the car is
 # held (dependencies through that switch move nothing at the generic point)
 AT_REST = {"v": 0.0, "omega": 0.0, "omega_FL": 0.0, "omega_FR": 0.0, "omega_RL": 0.0, "omega_RR": 0.0,
-           "v0": 0.0, "omega0": 0.0}
+           "v0": 0.0}
 
 
 def perturbations(variable, point: dict) -> list:
