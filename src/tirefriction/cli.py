@@ -346,6 +346,11 @@ def main(argv=None) -> int:
             return INTERRUPTED
         sys.stderr.write(f"tirefriction: error: {error}\n")
         return 2
+    except Exception:
+        if _interrupt.received:  # the interrupt reached an FMU call, which failed with its own error
+            sys.stderr.write("tirefriction: interrupted\n")
+            return INTERRUPTED
+        raise
     finally:
         if in_main_thread:
             signal.signal(signal.SIGINT, previous)

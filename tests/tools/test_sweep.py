@@ -168,7 +168,9 @@ def test_the_command_line_on_a_local_cluster(system, tmp_path, capsys):
     write_ssv(tmp_path / "stiff.ssv", "stiff", {"sigma0": 181.54, "mu_s": 1.2},
               {v.name: v for v in LUGRE_LUMPED.parameters})
     spec = tmp_path / "spec.toml"
-    spec.write_text(f'system = "{system.as_posix()}"\nmaster = "jacobi"\nstep = 0.001\nstop = 0.2\n'
+    # Jacobi at 0.1 ms: at 1 ms this stiff tire's wheel oscillates (35 to 64 % of omega0 off the
+    # reference) and the master's coupling monitor stops the runs
+    spec.write_text(f'system = "{system.as_posix()}"\nmaster = "jacobi"\nstep = 0.0001\nstop = 0.2\n'
                     f'[grid]\n"tire" = ["stiff.ssv"]\n"tire.theta" = [0.5, 1.0]\n')
     assert main(["sweep", str(spec), "--out", str(tmp_path / "r.parquet"), "--workers", "1", "--quiet"]) == 0
     assert "2 runs, 0 done before, 2 ok, 0 failed" in capsys.readouterr().out
@@ -176,7 +178,7 @@ def test_the_command_line_on_a_local_cluster(system, tmp_path, capsys):
     assert [row["tire"] for row in rows] == ["stiff.ssv", "stiff.ssv"]
     loaded = System.from_ssp(system, {"tire.sigma0": 181.54, "tire.mu_s": 1.2, "tire.theta": 1.0})
     try:
-        expected = key_figures(simulate(loaded, "jacobi", 0.001, 0.2))
+        expected = key_figures(simulate(loaded, "jacobi", 0.0001, 0.2))
     finally:
         loaded.free()
     assert rows[1]["peak_mu"] == expected["peak_mu"]
