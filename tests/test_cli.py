@@ -140,3 +140,46 @@ def test_container_fmu(ssp_paths, tmp_path):
     system.free()
     np.testing.assert_allclose(result["wheel.omega"], ours["wheel.omega"], rtol=1e-12)
     np.testing.assert_allclose(result["wheel.v"], ours["wheel.v"], rtol=1e-12)
+
+
+# a Python without the extra "sweep": importing dask, distributed or pyarrow fails as if they
+# were not installed; then the command line runs (argv as given)
+WITHOUT_SWEEP_EXTRA = '''import sys
+
+
+class NotInstalled:
+    def find_spec(self, name, path=None, target=None):
+        if name.partition(".")[0] in ("dask", "distributed", "pyarrow"):
+            raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+
+
+sys.meta_path.insert(0, NotInstalled())
+import tirefriction.build, tirefriction.cosim.container, tirefriction.tools.fit  # what build, container and fit import
+from tirefriction.cli import run
+sys.argv[0] = "tirefriction"
+run()
+'''
+
+
+def test_without_the_sweep_extra_the_other_commands_run_and_sweep_says_what_to_install(dist, tmp_path):
+    """On the native system where it was built, else the pythonfmu one (imports are what is tested)."""
+    ssp = min(dist.glob("ssp/OneWheelBraking-Dahl*.ssp"), key=lambda path: "native" not in path.name)
+    script = tmp_path / "without_sweep_extra.py"
+    script.write_text(WITHOUT_SWEEP_EXTRA)
+
+    def without(*args):
+        return subprocess.run([sys.executable, str(script), *map(str, args)], capture_output=True, text=True,
+                              cwd=tmp_path, check=False)
+    done = without("cosim", ssp, "--step", "0.01", "--stop", "0.1", "--out", tmp_path / "r.csv",
+                   "--quiet")
+    assert done.returncode == 0 and (tmp_path / "r.csv").is_file(), done.stderr
+    done = without("container", ssp, "--step", "0.01", "--out", tmp_path / "c.fmu")
+    assert done.returncode == 0 and (tmp_path / "c.fmu").is_file(), done.stderr
+    done = without("sweep", Path(__file__).parents[1] / "examples" / "sweep_braking.toml", "--out",
+                   tmp_path / "s.parquet")
+    assert done.returncode == 2
+    assert done.stderr == 'tirefriction: error: sweeps need dask and pyarrow: pip install "tirefriction[sweep]"\n'
+    # the blocker works: with it, dask cannot be imported
+    check = subprocess.run([sys.executable, "-c", WITHOUT_SWEEP_EXTRA.split("import tirefriction")[0] + "import dask"],
+                           capture_output=True, text=True, check=False)
+    assert check.returncode == 1 and "ModuleNotFoundError: No module named 'dask'" in check.stderr

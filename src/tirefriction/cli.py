@@ -26,7 +26,6 @@ from .cosim.masters import COUPLING_LIMIT, COUPLING_TOLERANCE, MASTERS, simulate
 from .fmi.native import BuildError
 from .tools.fit import RMS_WARNING, FitError
 from .tools.roads import ROADS
-from .tools.sweep import SweepSpecError
 from .tools.tir import TirError
 from .cosim.ssp import CosimulationFileError, component_of
 from .cosim.ssv import ParameterSetError, read_ssv
@@ -291,9 +290,17 @@ def _build(args) -> str:
 
 
 def _sweep(args) -> str:
-    from .tools.sweep import run_sweep
-    done = run_sweep(args.spec, args.out, scheduler=args.scheduler, workers=args.workers,
-                     trajectories=args.trajectories, progress=not args.quiet, system=args.system)
+    try:  # the extra "sweep": the other commands work without it
+        import dask.distributed  # noqa: F401
+        import pyarrow.parquet  # noqa: F401
+    except ImportError:
+        raise CommandError('sweeps need dask and pyarrow: pip install "tirefriction[sweep]"') from None
+    from .tools.sweep import SweepSpecError, run_sweep
+    try:
+        done = run_sweep(args.spec, args.out, scheduler=args.scheduler, workers=args.workers,
+                         trajectories=args.trajectories, progress=not args.quiet, system=args.system)
+    except SweepSpecError as error:
+        raise CommandError(str(error)) from error
     summary = (f"{args.out}: {done['runs']} runs, {done['skipped']} done before, {done['ok']} ok, "
                f"{done['failed']} failed")
     if done["failed"] and not done["ok"]:
@@ -303,6 +310,10 @@ def _sweep(args) -> str:
         sys.stderr.write(f"tirefriction: warning: {done['failed']} of {done['failed'] + done['ok']} runs failed "
                          f"({done['failure']}); their status and message are in {args.out}\n")
     return summary
+
+
+class CommandError(Exception):
+    """A command that cannot run (exit code 2): the one-line reason."""
 
 
 class RunsFailed(Exception):
@@ -339,7 +350,7 @@ def main(argv=None) -> int:
         print(failed.output)
         sys.stderr.write(f"tirefriction: error: {failed}\n")
         return 1
-    except (CosimulationError, BuildError, FitError, TirError, SweepSpecError, OSError) as error:
+    except (CosimulationError, BuildError, FitError, TirError, CommandError, OSError) as error:
         if _interrupt.received:  # a pythonfmu FMU reports the interrupt as its own failure
             sys.stderr.write("tirefriction: interrupted\n")
             return INTERRUPTED

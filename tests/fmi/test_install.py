@@ -37,6 +37,22 @@ def base_dependency_pins() -> str:
     return "\n".join(f"{name}=={version(name)}" for name in names) + "\n"
 
 
+def in_extra(requirement: Requirement, extra: str) -> bool:
+    """Whether a requirement comes with the extra only (not with the base package)."""
+    marker = requirement.marker
+    return marker is not None and marker.evaluate({"extra": extra}) and not marker.evaluate({"extra": ""})
+
+
+def test_sweeps_are_an_extra_that_the_test_extra_includes():
+    """The FMU-only user installs neither dask nor pyarrow; the tests run the sweeps."""
+    needed = [Requirement(r) for r in requires("tirefriction")]
+    base = {r.name for r in needed if not any(in_extra(r, e) for e in ("sweep", "test", "examples", "hosts"))}
+    sweep = {r.name for r in needed if in_extra(r, "sweep")}
+    assert sweep == {"dask", "pyarrow"} and not sweep & base
+    (itself,) = [r for r in needed if r.name == "tirefriction" and in_extra(r, "test")]
+    assert "sweep" in itself.extras
+
+
 def test_every_native_model_folder_and_every_subpackage_is_packaged():
     tomllib = pytest.importorskip("tomllib", reason="tomllib needs Python 3.11")
     packages = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"]
@@ -68,6 +84,11 @@ def test_the_installed_command_builds_and_cosimulates(installed, dist):
     tirefriction, work = installed
     assert "build" in run([tirefriction, "--help"], work) and "cosim" in run([tirefriction, "cosim", "--help"], work)
     assert run([tirefriction, "--version"], work).strip() == f"tirefriction {__version__}"
+    # without the extra "sweep": no dask, and the sweep command says what to install
+    done = subprocess.run([tirefriction, "sweep", ROOT / "examples" / "sweep_braking.toml", "--out", "s.parquet"],
+                          cwd=work, capture_output=True, text=True, check=False)
+    assert done.returncode == 2
+    assert done.stderr == 'tirefriction: error: sweeps need dask and pyarrow: pip install "tirefriction[sweep]"\n'
     built = run([tirefriction, "build", "--out", "fmus"], work).split()
     # the FMUs and systems of the tests' build, and the road presets (which the tests fit only where they use them)
     expected = sorted([p.relative_to(dist).as_posix() for p in dist.rglob("*") if p.suffix in (".fmu", ".ssp")]
