@@ -18,12 +18,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import simulate_fmu
+from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
 from fmu_runner import cosimulate
 from tirefriction.build import BOUND_ROAD
-from tirefriction.cosim.ssp import BRAKE_SET
+from tirefriction.cosim.ssp import BRAKE_SET, one_wheel_braking
 from tirefriction.fmi.interface import FRICTION_MODELS, MODELS
 
 HOSTS_SCRIPT = Path(__file__).parents[1] / "hosts" / "third_party.py"
@@ -140,7 +140,10 @@ def test_fmucontainer_builds_from_the_ssp_and_its_container_matches_the_jacobi_m
         ["ERROR    | Input 'Port OneWheel.fmu/T_drive' is not connected"]
     assert validate_fmu(str(container)) == []
     # the container exposes the links as locals named after the embedded FMUs; its default stop
-    # time comes from the first FMU (BrakeTorque: 1 s), not from the SSP
+    # time comes from the first FMU (BrakeTorque: 1 s), not from the SSP (2 s)
+    first = read_model_description(str(dist / variant / "BrakeTorque.fmu")).defaultExperiment.stopTime
+    stop_time = read_model_description(str(container)).defaultExperiment.stopTime
+    assert float(stop_time) == float(first) != one_wheel_braking(friction).stop_time
     tire = friction.lower()
     names = {"brake.T_brake": "braketorque.T_brake", "wheel.v": "onewheel.v", "wheel.omega": "onewheel.omega",
              "tire.F_mean": f"{tire}.F_mean"}
