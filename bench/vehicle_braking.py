@@ -55,7 +55,7 @@ def run(ssp: Path, master: str, h: float, reference: dict, tire: str) -> dict:
     if isinstance(result, CosimulationError):
         return {"diverged": True, "message": str(result)[:60], "wall": wall, "monitor": monitor}
     row = compare(result, reference, tire)
-    row["diverged"] = not row["omega"] <= 1.0 or not np.isfinite(row["distance"])
+    row["diverged"] = not row["omega"] <= 1.0  # the distance is NaN where the car has not stopped in STOP
     return dict(row, wall=wall, monitor=monitor)
 
 
