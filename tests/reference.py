@@ -12,6 +12,12 @@ def stribeck(vr, p):
     return p["mu_c"] + (p["mu_s"] - p["mu_c"]) * mp.exp(-abs(vr / p["v_s"]) ** p["alpha"])
 
 
+def damping(vr, p):
+    """The bristle damping sigma1*exp(-(vr/v_d)^2) (Olsson et al. 1998); v_d = 0: sigma1."""
+    v_d = p.get("v_d", 0.0)
+    return p["sigma1"] * mp.exp(-(mp.mpf(vr) / v_d) ** 2) if v_d > 0 else mp.mpf(p["sigma1"])
+
+
 def linear_held_step(z0, vr, a, h):
     """Exact z(h) and time-mean of z for dz/dt = vr - a*z (mpmath numbers)."""
     z0, vr, a, h = mp.mpf(z0), mp.mpf(vr), mp.mpf(a), mp.mpf(h)
@@ -34,8 +40,8 @@ def lumped_run(inputs, p):
         vr = mp.mpf(p["r"]) * omega - v
         a = p["theta"] * p["sigma0"] * abs(vr) / stribeck(vr, p) + p.get("kappa", 0) * abs(p["r"] * mp.mpf(omega))
         z_end, z_mean = linear_held_step(z, vr, a, h)
-        F = Fn * (p["sigma0"] * z_end + p["sigma1"] * (vr - a * z_end) + p["sigma2"] * vr)
-        F_mean = Fn * (p["sigma0"] * z_mean + p["sigma1"] * (z_end - z) / h + p["sigma2"] * vr)
+        F = Fn * (p["sigma0"] * z_end + damping(vr, p) * (vr - a * z_end) + p["sigma2"] * vr)
+        F_mean = Fn * (p["sigma0"] * z_mean + damping(vr, p) * (z_end - z) / h + p["sigma2"] * vr)
         rows.append((float(z_end), float(F), float(F_mean)))
         z = z_end
     return rows
@@ -128,7 +134,7 @@ def distributed_from_rest(t, v, omega, p):
     points = [0, front, L] if 0 < front < L else [0, L]
     z_mean = mp.quad(z, points) / L
     z_dot_mean = mp.quad(z_dot, points) / L
-    return float(p["sigma0"] * z_mean + p["sigma1"] * z_dot_mean + p["sigma2"] * vr)
+    return float(p["sigma0"] * z_mean + damping(vr, p) * z_dot_mean + p["sigma2"] * vr)
 
 
 class ExactPatch:
@@ -216,7 +222,7 @@ class ExactPatch:
         vr = self.vr[k]
         # integral of q*dz/dt = vr - a*Z - c*integral of q*dz/dzeta, by parts (z(0) = 0)
         outflow = self.c[k] * (self.pressure.q(np.array([p["L"]]))[0] * z_exit - z_slope_mean)
-        return p["sigma0"] * z_mean + p["sigma1"] * (vr - self.a[k] * z_mean - outflow) + p["sigma2"] * vr
+        return p["sigma0"] * z_mean + float(damping(vr, p)) * (vr - self.a[k] * z_mean - outflow) + p["sigma2"] * vr
 
     def mean_force(self, k):
         """Mean of F/Fn over step k."""

@@ -253,6 +253,27 @@ def test_pressure_steady_state_closed_form_against_quadrature(name):
                     assert rows[-1][0] == pytest.approx(float(exact), rel=1e-12)
 
 
+@pytest.mark.parametrize("pressure", [{}, PRESSURES["parabolic"]], ids=["uniform", "parabolic"])
+def test_damped_mean_force_against_the_patch_integral(pressure):
+    # F/Fn = sigma0*Z + sigma1*exp(-(vr/v_d)^2)*(patch mean of dz/dt) + sigma2*vr, the factor
+    # constant over each held step: F and F_mean exact on inputs that jump (|vr| up to 15 m/s)
+    p = dict(DEFAULT, v_d=5.0, **pressure)
+    steps = reference.jump_history(1e-2, 0.12, 3, 1e-2)
+    rows, _ = run(steps, p)
+    exact = reference.ExactPatch(steps, p)
+    for k in range(len(steps)):
+        assert rows[k][0] == pytest.approx(exact.force(k), rel=1e-11, abs=1e-13)
+        assert rows[k][1] == pytest.approx(exact.mean_force(k), rel=1e-11, abs=1e-13)
+
+
+def test_damped_response_from_rest_closed_form_against_quadrature():
+    p = dict(DEFAULT, v_d=5.0)
+    for v, omega in [(20.0, 60.0), (20.0, 70.0), (30.0, 40.0)]:
+        for t in [2e-3, 0.02]:
+            exact = reference.distributed_from_rest(t, v, omega, p)
+            assert distributed_lugre_response_from_rest(t, v, omega, **p)[1] == pytest.approx(exact, rel=1e-11, abs=1e-13)
+
+
 @pytest.mark.parametrize("name", PRESSURES)
 @pytest.mark.parametrize("h", [1e-3, 1e-2])
 def test_pressure_transients_exact(name, h):

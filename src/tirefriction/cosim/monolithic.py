@@ -28,7 +28,7 @@ from ..fmi.interface import ABS, BRAKE_TORQUE, FRICTION_MODELS, ONE_WHEEL, VEHIC
 from ..models.abs_control import BUILD, HOLD, RELEASE, next_phase
 from ..models.vehicle import VehicleState, body_matrix, suspension_forces
 from .ssp import BRAKE_RAMP, FRONT_SHARE, T_PEDAL
-from ..models.kinematics import bristle_decay_rate, relative_velocity
+from ..models.kinematics import bristle_damping, bristle_decay_rate, relative_velocity
 from ..models.lumped import lumped_lugre_friction, lumped_lugre_rate
 from ..models.magic_formula import magic_formula_friction
 from ..models.wheel import brake_ramp, initial_wheel_speed
@@ -130,7 +130,8 @@ def _bristles(friction: str, parameters: dict, offset: int) -> _Bristles:
             delayed_phi, delayed_psi = phi_L * fading, psi_L * fading
         z_mean = phi - (psi - delayed_psi) / L
         z_exit = phi - delayed_phi
-        return p["sigma0"] * z_mean + p["sigma1"] * (vr - a * z_mean - c * z_exit / L) + p["sigma2"] * vr
+        sigma1 = bristle_damping(vr, p["sigma1"], p.get("v_d", 0.0))
+        return p["sigma0"] * z_mean + sigma1 * (vr - a * z_mean - c * z_exit / L) + p["sigma2"] * vr
     return _Bristles(rate, force, (1e-15, 1e-15, 1e-12, 1e-9), history)
 
 

@@ -89,6 +89,8 @@ STRIBECK_PARAMETERS = (
     _parameter("v_s", "m/s", "Stribeck relative velocity", 12.5, 1e-3, 1e4),
     _parameter("alpha", "1", "Stribeck exponent", 0.5, 1e-2, 10.0),
     _parameter("theta", "1", "Road condition factor (1: dry reference road)", 1.0, 1e-3, 1e3),
+    Variable("v_d", "parameter", "m/s", "Stribeck-like velocity of the bristle damping: sigma1*exp(-(vr/v_d)^2); "
+             "0: constant sigma1 (the seed's model)", 0.0, min=0.0, max=1e4),
 )
 
 
@@ -281,8 +283,8 @@ LUGRE_LUMPED = friction_model(
                  min=0.0, max=1e4),
         R),
     lumped_lugre_step, lumped_lugre_friction, lumped_lugre_steady_state,
-    # at rest dz/dt = vr: F = Fn*(sigma1 + sigma2)*vr
-    initial_force_dependencies=("v", "omega", "Fn", "sigma1", "sigma2", "r"))
+    # at rest dz/dt = vr: F = Fn*(sigma1(vr) + sigma2)*vr
+    initial_force_dependencies=("v", "omega", "Fn", "sigma1", "v_d", "sigma2", "r"))
 
 LUGRE_DISTRIBUTED = friction_model(
     "LuGreDistributed", "Distributed LuGre tire friction model over the contact patch",
@@ -298,8 +300,8 @@ LUGRE_DISTRIBUTED = friction_model(
                  "(pressure = 3)", 2.0, min=0.0, max=50.0),
         R),
     distributed_lugre_step, distributed_lugre_friction, distributed_lugre_steady_state,
-    # at rest z = 0 and dz/dt = vr: F = Fn*(sigma1 + sigma2)*vr
-    initial_force_dependencies=("v", "omega", "Fn", "sigma1", "sigma2", "r"),
+    # at rest z = 0 and dz/dt = vr: F = Fn*(sigma1(vr) + sigma2)*vr
+    initial_force_dependencies=("v", "omega", "Fn", "sigma1", "v_d", "sigma2", "r"),
     initial_state=lambda parameters: patch_at_rest(parameters["L"]),
     state_to_json=patch_state_to_json, state_from_json=patch_state_from_json,
     state_is_valid=patch_state_valid)

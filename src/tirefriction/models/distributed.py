@@ -3,8 +3,9 @@
 On the patch zeta in [0, L] (leading edge zeta = 0), with c = |r*omega| the belt speed [m/s] and
 a = theta*sigma0*|vr|/g(vr) [1/s]:
     dz/dt + c*dz/dzeta = vr - a*z,   z(0, t) = 0
-    F/Fn = (1/L) * integral over the patch of (sigma0*z + sigma1*dz/dt) + sigma2*vr
-         = sigma0*Z + sigma1*(vr - a*Z - c*z(L)/L) + sigma2*vr,   Z = patch mean of z.
+    F/Fn = (1/L) * integral over the patch of (sigma0*z + sigma1(vr)*dz/dt) + sigma2*vr
+         = sigma0*Z + sigma1(vr)*(vr - a*Z - c*z(L)/L) + sigma2*vr,   Z = patch mean of z,
+with the bristle damping sigma1(vr) = sigma1*exp(-(vr/v_d)^2) (v_d = 0: the constant sigma1).
 
 Scheme: bristles carried with the belt.  For held inputs every bristle obeys dz/dt = vr - a*z while
 the belt carries it at c, so it is advanced exactly by z -> z*exp(-a*h) + vr*h*phi1(a*h), and the
@@ -31,7 +32,7 @@ import itertools
 import math
 from typing import NamedTuple
 
-from .kinematics import bristle_decay_rate, relative_velocity, stribeck
+from .kinematics import bristle_damping, bristle_decay_rate, relative_velocity, stribeck
 from .numerics import (GAUSS_LEGENDRE_12, exponential_cell_weight, graded_cuts, phi1, phi2, power_moments,
                        relaxation_integrals, simplex_integrals)
 from .pressure import UNIFORM, pressure_laplace, pressure_pieces
@@ -369,7 +370,7 @@ def distributed_lugre_step(state: PatchState, v: float, omega: float, h: float, 
                            sigma0: float, sigma1: float, sigma2: float, mu_c: float,
                            mu_s: float, v_s: float, alpha: float, theta: float, L: float,
                            r: float, pressure: int = UNIFORM, flat: float = 0.5,
-                           pressure_rate: float = 2.0) -> tuple[PatchState, float]:
+                           pressure_rate: float = 2.0, v_d: float = 0.0) -> tuple[PatchState, float]:
     """Advance the patch exactly over a step h [s] with v, omega held.
 
     Returns (state at the end of the step, mean of F/Fn over the step): in closed form for the
@@ -379,6 +380,7 @@ def distributed_lugre_step(state: PatchState, v: float, omega: float, h: float, 
     vr, a, c, lam = rates
     ends = _ends(state)
     weights, weights_entered = _held_weights(rates, h, L)
+    sigma1 = bristle_damping(vr, sigma1, v_d)  # a constant over the held step
     if pressure == UNIFORM:
         integral, flux = _step_means(state, ends, rates, h, L, weights, weights_entered)
         z_mean = integral / L
@@ -395,9 +397,11 @@ def distributed_lugre_step(state: PatchState, v: float, omega: float, h: float, 
 
 def distributed_lugre_friction(state: PatchState, v: float, omega: float, **parameters) -> tuple[float, float]:
     """(pressure-weighted mean deflection Z = integral of q*z [m],
-    F/Fn = sigma0*Z + sigma1*(vr - a*Z - c*(q(L)*z(L) - integral of q'*z)) + sigma2*vr)."""
+    F/Fn = sigma0*Z + sigma1(vr)*(vr - a*Z - c*(q(L)*z(L) - integral of q'*z)) + sigma2*vr)."""
     p = parameters
-    return _friction(state, _rates(v, omega, **p), p["L"], _pieces(p), p["sigma0"], p["sigma1"], p["sigma2"])
+    rates = _rates(v, omega, **p)
+    sigma1 = bristle_damping(rates.vr, p["sigma1"], p.get("v_d", 0.0))
+    return _friction(state, rates, p["L"], _pieces(p), p["sigma0"], sigma1, p["sigma2"])
 
 
 def distributed_lugre_steady_state(v: float, omega: float, *, sigma0: float, sigma2: float,
@@ -408,7 +412,7 @@ def distributed_lugre_steady_state(v: float, omega: float, *, sigma0: float, sig
 
     sgn(vr)*(g/theta)*(1 - Q(L/Z)) + sigma2*vr,  Z = |r*omega|*g/(theta*sigma0*|vr|), with Q the
     Laplace transform of the pressure (tirefriction.models.pressure); uniform: 1 - Q = 1 + (Z/L)*(exp(-L/Z) - 1).
-    unused: the other model parameters (sigma1, N), which do not change the steady state.
+    unused: the other model parameters (sigma1, v_d, N), which do not change the steady state.
     """
     vr = relative_velocity(v, omega, r)
     if vr == 0.0:
@@ -421,7 +425,7 @@ def distributed_lugre_steady_state(v: float, omega: float, *, sigma0: float, sig
 def distributed_lugre_response_from_rest(t: float, v: float, omega: float, *, sigma0: float,
                                          sigma1: float, sigma2: float, mu_c: float, mu_s: float,
                                          v_s: float, alpha: float, theta: float, L: float,
-                                         r: float, **unused) -> tuple[float, float]:
+                                         r: float, v_d: float = 0.0, **unused) -> tuple[float, float]:
     """Exact (z_mean [m], F/Fn) of the continuous patch at time t [s] after inputs are applied to z = 0.
 
     unused: the other model parameters (N), which the continuous patch does not have.
@@ -441,4 +445,4 @@ def distributed_lugre_response_from_rest(t: float, v: float, omega: float, *, si
     tau_exit = min(t, L / c) if c > 0.0 else t
     z_exit = vr * tau_exit * phi1(a0 * tau_exit)
     rate_mean = vr - a0 * z_mean - c * z_exit / L
-    return z_mean, sigma0 * z_mean + sigma1 * rate_mean + sigma2 * vr
+    return z_mean, sigma0 * z_mean + bristle_damping(vr, sigma1, v_d) * rate_mean + sigma2 * vr

@@ -48,6 +48,14 @@ def bristle_decay_rate(vr: float, sigma0: float, mu_c: float, mu_s: float, v_s: 
     return theta * sigma0 * abs(vr) / stribeck(vr, mu_c, mu_s, v_s, alpha)
 
 
+def bristle_damping(vr: float, sigma1: float, v_d: float) -> float:
+    """Bristle damping sigma1*exp(-(vr/v_d)^2) [s/m] (Olsson et al. 1998); v_d = 0: sigma1."""
+    if v_d <= 0.0:
+        return sigma1
+    x = vr / v_d
+    return sigma1 * math.exp(-x * x)
+
+
 def speeds_from_slip(slip: float, speed: float, r: float, braking: bool) -> tuple[float, float]:
     """(v, omega) for a slip in the seed's definition at a given speed [m/s].
 

@@ -2,13 +2,13 @@
 
 With vr = r*omega - v [m/s] and g(vr) the Stribeck function:
     dz/dt = vr - a*z,   a = theta*sigma0*|vr|/g(vr) + kappa*|r*omega|   [1/s]
-    F/Fn  = sigma0*z + sigma1*dz/dt + sigma2*vr
-For inputs held over a step, a is constant and the equation is linear, so lumped_lugre_step
-solves it exactly: z(h) = z0*exp(-a*h) + vr*h*phi1(a*h).
+    F/Fn  = sigma0*z + sigma1(vr)*dz/dt + sigma2*vr,   sigma1(vr) = sigma1*exp(-(vr/v_d)^2)
+(v_d = 0: the constant sigma1).  For inputs held over a step, a and sigma1(vr) are constant and
+the equation is linear, so lumped_lugre_step solves it exactly: z(h) = z0*exp(-a*h) + vr*h*phi1(a*h).
 """
 import math
 
-from .kinematics import bristle_decay_rate, relative_velocity
+from .kinematics import bristle_damping, bristle_decay_rate, relative_velocity
 from .numerics import phi1, relaxation_integrals
 
 
@@ -21,7 +21,8 @@ def lumped_decay_rate(v: float, omega: float, *, sigma0: float, mu_c: float, mu_
 
 def lumped_lugre_step(z: float, v: float, omega: float, h: float, *, sigma0: float,
                       sigma1: float, sigma2: float, mu_c: float, mu_s: float, v_s: float,
-                      alpha: float, theta: float, kappa: float, r: float) -> tuple[float, float]:
+                      alpha: float, theta: float, kappa: float, r: float,
+                      v_d: float = 0.0) -> tuple[float, float]:
     """Advance z [m] exactly over a step h [s] with v, omega held.
 
     Returns (z at the end of the step, mean of F/Fn over the step).
@@ -33,12 +34,12 @@ def lumped_lugre_step(z: float, v: float, omega: float, h: float, *, sigma0: flo
     z_end = z * math.exp(-a * h) + vr * end_weight
     z_mean = z * phi1(a * h) + vr * mean_weight
     # F/Fn is affine in z for held inputs, so its step mean is its value at the mean of z
-    return z_end, sigma0 * z_mean + sigma1 * (vr - a * z_mean) + sigma2 * vr
+    return z_end, sigma0 * z_mean + bristle_damping(vr, sigma1, v_d) * (vr - a * z_mean) + sigma2 * vr
 
 
 def lumped_lugre_rate(z: float, v: float, omega: float, *, sigma0: float, sigma1: float,
                       sigma2: float, mu_c: float, mu_s: float, v_s: float, alpha: float,
-                      theta: float, kappa: float, r: float) -> float:
+                      theta: float, kappa: float, r: float, v_d: float = 0.0) -> float:
     """dz/dt = vr - a*z [m/s]."""
     return relative_velocity(v, omega, r) - z * lumped_decay_rate(
         v, omega, sigma0=sigma0, mu_c=mu_c, mu_s=mu_s, v_s=v_s, alpha=alpha, theta=theta,
@@ -46,16 +47,19 @@ def lumped_lugre_rate(z: float, v: float, omega: float, *, sigma0: float, sigma1
 
 
 def lumped_lugre_friction(z: float, v: float, omega: float, **parameters) -> tuple[float, float]:
-    """(z [m], F/Fn = sigma0*z + sigma1*dz/dt + sigma2*vr) at a state z."""
+    """(z [m], F/Fn = sigma0*z + sigma1(vr)*dz/dt + sigma2*vr) at a state z."""
     p = parameters
     vr = relative_velocity(v, omega, p["r"])
-    return z, p["sigma0"] * z + p["sigma1"] * lumped_lugre_rate(z, v, omega, **p) + p["sigma2"] * vr
+    sigma1 = bristle_damping(vr, p["sigma1"], p.get("v_d", 0.0))
+    return z, p["sigma0"] * z + sigma1 * lumped_lugre_rate(z, v, omega, **p) + p["sigma2"] * vr
 
 
 def lumped_lugre_steady_state(v: float, omega: float, *, sigma0: float, sigma1: float,
                               sigma2: float, mu_c: float, mu_s: float, v_s: float,
-                              alpha: float, theta: float, kappa: float, r: float) -> float:
-    """Steady F/Fn = sigma0*z_ss + sigma2*vr with z_ss = vr/a (0 where a = 0)."""
+                              alpha: float, theta: float, kappa: float, r: float,
+                              v_d: float = 0.0) -> float:
+    """Steady F/Fn = sigma0*z_ss + sigma2*vr with z_ss = vr/a (0 where a = 0); the damping term
+    (sigma1, v_d) vanishes with dz/dt = 0."""
     vr = relative_velocity(v, omega, r)
     a = lumped_decay_rate(v, omega, sigma0=sigma0, mu_c=mu_c, mu_s=mu_s, v_s=v_s,
                           alpha=alpha, theta=theta, kappa=kappa, r=r)
