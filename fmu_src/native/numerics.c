@@ -179,6 +179,13 @@ double bristle_decay_rate(double vr, double sigma0, double mu_c, double mu_s, do
     return theta * sigma0 * fabs(vr) / stribeck(vr, mu_c, mu_s, v_s, alpha);
 }
 
+double bristle_damping(double vr, double sigma1, double v_d) {
+    double x;
+    if (v_d <= 0.0) return sigma1;
+    x = vr / v_d;
+    return sigma1 * exp(-x * x);
+}
+
 double initial_wheel_speed(double v0, double slip0, double r) { return v0 * (1.0 - slip0) / r; }
 
 double wheel_rotation_step(double omega, double F, double T_drive, double T_brake, double h, double J, double r) {

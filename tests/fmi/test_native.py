@@ -56,7 +56,10 @@ CASES = [("Dahl", {}), ("Dahl", {"beta": 2.5}), ("Dahl", {"beta": 0.4}), ("Dahl"
          ("Wheel", {}), ("Wheel", {"slip0": 1.0}), ("Wheel", {"v0": 12.0, "slip0": 0.25, "r": 0.31}), ("Vehicle", {}), ("Vehicle", {"c_air": 0.0, "f_roll": 0.0}),
          ("Vehicle", {"v0": 1.0, "d": 0.0}), ("ABS", {}), ("ABS", {"tau": 0.0, "T_s": 0.005}),
          ("DahlCorner", {}), ("LuGreLumpedCorner", {}), ("LuGreLumpedCorner", STIFF_TIRE),
-         ("LuGreDistributedCorner", {}), ("MagicFormulaCorner", {})]
+         ("LuGreDistributedCorner", {}), ("MagicFormulaCorner", {}),
+         ("LuGreLumped", {"v_d": 2.0}), ("LuGreDistributed", {"v_d": 2.0}),
+         ("LuGreDistributed", {"v_d": 0.5, "pressure": 1}), ("LuGreLumpedCorner", {"v_d": 2.0}),
+         ("LuGreDistributedCorner", {"v_d": 0.5})]
 CASE_IDS = [f"{name}-{k}" for k, (name, _) in enumerate(CASES)]
 
 

@@ -1,6 +1,7 @@
 /* Distributed LuGre friction over the contact patch (tirefriction.models.distributed), normalized by Fn:
  *   dz/dt + c*dz/dzeta = vr - a*z,  z(0, t) = 0,  c = |r*omega|,  a = theta*sigma0*|vr|/g(vr)
- *   F/Fn = sigma0*Z + sigma1*(vr - a*Z - c*z(L)/L) + sigma2*vr,  Z = patch mean of z
+ *   F/Fn = sigma0*Z + sigma1(vr)*(vr - a*Z - c*z(L)/L) + sigma2*vr,  Z = patch mean of z,
+ *   sigma1(vr) = sigma1*exp(-(vr/v_d)^2) (v_d = 0: sigma1)
  * Bristles carried with the belt: segments of material, each what entered in one held step, with
  * the profile z(y) = z_lead + slope*y*phi1(kappa*y), kappa = a/c of that step; every bristle is
  * advanced exactly, and the patch integrals, z(L) and the step means are closed forms on that shape.
@@ -309,7 +310,8 @@ static void friction_of(const double *values, Rates rates, const double *state, 
         outflow = rates.c * (piece_at(&pieces[count - 1], L) * exit_value(state, L)
                              - weighted_integral(state, L, derivative, used));
     }
-    *mu = P(sigma0) * *z + P(sigma1) * (rates.vr - rates.a * *z - outflow) + P(sigma2) * rates.vr;
+    *mu = P(sigma0) * *z + bristle_damping(rates.vr, P(sigma1), P(v_d)) * (rates.vr - rates.a * *z - outflow)
+          + P(sigma2) * rates.vr;
 }
 
 /* The patch after h with the inputs held, every bristle exactly, the material of the step as one
@@ -410,7 +412,8 @@ double law_step(const double *values, double *state, double *work, double h) {
         double integral, flux, z_mean;
         step_means(state, rates, h, L, &integral, &flux);
         z_mean = integral / L;
-        mu_mean = P(sigma0) * z_mean + P(sigma1) * (rates.vr - rates.a * z_mean - flux / L) + P(sigma2) * rates.vr;
+        mu_mean = P(sigma0) * z_mean + bristle_damping(rates.vr, P(sigma1), P(v_d)) * (rates.vr - rates.a * z_mean - flux / L)
+                  + P(sigma2) * rates.vr;
     } else {
         mu_mean = quadrature_mean(values, rates, state, work, h, pieces, count);
     }

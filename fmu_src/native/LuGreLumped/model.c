@@ -1,6 +1,6 @@
 /* Lumped LuGre friction with the Stribeck effect (tirefriction.models.lumped), normalized by Fn:
  *   dz/dt = vr - a*z,  a = theta*sigma0*|vr|/g(vr) + kappa*|r*omega|  [1/s]
- *   F/Fn  = sigma0*z + sigma1*dz/dt + sigma2*vr
+ *   F/Fn  = sigma0*z + sigma1(vr)*dz/dt + sigma2*vr,  sigma1(vr) = sigma1*exp(-(vr/v_d)^2)  (v_d = 0: sigma1)
  * For held inputs a is constant: z(h) = z0*exp(-a*h) + vr*h*phi1(a*h), exactly (vr/a once a*h
  * overflows). */
 #include <math.h>
@@ -32,7 +32,7 @@ double law_step(const double *values, double *state, double *work, double h) {
     z_mean = z * phi1(a * h) + vr * weights[1];
     state[0] = z * exp(-a * h) + vr * weights[0];
     /* F/Fn is affine in z for held inputs: its step mean is its value at the mean of z */
-    return P(sigma0) * z_mean + P(sigma1) * (vr - a * z_mean) + P(sigma2) * vr;
+    return P(sigma0) * z_mean + bristle_damping(vr, P(sigma1), P(v_d)) * (vr - a * z_mean) + P(sigma2) * vr;
 }
 
 void law_friction(const double *values, const double *state, double *work, double *z, double *mu) {
@@ -40,5 +40,5 @@ void law_friction(const double *values, const double *state, double *work, doubl
     double rate = vr - state[0] * decay_rate(values, vr);
     (void)work;
     *z = state[0];
-    *mu = P(sigma0) * state[0] + P(sigma1) * rate + P(sigma2) * vr;
+    *mu = P(sigma0) * state[0] + bristle_damping(vr, P(sigma1), P(v_d)) * rate + P(sigma2) * vr;
 }
