@@ -58,7 +58,7 @@ CASES = [("Dahl", {}), ("Dahl", {"beta": 2.5}), ("Dahl", {"beta": 0.4}), ("Dahl"
          ("DahlCorner", {}), ("LuGreLumpedCorner", {}), ("LuGreLumpedCorner", STIFF_TIRE),
          ("LuGreDistributedCorner", {}), ("MagicFormulaCorner", {}),
          ("LuGreLumped", {"v_d": 2.0}), ("LuGreDistributed", {"v_d": 2.0}),
-         ("LuGreDistributed", {"v_d": 0.5, "pressure": 1}), ("LuGreLumpedCorner", {"v_d": 2.0}),
+         ("LuGreDistributed", {"v_d": 0.5, "N": 7}), ("LuGreLumpedCorner", {"v_d": 2.0}),
          ("LuGreDistributedCorner", {"v_d": 0.5})]
 CASE_IDS = [f"{name}-{k}" for k, (name, _) in enumerate(CASES)]
 
