@@ -34,7 +34,7 @@ MAX_STEPS = 10_000_000  # the result array holds every step
 # Jacobi and Gauss-Seidel: warn above this coupling error estimate, stop above the limit (of each
 # signal's size; bench/cosim_masters.py and bench/vehicle_braking.py measure them against the true error)
 COUPLING_TOLERANCE = 0.1
-COUPLING_LIMIT = 0.7
+COUPLING_LIMIT = 0.55
 COUPLING_WINDOW = 60  # steps
 
 
