@@ -21,6 +21,10 @@ INPUTS = {"v": 20.0, "omega": 60.0, "Fn": 3000.0, "F": -1500.0, "T_drive": 40.0,
 # held (dependencies through that switch move nothing at the generic point)
 AT_REST = {"v": 0.0, "omega": 0.0, "omega_FL": 0.0, "omega_FR": 0.0, "omega_RL": 0.0, "omega_RR": 0.0,
            "v0": 0.0}
+# a corner's wheel just off rest: omega0 = v0*(1 - slip0)/r = 1.2e-5 rad/s, above REST_SPEED = 1e-5,
+# and below it once slip0 is perturbed (0.5 -> 0.625): the at-rest switch makes F depend on slip0
+NEAR_REST = dict(AT_REST, v0=1.2e-5 * 0.3 / 0.5, slip0=0.5)
+POINTS = ({}, AT_REST, NEAR_REST)
 
 
 def perturbations(variable, point: dict) -> list:
@@ -78,18 +82,18 @@ def test_initial_unknowns_have_the_dependencies_they_really_have(fmu_paths, name
     model = MODELS[name]
     dependencies = declared(fmu_paths[name])
     assert set(dependencies) == {v.name for v in model.outputs}
-    instances = [instance_at_operating_point(fmu_paths[name], model, False, point) for point in ({}, AT_REST)]
+    instances = [instance_at_operating_point(fmu_paths[name], model, False, point) for point in POINTS]
     try:
         befores = [instance.outputs() for instance in instances]
         for variable in model.inputs + model.parameters:
-            moved = [moved_outputs(instance, variable, before, point)
-                     for instance, before, point in zip(instances, befores, ({}, AT_REST))]
-            for output in moved[0] | moved[1]:
+            moved = set().union(*(moved_outputs(instance, variable, before, point)
+                                  for instance, before, point in zip(instances, befores, POINTS)))
+            for output in moved:
                 assert variable.name in dependencies[output][0], \
                     f"{name}.{output} changes with {variable.name} in initialization mode, not declared"
             for output, (initial, _) in dependencies.items():
                 if variable.name in initial:
-                    assert output in moved[0] | moved[1], \
+                    assert output in moved, \
                         f"{name}.{output} declared to depend on {variable.name}, but it does not"
     finally:
         for instance in instances:

@@ -631,11 +631,11 @@ def corner_model(friction: FMUModel) -> FMUModel:
         state, F_mean = step(state, inputs, t, h, p)
         return state, {"F_mean": F_mean}
 
-    # the laws see the wheel through r*omega (vr, slip), which starts at v0*(1 - slip0): no r
+    # the slip sees the wheel through r*omega, which starts at v0*(1 - slip0): no r; the force also
+    # through the contact's at-rest switch on omega itself (kinematics.at_rest): v0, slip0 and r
     rolling = ("v0", "slip0")
-    knowns = law["initial_force_dependencies"]
-    force = tuple(dict.fromkeys(n for k in knowns if not (k == "r" and "omega" in knowns)
-                                for n in (rolling if k == "omega" else (k,))))
+    force = tuple(dict.fromkeys(n for k in law["initial_force_dependencies"]
+                                for n in (INITIAL_WHEEL_SPEED if k == "omega" else (k,))))
     outputs = {o.name: o for o in friction.outputs}
     return FMUModel(
         f"{friction.name}Corner", f"Corner module: one wheel's rotation and its tire ({friction.description})",
