@@ -126,10 +126,14 @@ def test_the_car_diverged_on_separate_fmus_is_stopped_and_on_corner_modules_runs
                                       ("LuGreLumpedCorner", "gauss-seidel", 0.001, False),
                                       ("LuGreLumped", "gauss-seidel", 0.001, False)):
         result, stopped = _verdict(dist / "ssp" / f"VehicleBraking-{tire}-native.ssp", master, h, 5.0)
+        if result is None:  # an FMU refused its inputs: diverged, and stopped
+            assert expected, (tire, master, h)
+            continue
         unit = "corner" if tire.endswith("Corner") else "wheel"
         every = round(h / 1e-3)
-        v = np.max(np.abs(result["vehicle.v"] - reference["v"][::every]))
-        omega = np.max(np.abs(result[f"{unit}_FL.omega"] - reference["omega_front"][::every]))
+        n = reference["v"][::every].size  # the reference ends where the car stops
+        v = np.max(np.abs(result["vehicle.v"][:n] - reference["v"][::every]))
+        omega = np.max(np.abs(result[f"{unit}_FL.omega"][:n] - reference["omega_front"][::every]))
         if expected:
             assert omega > OMEGA0_VEHICLE and stopped, (tire, master, h)  # diverged, and stopped
         else:
