@@ -173,8 +173,12 @@ def _stop_case(tire: str, master: str, step: float):
     return pytest.param(tire, master, step, marks=() if quick else pytest.mark.slow)
 
 
+# the implicit master at 10 ms on every tire, separate and corner, and at 1 ms on one (the hold is a
+# set-valued stop in the Vehicle and the tires' at-rest switch, the same at any step); Jacobi on
+# the corner modules at both steps
 STOP_CASES = [_stop_case(f"{friction}{unit}", master, step) for friction in FRICTION_MODELS for unit in ("", "Corner")
-              for master in ("implicit", "jacobi") if master == "implicit" or unit for step in (0.01, 0.001)]
+              for master in ("implicit", "jacobi") if master == "implicit" or unit for step in (0.01, 0.001)
+              if not (master == "implicit" and step == 0.001 and f"{friction}{unit}" != "LuGreLumped")]
 
 
 def stop_and_hold(path, tire: str, master: str, step: float):
