@@ -42,3 +42,14 @@ def test_brake_ramp():
     ramp = dict(t_start=0.1, t_ramp=0.5, T_max=1200.0)
     assert [brake_ramp(t, **ramp) for t in (0.0, 0.1, 0.35, 0.6, 5.0)] == pytest.approx([0, 0, 600, 1200, 1200])
     assert brake_ramp(0.2, t_start=0.1, t_ramp=0.0, T_max=5.0) == 5.0
+
+
+def test_a_quarter_car_stopping_on_a_locked_wheel_is_held_at_rest():
+    # v = 0.1 m/s braked at 10 m/s^2 over 0.1 s: it reaches v = 0 at 0.01 s, where the locked wheel
+    # holds it (the sliding force cannot reverse it); at rest it stays; with the wheel turning the
+    # body moves on as m*dv/dt = F says
+    m, J, r = 350.0, 1.0, 0.3
+    assert one_wheel_step(0.1, 0.0, -m * 10.0, 0.0, 5000.0, 0.1, m=m, J=J, r=r) == (0.0, 0.0)
+    assert one_wheel_step(0.0, 0.0, 500.0, 0.0, 5000.0, 0.1, m=m, J=J, r=r) == (0.0, 0.0)
+    v, omega = one_wheel_step(0.1, 50.0, -m * 10.0, 0.0, 0.0, 0.1, m=m, J=J, r=r)
+    assert omega != 0.0 and v == pytest.approx(0.1 - 1.0, rel=1e-15)

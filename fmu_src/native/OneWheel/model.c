@@ -28,8 +28,10 @@ void model_outputs(double *values, const double *state, double *work, double t) 
 }
 
 const char *model_step(double *values, double *state, double *work, double t, double h) {
-    state[0] += P(F) * h / P(m);
+    const double v = state[0], v_end = v + P(F) * h / P(m);
     state[1] = wheel_rotation_step(state[1], P(F), P(T_drive), P(T_brake), h, P(J), P(r));
+    /* at rest, or reaching v = 0 within the step, on a wheel locked at its end: held at v = 0 */
+    state[0] = (state[1] == 0.0 && (v == 0.0 || (v > 0.0) != (v_end > 0.0))) ? 0.0 : v_end;
     model_outputs(values, state, work, t + h);
     return NULL;
 }

@@ -386,9 +386,14 @@ def component_variables(ssp) -> dict:
 
 def settable_variables(ssp) -> dict:
     """{component: (model name, sorted names of its parameters and unconnected inputs)}: what a
-    --set, a parameter set or a sweep may give a value (System._initialize accepts the same)."""
-    return {name: (model, sorted(v for v, causality in variables.items() if causality in ("parameter", "input")))
-            for name, (model, variables) in component_variables(ssp).items()}
+    --set, a parameter set or a sweep may give a value (System._initialize accepts the same), and
+    the system's own parameters as the component SYSTEM."""
+    settable = {name: (model, sorted(v for v, causality in variables.items() if causality in ("parameter", "input")))
+                for name, (model, variables) in component_variables(ssp).items()}
+    system_parameters = read_system(Path(ssp)).system_parameters
+    if system_parameters:
+        settable[SYSTEM] = ("the system", sorted(system_parameters))
+    return settable
 
 
 def component_parameters(ssp) -> dict:

@@ -35,8 +35,14 @@ def wheel_step(omega: float, F: float, T_drive: float, T_brake: float, h: float,
 
 def one_wheel_step(v: float, omega: float, F: float, T_drive: float, T_brake: float, h: float, *,
                    m: float, J: float, r: float) -> tuple[float, float]:
-    """(v [m/s], omega [rad/s]) at the end of a step h [s] with F, T_drive, T_brake held."""
-    return v + F * h / m, wheel_step(omega, F, T_drive, T_brake, h, J=J, r=r)
+    """(v [m/s], omega [rad/s]) at the end of a step h [s] with F, T_drive, T_brake held.  A quarter
+    car at rest, or reaching v = 0 within the step, on a wheel locked at the end of the step is held
+    at v = 0 (a set-valued stop, as the Vehicle's): the force held over the step was the sliding
+    friction of the moving car, which cannot reverse it."""
+    v_end, omega_end = v + F * h / m, wheel_step(omega, F, T_drive, T_brake, h, J=J, r=r)
+    if omega_end == 0.0 and (v == 0.0 or (v > 0.0) != (v_end > 0.0)):
+        v_end = 0.0
+    return v_end, omega_end
 
 
 def brake_ramp(t: float, *, t_start: float, t_ramp: float, T_max: float) -> float:
