@@ -153,13 +153,13 @@ class Exchange:
     def write(self, connection_values: np.ndarray, component: str = None):
         """Each connected input (of one component, or of all) set to its connection's value (in
         the order of the connections); Real inputs with one fmi2SetReal per component."""
-        for name in (self._writes if component is None else (component,) if component in self._writes else ()):
-            slave, references, size, buffer, view, which = self._writes[name]
-            view[:] = connection_values[which]
-            slave.fmi2SetReal(slave.component, references, size, buffer)
-        for name in (self.not_real if component is None else (component,) if component in self.not_real else ()):
-            target, others = self.not_real[name]
-            target.set({variable: connection_values[i] for variable, i in others.items()})
+        for name, (slave, references, size, buffer, view, which) in self._writes.items():
+            if component in (None, name):
+                view[:] = connection_values[which]
+                slave.fmi2SetReal(slave.component, references, size, buffer)
+        for name, (target, others) in self.not_real.items():
+            if component in (None, name):
+                target.set({variable: connection_values[i] for variable, i in others.items()})
 
 
 def _buffers(references: list) -> tuple:
