@@ -12,7 +12,8 @@ from tirefriction.models.magic_formula import (magic_formula_mu, magic_formula_s
                                                shape_factors)
 
 P = MAGIC_FORMULA.default_parameters()
-COEFFICIENTS = {k: v for k, v in P.items() if k not in ("FZMAX", "relaxation_length", "r")}
+# the formula itself: without the ranges of the data (the slip clamp is tested on its own)
+COEFFICIENTS = {k: v for k, v in P.items() if k not in ("FZMIN", "FZMAX", "KPUMIN", "KPUMAX", "relaxation_length", "r")}
 CENTERED = dict(COEFFICIENTS, PHX1=0.0, PHX2=0.0, PVX1=0.0, PVX2=0.0)
 
 
@@ -52,8 +53,8 @@ def _exact_mean(u0, vr, a, h, sigma, Fz, P=P):
     def u(t):
         return u0 + vr * t if a == 0 else u0 * mpmath.exp(-a * t) + vr / a * (1 - mpmath.exp(-a * t))
 
-    def mu(t):  # the formula in mpmath
-        kappa = u(t) / sigma
+    def mu(t):  # the formula in mpmath, the slip clamped to [KPUMIN, KPUMAX]
+        kappa = min(max(u(t) / sigma, P["KPUMIN"]), P["KPUMAX"])
         dfz = mpmath.mpf(Fz) / P["FNOMIN"] - 1
         kx = kappa + P["PHX1"] + P["PHX2"] * dfz
         mux = P["PDX1"] + P["PDX2"] * dfz
@@ -73,6 +74,14 @@ def _exact_mean(u0, vr, a, h, sigma, Fz, P=P):
     if 0 < crossing < h:
         points += [crossing + s * d for d in (10.0 ** -k * h for k in range(1, 12)) for s in (-1, 1)
                    if 0 < crossing + s * d < h] + [crossing]
+    for limit in (P["KPUMIN"], P["KPUMAX"]):  # the kinks of the clamp
+        if a == 0:
+            kink = (limit * sigma - u0) / vr if vr != 0 else -1
+        else:
+            ratio = (limit * sigma - end) / (u0 - end) if u0 != end else -1
+            kink = -mpmath.log(ratio) / a if 0 < ratio < 1 else -1
+        if 0 < kink < h:
+            points.append(kink)
     return float(mpmath.quad(mu, sorted(set(points))) / h)
 
 
@@ -84,6 +93,8 @@ CASES = [  # (u0 [m], v [m/s], omega [rad/s], h [s], Fn [N])
     (0.0, 0.0, 10.0, 0.01, 4000.0),     # spinning at standstill: a = 0, u grows linearly
     (0.0, 40.0, 100.0, 10.0, 4000.0),   # a*h = 3200: the steady state
     (0.003, 5.0, 16.0, 0.001, 12000.0), # above FZMAX: coefficients at FZMAX
+    (0.0, 2.0, 40.0, 0.1, 4000.0),      # spinning up: kappa' passes KPUMAX = 1.5 in the step (5 at the end)
+    (0.3, 0.0, -20.0, 0.1, 4000.0),     # a = 0, from kappa' = 2.4 down through KPUMAX, 0 and KPUMIN
 ]
 
 

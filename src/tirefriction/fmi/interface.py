@@ -15,7 +15,8 @@ from ..models.distributed import (MAX_LENGTH, distributed_lugre_friction, distri
                                   patch_state_to_json, patch_state_valid)
 from ..models.kinematics import at_rest, relative_velocity, slip_ratio
 from ..models.lumped import lumped_lugre_friction, lumped_lugre_steady_state, lumped_lugre_step
-from ..models.magic_formula import magic_formula_friction, magic_formula_steady_state, magic_formula_step
+from ..models.magic_formula import (magic_formula_friction, magic_formula_steady_state, magic_formula_step,
+                                    pressure_change, pressure_factors)
 from ..models.abs_control import ControllerState, controller_at_rest, controller_step
 from ..models.corner import CornerError, CornerState, corner_step
 from ..models.vehicle import (CORNERS, VehicleState, body_propagators, suspension_forces,
@@ -311,7 +312,8 @@ def _coefficient(name, description, start, low, high, unit="1"):
 
 
 # Defaults: the 205/60R15 91V car tire of Pacejka (2006), Table 4.2, as in examples/data/205_60R15.tir
-MAGIC_FORMULA_PARAMETERS = (
+# (MF 5.2: no pressure terms; the pressure range is MFeval's default)
+MAGIC_FORMULA_COEFFICIENTS = (
     _coefficient("FNOMIN", "Nominal wheel load", 4000.0, 10.0, 1e6, "N"),
     _coefficient("PCX1", "Shape factor Cx", 1.685, 1e-2, 10.0),
     _coefficient("PDX1", "Longitudinal friction mux at FNOMIN", 1.21, 1e-3, 10.0),
@@ -327,7 +329,23 @@ MAGIC_FORMULA_PARAMETERS = (
     _coefficient("PHX2", "Variation of SHx with load", 0.002, -1.0, 1.0),
     _coefficient("PVX1", "Vertical shift SVx/Fz at FNOMIN", 0.0, -1.0, 1.0),
     _coefficient("PVX2", "Variation of SVx/Fz with load", 0.0, -1.0, 1.0),
+    _coefficient("PPX1", "Variation of Kx/Fz with the inflation pressure (MF 6.1; 0 for MF 5.x)", 0.0, -1e3, 1e3),
+    _coefficient("PPX2", "Variation of Kx/Fz with the pressure squared", 0.0, -1e3, 1e3),
+    _coefficient("PPX3", "Variation of mux with the inflation pressure (MF 6.1; 0 for MF 5.x)", 0.0, -1e3, 1e3),
+    _coefficient("PPX4", "Variation of mux with the pressure squared", 0.0, -1e3, 1e3),
+    _coefficient("INFLPRES", "Inflation pressure p (clamped to [PRESMIN, PRESMAX])", 220000.0, 0.0, 1e8, "Pa"),
+    _coefficient("NOMPRES", "Nominal inflation pressure of the data: dpi = (p - NOMPRES)/NOMPRES", 220000.0,
+                 1e3, 1e8, "Pa"),
+    _coefficient("PRESMIN", "Smallest pressure of the data's range", 10000.0, 0.0, 1e8, "Pa"),
+    _coefficient("PRESMAX", "Largest pressure of the data's range", 1e6, 0.0, 1e8, "Pa"),
+)
+MAGIC_FORMULA_PARAMETERS = MAGIC_FORMULA_COEFFICIENTS + (
+    _coefficient("FZMIN", "Smallest load of the data's range (below it: a warning, the formula extrapolates)",
+                 100.0, 0.0, 1e7, "N"),
     _coefficient("FZMAX", "Largest load the coefficients are evaluated at (the .tir's range)", 10000.0, 10.0, 1e7, "N"),
+    _coefficient("KPUMIN", "Smallest slip of the data's range: kappa' is clamped to [KPUMIN, KPUMAX]", -1.5,
+                 -1e3, 0.0),
+    _coefficient("KPUMAX", "Largest slip of the data's range", 1.5, 0.0, 1e3),
     _parameter("relaxation_length", "m", "Longitudinal relaxation length sigma (kappa' lags kappa by sigma/|v|)",
                0.125, 1e-3, 10.0),
 )
@@ -341,11 +359,29 @@ def _load_changes(p: dict) -> tuple:
 B_RANGE = (1e-100, 1e100)  # the stiffness factor Bx = Kx/(Cx*Dx) stays in here over the load range
 
 
+def _range_problems(p: dict) -> list:
+    """Each range of the data must be a range: FZMIN < FZMAX, KPUMIN < KPUMAX, PRESMIN < PRESMAX."""
+    return [f"{low} = {p[low]!r} must be < {high} = {p[high]!r}"
+            for low, high in (("FZMIN", "FZMAX"), ("KPUMIN", "KPUMAX"), ("PRESMIN", "PRESMAX"))
+            if not p[low] < p[high]]
+
+
 def _magic_formula_checks(p: dict) -> list:
-    """mux = PDX1 + PDX2*dfz and Kx/Fz = (PKX1 + PKX2*dfz)*exp(PKX3*dfz) must stay > 0 over the load
-    range [0, FZMAX], and Bx = Kx/(Cx*Dx) within B_RANGE (each factor is monotone in dfz, so the
-    ends decide: Bx lies between the products of the factors' extremes)."""
-    problems = []
+    """The ranges; the pressure factors of Kx and mux must be > 0 at the (clamped) pressure; mux =
+    (PDX1 + PDX2*dfz)*factor and Kx/Fz = (PKX1 + PKX2*dfz)*exp(PKX3*dfz)*factor must stay > 0 over
+    the load range [0, FZMAX], and Bx = Kx/(Cx*Dx) within B_RANGE (each factor is monotone in dfz,
+    so the ends decide: Bx lies between the products of the factors' extremes)."""
+    problems = _range_problems(p)
+    if problems:
+        return problems
+    dpi = pressure_change(p["INFLPRES"], p["NOMPRES"], p["PRESMIN"], p["PRESMAX"])
+    pressure = pressure_factors(dpi, p["PPX1"], p["PPX2"], p["PPX3"], p["PPX4"])
+    for factor, terms, of in zip(pressure, ("PPX1*dpi + PPX2", "PPX3*dpi + PPX4"), ("Kx", "mux")):
+        if not factor > 0.0:
+            problems.append(f"the pressure factor of {of} 1 + {terms}*dpi^2 = {factor!r} must be > 0 at "
+                            f"dpi = {dpi!r} (INFLPRES = {p['INFLPRES']!r} Pa in [PRESMIN, PRESMAX])")
+    if problems:
+        return problems
     ends = _load_changes(p)
     for dfz, where in zip(ends, ("Fz = 0", f"Fz = FZMAX = {p['FZMAX']!r} N")):
         if not p["PDX1"] + p["PDX2"] * dfz > 0.0:
@@ -357,8 +393,8 @@ def _magic_formula_checks(p: dict) -> list:
             problems.append(f"PKX3*dfz = {p['PKX3'] * dfz!r} must be within [-230, 230] at {where}")
     if problems:
         return problems
-    stiffness = [p["PKX1"] + p["PKX2"] * dfz for dfz in ends]
-    friction = [p["PDX1"] + p["PDX2"] * dfz for dfz in ends]
+    stiffness = [(p["PKX1"] + p["PKX2"] * dfz) * pressure[0] for dfz in ends]
+    friction = [(p["PDX1"] + p["PDX2"] * dfz) * pressure[1] for dfz in ends]
     growth = [p["PKX3"] * dfz for dfz in ends]
     highest = max(stiffness) * math.exp(max(growth)) / (p["PCX1"] * min(friction))
     lowest = min(stiffness) * math.exp(min(growth)) / (p["PCX1"] * max(friction))
@@ -369,10 +405,31 @@ def _magic_formula_checks(p: dict) -> list:
 
 
 def _magic_formula_warning(inputs: dict, parameters: dict) -> Optional[str]:
-    if inputs["Fn"] > parameters["FZMAX"]:
-        return (f"Fn = {inputs['Fn']!r} > FZMAX = {parameters['FZMAX']!r}: the coefficients are those at FZMAX "
-                "(beyond the tire data)")
-    return _lifted_wheel(inputs, parameters)
+    """The first of: the load above FZMAX (the coefficients at FZMAX) or below FZMIN (extrapolated),
+    the wheel lifted, the pressure outside [PRESMIN, PRESMAX] (clamped), off rest the slip
+    kappa = vr/|v| outside [KPUMIN, KPUMAX] (clamped; where omega is an input: not in the corner
+    module, whose omega is its state)."""
+    p, Fn = parameters, inputs["Fn"]
+    if Fn > p["FZMAX"]:
+        return f"Fn = {Fn!r} > FZMAX = {p['FZMAX']!r}: the coefficients are those at FZMAX (beyond the tire data)"
+    if 0.0 < Fn < p["FZMIN"]:
+        return f"Fn = {Fn!r} < FZMIN = {p['FZMIN']!r}: the formula is extrapolated below the tire data's loads"
+    lifted = _lifted_wheel(inputs, parameters)
+    if lifted:
+        return lifted
+    if not p["PRESMIN"] <= p["INFLPRES"] <= p["PRESMAX"]:
+        return (f"INFLPRES = {p['INFLPRES']!r} Pa is outside [PRESMIN, PRESMAX] = [{p['PRESMIN']!r}, "
+                f"{p['PRESMAX']!r}]: the pressure is clamped to it")
+    v = inputs["v"]
+    if "omega" not in inputs or at_rest(v, inputs["omega"]):  # at rest F = 0
+        return None
+    vr = relative_velocity(v, inputs["omega"], p["r"])
+    kappa = vr / abs(v) if v != 0.0 else math.copysign(math.inf, vr)
+    for limit, outside in (("KPUMIN", kappa < p["KPUMIN"]), ("KPUMAX", kappa > p["KPUMAX"])):
+        if outside:
+            return (f"the slip kappa = vr/|v| = {kappa!r} is outside [KPUMIN, KPUMAX] = [{p['KPUMIN']!r}, "
+                    f"{p['KPUMAX']!r}]: the force is that at {limit} = {p[limit]!r}")
+    return None
 
 
 MAGIC_FORMULA = friction_model(
@@ -380,8 +437,8 @@ MAGIC_FORMULA = friction_model(
     MAGIC_FORMULA_PARAMETERS + (R,),
     magic_formula_step, magic_formula_friction, magic_formula_steady_state,
     # at u = 0 the force is Fx(0, Fn), 0 at rest (kinematics.at_rest): the load, v, omega and every
-    # coefficient (not the relaxation length)
-    initial_force_dependencies=("v", "omega", "Fn") + tuple(v.name for v in MAGIC_FORMULA_PARAMETERS[:15]),
+    # coefficient with the pressure (not the relaxation length; kappa' = 0 is inside [KPUMIN, KPUMAX])
+    initial_force_dependencies=("v", "omega", "Fn") + tuple(v.name for v in MAGIC_FORMULA_COEFFICIENTS),
     load_dependent=True, cross_checks=_magic_formula_checks, input_warning=_magic_formula_warning,
     deflection="Longitudinal deflection u of the contact point (transient slip kappa' = u/relaxation_length)")
 

@@ -1,18 +1,21 @@
 """Magic Formula longitudinal pure-slip force (MF 5.2 / 6.x) with a relaxation-length transient.
 
 Pure slip at the load Fz [N] (Pacejka, Tire and Vehicle Dynamics, 2006, eqs. 4.E9-4.E18, the
-scaling factors folded into the coefficients by tirefriction.tools.tir), with dfz = Fz/FNOMIN - 1:
+scaling factors folded into the coefficients by tirefriction.tools.tir), with dfz = Fz/FNOMIN - 1
+and, MF 6.1's inflation pressure (eq. 4.E2b), dpi = (p - NOMPRES)/NOMPRES:
     kx  = kappa + PHX1 + PHX2*dfz
-    Cx  = PCX1,   mux = PDX1 + PDX2*dfz,   Dx = mux*Fz
+    Cx  = PCX1,   mux = (PDX1 + PDX2*dfz)*(1 + PPX3*dpi + PPX4*dpi**2),   Dx = mux*Fz
     Ex  = min((PEX1 + PEX2*dfz + PEX3*dfz**2)*(1 - PEX4*sgn(kx)), 1)
-    Kx  = Fz*(PKX1 + PKX2*dfz)*exp(PKX3*dfz),   Bx = Kx/(Cx*Dx)
+    Kx  = Fz*(PKX1 + PKX2*dfz)*exp(PKX3*dfz)*(1 + PPX1*dpi + PPX2*dpi**2),   Bx = Kx/(Cx*Dx)
     Fx  = Dx*sin(Cx*atan(Bx*kx - Ex*(Bx*kx - atan(Bx*kx)))) + Fz*(PVX1 + PVX2*dfz)
+The ranges of the tire data, as MF-Tyre and MFeval apply them: the slip kappa is clamped to
+[KPUMIN, KPUMAX], the pressure p = INFLPRES to [PRESMIN, PRESMAX] and the load of the
+coefficients to [0, FZMAX] (FZMIN is only a warning: MFeval's Fx does not clamp at it).
 Transient (first-order relaxation length sigma [m]): the contact point deflects by u [m],
     du/dt = vr - |v|*u/sigma,   kappa' = u/sigma,   F = Fx(kappa', Fz),
 so kappa' -> kappa = vr/|v| (vr = r*omega - v) at the rate a = |v|/sigma.  For held inputs it is
 linear in u and is solved exactly, u(h) = u0*exp(-a*h) + vr*h*phi1(a*h); the step mean of F is a
-Gauss-Legendre quadrature in time of the exact F(t).  The coefficients are evaluated at the load
-clamped to [0, FZMAX] (the .tir's load range), the force is Fn times F/Fz there.
+Gauss-Legendre quadrature in time of the exact F(t).  The force is Fn times F/Fz at the clamped load.
 """
 import math
 import sys
@@ -33,12 +36,31 @@ def _load_change(Fz: float, FNOMIN: float) -> float:
     return Fz / FNOMIN - 1.0
 
 
+def pressure_change(INFLPRES: float, NOMPRES: float, PRESMIN: float, PRESMAX: float) -> float:
+    """dpi = (p - NOMPRES)/NOMPRES [1] at the inflation pressure p = INFLPRES [Pa] clamped to [PRESMIN, PRESMAX]."""
+    return (min(max(INFLPRES, PRESMIN), PRESMAX) - NOMPRES) / NOMPRES
+
+
+def pressure_factors(dpi: float, PPX1: float, PPX2: float, PPX3: float, PPX4: float) -> tuple[float, float]:
+    """(the factor of Kx, the factor of mux) at the pressure change dpi: 1 + PPX1*dpi + PPX2*dpi^2, 1 + PPX3*dpi + PPX4*dpi^2."""
+    return 1.0 + PPX1 * dpi + PPX2 * dpi * dpi, 1.0 + PPX3 * dpi + PPX4 * dpi * dpi
+
+
+def _pressure_factors(coefficients: dict) -> tuple[float, float]:
+    """The pressure factors of a coefficient set; (1, 1) for one without the pressure terms (MF 5.x)."""
+    if "PPX1" not in coefficients:
+        return 1.0, 1.0
+    dpi = pressure_change(*(coefficients[k] for k in ("INFLPRES", "NOMPRES", "PRESMIN", "PRESMAX")))
+    return pressure_factors(dpi, *(coefficients[k] for k in ("PPX1", "PPX2", "PPX3", "PPX4")))
+
+
 def shape_factors(Fz: float, *, FNOMIN: float, PCX1: float, PDX1: float, PDX2: float, PKX1: float,
-                  PKX2: float, PKX3: float, **unused) -> tuple[float, float, float]:
+                  PKX2: float, PKX3: float, **others) -> tuple[float, float, float]:
     """(Bx, Cx, mux) at the load Fz [N]: Bx = Kx/(Cx*Dx) does not depend on the scale of Fz."""
     dfz = _load_change(Fz, FNOMIN)
-    mux = PDX1 + PDX2 * dfz
-    return (PKX1 + PKX2 * dfz) * math.exp(PKX3 * dfz) / (PCX1 * mux), PCX1, mux
+    stiffness, friction = _pressure_factors(others)
+    mux = (PDX1 + PDX2 * dfz) * friction
+    return (PKX1 + PKX2 * dfz) * math.exp(PKX3 * dfz) * stiffness / (PCX1 * mux), PCX1, mux
 
 
 class _Curve(NamedTuple):
@@ -52,17 +74,20 @@ class _Curve(NamedTuple):
     PEX4: float
     PVX1: float
     lift: float  # PVX2*dfz
+    KPUMIN: float
+    KPUMAX: float
 
 
 def _curve(Fz: float, PEX1: float, PEX2: float, PEX3: float, PEX4: float, PHX1: float, PHX2: float,
-           PVX1: float, PVX2: float, **coefficients) -> _Curve:
+           PVX1: float, PVX2: float, KPUMIN: float = -math.inf, KPUMAX: float = math.inf, **coefficients) -> _Curve:
     dfz = _load_change(Fz, coefficients["FNOMIN"])
     B, C, mux = shape_factors(Fz, **coefficients)
-    return _Curve(B, C, mux, PHX1, PHX2 * dfz, PEX1 + PEX2 * dfz + PEX3 * dfz * dfz, PEX4, PVX1, PVX2 * dfz)
+    return _Curve(B, C, mux, PHX1, PHX2 * dfz, PEX1 + PEX2 * dfz + PEX3 * dfz * dfz, PEX4, PVX1, PVX2 * dfz,
+                  KPUMIN, KPUMAX)
 
 
 def _mu_on(curve: _Curve, kappa: float) -> float:
-    kx = kappa + curve.PHX1 + curve.shift
+    kx = min(max(kappa, curve.KPUMIN), curve.KPUMAX) + curve.PHX1 + curve.shift
     sign = 1.0 if kx > 0.0 else -1.0 if kx < 0.0 else 0.0
     E = min(curve.curvature * (1.0 - curve.PEX4 * sign), 1.0)
     Bk = curve.B * kx
@@ -72,13 +97,24 @@ def _mu_on(curve: _Curve, kappa: float) -> float:
 
 
 def magic_formula_mu(kappa: float, Fz: float, **coefficients) -> float:
-    """Fx/Fz [1] of the pure-slip Magic Formula at the longitudinal slip kappa and the load Fz [N]."""
+    """Fx/Fz [1] of the pure-slip Magic Formula at the longitudinal slip kappa and the load Fz [N] (kappa
+    clamped to [KPUMIN, KPUMAX] and the pressure terms applied where the coefficients have them)."""
     return _mu_on(_curve(Fz, **coefficients), kappa)
 
 
 def coefficient_load(Fn: float, FZMAX: float) -> float:
     """The load [N] the coefficients are evaluated at: Fn clamped to [0, FZMAX]."""
     return min(max(Fn, 0.0), FZMAX)
+
+
+def _crossing_time(target: float, u0: float, vr: float, a: float) -> float:
+    """The time the deflection u(t) reaches target, or -1 where it does not (u is monotone in t)."""
+    if a == 0.0:
+        return (target - u0) / vr if vr != 0.0 else -1.0
+    if u0 == vr / a:
+        return -1.0
+    ratio = (target - vr / a) / (u0 - vr / a)  # exp(-a*t), in (0, 1) but for rounding
+    return -math.log(ratio) / a if 0.0 < ratio < 1.0 else -1.0
 
 
 def magic_formula_friction(u: float, v: float, omega: float, *, Fn: float, relaxation_length: float,
@@ -96,19 +132,15 @@ def _slip_path(u0: float, vr: float, a: float, sigma: float):
 
 def _slip_times(u0: float, vr: float, a: float, h: float, sigma: float, curve: _Curve) -> list:
     """The times in (0, h) where asinh(Bx*kx) passes a multiple of _XI_PIECE, kx = kappa' + SHx the
-    shifted slip of the formula (kappa' is monotone in time)."""
+    shifted slip of the formula, and where kappa' reaches KPUMIN or KPUMAX (the kinks of the
+    clamp; kappa' is monotone in time)."""
     path, shift = _slip_path(u0, vr, a, sigma), curve.PHX1 + curve.shift
     ends = [math.asinh(curve.B * (path(t) + shift)) for t in (0.0, h)]
     first, last = sorted(min(max(xi, -_XI_LIMIT), _XI_LIMIT) if xi == xi else 0.0 for xi in ends)
-    times = []
-    for k in range(math.floor(first / _XI_PIECE) + 1, math.ceil(last / _XI_PIECE)):
-        target = (math.sinh(k * _XI_PIECE) / curve.B - shift) * sigma  # the deflection u at that slip
-        if a == 0.0:
-            times.append((target - u0) / vr)
-        elif u0 != vr / a:
-            ratio = (target - vr / a) / (u0 - vr / a)  # exp(-a*t), in (0, 1) but for rounding
-            if 0.0 < ratio < 1.0:
-                times.append(-math.log(ratio) / a)
+    targets = [(math.sinh(k * _XI_PIECE) / curve.B - shift) * sigma  # the deflection u at that slip
+               for k in range(math.floor(first / _XI_PIECE) + 1, math.ceil(last / _XI_PIECE))]
+    targets += [limit * sigma for limit in (curve.KPUMIN, curve.KPUMAX) if math.isfinite(limit)]
+    times = (_crossing_time(target, u0, vr, a) for target in targets)
     return [t for t in times if 0.0 < t < h]
 
 
@@ -119,7 +151,7 @@ def magic_formula_step(u: float, v: float, omega: float, h: float, *, Fn: float,
     Returns (u at the end of the step, mean of F/Fn over the step).  The mean is 12-point
     Gauss-Legendre in time on pieces that span at most 0.5 in asinh(Bx*kx), kx = kappa' + SHx (the
     analytic scale of the Magic Formula: 1/Bx near kx = 0, |kx| beyond), and that grow from 1/a by
-    doubling."""
+    doubling, cut where kappa' reaches KPUMIN or KPUMAX."""
     sigma, Fz = relaxation_length, coefficient_load(Fn, FZMAX)
     vr, a = relative_velocity(v, omega, r), abs(v) / relaxation_length
     end_weight = relaxation_integrals(a, h)[0]
