@@ -59,7 +59,14 @@ CASES = [("Dahl", {}), ("Dahl", {"beta": 2.5}), ("Dahl", {"beta": 0.4}), ("Dahl"
          ("LuGreDistributedCorner", {}), ("MagicFormulaCorner", {}),
          ("LuGreLumped", {"v_d": 2.0}), ("LuGreDistributed", {"v_d": 2.0}),
          ("LuGreDistributed", {"v_d": 0.5, "N": 7}), ("LuGreLumpedCorner", {"v_d": 2.0}),
-         ("LuGreDistributedCorner", {"v_d": 0.5})]
+         ("LuGreDistributedCorner", {"v_d": 0.5}),
+         # MF 6.1's pressure terms (MFeval's MagicFormula61_Parameters.tir) off the nominal pressure, FEDA's
+         # slip range [-0.8, 0]; the pressure clamped to its range (a warning)
+         ("MagicFormula", {"PPX1": -0.8733, "PPX2": 0.7035, "PPX3": -0.0080216, "PPX4": -0.47776, "NOMPRES": 260000.0,
+                           "INFLPRES": 300000.0, "PRESMIN": 200000.0, "PRESMAX": 400000.0, "KPUMIN": -0.8,
+                           "KPUMAX": 0.0, "FZMIN": 1000.0}),
+         ("MagicFormulaCorner", {"PPX1": -0.8733, "PPX3": -0.0080216, "NOMPRES": 260000.0, "INFLPRES": 450000.0,
+                                 "PRESMIN": 200000.0, "PRESMAX": 400000.0, "KPUMAX": 0.1})]
 CASE_IDS = [f"{name}-{k}" for k, (name, _) in enumerate(CASES)]
 
 

@@ -116,3 +116,58 @@ def test_comment_characters_inside_quotes_and_the_mf61_vertical_shift(tmp_path):
     tire = read_tir(path)
     assert tire.coefficients["PVX1"] == pytest.approx(0.01 * 10 * 0.8 / (1 + 9 * 0.8), rel=1e-15)
     assert tire.coefficients["PDX1"] == pytest.approx(0.8 * 1.21, rel=1e-15)  # the peak: LMUX itself
+
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "tir"
+
+
+@pytest.mark.parametrize("replacements, message", [
+    ({"FITTYP                   = 6 ": "FITTYP = 99 "}, ":21: FITTYP = 99.0 is not a Magic Formula version (5: MF 5.1"),
+    ({"FITTYP                   = 6 ": "FITTYP = 'six' "}, ":21: FITTYP = 'six' is not a Magic Formula version"),
+    ({"FITTYP                   = 6 ": "$ no FITTYP "},
+     ":20: no FITTYP in [MODEL] and PROPERTY_FILE_FORMAT = 'MF-TYRE' names no Magic Formula version"),
+])
+def test_an_unknown_or_missing_version_is_refused(tmp_path, replacements, message):
+    path = _edited(tmp_path, replacements)
+    with pytest.raises(TirError) as error:
+        read_tir(path)
+    assert str(error.value).startswith(str(path)) and message in str(error.value)
+
+
+def test_a_missing_fittyp_is_taken_from_the_property_file_format(tmp_path):
+    path = _edited(tmp_path, {"FITTYP                   = 6 ": "$ no FITTYP ", "'MF-TYRE'": "'PAC2002'"})
+    assert read_tir(path).fittyp == 6
+    assert read_tir(DATA / "HMMWV_Pac02Tire.tir").fittyp == 6  # Chrono's PAC2002 files have no FITTYP
+
+
+@pytest.mark.parametrize("name, line, text", [
+    ("obfuscated.tir", 29, "INFLPRES is empty: the nominal pressure NOMPRES = 97000 Pa is used"),
+    ("obfuscated.tir", 116, "KPUMIN is empty: MFeval's default -1.5"),
+    ("obfuscated.tir", 113, "FZMAX is empty: FZMAX = 4*FNOMIN = 11000 N"),
+    ("obfuscated_v52.tir", 31, "MASS = kg is neither a number nor a quoted string: dropped (the longitudinal force "
+                               "does not use it)"),
+    ("obfuscated_v52.tir", 141, "FITTYP 6 (MF 5.2) has no inflation-pressure terms: PPX1..PPX4 are not used"),
+])
+def test_the_files_read_by_mfeval_are_read_with_a_warning_where_a_value_is_dropped(name, line, text):
+    """Refused before: an empty value (obfuscated.tir line 18), a [SHAPE] without a {...} header
+    (Chrono's FEDA line 71), an unquoted word as a value (obfuscated_v52.tir line 31)."""
+    assert f"{DATA / name}:{line}: {text}" in read_tir(DATA / name).warnings
+    assert read_tir(DATA / "335_65R22_5_G275MSA_60psi.tir").slip_range == (-0.8, 0.0)
+
+
+def test_an_unquoted_word_the_force_uses_is_refused(tmp_path):
+    path = _edited(tmp_path, {"LONGVL                   = 16.7": "LONGVL = fast"})
+    with pytest.raises(TirError, match=r":24: LONGVL = 'fast' is neither a number nor a quoted string"):
+        read_tir(path)
+
+
+def test_the_relaxation_length_rules():
+    """MF 5.x: PTX1*LSGKP*R0*LFZO at FNOMIN*LFZO (MFeval's calculateRelax, MF 5.2 branch); MF 6.1
+    without PTX1: Kx/Cx there, Kx = FNOMIN*PKX1*(1 + PPX1*dpi + PPX2*dpi^2), Cx =
+    LONGITUDINAL_STIFFNESS*(1 + PCFX3*dpi) (the MF 6.1 branch); neither: the FMU's default, a warning."""
+    hmmwv = read_tir(DATA / "HMMWV_Pac02Tire.tir")
+    assert hmmwv.relaxation_length == pytest.approx(1.5 * 1.0 * 0.4699 * 0.580904846, rel=1e-15)
+    mf61 = read_tir(DATA / "MagicFormula61_Parameters.tir")  # INFLPRES = NOMPRES: dpi = 0
+    assert mf61.relaxation_length == pytest.approx(6752 * mf61.coefficients["PKX1"] / 391219.8116, rel=1e-15)
+    feda = read_tir(DATA / "335_65R22_5_G275MSA_60psi.tir")  # PTX1 = 0, no [STRUCTURAL]
+    assert feda.relaxation_length is None and any("neither PTX1 nor" in w for w in feda.warnings)
