@@ -172,14 +172,16 @@ def parser() -> argparse.ArgumentParser:
                             "mu < 0); a file whose slips and mu are all >= 0 needs --braking or --driving")
     sense.add_argument("--driving", dest="braking", action="store_const", const=False,
                        help="--csv: a driving curve, slip >= 0 and mu >= 0")
-    fit.add_argument("--load", type=_positive, default=4000.0,
-                     help="normal load Fz [N] of the data (the .tir's Magic Formula is evaluated there; default 4000)")
+    fit.add_argument("--load", type=_positive, default=None,
+                     help="normal load Fz [N] of the data (the .tir's Magic Formula is evaluated there; default: "
+                          "the .tir's FNOMIN, 4000 for the other sources)")
     fit.add_argument("--speed", type=_positive, action="append", default=[],
                      help="speed [m/s] of the generated data, repeat for a joint fit (default 20; .tir: LONGVL); "
                           "--csv: the speed of rows without v")
     fit.add_argument("--slips", type=_slip_range, metavar="LO:HI:N",
-                     help="slips of the generated data, s < 0 braking (default -1:1:81 for --tir and --mf, "
-                          "-1:0:41 for --road)")
+                     help="slips of the generated data, s < 0 braking (default -1:1:81 for --mf; -1:0:41 for "
+                          "--road; for --tir 81 across the file's slip range KPUMIN..KPUMAX, outside which slips are "
+                          "refused)")
     fit.add_argument("--free", type=lambda text: tuple(filter(None, text.split(","))), default=None,
                      metavar="P1,P2", help="the parameters to fit (default: those the steady state determines)")
     fit.add_argument("--fix", type=_named_number, action="append", default=[], metavar="P=X",
@@ -192,7 +194,9 @@ def parser() -> argparse.ArgumentParser:
     fit.add_argument("--png", help="write a plot of the data, the fitted curve and the residuals")
     fit.add_argument("--quiet", action="store_true", help="no progress bar over the least-squares starts")
     fit.epilog = (f"A fit whose RMS of mu is above {RMS_WARNING:.0%} of the data's peak |mu| gets a warning on "
-                  "stderr: the model does not follow the curve.")
+                  "stderr: the model does not follow the curve; so does a .tir fit whose fitted parameters end at a "
+                  "bound, and a .tir whose values were dropped or defaulted or whose slip stiffness is not positive at "
+                  "the load.")
     build = commands.add_parser("build", help="build every FMU and SSP system of the project")
     build.add_argument("--out", type=Path, default=Path("dist"),
                        help="output folder: python/, native/, ssp/ and roads/ inside (default: dist)")
@@ -235,7 +239,7 @@ def _warning(message: str):
 
 
 def _fit_data(args):
-    """(the data of the fit's source, the defaults of the held parameters, a warning or '')."""
+    """(the data of the fit's source, the defaults of the held parameters, the warning lines or '')."""
     from .tools import fit
     from .tools.tir import read_tir
     if args.csv and (len(args.speed) > 1 or args.slips):
@@ -246,18 +250,32 @@ def _fit_data(args):
                                 "give signed slips)")
     speeds = tuple(args.speed) or (20.0,)
     slips = {"slips": np.linspace(*args.slips)} if args.slips else {}
+    load = args.load or 4000.0
     if args.csv:
-        return fit.csv_data(args.csv, speed=speeds[0], Fn=args.load, braking=args.braking), {}, ""
+        return fit.csv_data(args.csv, speed=speeds[0], Fn=load, braking=args.braking), {}, ""
     if args.mf:
-        return fit.bcde_data(*args.mf, speeds=speeds, Fz=args.load, **slips), {}, ""
+        return fit.bcde_data(*args.mf, speeds=speeds, Fz=load, **slips), {}, ""
     if args.road:
-        return fit.road_data(args.road, speeds, Fn=args.load, **slips), {}, ""
+        return fit.road_data(args.road, speeds, Fn=load, **slips), {}, ""
     tire = read_tir(args.tir)
-    warning = (f"warning: --load {args.load:g} N is above FZMAX = {tire.max_load:g} N of {args.tir}: the "
-               "coefficients are those at FZMAX\n" if args.load > tire.max_load else "")
-    # a MagicFormula fit holds what it does not fit at the file's values
+    load = args.load or tire.coefficients["FNOMIN"]
+    warnings = list(tire.warnings)
+    if load > tire.max_load:
+        warnings.append(f"--load {load:g} N is above FZMAX = {tire.max_load:g} N of {args.tir}: the coefficients are "
+                        "those at FZMAX")
+    stiffness = fit.tir_slip_stiffness(tire, load)
+    if not stiffness > 0.0:
+        warnings.append(f"the slip stiffness of {args.tir} at Fz = {load:g} N, Kx/Fz = (PKX1 + PKX2*dfz)*exp(PKX3*dfz)"
+                        f" = {stiffness:.4g}, is not positive: its curve falls where it should rise")
+    # a MagicFormula fit holds what it does not fit at the file's values: they must make a valid FMU
     defaults = tire.fmu_parameters() if args.model == "MagicFormula" else {}
-    return fit.tir_data(tire, args.load, tuple(args.speed) or None, **slips), defaults, warning
+    model = fit.FRICTION_MODELS["MagicFormula"]
+    problems = model.parameter_problems(dict(model.default_parameters(), **tire.fmu_parameters(), **dict(args.fix)))
+    if problems and args.model == "MagicFormula":
+        raise fit.FitError(f"{args.tir}: the file's own coefficients do not meet {problems[0]}: the MagicFormula FMU "
+                           "refuses them (hold another value with --fix, or fit another model to the file)")
+    lines = "".join(f"tirefriction: warning: {w}\n" for w in warnings)
+    return fit.tir_data(tire, load, tuple(args.speed) or None, **slips), defaults, lines
 
 
 def _fit(args) -> str:
@@ -266,8 +284,9 @@ def _fit(args) -> str:
     sys.stderr.write(warning)
     result = fit.fit(args.model, data, free=args.free, fixed=dict(args.fix), bounds=dict(args.bound),
                      starts=args.starts, seed=args.seed, defaults=defaults, progress=not args.quiet)
-    if result.rms_warning():
-        sys.stderr.write(f"tirefriction: {result.rms_warning()}\n")
+    for line in (result.rms_warning(), result.bound_warning() if args.tir else ""):
+        if line:
+            sys.stderr.write(f"tirefriction: {line}\n")
     lines = [result.table()]
     if args.ssv:
         lines.append(f"parameter set: {fit.write_fit_ssv(result, args.ssv)}")

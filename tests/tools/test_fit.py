@@ -1,4 +1,6 @@
 """Fitting: the Burckhardt roads, Magic Formula coefficients fitted back, SSV through the System, bad input."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -205,3 +207,52 @@ def test_standard_errors_at_a_bound_and_of_parameters_the_data_do_not_determine(
     # (which of the two depends on where the optimizer stops on the flat curve: scipy 1.17 stops
     # at v_s = 0.069 +- 0.43)
     assert not errors["v_s"] < result.parameters["v_s"]
+
+
+TIR = Path(__file__).resolve().parents[1] / "data" / "tir"
+
+
+def test_a_tir_fit_defaults_to_the_files_nominal_load_and_its_slip_range(capsys):
+    """FEDA's truck tire: FNOMIN = 21674 N (not 4000 N, below its FZMIN = 10752 N), slips only in
+    [KPUMIN, KPUMAX] = [-0.8, 0] (before: driving slips to kappa = 39)."""
+    from tirefriction.tools.fit import tir_data
+    from tirefriction.tools.tir import read_tir
+    tire = read_tir(TIR / "335_65R22_5_G275MSA_60psi.tir")
+    data = tir_data(tire, 21674.0)
+    kappa = (data.r * data.omega - data.v) / np.abs(data.v)
+    assert kappa.min() == pytest.approx(-0.8, rel=1e-12) and kappa.max() == pytest.approx(0.0, abs=1e-15)
+    six = read_tir(TIR / "MagicFormula61_Parameters.tir")  # [-1, 1]: braking to lock, driving to kappa = 1
+    kappa = [(r * w - v) / v for r, w, v in zip([six.unloaded_radius] * 81, tir_data(six, 6752.0).omega,
+                                                 tir_data(six, 6752.0).v)]
+    assert min(kappa) == pytest.approx(-1.0, rel=1e-12) and max(kappa) == pytest.approx(1.0, rel=1e-12)
+    assert main(["fit", "--model", "Dahl", "--tir", str(TIR / "MagicFormula52_Parameters.tir"), "--quiet",
+                 "--starts", "1"]) == 0
+    assert "at Fz = 9416.6 N" in capsys.readouterr().out
+
+
+def test_slips_outside_the_files_range_are_refused(capsys):
+    path = TIR / "335_65R22_5_G275MSA_60psi.tir"
+    assert main(["fit", "--model", "Dahl", "--tir", str(path), "--slips=-0.5:0.5:11", "--quiet"]) == 2
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1 and f"{path}: slip 0.1 is outside the file's slip range KPUMIN = -0.8, KPUMAX = 0" \
+        in error
+
+
+def test_a_tir_that_the_fmu_refuses_is_named_with_its_coefficients_and_a_falling_curve_is_warned_of(capsys):
+    """Chrono's HMMWV: Kx/Fz < 0 at its FZMAX (PKX1 + PKX2*dfz = -13.4), so the MagicFormula FMU
+    refuses the file's coefficients; another model fits its curve there with a warning."""
+    path = TIR / "HMMWV_Pac02Tire.tir"
+    assert main(["fit", "--model", "MagicFormula", "--tir", str(path), "--quiet"]) == 2
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1 and f"{path}: the file's own coefficients do not meet Kx/Fz" in error
+    assert "the fitted and held parameters" not in error
+    assert main(["fit", "--model", "Dahl", "--tir", str(path), "--load", "78750", "--quiet", "--starts", "1"]) == 0
+    assert f"tirefriction: warning: the slip stiffness of {path} at Fz = 78750 N" in capsys.readouterr().err
+
+
+def test_parameters_of_a_tir_fit_ending_at_their_bounds_are_warned_of(capsys):
+    """The peak mux of MFeval's MF 6.1 tire is PDX1 = 1.16: bounded to [0.5, 0.6] it ends at 0.6."""
+    assert main(["fit", "--model", "MagicFormula", "--tir", str(TIR / "MagicFormula61_Parameters.tir"), "--bound",
+                 "PDX1=0.5:0.6", "--quiet", "--starts", "1"]) == 0
+    error = capsys.readouterr().err
+    assert "tirefriction: warning: the MagicFormula fit ended at the bound of PDX1 = 0.6" in error

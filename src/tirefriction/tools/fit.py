@@ -25,6 +25,7 @@ from tqdm import tqdm
 
 from ..fmi.interface import FRICTION_MODELS, FMUModel
 from ..models.kinematics import speeds_from_slip
+from ..models.magic_formula import coefficient_load, shape_factors
 from .roads import ROADS
 from .tir import TireData
 
@@ -42,6 +43,7 @@ LOWER = {"mu_c": 0.05}
 RMS_WARNING = 0.05
 DEFAULT_SLIPS = tuple(-np.linspace(0.0, 1.0, 41))  # braking, 0..1 (the road presets)
 TIRE_SLIPS = tuple(np.linspace(-1.0, 1.0, 81))  # braking and driving (Magic Formula data)
+PURE_SLIP_RANGE = 1e3  # the widest slip range [KPUMIN, KPUMAX] of the MagicFormula FMU: the pure formula's data
 
 
 class FitError(ValueError):
@@ -89,20 +91,49 @@ def magic_formula_data(parameters: dict, Fz: float, speeds=(20.0,), slips=TIRE_S
                   slips, speeds, p["r"], Fz)
 
 
-def tir_data(tire: TireData, Fz: float, speeds=None, slips=TIRE_SLIPS) -> Data:
-    """The .tir's Magic Formula at the load Fz [N] (at LONGVL without speeds)."""
+def tir_slips(tire: TireData, count: int = 81) -> np.ndarray:
+    """Signed slips s across the file's slip range [KPUMIN, KPUMAX] of kappa = vr/|v|: braking
+    s = kappa >= max(KPUMIN, -1), driving s = kappa/(1 + kappa) <= KPUMAX/(1 + KPUMAX)."""
+    low, high = tire.slip_range
+    return np.linspace(max(low, -1.0), high / (1.0 + high), count)
+
+
+def tir_slip_stiffness(tire: TireData, Fz: float) -> float:
+    """The file's slip stiffness Kx/Fz = BCD [1] at the load Fz [N] (clamped to [0, FZMAX])."""
+    p = dict(FRICTION_MODELS["MagicFormula"].default_parameters(), **tire.fmu_parameters())
+    B, C, mux = shape_factors(coefficient_load(Fz, p["FZMAX"]), **p)
+    return B * C * mux
+
+
+def tir_data(tire: TireData, Fz: float, speeds=None, slips=None) -> Data:
+    """The .tir's Magic Formula at the load Fz [N] (at LONGVL without speeds), at the slips (default
+    tir_slips; slips outside the file's slip range raise FitError)."""
+    slips = tir_slips(tire) if slips is None else np.asarray(slips, float)
+    low, high = tire_slip_bounds(tire)
+    outside = slips[(slips < low) | (slips > high)]
+    if outside.size:
+        raise FitError(f"{tire.path}: slip {outside[0]:g} is outside the file's slip range KPUMIN = "
+                       f"{tire.slip_range[0]:g}, KPUMAX = {tire.slip_range[1]:g} (slips s in [{low:g}, {high:.4g}])")
     return magic_formula_data(tire.fmu_parameters(), Fz, speeds or (tire.measurement_speed,), slips,
                               f"{Path(tire.path).name} at Fz = {Fz:g} N")
+
+
+def tire_slip_bounds(tire: TireData) -> tuple:
+    """The signed slips s of the file's slip range (see tir_slips), with a rounding's margin."""
+    slips = tir_slips(tire, 2)
+    return slips[0] - 1e-12, slips[1] + 1e-12
 
 
 def bcde_data(B: float, C: float, D: float, E: float, speeds=(20.0,), slips=TIRE_SLIPS, r: float = 0.3,
               Fz: float = 4000.0) -> Data:
     """mu = D*sin(C*atan(B*k - E*(B*k - atan(B*k)))) at the longitudinal slip k = vr/|v|: the
-    MagicFormula model at FNOMIN = Fz [N] with PCX1 = C, PDX1 = D, PEX1 = E, PKX1 = B*C*D, no shifts."""
+    MagicFormula model at FNOMIN = Fz [N] with PCX1 = C, PDX1 = D, PEX1 = E, PKX1 = B*C*D, no shifts,
+    the slip range +-PURE_SLIP_RANGE."""
     if not (B > 0.0 and C > 0.0 and D > 0.0 and E <= 1.0):
         raise FitError(f"Magic Formula B, C, D, E = {B!r}, {C!r}, {D!r}, {E!r}: need B, C, D > 0 and E <= 1")
     zero = dict.fromkeys(("PDX2", "PEX2", "PEX3", "PEX4", "PKX2", "PKX3", "PHX1", "PHX2", "PVX1", "PVX2"), 0.0)
-    parameters = dict(zero, FNOMIN=Fz, FZMAX=max(Fz, 10000.0), PCX1=C, PDX1=D, PEX1=E, PKX1=B * C * D, r=r)
+    parameters = dict(zero, FNOMIN=Fz, FZMAX=max(Fz, 10000.0), PCX1=C, PDX1=D, PEX1=E, PKX1=B * C * D, r=r,
+                      KPUMIN=-PURE_SLIP_RANGE, KPUMAX=PURE_SLIP_RANGE)
     return magic_formula_data(parameters, Fz, speeds, slips, f"Magic Formula B={B:g} C={C:g} D={D:g} E={E:g}")
 
 
@@ -192,6 +223,24 @@ class FitResult:
         return (f"warning: the {self.model} fit's RMS {self.rms:.3g} of mu is above {RMS_WARNING:.0%} of the data's "
                 f"peak |mu| {peak:.3g} ({RMS_WARNING * peak:.3g}): the model does not follow this curve")
 
+    def at_bounds(self) -> dict:
+        """{free parameter: the bound it ended at} (within 1e-9 of it)."""
+        ends = {}
+        for name in self.free:
+            value = self.parameters[name]
+            bound = next((b for b in self.bounds.get(name, ()) if abs(value - b) <= 1e-9 * max(abs(b), 1e-6)), None)
+            if bound is not None:
+                ends[name] = bound
+        return ends
+
+    def bound_warning(self) -> str:
+        """A line naming the fitted parameters that ended at a bound of their range, else ''."""
+        ends = self.at_bounds()
+        if not ends:
+            return ""
+        return (f"warning: the {self.model} fit ended at the bound of {', '.join(f'{k} = {v:g}' for k, v in ends.items())}"
+                ": the best fit may lie beyond (widen with --bound, or hold with --fix)")
+
     def curve(self, v, omega) -> np.ndarray:
         model = FRICTION_MODELS[self.model]
         return np.array([model.steady_state(a, b, self.data.Fn, self.parameters) for a, b in zip(v, omega)])
@@ -200,9 +249,10 @@ class FitResult:
         lines = [f"{self.model} fitted to {self.data.label}: {len(self.residuals)} points, "
                  f"RMS {self.rms:.4g}, max {self.max_error:.4g} (of mu)",
                  "| parameter | value | standard error |", "|---|---|---|"]
+        ends = self.at_bounds()
         for name in self.free:
             error, value = self.standard_errors[name], self.parameters[name]
-            bound = next((b for b in self.bounds.get(name, ()) if abs(value - b) <= 1e-9 * max(abs(b), 1e-6)), None)
+            bound = ends.get(name)
             note = (f"at its bound {bound:g}" if bound is not None else
                     f"{error:.2g}" if math.isfinite(error) else "not determined by the data")
             lines.append(f"| {name} | {value:.6g} | {note} |")
@@ -327,6 +377,14 @@ def fit(model_name: str, data: Data, free: tuple = None, fixed: dict = None, bou
     if unused:
         raise FitError(f"a bound for {unused[0]}, which is not fitted (free: {', '.join(free) or 'none'})")
     base = _held_parameters(model, data, dict(defaults or {}, **fixed))
+    if model_name == "MagicFormula":  # the held slip range holds the data's slips (the FMU clamps beyond it)
+        with np.errstate(divide="ignore", invalid="ignore"):  # v = 0: kappa = +-inf, or nan at rest
+            kappa = (data.r * data.omega - data.v) / np.abs(data.v)
+        kappa = kappa[~np.isnan(kappa)]
+        given = set(defaults or {}) | set(fixed)
+        for name, extreme in (("KPUMIN", np.min(kappa, initial=0.0)), ("KPUMAX", np.max(kappa, initial=0.0))):
+            if name not in given and abs(extreme) > abs(base[name]):
+                base[name] = float(np.clip(extreme, -PURE_SLIP_RANGE, PURE_SLIP_RANGE))
     lower, upper = parameter_bounds(model, free, bounds)
     _coupled_bounds(free, base, lower, upper)
     pinned = lower == upper  # a range of one value: held there
