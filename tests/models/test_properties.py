@@ -14,6 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from tirefriction.models.distributed import PatchState, patch_profile
+from tirefriction.models.magic_formula import pressure_change, pressure_factors
 from tirefriction.fmi.interface import FRICTION_MODELS, ONE_WHEEL
 
 # derandomized: every run draws the same examples (reproducible in CI)
@@ -30,7 +31,26 @@ def parameter_values(model):
         return st.floats(variable.min, variable.max, allow_nan=False)
     parameters = st.fixed_dictionaries({p.name: value(p) for p in model.parameters})
     parameters = parameters.map(lambda p: dict(p, mu_s=max(p["mu_s"], p["mu_c"])) if "mu_s" in p else p)
-    return parameters.filter(lambda p: not model.parameter_problems(p))
+    return parameters.map(_tire_data_ranges).filter(lambda p: not model.parameter_problems(p))
+
+
+def _tire_data_ranges(p: dict) -> dict:
+    """The Magic Formula's ranges ordered (FZMIN < FZMAX, PRESMIN < PRESMAX, KPUMIN < KPUMAX: each
+    pair swapped, a range of one value [0, 0] of the slip widened to [0, 1]), and its pressure
+    terms dropped where they make a factor of Kx or mux <= 0: as mu_s >= mu_c above, so that the
+    filter keeps most draws."""
+    if "KPUMIN" not in p:
+        return p
+    p = dict(p)
+    for low, high in (("FZMIN", "FZMAX"), ("PRESMIN", "PRESMAX")):
+        if p[low] > p[high]:
+            p[low], p[high] = p[high], p[low]
+    if p["KPUMIN"] == p["KPUMAX"]:
+        p["KPUMAX"] = 1.0
+    dpi = pressure_change(p["INFLPRES"], p["NOMPRES"], p["PRESMIN"], p["PRESMAX"])
+    if min(pressure_factors(dpi, p["PPX1"], p["PPX2"], p["PPX3"], p["PPX4"])) <= 0.0:
+        p.update(PPX1=0.0, PPX2=0.0, PPX3=0.0, PPX4=0.0)
+    return p
 
 
 def inputs_of(model):
@@ -110,8 +130,9 @@ def test_states_and_outputs_are_finite_inside_the_declared_ranges(model, data, h
 def test_driving_and_braking_mirror_each_other(name, data, h):
     model = FRICTION_MODELS[name]
     p, inputs = drawn(data, model)
-    if name == "MagicFormula":  # its shifts and PEX4 make the tire asymmetric by design
-        p.update(PHX1=0.0, PHX2=0.0, PVX1=0.0, PVX2=0.0, PEX4=0.0)
+    if name == "MagicFormula":  # its shifts, PEX4 and slip range make the tire asymmetric by design
+        limit = max(-p["KPUMIN"], p["KPUMAX"])
+        p.update(PHX1=0.0, PHX2=0.0, PVX1=0.0, PVX2=0.0, PEX4=0.0, KPUMIN=-limit, KPUMAX=limit)
     mirrored = dict(inputs, v=-inputs["v"], omega=-inputs["omega"])
     state, outputs = stepped(model, p, inputs, h, steps=2)
     mirror_state, mirror_outputs = stepped(model, p, mirrored, h, steps=2)
