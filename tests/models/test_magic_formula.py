@@ -164,3 +164,40 @@ def test_python_step_time():
         u, _ = magic_formula_step(u, 20.0, 60.0 - 0.1 * k, 0.001, Fn=4000.0, **p)
     assert (time.perf_counter() - start) / 200 < 2e-3
     assert np.isfinite(u)
+
+
+def test_the_slip_is_clamped_to_the_data_range_with_a_warning():
+    """kappa' beyond [KPUMIN, KPUMAX] gives the force at the limit (MFeval's clamp of kappa, before
+    the shift SHx); the warning names the slip and the limit, not at rest and not for a lifted wheel."""
+    p = MAGIC_FORMULA.default_parameters()
+    for kappa, limit in ((3.0, 1.5), (40.0, 1.5), (math.inf, 1.5), (-2.0, -1.5)):
+        assert magic_formula_mu(kappa, 4000.0, **P) == magic_formula_mu(limit, 4000.0, **P)
+    assert magic_formula_mu(1.2, 4000.0, **P) == magic_formula_mu(1.2, 4000.0, **COEFFICIENTS)
+    spinning = {"v": 10.0, "omega": 30.0 / p["r"], "Fn": 4000.0}  # kappa = 2
+    assert MAGIC_FORMULA.input_warning(spinning, p) == ("the slip kappa = vr/|v| = 2.0 is outside [KPUMIN, KPUMAX] "
+                                                        "= [-1.5, 1.5]: the force is that at KPUMAX = 1.5")
+    assert "KPUMAX" in MAGIC_FORMULA.input_warning(dict(spinning, v=0.0), p)  # kappa = +inf
+    assert MAGIC_FORMULA.input_warning(dict(spinning, v=0.0, omega=1e-6), p) is None  # at rest
+    assert "wheel off the ground" in MAGIC_FORMULA.input_warning(dict(spinning, Fn=-1.0), p)
+
+
+def test_the_load_and_pressure_ranges_warn_and_the_ranges_are_checked():
+    p = MAGIC_FORMULA.default_parameters()
+    rolling = {"v": 20.0, "omega": 20.0 / p["r"], "Fn": 50.0}
+    assert MAGIC_FORMULA.input_warning(rolling, p) == ("Fn = 50.0 < FZMIN = 100.0: the formula is extrapolated "
+                                                       "below the tire data's loads")
+    high = dict(p, INFLPRES=2e6)
+    assert "INFLPRES = 2000000.0 Pa is outside [PRESMIN, PRESMAX]" in MAGIC_FORMULA.input_warning(
+        dict(rolling, Fn=3000.0), high)
+    # the pressure is clamped: at PRESMAX = 1e6 Pa, dpi = (1e6 - 2.2e5)/2.2e5
+    pressured = dict(P, PPX1=-0.1, PPX3=-0.05)
+    dpi = (1e6 - 2.2e5) / 2.2e5
+    B, C, mux = shape_factors(4000.0, **dict(pressured, INFLPRES=2e6))
+    assert mux == pytest.approx(1.21 * (1 - 0.05 * dpi), rel=1e-15)
+    assert B * C * mux == pytest.approx(21.51 * (1 - 0.1 * dpi), rel=1e-15)
+    for low, high_name in (("FZMIN", "FZMAX"), ("KPUMIN", "KPUMAX"), ("PRESMIN", "PRESMAX")):
+        bad = dict(p, **{low: p[high_name]}) if low != "KPUMIN" else dict(p, KPUMIN=0.0, KPUMAX=0.0)
+        assert MAGIC_FORMULA.parameter_problems(bad)[0].startswith(f"{low} = ") and f"must be < {high_name}" in \
+            MAGIC_FORMULA.parameter_problems(bad)[0]
+    negative = dict(p, PPX1=-1.0, INFLPRES=5e5)  # 1 - dpi < 0 at dpi = 1.27
+    assert "the pressure factor of Kx 1 + PPX1*dpi + PPX2*dpi^2" in MAGIC_FORMULA.parameter_problems(negative)[0]
