@@ -180,6 +180,8 @@ def _version(sections: dict, path: Path) -> int:
         where = f"{path}:{line}" if line else str(path)
         raise TirError(f"{where}: no FITTYP in [MODEL] and PROPERTY_FILE_FORMAT = {name!r} names no Magic Formula "
                        f"version (FITTYP {', '.join(map(str, VERSIONS))}; formats {', '.join(FORMATS)})")
+    if isinstance(value, str) and _NUMBER.match(value.strip()):  # FITTYP = '61'
+        value = float(value)
     if value not in VERSIONS:
         raise TirError(f"{path}:{line}: FITTYP = {getattr(value, 'text', value)!r} is not a Magic Formula version "
                        f"({', '.join(f'{k}: {v}' for k, v in VERSIONS.items())})")
