@@ -211,8 +211,8 @@ def test_the_inflation_pressure_as_a_parameter_is_mfevals_with_its_clamp(name):
 
 
 def test_fedas_kpumax_0_gives_no_driving_force_beyond_the_free_rolling_one():
-    """FEDA's [LONG_SLIP_RANGE] KPUMAX = 0: MFeval returns Fx(0) at any driving slip (the project
-    extrapolated to 29.6 kN before the clamp), with a warning."""
+    """FEDA's [LONG_SLIP_RANGE] KPUMAX = 0: MFeval returns Fx(0) at any driving slip (without the
+    clamp the formula gives up to 20.2 kN at FNOMIN for kappa <= 1.5), with a warning."""
     name = "335_65R22_5_G275MSA_60psi.tir"
     parameters, reference = fmu_parameters(name), mfeval_read(DATA / name)
     assert parameters["KPUMAX"] == 0.0
