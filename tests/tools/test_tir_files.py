@@ -220,5 +220,6 @@ def test_fedas_kpumax_0_gives_no_driving_force_beyond_the_free_rolling_one():
     free_rolling = mfeval_fx0(reference, 0.0, Fz, reference["NOMPRES"])
     for kappa in (0.05, 0.3, 2.0):
         assert project_fx(parameters, kappa, Fz, 20.0) == pytest.approx(free_rolling, rel=1e-12, abs=1e-9)
+    assert project_fx(dict(parameters, KPUMAX=1.5), 0.3, Fz, 20.0) > 1.5e4  # what the clamp takes away
     inputs = {"v": 20.0, "omega": 20.0 * 1.1 / parameters["r"], "Fn": Fz}
     assert "the force is that at KPUMAX = 0.0" in MAGIC_FORMULA.input_warning(inputs, parameters)
