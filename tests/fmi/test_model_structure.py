@@ -24,7 +24,10 @@ AT_REST = {"v": 0.0, "omega": 0.0, "omega_FL": 0.0, "omega_FR": 0.0, "omega_RL":
 # a corner's wheel just off rest: omega0 = v0*(1 - slip0)/r = 1.2e-5 rad/s, above REST_SPEED = 1e-5,
 # and below it once slip0 is perturbed (0.5 -> 0.625): the at-rest switch makes F depend on slip0
 NEAR_REST = dict(AT_REST, v0=1.2e-5 * 0.3 / 0.5, slip0=0.5)
-POINTS = ({}, AT_REST, NEAR_REST)
+# the Magic Formula's pressure terms at work (its defaults have none): off the nominal pressure, and
+# the pressure clamped to PRESMAX and to PRESMIN (where those move the force)
+PRESSURED = {"PPX1": -0.5, "PPX2": 0.3, "PPX3": -0.2, "PPX4": 0.1, "INFLPRES": 250000.0}
+POINTS = ({}, AT_REST, NEAR_REST, PRESSURED, dict(PRESSURED, INFLPRES=2e6), dict(PRESSURED, INFLPRES=5e3))
 
 
 def perturbations(variable, point: dict) -> list:
