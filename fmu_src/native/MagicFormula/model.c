@@ -174,7 +174,8 @@ int law_cross_check(const double *values, char *message, size_t size) {
             return 1;
         }
     }
-    for (int i = 0; i < 2; i++) {        const char *where = i == 0 ? "Fz = 0" : "Fz = FZMAX = ";
+    for (int i = 0; i < 2; i++) {
+        const char *where = i == 0 ? "Fz = 0" : "Fz = FZMAX = ";
         const char *value = i == 0 ? "" : format_number(P(FZMAX), load);
         const char *unit = i == 0 ? "" : " N";
         friction[i] = P(PDX1) + P(PDX2) * ends[i];
