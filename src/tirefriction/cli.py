@@ -261,8 +261,8 @@ def _fit_data(args):
     load = args.load or tire.coefficients["FNOMIN"]
     warnings = list(tire.warnings)
     if load > tire.max_load:
-        warnings.append(f"--load {load:g} N is above FZMAX = {tire.max_load:g} N of {args.tir}: the coefficients are "
-                        "those at FZMAX")
+        warnings.append(f"--load {load:g} N is above FZMAX = {tire.max_load:g} N of {args.tir}: the force is that "
+                        "at FZMAX")
     stiffness = fit.tir_slip_stiffness(tire, load)
     if not stiffness > 0.0:
         warnings.append(f"the slip stiffness of {args.tir} at Fz = {load:g} N, Kx/Fz = (PKX1 + PKX2*dfz)*exp(PKX3*dfz)"

@@ -92,7 +92,7 @@ CASES = [  # (u0 [m], v [m/s], omega [rad/s], h [s], Fn [N])
     (-0.01, 1.0, 0.0, 0.1, 5000.0),     # locked wheel at low speed
     (0.0, 0.0, 10.0, 0.01, 4000.0),     # spinning at standstill: a = 0, u grows linearly
     (0.0, 40.0, 100.0, 10.0, 4000.0),   # a*h = 3200: the steady state
-    (0.003, 5.0, 16.0, 0.001, 12000.0), # above FZMAX: coefficients at FZMAX
+    (0.003, 5.0, 16.0, 0.001, 12000.0), # above FZMAX: the force at FZMAX
     (0.0, 2.0, 40.0, 0.1, 4000.0),      # spinning up: kappa' passes KPUMAX = 1.5 in the step (5 at the end)
     (0.3, 0.0, -20.0, 0.1, 4000.0),     # a = 0, from kappa' = 2.4 down through KPUMAX, 0 and KPUMIN
 ]
@@ -109,9 +109,9 @@ def test_step_is_exact_for_held_inputs(u0, v, omega, h, Fn):
     vr, a = r * omega - v, abs(v) / sigma
     ode = solve_ivp(lambda t, u: [vr - a * u[0]], (0.0, h), [u0], method="DOP853", rtol=1e-13, atol=1e-16)
     assert u_end == pytest.approx(ode.y[0, -1], rel=1e-10, abs=1e-15)
-    Fz = min(Fn, p["FZMAX"])
+    Fz = min(Fn, p["FZMAX"])  # above FZMAX the force is Fx(FZMAX): F/Fn = (Fx/Fz)*FZMAX/Fn
     # Gauss-Legendre on pieces with a Bernstein ellipse rho > 7: below rounding of the ~100 terms
-    assert mean == pytest.approx(_exact_mean(u0, vr, a, h, sigma, Fz), abs=1e-14)
+    assert mean == pytest.approx(_exact_mean(u0, vr, a, h, sigma, Fz) * Fz / Fn, abs=1e-14)
 
 
 @pytest.mark.parametrize("shifted", SHIFTED, ids=lambda s: f"PHX1={s['PHX1']}")

@@ -176,6 +176,21 @@ def test_fx_is_mfevals_on_every_file(name):
 
 
 @pytest.mark.parametrize("name", FILES)
+def test_above_fzmax_the_force_is_mfevals_at_fzmax(name):
+    """MFeval clamps the load to [0, FZMAX]: the force stays at its FZMAX value, with a warning."""
+    parameters, reference = fmu_parameters(name), mfeval_read(DATA / name)
+    if parameters["FZMAX"] != reference["FZMAX"]:
+        pytest.skip(f"{name} gives no FZMAX: MFeval's default 10 kN is not the reader's 4*FNOMIN")
+    pressure = reference_pressure(name) if read_tir(DATA / name).pressure else reference["NOMPRES"]
+    Fz = 1.5 * parameters["FZMAX"]
+    ours = np.array([project_fx(parameters, k, Fz, reference["LONGVL"]) for k in _slips(parameters)])
+    exact = np.array([mfeval_fx0(reference, k, Fz, pressure, epsilonx=0.0) for k in _slips(parameters)])
+    assert np.max(np.abs(ours - exact)) <= 1e-10 * np.max(np.abs(exact))
+    inputs = {"v": 20.0, "omega": 20.0 / parameters["r"], "Fn": Fz}
+    assert "the force is that at FZMAX" in MAGIC_FORMULA.input_warning(inputs, parameters)
+
+
+@pytest.mark.parametrize("name", FILES)
 def test_fx_is_teasits_inside_the_ranges_where_ex_is_at_most_1(name):
     """teasit's Fx0 does not limit Ex to 1 (4.E14's condition, which MFeval applies): compared
     where its Ex <= 1 (MF52_Parameters near FZMAX has Ex > 1 at braking slips)."""

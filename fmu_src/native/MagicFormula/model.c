@@ -1,6 +1,7 @@
 /* Magic Formula longitudinal pure-slip force with a relaxation-length transient
  * (tirefriction.models.magic_formula), normalized by the load:
- *   du/dt = vr - |v|*u/sigma,  kappa' = u/sigma,  F/Fn = Fx(kappa', Fz)/Fz,  Fz = Fn clamped to [0, FZMAX]
+ *   du/dt = vr - |v|*u/sigma,  kappa' = u/sigma,  F/Fn = Fx(kappa', Fz)/Fz*share,  Fz = Fn clamped to [0, FZMAX],
+ *   share = FZMAX/Fn above FZMAX (the force stays at FZMAX's), else 1
  *   Fx/Fz = mux*sin(Cx*atan(Bx*kx - Ex*(Bx*kx - atan(Bx*kx)))) + PVX1 + PVX2*dfz,
  *   kx = kappa' clamped to [KPUMIN, KPUMAX] + SHx, the pressure factors of Kx and mux at
  *   dpi = (INFLPRES clamped to [PRESMIN, PRESMAX] - NOMPRES)/NOMPRES
@@ -65,6 +66,9 @@ static double magic_formula_mu(const double *values, double kappa, double Fz) {
 }
 
 static double coefficient_load(const double *values) { return fmin(fmax(P(Fn), 0.0), P(FZMAX)); }
+
+/* magic_formula.load_share: Fz/Fn above FZMAX, else 1 */
+static double load_share(const double *values) { return P(Fn) > P(FZMAX) ? P(FZMAX) / P(Fn) : 1.0; }
 
 /* u(t) on the step */
 static double deflection_at(double u0, double vr, double a, double t) {
@@ -135,13 +139,13 @@ double law_step(const double *values, double *state, double *work, double h) {
         }
     }
     state[0] = u * exp(-a * h) + vr * weights[0];
-    return mean;
+    return mean * load_share(values);
 }
 
 void law_friction(const double *values, const double *state, double *work, double *z, double *mu) {
     (void)work;
     *z = state[0];
-    *mu = magic_formula_mu(values, state[0] / P(relaxation_length), coefficient_load(values));
+    *mu = magic_formula_mu(values, state[0] / P(relaxation_length), coefficient_load(values)) * load_share(values);
 }
 
 /* each range of the data must be a range */
@@ -215,7 +219,7 @@ int law_input_warning(const double *values, char *message, size_t size) {
     char first[32], second[32], third[32];
     double v = P(v), vr, kappa;
     if (P(Fn) > P(FZMAX)) {
-        snprintf(message, size, "Fn = %s > FZMAX = %s: the coefficients are those at FZMAX (beyond the tire data)",
+        snprintf(message, size, "Fn = %s > FZMAX = %s: the force is that at FZMAX (beyond the tire data)",
                  format_number(P(Fn), first), format_number(P(FZMAX), second));
         return 1;
     }

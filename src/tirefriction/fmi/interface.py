@@ -342,7 +342,8 @@ MAGIC_FORMULA_COEFFICIENTS = (
 MAGIC_FORMULA_PARAMETERS = MAGIC_FORMULA_COEFFICIENTS + (
     _coefficient("FZMIN", "Smallest load of the data's range (below it: a warning, the formula extrapolates)",
                  100.0, 0.0, 1e7, "N"),
-    _coefficient("FZMAX", "Largest load the coefficients are evaluated at (the .tir's range)", 10000.0, 10.0, 1e7, "N"),
+    _coefficient("FZMAX", "Largest load of the data's range (above it: the force at FZMAX, a warning)", 10000.0, 10.0,
+                 1e7, "N"),
     _coefficient("KPUMIN", "Smallest slip of the data's range: kappa' is clamped to [KPUMIN, KPUMAX]", -1.5,
                  -1e3, 0.0),
     _coefficient("KPUMAX", "Largest slip of the data's range", 1.5, 0.0, 1e3),
@@ -405,13 +406,13 @@ def _magic_formula_checks(p: dict) -> list:
 
 
 def _magic_formula_warning(inputs: dict, parameters: dict) -> Optional[str]:
-    """The first of: the load above FZMAX (the coefficients at FZMAX) or below FZMIN (extrapolated),
+    """The first of: the load above FZMAX (the force at FZMAX) or below FZMIN (extrapolated),
     the wheel lifted, the pressure outside [PRESMIN, PRESMAX] (clamped), off rest the slip
     kappa = vr/|v| outside [KPUMIN, KPUMAX] (clamped; where omega is an input: not in the corner
     module, whose omega is its state)."""
     p, Fn = parameters, inputs["Fn"]
     if Fn > p["FZMAX"]:
-        return f"Fn = {Fn!r} > FZMAX = {p['FZMAX']!r}: the coefficients are those at FZMAX (beyond the tire data)"
+        return f"Fn = {Fn!r} > FZMAX = {p['FZMAX']!r}: the force is that at FZMAX (beyond the tire data)"
     if 0.0 < Fn < p["FZMIN"]:
         return f"Fn = {Fn!r} < FZMIN = {p['FZMIN']!r}: the formula is extrapolated below the tire data's loads"
     lifted = _lifted_wheel(inputs, parameters)

@@ -9,13 +9,15 @@ and, MF 6.1's inflation pressure (eq. 4.E2b), dpi = (p - NOMPRES)/NOMPRES:
     Kx  = Fz*(PKX1 + PKX2*dfz)*exp(PKX3*dfz)*(1 + PPX1*dpi + PPX2*dpi**2),   Bx = Kx/(Cx*Dx)
     Fx  = Dx*sin(Cx*atan(Bx*kx - Ex*(Bx*kx - atan(Bx*kx)))) + Fz*(PVX1 + PVX2*dfz)
 The ranges of the tire data, as MF-Tyre and MFeval apply them: the slip kappa is clamped to
-[KPUMIN, KPUMAX], the pressure p = INFLPRES to [PRESMIN, PRESMAX] and the load of the
-coefficients to [0, FZMAX] (FZMIN is only a warning: MFeval's Fx does not clamp at it).
+[KPUMIN, KPUMAX], the pressure p = INFLPRES to [PRESMIN, PRESMAX] and the load Fz to [0, FZMAX]
+(above FZMAX the force stays at its value there; FZMIN is only a warning: MFeval's Fx does not
+clamp at it).
 Transient (first-order relaxation length sigma [m]): the contact point deflects by u [m],
     du/dt = vr - |v|*u/sigma,   kappa' = u/sigma,   F = Fx(kappa', Fz),
 so kappa' -> kappa = vr/|v| (vr = r*omega - v) at the rate a = |v|/sigma.  For held inputs it is
 linear in u and is solved exactly, u(h) = u0*exp(-a*h) + vr*h*phi1(a*h); the step mean of F is a
-Gauss-Legendre quadrature in time of the exact F(t).  The force is Fn times F/Fz at the clamped load.
+Gauss-Legendre quadrature in time of the exact F(t).  The functions return F/Fn = (Fx/Fz)*load_share,
+load_share = FZMAX/Fn above FZMAX (1 below).
 """
 import math
 import sys
@@ -107,6 +109,11 @@ def coefficient_load(Fn: float, FZMAX: float) -> float:
     return min(max(Fn, 0.0), FZMAX)
 
 
+def load_share(Fn: float, FZMAX: float) -> float:
+    """Fz/Fn above FZMAX (the force is the one at FZMAX, as MF-Tyre and MFeval clamp the load), else 1."""
+    return FZMAX / Fn if Fn > FZMAX else 1.0
+
+
 def _crossing_time(target: float, u0: float, vr: float, a: float) -> float:
     """The time the deflection u(t) reaches target, or -1 where it does not (u is monotone in t)."""
     if a == 0.0:
@@ -119,8 +126,9 @@ def _crossing_time(target: float, u0: float, vr: float, a: float) -> float:
 
 def magic_formula_friction(u: float, v: float, omega: float, *, Fn: float, relaxation_length: float,
                            FZMAX: float, r: float, **coefficients) -> tuple[float, float]:
-    """(the contact deflection u [m], F/Fn = Fx(u/sigma, Fz)/Fz) at a state u."""
-    return u, magic_formula_mu(u / relaxation_length, coefficient_load(Fn, FZMAX), **coefficients)
+    """(the contact deflection u [m], F/Fn = Fx(u/sigma, Fz)/Fz*load_share) at a state u."""
+    return u, magic_formula_mu(u / relaxation_length, coefficient_load(Fn, FZMAX), **coefficients) * load_share(
+        Fn, FZMAX)
 
 
 def _slip_path(u0: float, vr: float, a: float, sigma: float):
@@ -167,7 +175,7 @@ def magic_formula_step(u: float, v: float, omega: float, h: float, *, Fn: float,
         share = (right - left) / h  # of the step (a sum of shares does not overflow)
         for node, weight in zip(*GAUSS_LEGENDRE_12):
             mean += weight * share * _mu_on(curve, path(left + node * (right - left)))
-    return u_end, mean
+    return u_end, mean * load_share(Fn, FZMAX)
 
 
 def magic_formula_steady_state(v: float, omega: float, *, Fn: float, FZMAX: float, r: float,
@@ -175,4 +183,4 @@ def magic_formula_steady_state(v: float, omega: float, *, Fn: float, FZMAX: floa
     """Steady F/Fn = Fx(kappa, Fz)/Fz at kappa = vr/|v| (the limit kappa -> +-inf at v = 0, vr != 0)."""
     vr = relative_velocity(v, omega, r)
     kappa = vr / abs(v) if v != 0.0 else math.copysign(math.inf, vr) if vr != 0.0 else 0.0
-    return magic_formula_mu(kappa, coefficient_load(Fn, FZMAX), **coefficients)
+    return magic_formula_mu(kappa, coefficient_load(Fn, FZMAX), **coefficients) * load_share(Fn, FZMAX)
