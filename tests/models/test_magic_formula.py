@@ -12,7 +12,8 @@ from tirefriction.models.magic_formula import (magic_formula_mu, magic_formula_s
                                                shape_factors)
 
 P = MAGIC_FORMULA.default_parameters()
-COEFFICIENTS = {k: v for k, v in P.items() if k not in ("FZMAX", "relaxation_length", "r")}
+# the formula itself: without the ranges of the data (the slip clamp is tested on its own)
+COEFFICIENTS = {k: v for k, v in P.items() if k not in ("FZMIN", "FZMAX", "KPUMIN", "KPUMAX", "relaxation_length", "r")}
 CENTERED = dict(COEFFICIENTS, PHX1=0.0, PHX2=0.0, PVX1=0.0, PVX2=0.0)
 
 
@@ -52,8 +53,8 @@ def _exact_mean(u0, vr, a, h, sigma, Fz, P=P):
     def u(t):
         return u0 + vr * t if a == 0 else u0 * mpmath.exp(-a * t) + vr / a * (1 - mpmath.exp(-a * t))
 
-    def mu(t):  # the formula in mpmath
-        kappa = u(t) / sigma
+    def mu(t):  # the formula in mpmath, the slip clamped to [KPUMIN, KPUMAX]
+        kappa = min(max(u(t) / sigma, P["KPUMIN"]), P["KPUMAX"])
         dfz = mpmath.mpf(Fz) / P["FNOMIN"] - 1
         kx = kappa + P["PHX1"] + P["PHX2"] * dfz
         mux = P["PDX1"] + P["PDX2"] * dfz
@@ -73,6 +74,14 @@ def _exact_mean(u0, vr, a, h, sigma, Fz, P=P):
     if 0 < crossing < h:
         points += [crossing + s * d for d in (10.0 ** -k * h for k in range(1, 12)) for s in (-1, 1)
                    if 0 < crossing + s * d < h] + [crossing]
+    for limit in (P["KPUMIN"], P["KPUMAX"]):  # the kinks of the clamp
+        if a == 0:
+            kink = (limit * sigma - u0) / vr if vr != 0 else -1
+        else:
+            ratio = (limit * sigma - end) / (u0 - end) if u0 != end else -1
+            kink = -mpmath.log(ratio) / a if 0 < ratio < 1 else -1
+        if 0 < kink < h:
+            points.append(kink)
     return float(mpmath.quad(mu, sorted(set(points))) / h)
 
 
@@ -83,7 +92,9 @@ CASES = [  # (u0 [m], v [m/s], omega [rad/s], h [s], Fn [N])
     (-0.01, 1.0, 0.0, 0.1, 5000.0),     # locked wheel at low speed
     (0.0, 0.0, 10.0, 0.01, 4000.0),     # spinning at standstill: a = 0, u grows linearly
     (0.0, 40.0, 100.0, 10.0, 4000.0),   # a*h = 3200: the steady state
-    (0.003, 5.0, 16.0, 0.001, 12000.0), # above FZMAX: coefficients at FZMAX
+    (0.003, 5.0, 16.0, 0.001, 12000.0), # above FZMAX: the force at FZMAX
+    (0.0, 2.0, 40.0, 0.1, 4000.0),      # spinning up: kappa' passes KPUMAX = 1.5 in the step (5 at the end)
+    (0.3, 0.0, -20.0, 0.1, 4000.0),     # a = 0, from kappa' = 2.4 down through KPUMAX, 0 and KPUMIN
 ]
 
 
@@ -98,9 +109,9 @@ def test_step_is_exact_for_held_inputs(u0, v, omega, h, Fn):
     vr, a = r * omega - v, abs(v) / sigma
     ode = solve_ivp(lambda t, u: [vr - a * u[0]], (0.0, h), [u0], method="DOP853", rtol=1e-13, atol=1e-16)
     assert u_end == pytest.approx(ode.y[0, -1], rel=1e-10, abs=1e-15)
-    Fz = min(Fn, p["FZMAX"])
+    Fz = min(Fn, p["FZMAX"])  # above FZMAX the force is Fx(FZMAX): F/Fn = (Fx/Fz)*FZMAX/Fn
     # Gauss-Legendre on pieces with a Bernstein ellipse rho > 7: below rounding of the ~100 terms
-    assert mean == pytest.approx(_exact_mean(u0, vr, a, h, sigma, Fz), abs=1e-14)
+    assert mean == pytest.approx(_exact_mean(u0, vr, a, h, sigma, Fz) * Fz / Fn, abs=1e-14)
 
 
 @pytest.mark.parametrize("shifted", SHIFTED, ids=lambda s: f"PHX1={s['PHX1']}")
@@ -153,3 +164,40 @@ def test_python_step_time():
         u, _ = magic_formula_step(u, 20.0, 60.0 - 0.1 * k, 0.001, Fn=4000.0, **p)
     assert (time.perf_counter() - start) / 200 < 2e-3
     assert np.isfinite(u)
+
+
+def test_the_slip_is_clamped_to_the_data_range_with_a_warning():
+    """kappa' beyond [KPUMIN, KPUMAX] gives the force at the limit (MFeval's clamp of kappa, before
+    the shift SHx); the warning names the slip and the limit, not at rest and not for a lifted wheel."""
+    p = MAGIC_FORMULA.default_parameters()
+    for kappa, limit in ((3.0, 1.5), (40.0, 1.5), (math.inf, 1.5), (-2.0, -1.5)):
+        assert magic_formula_mu(kappa, 4000.0, **P) == magic_formula_mu(limit, 4000.0, **P)
+    assert magic_formula_mu(1.2, 4000.0, **P) == magic_formula_mu(1.2, 4000.0, **COEFFICIENTS)
+    spinning = {"v": 10.0, "omega": 30.0 / p["r"], "Fn": 4000.0}  # kappa = 2
+    assert MAGIC_FORMULA.input_warning(spinning, p) == ("the slip kappa = vr/|v| = 2.0 is outside [KPUMIN, KPUMAX] "
+                                                        "= [-1.5, 1.5]: the force is that at KPUMAX = 1.5")
+    assert "KPUMAX" in MAGIC_FORMULA.input_warning(dict(spinning, v=0.0), p)  # kappa = +inf
+    assert MAGIC_FORMULA.input_warning(dict(spinning, v=0.0, omega=1e-6), p) is None  # at rest
+    assert "wheel off the ground" in MAGIC_FORMULA.input_warning(dict(spinning, Fn=-1.0), p)
+
+
+def test_the_load_and_pressure_ranges_warn_and_the_ranges_are_checked():
+    p = MAGIC_FORMULA.default_parameters()
+    rolling = {"v": 20.0, "omega": 20.0 / p["r"], "Fn": 50.0}
+    assert MAGIC_FORMULA.input_warning(rolling, p) == ("Fn = 50.0 < FZMIN = 100.0: the formula is extrapolated "
+                                                       "below the tire data's loads")
+    high = dict(p, INFLPRES=2e6)
+    assert "INFLPRES = 2000000.0 Pa is outside [PRESMIN, PRESMAX]" in MAGIC_FORMULA.input_warning(
+        dict(rolling, Fn=3000.0), high)
+    # the pressure is clamped: at PRESMAX = 1e6 Pa, dpi = (1e6 - 2.2e5)/2.2e5
+    pressured = dict(P, PPX1=-0.1, PPX3=-0.05)
+    dpi = (1e6 - 2.2e5) / 2.2e5
+    B, C, mux = shape_factors(4000.0, **dict(pressured, INFLPRES=2e6))
+    assert mux == pytest.approx(1.21 * (1 - 0.05 * dpi), rel=1e-15)
+    assert B * C * mux == pytest.approx(21.51 * (1 - 0.1 * dpi), rel=1e-15)
+    for low, high_name in (("FZMIN", "FZMAX"), ("KPUMIN", "KPUMAX"), ("PRESMIN", "PRESMAX")):
+        bad = dict(p, **{low: p[high_name]}) if low != "KPUMIN" else dict(p, KPUMIN=0.0, KPUMAX=0.0)
+        assert MAGIC_FORMULA.parameter_problems(bad)[0].startswith(f"{low} = ") and f"must be < {high_name}" in \
+            MAGIC_FORMULA.parameter_problems(bad)[0]
+    negative = dict(p, PPX1=-1.0, INFLPRES=5e5)  # 1 - dpi < 0 at dpi = 1.27
+    assert "the pressure factor of Kx 1 + PPX1*dpi + PPX2*dpi^2" in MAGIC_FORMULA.parameter_problems(negative)[0]
