@@ -353,3 +353,16 @@ def test_simulate_fmu(fmu_paths, name):
     model = MODELS[name]
     steady = model.steady_state(20.0, 60.0, 3000.0, model.default_parameters())
     assert result["F"][-1] == pytest.approx(3000.0 * steady, rel=1e-6)
+
+
+def test_the_abs_takes_a_short_step_after_its_sample_period_changes(fmu_paths):
+    """Defaults, 2 s in one step, then T_s = 1e-4: a step of 1 ms (10 new periods) is taken, and the
+    steps after it (the sampling laid anew from the last instant at 2 s; the instants counted with
+    the old T_s would lie 1.98 s back, 19800 periods, and the step was refused)."""
+    fmu = FMUInstance(fmu_paths["ABS"])
+    inputs = dict(omega_FL=0.0, omega_FR=0.0, omega_RL=80.0, omega_RR=80.0, v=25.0, T_front=1000.0, T_rear=1000.0)
+    assert fmu.step_status(2.0, **inputs) == "OK"
+    fmu.set(T_s=1e-4)
+    assert fmu.step_status(1e-3) == "OK"
+    assert fmu.step_status(1e-4) == "OK" and fmu.step_status(0.05) == "OK"
+    fmu.free()

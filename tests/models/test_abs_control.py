@@ -50,3 +50,19 @@ def test_decisions_come_at_sample_instants_from_the_period_means_whatever_the_st
     released = modulate(built, 0.0, 2 * P["T_s"], tau=P["tau"], rate_build=P["rate_build"],
                         rate_release=P["rate_release"])
     assert math.isclose(coarse.torque[0], released, rel_tol=1e-12)
+
+
+def test_a_change_of_the_sample_period_lays_the_instants_anew():
+    """Defaults for 2 s (200 periods), then T_s = 1e-4: the next 1 ms is 10 periods of the new T_s
+    from the last instant at 2 s, where the instants of the old count would lie 1.98 s back."""
+    omegas, v, demands = (80.0,) * 4, 25.0, (1000.0,) * 4
+    state = controller_step(controller_at_rest(), omegas, v, demands, 0.0, 2.0, **P)
+    assert state.sample == 200 and state.period == P["T_s"]
+    fine = dict(P, T_s=1e-4)
+    state = controller_step(state, omegas, v, demands, 2.0, 1e-3, **fine)
+    assert state.sample == 210 and state.period == 1e-4 and state.elapsed == pytest.approx(0.0, abs=1e-12)
+    assert state.origin + state.sample * 1e-4 == pytest.approx(2.001, rel=1e-12)
+    # a period under way longer than the new T_s ends at the step's start
+    state = controller_step(controller_at_rest(), omegas, v, demands, 0.0, 0.005, **P)
+    state = controller_step(state, omegas, v, demands, 0.005, 1e-3, **fine)
+    assert state.sample == 11 and state.origin + state.sample * 1e-4 == pytest.approx(0.006, rel=1e-12)

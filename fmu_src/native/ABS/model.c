@@ -3,7 +3,8 @@
  * (build, hold, release) for the next period; the brake torque follows the phase's target as a
  * first-order lag with rate limits, solved exactly.
  * The sample instants are origin + k*T_s, origin the time of the first step.
- * State: phase[4], torque[4], angle[4], distance, elapsed, previous[4], sample, origin, started. */
+ * State: phase[4], torque[4], angle[4], distance, elapsed, previous[4], sample, origin, started,
+ * period (the T_s the instants are laid with; a change of T_s lays them anew from the last instant). */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -17,7 +18,7 @@
 
 enum { BUILD, HOLD, RELEASE };
 enum { PHASE = 0, TORQUE = 4, ANGLE = 8, DISTANCE = 12, ELAPSED = 13, PREVIOUS = 14, SAMPLE = 18, ORIGIN = 19,
-       STARTED = 20, STATES = 21 };
+       STARTED = 20, PERIOD = 21, STATES = 22 };
 
 static const int OMEGA[WHEELS] = {VR_omega_FL, VR_omega_FR, VR_omega_RL, VR_omega_RR};
 static const int TORQUE_OUT[WHEELS] = {VR_T_FL, VR_T_FR, VR_T_RL, VR_T_RR};
@@ -42,11 +43,12 @@ int model_cross_check(const double *values, char *message, size_t size) {
     return 1;
 }
 
-/* A restored state: phases 0, 1 or 2, a whole sample count, finite values */
+/* A restored state: phases 0, 1 or 2, a whole sample count, a period > 0 once started, finite values */
 int model_state_valid(const double *values, const double *state) {
     (void)values;
     if (!all_finite(state, STATES) || state[SAMPLE] < 0.0 || state[SAMPLE] != floor(state[SAMPLE])
-        || !(state[STARTED] == 0.0 || state[STARTED] == 1.0))
+        || !(state[STARTED] == 0.0 || state[STARTED] == 1.0)
+        || !(state[STARTED] == 1.0 ? state[PERIOD] > 0.0 : state[PERIOD] == 0.0))
         return 0;
     for (int i = 0; i < WHEELS; i++)
         if (!(state[PHASE + i] == BUILD || state[PHASE + i] == HOLD || state[PHASE + i] == RELEASE)) return 0;
@@ -120,6 +122,14 @@ void model_outputs(double *values, const double *state, double *work, double t) 
     }
 }
 
+/* after a change of T_s before the step at t: the period under way ends T_s after the last sample
+ * instant, or at t if that has passed; the instants go on every T_s from there */
+static void reanchor(const double *values, double *state, double t) {
+    double anchor = fmax(state[ORIGIN] + state[SAMPLE] * state[PERIOD], t - P(T_s));
+    state[ORIGIN] = anchor - state[SAMPLE] * P(T_s);
+    state[PERIOD] = P(T_s);
+}
+
 const char *model_step(double *values, double *state, double *work, double t, double h) {
     double end = t + h;
     long periods;
@@ -127,6 +137,9 @@ const char *model_step(double *values, double *state, double *work, double t, do
     if (state[STARTED] == 0.0) {
         state[ORIGIN] = t;
         state[STARTED] = 1.0;
+        state[PERIOD] = P(T_s);
+    } else if (state[PERIOD] != P(T_s)) {
+        reanchor(values, state, t);
     }
     for (periods = 0;; periods++) {
         double instant = state[ORIGIN] + (state[SAMPLE] + 1.0) * P(T_s), piece;

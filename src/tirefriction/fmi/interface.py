@@ -567,16 +567,16 @@ def _abs_step(state, inputs, t, h, p):
 
 
 def _abs_state_valid(data, parameters: dict) -> bool:
-    """Finite, phases 0, 1 or 2, a whole sample count >= 0."""
-    phase, *_, sample, origin, started = data
+    """Finite, phases 0, 1 or 2, a whole sample count >= 0, a period > 0 once started (0 before)."""
+    phase, *_, sample, origin, started, period = data
     return (finite_state(data) and all(x in (0, 1, 2) for x in phase) and sample >= 0 and sample == int(sample)
-            and started in (0, 1))
+            and started in (0, 1) and (period > 0.0 if started else period == 0.0))
 
 
 def _abs_state_from_json(data) -> ControllerState:
-    phase, torque, angle, distance, elapsed, previous, sample, origin, started = data
+    phase, torque, angle, distance, elapsed, previous, sample, origin, started, period = data
     return ControllerState(tuple(int(x) for x in phase), tuple(torque), tuple(angle), distance, elapsed,
-                           tuple(previous), int(sample), origin, int(started))
+                           tuple(previous), int(sample), origin, int(started), period)
 
 
 ABS = FMUModel(
@@ -594,7 +594,7 @@ ABS = FMUModel(
     initial_state=lambda p: controller_at_rest(), state_to_json=lambda s: [list(s.phase), list(s.torque),
                                                                             list(s.angle), s.distance, s.elapsed,
                                                                             list(s.previous), s.sample, s.origin,
-                                                                            s.started],
+                                                                            s.started, s.period],
     state_from_json=_abs_state_from_json, cross_checks=_abs_checks, state_is_valid=_abs_state_valid,
     initial_dependencies=dict({f"T_{c}": () for c in CORNERS}, **{f"phase_{c}": () for c in CORNERS}))
 

@@ -38,6 +38,7 @@ class ControllerState(NamedTuple):
     sample: int  # index of the current sample period (0: no period complete)
     origin: float = 0.0  # [s] the time of the first step: the sample instants are origin + k*T_s
     started: int = 0  # 1 once a step was taken
+    period: float = 0.0  # [s] the T_s the instants origin + k*T_s are laid with (0 before the first step)
 
 
 def controller_at_rest() -> ControllerState:
@@ -105,17 +106,27 @@ def _advance(state: ControllerState, omegas: tuple, v: float, demands: tuple, t:
                           distance=state.distance + v * t, elapsed=state.elapsed + t)
 
 
+def reanchored(state: ControllerState, t: float, T_s: float) -> ControllerState:
+    """The sampling after T_s [s] was changed before the step at t [s]: the period under way ends
+    T_s after the last sample instant origin + k*period, or at t if that has passed; the instants
+    go on every T_s from there (origin moved so that they are origin + k*T_s)."""
+    anchor = max(state.origin + state.sample * state.period, t - T_s)  # the new last instant
+    return state._replace(origin=anchor - state.sample * T_s, period=T_s)
+
+
 def controller_step(state: ControllerState, omegas: tuple, v: float, demands: tuple, t: float, h: float,
                     **p) -> ControllerState:
     """The controller from t to t + h [s] with the wheel speeds (FL, FR, RL, RR) [rad/s], v [m/s]
     and the brake demands per wheel [N*m] held; decides at every sample instant origin + k*T_s in
     (t, t + h], origin the time of the first step (instants within 1e-9*T_s of the step's end count
-    as its end)."""
+    as its end); after a change of the tunable T_s the instants are laid anew (reanchored)."""
     end = t + h
     if not h <= MAX_PERIODS * p["T_s"]:
         raise ControllerError(f"h = {h!r} spans more than {MAX_PERIODS} sample periods T_s = {p['T_s']!r}")
     if not state.started:
-        state = state._replace(origin=t, started=1)
+        state = state._replace(origin=t, started=1, period=p["T_s"])
+    elif state.period != p["T_s"]:
+        state = reanchored(state, t, p["T_s"])
     for _ in range(MAX_PERIODS + 2):
         instant = state.origin + (state.sample + 1) * p["T_s"]
         if instant > end + 1e-9 * p["T_s"]:
