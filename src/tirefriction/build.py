@@ -3,7 +3,9 @@
 OUT/python/<Name>.fmu (pythonfmu), OUT/native/<Name>.fmu (C: binaries for linux64 and, with
 mingw-w64 installed, win64), OUT/ssp/OneWheelBraking-<Friction>[-native].ssp,
 OUT/ssp/VehicleBraking-<Friction>[Corner][-ABS][-native].ssp, the road presets
-fitted to the Burckhardt curves OUT/roads/<road>-<Model>.ssv and the systems with a preset bound,
+fitted to the Burckhardt curves OUT/roads/<road>-<Model>.ssv, the named sets
+OUT/sets/<name>-<Model>.ssv (the sigma0 = 181.54 set: stiff-LuGreLumped.ssv,
+stiff-LuGreDistributed.ssv) and the systems with a preset bound,
 OUT/ssp/roads/OneWheelBraking-LuGreDistributed-<road>[-native].ssp (wet-asphalt unless
 `--bind ROAD` is given).  The FMU sources
 (fmu_src/ of the repository) are installed with the package as tirefriction.fmu_src, so an
@@ -16,9 +18,10 @@ import sys
 import tempfile
 from pathlib import Path
 
-from .fmi.interface import FRICTION_MODELS, MODELS
+from .fmi.interface import FRICTION_MODELS, MODELS, STIFF_TIRE
 from .fmi.native import HOST_PLATFORM, PLATFORMS, BuildError, available_platforms, build_native_fmu
 from .cosim.ssp import write_one_wheel_braking, write_vehicle_braking
+from .cosim.ssv import write_ssv
 from .tools.fit import fit, road_data, write_fit_ssv
 from .tools.roads import ROADS
 
@@ -123,6 +126,22 @@ def build_road_presets(out: Path, fits: dict) -> list[Path]:
     return [write_fit_ssv(result, out / "roads" / f"{road}-{model}.ssv") for (road, model), result in fits.items()]
 
 
+NAMED_SETS = {"stiff": ("sigma0 = 181.54 set", STIFF_TIRE)}  # name: (description, values)
+NAMED_SET_MODELS = ("LuGreLumped", "LuGreDistributed")
+
+
+def build_named_sets(out: Path) -> list[Path]:
+    """out/sets/<name>-<Model>.ssv: the named parameter sets, every model's other parameters at their
+    defaults (r excluded: it belongs to the system)."""
+    paths = []
+    for name, (description, values) in NAMED_SETS.items():
+        for model in map(FRICTION_MODELS.get, NAMED_SET_MODELS):
+            own = {k: v for k, v in dict(model.default_parameters(), **model.own_parameters(values)).items() if k != "r"}
+            paths.append(write_ssv(out / "sets" / f"{name}-{model.name}.ssv", f"{name}-{model.name}", own,
+                                   {v.name: v for v in model.parameters}, description=description))
+    return paths
+
+
 def build_bound_systems(out: Path, fmus: list[Path], fits: dict, variant: str = "",
                         roads=(BOUND_ROAD[1],)) -> list[Path]:
     """out/ssp/roads/OneWheelBraking-<Friction>-<road>[-<variant>].ssp for each road: the one-wheel
@@ -152,7 +171,8 @@ def build_all(out: Path, bound_roads=(BOUND_ROAD[1],), progress: bool = False) -
         fits = fit_road_presets(bar=bar)
         bar.set_postfix_str("systems")
         written = (python + native + build_systems(out, python) + build_systems(out, native, "native")
-                   + build_road_presets(out, fits) + build_bound_systems(out, python, fits, roads=bound_roads)
+                   + build_road_presets(out, fits) + build_named_sets(out)
+                   + build_bound_systems(out, python, fits, roads=bound_roads)
                    + build_bound_systems(out, native, fits, "native", roads=bound_roads))
         bar.update(bar.total - bar.n)  # the systems, and the native FMUs when there is no compiler for them
     return written

@@ -4,11 +4,11 @@ import pytest
 from fmpy.ssp.ssd import validate_tree
 from lxml import etree
 
-from tirefriction.build import BOUND_ROAD
+from tirefriction.build import BOUND_ROAD, NAMED_SET_MODELS, build_named_sets
 from tirefriction.cli import main
 from tirefriction.cosim.ssv import ParameterSetError, read_ssv, write_ssv
 from tirefriction.cosim.system import CosimulationError, System
-from tirefriction.fmi.interface import LUGRE_DISTRIBUTED
+from tirefriction.fmi.interface import FRICTION_MODELS, LUGRE_DISTRIBUTED, STIFF_TIRE
 
 VARIABLES = {v.name: v for v in LUGRE_DISTRIBUTED.parameters}
 
@@ -157,3 +157,12 @@ def test_a_set_for_another_model_or_component_is_named_as_such(bound_ssp, tmp_pa
         assert main(run + [where]) == 2
         error = capsys.readouterr().err
         assert error.count("\n") == 1 and message in error and "tire (LuGreDistributed)" in error
+
+
+def test_the_named_sets_are_written_in_full(tmp_path):
+    """dist/sets/stiff-<Model>.ssv: the sigma0 = 181.54 set over the model's defaults, every parameter but r."""
+    paths = {path.stem: path for path in build_named_sets(tmp_path)}
+    for name in NAMED_SET_MODELS:
+        model = FRICTION_MODELS[name]
+        expected = {k: v for k, v in dict(model.default_parameters(), **STIFF_TIRE).items() if k != "r"}
+        assert read_ssv(paths[f"stiff-{name}"]) == expected
