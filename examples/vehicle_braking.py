@@ -2,37 +2,50 @@
 
 The VehicleBraking-<Friction>Corner[-ABS] systems (four corner modules, the Vehicle FMU, two
 BrakeTorque FMUs and the ABS FMU) run with the implicit master at 10 ms, native FMUs where they
-were built: the default Magic Formula tire (205/60R15) and the distributed LuGre tire with the
-sigma0 = 181.54 set.  Writes vehicle_braking.png (speed, wheel slips, normal loads and brake
-torques) and prints the stopping distances and times beside the bound v0^2/(2*g*mu_peak).
+were built, on tire sets that stand for a real road and tire: the default Magic Formula tire
+(Pacejka's 205/60R15) and the lumped LuGre tire with the dry-asphalt and wet-asphalt presets
+(fitted to Burckhardt's curves, applied by name: FMUS/roads/<road>-LuGreLumped.ssv).  Writes
+vehicle_braking.png (speed, wheel slips, normal loads and brake torques) and prints the stopping
+distances and times beside the bound v0^2/(2*g*mu_peak).
 """
 import numpy as np
 
 from common import parse_arguments, plt, save
-from tirefriction.build import build_native_fmus, build_python_fmus, build_systems
+from tirefriction.build import (build_native_fmus, build_python_fmus, build_road_presets, build_systems,
+                                fit_road_presets)
 from tirefriction.cosim.braking_figures import braking_bound, peak_friction, stopping_point
 from tirefriction.cosim.masters import simulate
 from tirefriction.cosim.system import System, exit_process
-from tirefriction.fmi.interface import FRICTION_MODELS, STIFF_TIRE, V0_VEHICLE
+from tirefriction.cosim.ssv import read_ssv
+from tirefriction.fmi.interface import FRICTION_MODELS, V0_VEHICLE
 from tirefriction.models.vehicle import CORNERS
 
-# label: (friction model, parameters)
-TIRES = {"Magic Formula 205/60R15": ("MagicFormula", {}),
-         "distributed LuGre, sigma0 = 181.54 set": ("LuGreDistributed", STIFF_TIRE)}
-STEP, STOP = 0.01, 5.0
+# label: (friction model, road preset FMUS/roads/<name>.ssv or None for the defaults)
+TIRES = {"Magic Formula 205/60R15": ("MagicFormula", None),
+         "lumped LuGre, dry-asphalt": ("LuGreLumped", "dry-asphalt-LuGreLumped"),
+         "lumped LuGre, wet-asphalt": ("LuGreLumped", "wet-asphalt-LuGreLumped")}
+STEP, STOP = 0.01, 7.0
 
 
 def system_path(fmus, friction: str, abs_control: bool):
-    """The corner-module system, native if built (the FMUs are built when missing)."""
+    """The corner-module system, native if built (the FMUs and systems are built when missing)."""
     suffix = "-ABS" if abs_control else ""
     for variant in ("-native", ""):
         path = fmus / "ssp" / f"VehicleBraking-{friction}Corner{suffix}{variant}.ssp"
         if path.exists():
             return path
-    python = build_python_fmus(fmus)
-    build_systems(fmus, python)
+    build_systems(fmus, build_python_fmus(fmus))
     build_systems(fmus, build_native_fmus(fmus), "native")
     return system_path(fmus, friction, abs_control)
+
+
+def preset(fmus, name: str) -> dict:
+    """The road preset FMUS/roads/<name>.ssv (<road>-<Model>), fitted when missing."""
+    path = fmus / "roads" / f"{name}.ssv"
+    if not path.exists():
+        road, model = name.rsplit("-", 1)
+        build_road_presets(fmus, fit_road_presets(roads=(road,), models=(model,)))
+    return read_ssv(path)
 
 
 def run(fmus, friction: str, tire: dict, abs_control: bool) -> np.ndarray:
@@ -48,8 +61,9 @@ def main():
     args = parse_arguments(__doc__.splitlines()[0])
     figure, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
     rows = []
-    for (tire_name, (friction, tire)), colour in zip(TIRES.items(), ("tab:blue", "tab:red")):
+    for (tire_name, (friction, name)), colour in zip(TIRES.items(), ("tab:blue", "tab:red", "tab:green")):
         model = FRICTION_MODELS[friction]
+        tire = preset(args.fmus, name) if name else {}
         mu_peak = peak_friction(model, model.own_parameters(tire), speeds=np.linspace(0.5, V0_VEHICLE, 12),
                                 loads=(2000.0, 4000.0, 6000.0))
         for abs_control, style in ((False, "--"), (True, "-")):
