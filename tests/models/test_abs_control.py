@@ -5,8 +5,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from tirefriction.fmi.interface import ABS
-from tirefriction.models.abs_control import (BUILD, HOLD, RELEASE, controller_at_rest, controller_step, modulate,
-                                             next_phase)
+from tirefriction.models.abs_control import (BUILD, HOLD, RELEASE, WheelMemory, controller_at_rest, controller_step,
+                                             decide_wheel, modulate)
 
 P = ABS.default_parameters()
 
@@ -22,34 +22,75 @@ def test_the_modulator_is_the_exact_solution_of_the_rate_limited_lag(T, target):
         assert math.isclose(modulate(T, target, t, **rates), expected, rel_tol=1e-8, abs_tol=1e-7)
 
 
+def wheel_at(slip: float, v: float = 20.0) -> float:
+    return v * (1.0 - slip) / P["r"]
+
+
+def decide(phase: int, memory: WheelMemory, slip: float, estimate: float, v: float = 20.0):
+    """decide_wheel with the period's slip and the tire torque estimate M = memory.torque + J*alpha."""
+    alpha = (estimate - memory.torque) / P["J"]
+    omega = wheel_at(slip, v)
+    return decide_wheel(phase, memory, v, omega, omega - alpha * P["T_s"], 999.0, True, P)
+
+
+def test_the_tire_torque_estimate_is_the_wheels_equation_of_motion():
+    """M = T(t_prev) + J*alpha at the mean slip of the two periods: a wheel whose mean speed falls
+    by 1 rad/s over T_s under 1000 N m feels 1000 - J/T_s of tire torque."""
+    omega = wheel_at(0.05)
+    _, memory = decide_wheel(BUILD, WheelMemory(torque=1000.0, slip=0.04), 20.0, omega, omega + 1.0, 1200.0, True, P)
+    assert memory.peak == pytest.approx(1000.0 - P["J"] / P["T_s"])
+    assert memory.peak_slip == pytest.approx(0.045)
+    assert memory.torque == 1200.0 and memory.slip == pytest.approx(0.05)
+
+
 def test_the_rules():
-    thresholds = dict(slip_release=0.15, slip_reapply=0.08, decel_hold=15.0)
-    assert next_phase(BUILD, 0.2, 0.0, **thresholds) == RELEASE
-    assert next_phase(BUILD, 0.05, -20.0, **thresholds) == HOLD
-    assert next_phase(BUILD, 0.05, -5.0, **thresholds) == BUILD
-    assert next_phase(HOLD, 0.05, -5.0, **thresholds) == BUILD
-    assert next_phase(HOLD, 0.1, -5.0, **thresholds) == HOLD
-    assert next_phase(RELEASE, 0.3, -5.0, **thresholds) == RELEASE
-    assert next_phase(RELEASE, 0.3, 5.0, **thresholds) == HOLD
+    """Release where the estimate has fallen past its peak, fast in the slip; not where it falls
+    slowly (a load moving to the other axle) or rises (a tire whose grip rises up to lock: it locks);
+    hold on a fast wheel deceleration; once a peak was passed, apply again below slip_reapply."""
+    built = WheelMemory(torque=1500.0, slip=0.12, peak=1500.0, peak_slip=0.1)
+    phase, memory = decide(BUILD, built, 0.2, 1500.0 * 0.85)
+    assert phase == RELEASE and memory.passed == 1.0 and memory.peak == 0.0
+    assert decide(BUILD, built, 0.2, 1500.0 * (1.0 - 0.6 * P["peak_drop"]))[0] == BUILD  # within peak_drop
+    slow = built._replace(slip=0.85)  # 8 % down over 0.78 of slip: slower than peak_slope
+    assert decide(BUILD, slow, 0.9, 1500.0 * 0.92)[0] == HOLD  # r*alpha = -30 m/s2: hold, no release
+    phase, memory = decide(BUILD, built._replace(torque=1800.0), 0.15, 1600.0)
+    assert phase == HOLD and memory.peak == pytest.approx(1600.0) and memory.peak_slip == pytest.approx(0.135)
+    assert decide(BUILD, built._replace(torque=1800.0), 0.15, 1790.0)[0] == BUILD  # a slow deceleration
+    # spinning up, the estimate is no peak
+    assert decide(BUILD, built._replace(torque=1000.0), 0.05, 1700.0)[1].peak == 1500.0
+    released = WheelMemory(torque=500.0, slip=0.4, passed=1.0)
+    assert decide(RELEASE, released, 0.35, 600.0)[0] == HOLD  # the wheel spins up
+    assert decide(RELEASE, released, 0.45, 400.0)[0] == RELEASE
+    assert decide(RELEASE, released, 0.5 * P["slip_reapply"], 400.0)[0] == HOLD
+    held = released._replace(slip=0.12)
+    assert decide(HOLD, held, 0.9 * P["slip_reapply"], 500.0)[0] == BUILD
+    assert decide(HOLD, held, 1.1 * P["slip_reapply"], 500.0)[0] == HOLD  # not below slip_reapply
+    assert decide(HOLD, held._replace(passed=0.0), 0.15, 500.0)[0] == BUILD  # no peak passed yet
+    assert decide(HOLD, held, 0.02, 500.0 - 2.0 * P["decel_hold"] * P["J"] / P["r"])[0] == HOLD  # decelerating
+    # below v_min: off, nothing kept
+    phase, memory = decide(RELEASE, released, 0.5, 400.0, v=0.5 * P["v_min"])
+    assert phase == BUILD and memory == WheelMemory(999.0)
+    omega = wheel_at(0.5)  # at rest with v_min = 0: off, nothing but finite numbers kept
+    assert decide_wheel(HOLD, released, 0.0, omega, omega, 999.0, True, dict(P, v_min=0.0)) == (BUILD, WheelMemory(999.0))
 
 
 def test_decisions_come_at_sample_instants_from_the_period_means_whatever_the_steps():
-    """A wheel locked at 20 m/s: slip 1 in the first period, so the brake is released from T_s on;
-    steps of T_s/4 and one step of 3*T_s give the same decisions and torques."""
+    """Wheels locked at 20 m/s from the start (no peak passed: the brakes build on); steps of T_s/4
+    and one step of 3*T_s give the same decisions and torques."""
     omegas, v, demands = (0.0, 0.0, 60.0, 60.0), 20.0, (2000.0,) * 4
     fine = controller_at_rest()
     for k in range(12):
         fine = controller_step(fine, omegas, v, demands, k * P["T_s"] / 4, P["T_s"] / 4, **P)
     coarse = controller_step(controller_at_rest(), omegas, v, demands, 0.0, 3 * P["T_s"], **P)
     assert fine.sample == coarse.sample == 3
-    assert fine.phase == coarse.phase == (RELEASE, RELEASE, BUILD, BUILD)
+    assert fine.phase == coarse.phase == (BUILD,) * 4
     for a, b in zip(fine.torque, coarse.torque):
         assert math.isclose(a, b, rel_tol=1e-12)
-    # the locked wheels: built over the first period, released over two
-    built = modulate(0.0, 2000.0, P["T_s"], tau=P["tau"], rate_build=P["rate_build"], rate_release=P["rate_release"])
-    released = modulate(built, 0.0, 2 * P["T_s"], tau=P["tau"], rate_build=P["rate_build"],
-                        rate_release=P["rate_release"])
-    assert math.isclose(coarse.torque[0], released, rel_tol=1e-12)
+    for a, b in zip(fine.memory, coarse.memory):
+        assert all(math.isclose(x, y, rel_tol=1e-12, abs_tol=1e-12) for x, y in zip(a, b))
+    built = modulate(0.0, 2000.0, 3 * P["T_s"], tau=P["tau"], rate_build=P["rate_build"],
+                     rate_release=P["rate_release"])
+    assert math.isclose(coarse.torque[0], built, rel_tol=1e-12)
 
 
 def test_a_change_of_the_sample_period_lays_the_instants_anew():

@@ -1,10 +1,12 @@
-/* Rule-based ABS for four wheels with a hydraulic modulator per wheel (tirefriction.models.abs_control,
- * same rules and formulas): every T_s the period means of omega and v decide each wheel's phase
- * (build, hold, release) for the next period; the brake torque follows the phase's target as a
- * first-order lag with rate limits, solved exactly.
+/* ABS for four wheels that releases each brake past the peak of its tire torque estimate, with a
+ * hydraulic modulator per wheel (tirefriction.models.abs_control, same rules and formulas): every
+ * T_s the period means of omega and v and the estimate M = T(t_prev) + J*alpha decide each wheel's
+ * phase (build, hold, release) for the next period; the brake torque follows the phase's target as
+ * a first-order lag with rate limits, solved exactly.
  * The sample instants are origin + k*T_s, origin the time of the first step.
  * State: phase[4], torque[4], angle[4], distance, elapsed, previous[4], sample, origin, started,
- * period (the T_s the instants are laid with; a change of T_s lays them anew from the last instant). */
+ * memory[4][5] (torque, slip, peak, peak_slip, passed of each wheel), period (the T_s the instants
+ * are laid with; a change of T_s lays them anew from the last instant). */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -18,7 +20,8 @@
 
 enum { BUILD, HOLD, RELEASE };
 enum { PHASE = 0, TORQUE = 4, ANGLE = 8, DISTANCE = 12, ELAPSED = 13, PREVIOUS = 14, SAMPLE = 18, ORIGIN = 19,
-       STARTED = 20, PERIOD = 21, STATES = 22 };
+       STARTED = 20, MEMORY = 21, PERIOD = 41, STATES = 42 };
+enum { M_TORQUE, M_SLIP, M_PEAK, M_PEAK_SLIP, M_PASSED, MEMORY_SIZE };
 
 static const int OMEGA[WHEELS] = {VR_omega_FL, VR_omega_FR, VR_omega_RL, VR_omega_RR};
 static const int TORQUE_OUT[WHEELS] = {VR_T_FL, VR_T_FR, VR_T_RL, VR_T_RR};
@@ -33,14 +36,6 @@ size_t model_state_used(const double *values, const double *state) { (void)value
 void model_initial_state(const double *values, double *state) {
     (void)values;
     memset(state, 0, STATES * sizeof(double));  /* build, no torque, no measurement */
-}
-
-int model_cross_check(const double *values, char *message, size_t size) {
-    char reapply[32], release[32];
-    if (P(slip_reapply) <= P(slip_release)) return 0;
-    snprintf(message, size, "slip_reapply = %s must be <= slip_release = %s", format_number(P(slip_reapply), reapply),
-             format_number(P(slip_release), release));
-    return 1;
 }
 
 /* A restored state: phases 0, 1 or 2, a whole sample count, a period > 0 once started, finite values */
@@ -70,11 +65,51 @@ static double modulate(const double *values, double T, double target, double t) 
     return P(tau) > 0.0 ? target - (target - T) * exp(-t / P(tau)) : target;
 }
 
-static int next_phase(const double *values, int phase, double slip, double acceleration) {
-    if (phase != RELEASE && slip > P(slip_release)) return RELEASE;
-    if (phase == BUILD) return acceleration < -P(decel_hold) ? HOLD : BUILD;
-    if (phase == HOLD) return slip < P(slip_reapply) && acceleration > -P(decel_hold) ? BUILD : HOLD;
-    return acceleration > 0.0 || slip < P(slip_reapply) ? HOLD : RELEASE;
+/* one wheel's phase for the next period and its memory (decide_wheel) */
+static int decide_wheel(const double *values, int phase, double *memory, double v_mean, double omega_mean,
+                        double omega_before, double torque, int measured) {
+    double slip, alpha, estimate, slip_c, peak, peak_slip, passed, fall;
+    int past_peak, decelerating, following;
+    if (v_mean < P(v_min) || v_mean <= 0.0) { /* off (no slip at rest) */
+        memset(memory, 0, MEMORY_SIZE * sizeof(double));
+        memory[M_TORQUE] = torque;
+        return BUILD;
+    }
+    slip = (v_mean - P(r) * omega_mean) / v_mean;
+    if (!measured) {
+        memset(memory, 0, MEMORY_SIZE * sizeof(double));
+        memory[M_TORQUE] = torque;
+        memory[M_SLIP] = slip;
+        return phase;
+    }
+    alpha = (omega_mean - omega_before) / P(T_s);
+    estimate = memory[M_TORQUE] + P(J) * alpha;
+    slip_c = 0.5 * (memory[M_SLIP] + slip);
+    peak = memory[M_PEAK], peak_slip = memory[M_PEAK_SLIP], passed = memory[M_PASSED];
+    if (phase != RELEASE && alpha <= 0.0 && estimate > peak) { /* not while the wheel spins up */
+        peak = estimate;
+        peak_slip = slip_c;
+    }
+    fall = peak > 0.0 ? 1.0 - estimate / peak : 0.0;
+    past_peak = slip_c > fmax(peak_slip, P(slip_min)) && slip > memory[M_SLIP] && fall > P(peak_drop)
+                && fall > P(peak_slope) * (slip_c - peak_slip);
+    decelerating = P(r) * alpha < -P(decel_hold);
+    if (phase != RELEASE && past_peak) { /* the next build phase seeks its own peak */
+        following = RELEASE;
+        passed = 1.0;
+        peak = 0.0;
+    } else if (phase == BUILD)
+        following = decelerating ? HOLD : BUILD;
+    else if (phase == HOLD)
+        following = (slip < P(slip_reapply) || passed == 0.0) && !decelerating ? BUILD : HOLD;
+    else
+        following = alpha > 0.0 || slip < P(slip_reapply) ? HOLD : RELEASE;
+    memory[M_TORQUE] = torque;
+    memory[M_SLIP] = slip;
+    memory[M_PEAK] = peak;
+    memory[M_PEAK_SLIP] = peak_slip;
+    memory[M_PASSED] = passed;
+    return following;
 }
 
 /* at a sample instant: the period's means decide the phases of the next period */
@@ -87,13 +122,8 @@ static void decide(const double *values, double *state) {
     v_mean = state[DISTANCE] / period;
     for (int i = 0; i < WHEELS; i++) {
         double omega_mean = state[ANGLE + i] / period;
-        if (v_mean < P(v_min)) {
-            state[PHASE + i] = BUILD;
-        } else {
-            double slip = (v_mean - P(r) * omega_mean) / v_mean;
-            double acceleration = state[SAMPLE] > 0.0 ? P(r) * (omega_mean - state[PREVIOUS + i]) / period : 0.0;
-            state[PHASE + i] = next_phase(values, (int)state[PHASE + i], slip, acceleration);
-        }
+        state[PHASE + i] = decide_wheel(values, (int)state[PHASE + i], state + MEMORY + i * MEMORY_SIZE, v_mean,
+                                        omega_mean, state[PREVIOUS + i], state[TORQUE + i], state[SAMPLE] > 0.0);
         state[PREVIOUS + i] = omega_mean;
         state[ANGLE + i] = 0.0;
     }

@@ -25,7 +25,7 @@ from scipy.optimize import brentq
 
 from ..models.dahl import dahl_friction, dahl_rate
 from ..fmi.interface import ABS, BRAKE_TORQUE, FRICTION_MODELS, ONE_WHEEL, VEHICLE, WHEEL
-from ..models.abs_control import BUILD, HOLD, RELEASE, next_phase
+from ..models.abs_control import BUILD, HOLD, RELEASE, WheelMemory, decide_wheel
 from ..models.vehicle import VehicleState, body_matrix, suspension_forces
 from .ssp import BRAKE_RAMP, FRONT_SHARE, T_PEDAL
 from ..models.kinematics import bristle_damping, bristle_decay_rate, relative_velocity
@@ -312,7 +312,7 @@ def vehicle_braking(friction: str, times: np.ndarray, friction_parameters: dict 
     if control:
         breakpoints.update(control["T_s"] * np.arange(1, int(stop_time / control["T_s"] + 1e-9) + 1))
     breakpoints = sorted(b for b in breakpoints if 0.0 < b <= stop_time)
-    phases, previous, sample = [BUILD, BUILD], [0.0, 0.0], 0
+    phases, previous, sample, memory = [BUILD, BUILD], [0.0, 0.0], 0, [WheelMemory(), WheelMemory()]
     atol = np.concatenate(([1e-10] * 8, *([1e-10] + list(t.atol) for t in tires), [1e-8] * (size - modulators)))
     out_t, out_y, t, stopped, shrink, segments = [], [], 0.0, False, 1.0, 0
     directions = [direction_of(0.0, y, 0), direction_of(0.0, y, 1)]
@@ -347,14 +347,8 @@ def vehicle_braking(friction: str, times: np.ndarray, friction_parameters: dict 
             v_mean = y[modulators + 4] / period
             for axle in (0, 1):
                 omega_mean = y[modulators + 2 + axle] / period
-                if v_mean < control["v_min"]:
-                    phases[axle] = BUILD
-                else:
-                    slip = (v_mean - r * omega_mean) / v_mean
-                    acceleration = r * (omega_mean - previous[axle]) / period if sample > 0 else 0.0
-                    phases[axle] = next_phase(phases[axle], slip, acceleration, slip_release=control["slip_release"],
-                                              slip_reapply=control["slip_reapply"],
-                                              decel_hold=control["decel_hold"])
+                phases[axle], memory[axle] = decide_wheel(phases[axle], memory[axle], v_mean, omega_mean,
+                                                          previous[axle], y[modulators + axle], sample > 0, control)
                 previous[axle] = omega_mean
             sample += 1
             y[modulators + 2:modulators + 5] = 0.0

@@ -16,7 +16,7 @@ from ..models.distributed import (MAX_LENGTH, distributed_lugre_friction, distri
 from ..models.kinematics import at_rest, relative_velocity, slip_ratio
 from ..models.lumped import lumped_lugre_friction, lumped_lugre_steady_state, lumped_lugre_step
 from ..models.magic_formula import magic_formula_friction, magic_formula_steady_state, magic_formula_step
-from ..models.abs_control import ControllerState, controller_at_rest, controller_step
+from ..models.abs_control import ControllerState, WheelMemory, controller_at_rest, controller_step
 from ..models.corner import CornerError, CornerState, corner_step
 from ..models.vehicle import (CORNERS, VehicleState, body_propagators, suspension_forces,
                               vehicle_acceleration, vehicle_step, wheels_locked)
@@ -542,23 +542,21 @@ WHEEL = FMUModel(
 ABS_WHEELS = tuple(f"omega_{c}" for c in CORNERS)
 ABS_PARAMETERS = (
     _parameter("T_s", "s", "Sample period of the controller (a step may span at most 10000)", 0.01, 1e-4, 1.0),
-    _parameter("slip_release", "1", "Slip above which the brake is released", 0.15, 1e-3, 1.0),
-    Variable("slip_reapply", "parameter", "1", "Slip below which the brake is applied again (<= slip_release)",
-             0.08, min=0.0, max=1.0),
+    Variable("peak_drop", "parameter", "1", "Relative fall of the tire torque estimate below its peak that marks "
+             "the peak as passed", 0.05, min=0.0, max=0.9),
+    Variable("peak_slope", "parameter", "1", "Least relative fall of the estimate per unit slip past the peak",
+             0.25, min=0.0, max=100.0),
+    Variable("slip_min", "parameter", "1", "Slip below which no peak counts as passed", 0.02, min=0.0, max=1.0),
     _parameter("decel_hold", "m/s2", "Wheel deceleration r*domega/dt beyond which the torque is held", 15.0,
                1e-3, 1e4),
+    Variable("slip_reapply", "parameter", "1", "Slip below which the brake is applied again once a peak was passed",
+             0.08, min=0.0, max=1.0),
     Variable("v_min", "parameter", "m/s", "Speed below which the controller is off", 2.0, min=0.0, max=1e3),
     Variable("tau", "parameter", "s", "Time constant of the hydraulic modulator", 0.02, min=0.0, max=10.0),
     _parameter("rate_build", "N.m/s", "Largest rate of brake torque increase", 15000.0, 1.0, 1e9),
     _parameter("rate_release", "N.m/s", "Largest rate of brake torque decrease", 30000.0, 1.0, 1e9),
-    WHEEL_RADIUS_PARAMETER,
+    WHEEL_INERTIA, WHEEL_RADIUS_PARAMETER,
 )
-
-
-def _abs_checks(p: dict) -> list:
-    if not p["slip_reapply"] <= p["slip_release"]:
-        return [f"slip_reapply = {p['slip_reapply']!r} must be <= slip_release = {p['slip_release']!r}"]
-    return []
 
 
 def _abs_step(state, inputs, t, h, p):
@@ -568,19 +566,20 @@ def _abs_step(state, inputs, t, h, p):
 
 def _abs_state_valid(data, parameters: dict) -> bool:
     """Finite, phases 0, 1 or 2, a whole sample count >= 0, a period > 0 once started (0 before)."""
-    phase, *_, sample, origin, started, period = data
+    phase, *_, sample, origin, started, memory, period = data
     return (finite_state(data) and all(x in (0, 1, 2) for x in phase) and sample >= 0 and sample == int(sample)
             and started in (0, 1) and (period > 0.0 if started else period == 0.0))
 
 
 def _abs_state_from_json(data) -> ControllerState:
-    phase, torque, angle, distance, elapsed, previous, sample, origin, started, period = data
+    phase, torque, angle, distance, elapsed, previous, sample, origin, started, memory, period = data
     return ControllerState(tuple(int(x) for x in phase), tuple(torque), tuple(angle), distance, elapsed,
-                           tuple(previous), int(sample), origin, int(started), period)
+                           tuple(previous), int(sample), origin, int(started),
+                           tuple(WheelMemory(*wheel) for wheel in memory), period)
 
 
 ABS = FMUModel(
-    "ABS", "Rule-based ABS (build/hold/release on slip and wheel deceleration) with a hydraulic modulator per wheel",
+    "ABS", "ABS releasing each brake past the peak of its tire torque estimate, with a hydraulic modulator per wheel",
     tuple(Variable(w, "input", "rad/s", f"Speed of the {w[-2:]} wheel", 0.0, min=-1e4, max=1e4) for w in ABS_WHEELS)
     + (Variable("v", "input", "m/s", "Vehicle speed", 0.0, min=-1e3, max=1e3),
        Variable("T_front", "input", "N.m", "Brake demand of each front wheel", 0.0, min=0.0, max=1e6),
@@ -594,8 +593,9 @@ ABS = FMUModel(
     initial_state=lambda p: controller_at_rest(), state_to_json=lambda s: [list(s.phase), list(s.torque),
                                                                             list(s.angle), s.distance, s.elapsed,
                                                                             list(s.previous), s.sample, s.origin,
-                                                                            s.started, s.period],
-    state_from_json=_abs_state_from_json, cross_checks=_abs_checks, state_is_valid=_abs_state_valid,
+                                                                            s.started, [list(m) for m in s.memory],
+                                                                            s.period],
+    state_from_json=_abs_state_from_json, state_is_valid=_abs_state_valid,
     initial_dependencies=dict({f"T_{c}": () for c in CORNERS}, **{f"phase_{c}": () for c in CORNERS}))
 
 

@@ -1,18 +1,35 @@
-"""A rule-based ABS controller for four wheels with a hydraulic modulator per wheel.
+"""An ABS for four wheels that releases each brake where its tire's force passes its peak, whatever
+the tire, with a hydraulic modulator per wheel.
 
 Sensing: every sample period T_s the controller takes the mean of each wheel speed and of the
 vehicle speed over the period (a tooth-counting wheel-speed sensor measures exactly that),
-    slip lambda = (v_m - r*omega_m)/v_m,   wheel acceleration a_w = r*(omega_m - omega_m,prev)/T_s
-(0 after the first period).
-Rules (the build/hold/release cycle of Bosch's ABS: Burckhardt, Fahrwerktechnik: Radschlupf-
-Regelsysteme, 1993; Kiencke & Nielsen, Automotive Control Systems, 2005), decided at each sample
-instant and applied until the next:
-    build   -> release  if lambda > slip_release;  -> hold if a_w < -decel_hold
-    hold    -> release  if lambda > slip_release;  -> build if lambda < slip_reapply and a_w > -decel_hold
-    release -> hold     if a_w > 0 or lambda < slip_reapply
-Below v_min the controller is off (build: the brake follows the demand).  Modulator: the brake
-torque T follows the phase's target (build: the demand; release: 0; hold: T itself) as a first-order
-lag with rate limits, dT/dt = clip((target - T)/tau, -rate_release, rate_build), solved exactly.
+    slip lambda = (v_m - r*omega_m)/v_m,   wheel acceleration alpha = (omega_m - omega_m,prev)/T_s
+and estimates the torque of the tire on the wheel from the wheel's equation of motion, J the
+wheel's inertia and T the torque its own modulator applied, at the previous sample instant, where
+alpha is centred:
+    M = T(t_prev) + J*alpha  [N*m],  at the slip lambda_c = (lambda_prev + lambda)/2
+(the friction estimate of the extremum-seeking ABS of Dincmen, Guvenc & Acarman, IEEE Trans.
+Control Syst. Technol. 22(1), 2014, without the division by the load, which the controller does
+not know).  Over each build phase it keeps the largest estimate M_peak and its slip lambda_peak
+(not while the wheel spins up, alpha > 0).  The peak counts as passed (the sign test of the slope
+dM/dlambda of optimum-seeking ABS: Drakunov, Ozguner, Dix & Ashrafi, IEEE Trans. Control Syst.
+Technol. 3(1), 1995) when the slip rises, lambda_c > max(lambda_peak, slip_min) and the estimate
+has fallen, fall = 1 - M/M_peak, by more than peak_drop and more than peak_slope*(lambda_c -
+lambda_peak) (a load shifting between the axles changes M slowly with the slip; a tire past its
+peak loses force quickly); the next build phase then seeks its own peak.  The rules, decided at
+each sample instant and applied until the next (the build/hold/release cycle of Bosch's ABS:
+Burckhardt, Fahrwerktechnik: Radschlupf-Regelsysteme, 1993; Kiencke & Nielsen, Automotive Control
+Systems, 2005, with the fixed release threshold replaced by the peak test):
+    build   -> release  past the peak;  -> hold if r*alpha < -decel_hold
+    hold    -> release  past the peak;  -> build if r*alpha >= -decel_hold and (lambda < slip_reapply,
+                                                   or no peak passed yet in this stop)
+    release -> hold     if alpha > 0 or lambda < slip_reapply
+A tire whose force rises up to lock has no peak to pass: its wheel locks, which brakes best on it.
+Below v_min (and at rest) the controller is off (build: the brake follows the demand; no peak
+kept).
+Modulator: the brake torque T follows the phase's target (build: the demand; release: 0; hold: T
+itself) as a first-order lag with rate limits, dT/dt = clip((target - T)/tau, -rate_release,
+rate_build), solved exactly.
 """
 import math
 from typing import NamedTuple
@@ -38,12 +55,22 @@ class ControllerState(NamedTuple):
     sample: int  # index of the current sample period (0: no period complete)
     origin: float = 0.0  # [s] the time of the first step: the sample instants are origin + k*T_s
     started: int = 0  # 1 once a step was taken
+    memory: tuple = ((0.0,) * 5,) * 4  # per wheel WheelMemory at the last sample instant
     period: float = 0.0  # [s] the T_s the instants origin + k*T_s are laid with (0 before the first step)
+
+
+class WheelMemory(NamedTuple):
+    """What the controller keeps of one wheel from the last sample instant."""
+    torque: float = 0.0  # modulator torque at the last sample instant [N*m]
+    slip: float = 0.0  # slip of the last period [1]
+    peak: float = 0.0  # largest tire torque estimate M of the build phase [N*m]
+    peak_slip: float = 0.0  # the slip lambda_c of that estimate [1]
+    passed: float = 0.0  # 1 once a peak was passed in this stop (0: none yet)
 
 
 def controller_at_rest() -> ControllerState:
     nothing = (0.0,) * WHEELS
-    return ControllerState((BUILD,) * WHEELS, nothing, nothing, 0.0, 0.0, nothing, 0)
+    return ControllerState((BUILD,) * WHEELS, nothing, nothing, 0.0, 0.0, nothing, 0, memory=(WheelMemory(),) * WHEELS)
 
 
 def modulate(T: float, target: float, t: float, *, tau: float, rate_build: float, rate_release: float) -> float:
@@ -61,16 +88,34 @@ def modulate(T: float, target: float, t: float, *, tau: float, rate_build: float
     return target - (target - T) * math.exp(-t / tau) if tau > 0.0 else target
 
 
-def next_phase(phase: int, slip: float, acceleration: float, *, slip_release: float, slip_reapply: float,
-               decel_hold: float) -> int:
-    """The phase of one wheel for the next sample period (the rules of the module docstring)."""
-    if phase != RELEASE and slip > slip_release:
-        return RELEASE
-    if phase == BUILD:
-        return HOLD if acceleration < -decel_hold else BUILD
-    if phase == HOLD:
-        return BUILD if slip < slip_reapply and acceleration > -decel_hold else HOLD
-    return HOLD if acceleration > 0.0 or slip < slip_reapply else RELEASE
+def decide_wheel(phase: int, memory: WheelMemory, v_mean: float, omega_mean: float, omega_before: float,
+                 torque: float, measured: bool, p: dict) -> tuple[int, WheelMemory]:
+    """One wheel's phase for the next sample period and its memory, from the period means v_mean
+    [m/s] and omega_mean [rad/s], the mean of the period before omega_before, and the modulator's
+    torque now [N*m]; measured: there was a period before (the rules of the module docstring)."""
+    if v_mean < p["v_min"] or v_mean <= 0.0:  # off (no slip at rest)
+        return BUILD, WheelMemory(torque)
+    slip = (v_mean - p["r"] * omega_mean) / v_mean
+    if not measured:
+        return phase, WheelMemory(torque, slip)
+    alpha = (omega_mean - omega_before) / p["T_s"]
+    estimate, slip_c = memory.torque + p["J"] * alpha, 0.5 * (memory.slip + slip)
+    peak, peak_slip, passed = memory.peak, memory.peak_slip, memory.passed
+    if phase != RELEASE and alpha <= 0.0 and estimate > peak:  # not while the wheel spins up
+        peak, peak_slip = estimate, slip_c
+    fall = 1.0 - estimate / peak if peak > 0.0 else 0.0
+    past_peak = (slip_c > max(peak_slip, p["slip_min"]) and slip > memory.slip and fall > p["peak_drop"]
+                 and fall > p["peak_slope"] * (slip_c - peak_slip))
+    decelerating = p["r"] * alpha < -p["decel_hold"]
+    if phase != RELEASE and past_peak:
+        following, passed, peak = RELEASE, 1.0, 0.0  # the next build phase seeks its own peak
+    elif phase == BUILD:
+        following = HOLD if decelerating else BUILD
+    elif phase == HOLD:
+        following = BUILD if (slip < p["slip_reapply"] or not passed) and not decelerating else HOLD
+    else:
+        following = HOLD if alpha > 0.0 or slip < p["slip_reapply"] else RELEASE
+    return following, WheelMemory(torque, slip, peak, peak_slip, passed)
 
 
 def _decide(state: ControllerState, p: dict) -> ControllerState:
@@ -79,20 +124,13 @@ def _decide(state: ControllerState, p: dict) -> ControllerState:
     if not period > 0.0:  # no measurement in the period
         return state._replace(sample=state.sample + 1)
     v_mean = state.distance / period
-    phases, previous = [], []
-    for phase, angle, before in zip(state.phase, state.angle, state.previous):
-        omega_mean = angle / period
-        if v_mean < p["v_min"]:
-            phases.append(BUILD)
-        else:
-            slip = (v_mean - p["r"] * omega_mean) / v_mean
-            acceleration = p["r"] * (omega_mean - before) / period if state.sample > 0 else 0.0
-            phases.append(next_phase(phase, slip, acceleration, slip_release=p["slip_release"],
-                                     slip_reapply=p["slip_reapply"], decel_hold=p["decel_hold"]))
-        previous.append(omega_mean)
+    decided = [decide_wheel(phase, memory, v_mean, angle / period, before, torque, state.sample > 0, p)
+               for phase, memory, angle, before, torque in zip(state.phase, state.memory, state.angle,
+                                                                state.previous, state.torque)]
     nothing = (0.0,) * WHEELS
-    return state._replace(phase=tuple(phases), angle=nothing, distance=0.0, elapsed=0.0,
-                          previous=tuple(previous), sample=state.sample + 1)
+    return state._replace(phase=tuple(d[0] for d in decided), memory=tuple(d[1] for d in decided), angle=nothing,
+                          distance=0.0, elapsed=0.0, previous=tuple(a / period for a in state.angle),
+                          sample=state.sample + 1)
 
 
 def _advance(state: ControllerState, omegas: tuple, v: float, demands: tuple, t: float, p: dict) -> ControllerState:
@@ -119,7 +157,7 @@ def controller_step(state: ControllerState, omegas: tuple, v: float, demands: tu
     """The controller from t to t + h [s] with the wheel speeds (FL, FR, RL, RR) [rad/s], v [m/s]
     and the brake demands per wheel [N*m] held; decides at every sample instant origin + k*T_s in
     (t, t + h], origin the time of the first step (instants within 1e-9*T_s of the step's end count
-    as its end); after a change of the tunable T_s the instants are laid anew (reanchored)."""
+    as its end); after a change of T_s the instants are laid anew (reanchored)."""
     end = t + h
     if not h <= MAX_PERIODS * p["T_s"]:
         raise ControllerError(f"h = {h!r} spans more than {MAX_PERIODS} sample periods T_s = {p['T_s']!r}")
