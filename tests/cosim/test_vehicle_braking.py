@@ -4,16 +4,18 @@ import functools
 import numpy as np
 import pytest
 
+from tirefriction.build import fit_road_presets
 from tirefriction.cosim.braking_figures import braking_bound, first_lock, peak_friction, stopping_point
 from tirefriction.cosim.masters import simulate
 from tirefriction.cosim.monolithic import vehicle_braking
 from tirefriction.cosim.ssp import FRONT_SHARE
 from tirefriction.cosim.system import System
-from tirefriction.fmi.interface import FRICTION_MODELS, OMEGA0_VEHICLE, V0_VEHICLE, VEHICLE
+from tirefriction.fmi.interface import FRICTION_MODELS, OMEGA0_VEHICLE, STIFF_TIRE, V0_VEHICLE, VEHICLE
 from tirefriction.models.vehicle import CORNERS
 
 STEP = 0.01
 TIMES = np.round(np.arange(0, 801) * STEP, 10)  # 8 s: the Dahl tire's mu_c = 0.5 stops the car in about 5.7 s
+LONG_TIMES = np.round(np.arange(0, 1501) * STEP, 10)  # 15 s: the slowest stop tested, wet asphalt locked, 4.3 s
 NO_RESISTANCE_CAR = {"c_air": 0.0, "f_roll": 0.0}
 NO_RESISTANCE = {f"vehicle.{name}": value for name, value in NO_RESISTANCE_CAR.items()}
 
@@ -98,20 +100,60 @@ def test_abs_stops_within_1_2_times_the_grip_bound_on_a_tire_with_a_peak():
 
 
 # An ABS tuned to a tire whose grip falls from zero slip on (the default lumped LuGre tire, kappa = 0):
-# thresholds below its curve's fall, and a controller fast enough to catch the wheel, which runs
-# from a slip of 0.05 to 0.5 within one 10 ms period of the default controller.
-ABS_FOR_FALLING_GRIP = {"T_s": 0.002, "tau": 0.005, "slip_release": 0.05, "slip_reapply": 0.02}
+# a controller fast enough to catch the wheel, which runs from a slip of 0.05 to 0.5 within one
+# 10 ms period of the default controller.
+ABS_FOR_FALLING_GRIP = {"T_s": 0.002, "tau": 0.005}
 
 
 @pytest.mark.slow
 def test_an_abs_tuned_to_the_lugre_tire_stops_within_1_2_times_its_grip_bound():
     """The default lumped LuGre tire peaks at zero slip (mu_s = 0.9) and falls to 0.75 at a slip of
-    0.1: the default ABS (T_s = 10 ms, thresholds 0.15/0.08) stops in 1.27 times the bound, the
-    ABS_FOR_FALLING_GRIP within 1.2 times (1.14 measured)."""
+    0.1: the default ABS (T_s = 10 ms) stops in 1.23 times the bound, the ABS_FOR_FALLING_GRIP
+    within 1.2 times (1.155 measured)."""
     result = vehicle_braking("LuGreLumped", TIMES, vehicle_parameters=NO_RESISTANCE_CAR,
                              abs_parameters=ABS_FOR_FALLING_GRIP, rtol=1e-7)
     distance = stopping_point(result["time"], result["x"], result["v"])[0]
     assert 0.98 * grip_bound("LuGreLumped", result) <= distance <= 1.2 * grip_bound("LuGreLumped", result)
+
+
+@functools.lru_cache(maxsize=None)
+def road_preset(road: str, friction: str) -> dict:
+    """The preset the build writes to dist/roads/<road>-<friction>.ssv (fitted to Burckhardt's curve)."""
+    return fit_road_presets(roads=(road,), models=(friction,))[road, friction].parameters
+
+
+def stop_distance(friction: str, tire: dict, with_abs: bool) -> float:
+    """The car from 100 km/h on the tire at the systems' pedal, with the default ABS or without
+    (then every wheel locks, checked).  rtol 1e-5: the stops with ABS agree with those at rtol 1e-7
+    to 2e-6 (Magic Formula and lumped LuGre defaults)."""
+    result = vehicle_braking(friction, LONG_TIMES, friction_parameters=tire, rtol=1e-5,
+                             abs_parameters={} if with_abs else None)
+    distance, time = stopping_point(result["time"], result["x"], result["v"])
+    if not with_abs:
+        before = result["time"] < time - 0.05
+        assert all(np.any(result[f"omega_{axle}"][before] == 0.0) for axle in ("front", "rear"))
+    return distance
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("friction, tire, peak", [("Dahl", None, False), ("LuGreLumped", None, True),
+                                                  ("MagicFormula", None, True), ("LuGreLumped", "stiff", True),
+                                                  ("LuGreLumped", "dry-asphalt", True),
+                                                  ("LuGreLumped", "wet-asphalt", True)])
+def test_one_abs_never_stops_longer_than_locked_wheels(friction, tire, peak):
+    """The same ABS on every tire: at most 2 % longer than on locked wheels (the same pedal without
+    ABS; Dahl's Coulomb friction has no peak: nothing to gain), at least 3 % shorter on a tire whose
+    grip peaks below lock, and on dry asphalt within what real cars with ABS do from 100 km/h, 35 to
+    42 m.  (Measured, not all tested here for the time the fits and the distributed tire take: see
+    the README's table; two tires miss the 2 %.)"""
+    parameters = {} if tire is None else FRICTION_MODELS[friction].own_parameters(STIFF_TIRE) if tire == "stiff" \
+        else road_preset(tire, friction)
+    locked, with_abs = stop_distance(friction, parameters, False), stop_distance(friction, parameters, True)
+    assert with_abs <= 1.02 * locked
+    if peak:
+        assert with_abs <= 0.97 * locked
+    if tire == "dry-asphalt":
+        assert 35.0 <= with_abs <= 42.0
 
 
 @pytest.mark.slow
