@@ -145,7 +145,8 @@ def test_one_abs_never_stops_longer_than_locked_wheels(friction, tire, peak):
     ABS; Dahl's Coulomb friction has no peak: nothing to gain), at least 3 % shorter on a tire whose
     grip peaks below lock, and on dry asphalt within what real cars with ABS do from 100 km/h, 35 to
     42 m.  (Measured, not all tested here for the time the fits and the distributed tire take: see
-    the README's table; two tires miss the 2 %.)"""
+    the README's table: the Dahl dry-asphalt preset and the distributed tire's defaults and
+    sigma0 = 181.54 set miss the 2 %.)"""
     parameters = {} if tire is None else FRICTION_MODELS[friction].own_parameters(STIFF_TIRE) if tire == "stiff" \
         else road_preset(tire, friction)
     locked, with_abs = stop_distance(friction, parameters, False), stop_distance(friction, parameters, True)
