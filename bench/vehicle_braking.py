@@ -8,6 +8,7 @@ simulated second; the reference's own wall time in the same run.  Beside the err
 Gauss-Seidel: the largest coupling error estimate of their monitor (default settings, recording
 only) and the time it stops the run ("runs": not stopped).
 Usage: python bench/vehicle_braking.py [--fmus dist] [--friction NAME ...] [--backend native python]
+[--master implicit jacobi gauss-seidel]
 """
 import argparse
 import time
@@ -70,6 +71,9 @@ def main():
     parser.add_argument("--fmus", type=Path, default=ROOT / "dist")
     parser.add_argument("--friction", nargs="+", default=["LuGreLumped", "LuGreDistributed"])
     parser.add_argument("--backend", nargs="+", default=["native", "python"], choices=["native", "python"])
+    parser.add_argument("--master", nargs="+", default=["implicit", "jacobi", "gauss-seidel"],
+                        choices=["implicit", "jacobi", "gauss-seidel"],
+                        help="the masters to run (default: all; the monitor's verdicts need only the explicit ones)")
     args = parser.parse_args()
     if not (args.fmus / "ssp" / "VehicleBraking-LuGreLumped-native.ssp").exists():
         build_systems(args.fmus, build_python_fmus(args.fmus))
@@ -87,9 +91,7 @@ def main():
                 for tire, kind in ((friction, "separate"), (friction + "Corner", "corner")):
                     suffix = ("-ABS" if with_abs else "") + ("-native" if backend == "native" else "")
                     ssp = args.fmus / "ssp" / f"VehicleBraking-{tire}{suffix}.ssp"
-                    for master, h in RUNS:
-                        if backend == "python" and h < 0.01:
-                            continue  # minutes per run with pythonfmu FMUs
+                    for master, h in (pair for pair in RUNS if pair[0] in args.master):
                         row = run(ssp, master, h, reference, tire)
                         print(f"{kind:<10} {backend:<7} {master:<13} {1000 * h:>4g}ms {cell(row)} {row['wall']:8.3g} "
                               f"{monitor_cell(row['monitor'])}", flush=True)
