@@ -89,32 +89,60 @@ def _verdict(ssp, master, h, stop, parameters=None) -> tuple:
     return result, result is None or monitor.diverged is not None
 
 
+def _one_wheel_reference(friction: str, parameters: dict) -> dict:
+    """The monolithic one-wheel reference over 2 s on the 1 ms grid."""
+    return one_wheel_braking(friction, 2.0, np.round(np.arange(0.0, 2.0 + 5e-4, 1e-3), 12), parameters)
+
+
+def _one_wheel_row(ssp, reference: dict, parameters: dict, master: str, h: float) -> tuple:
+    """(diverged, accurate, stopped) of a one-wheel run against its reference: diverged where an FMU
+    refused its inputs or omega is off by more than omega0, accurate within 1 % of v0 and 10 % of
+    omega0."""
+    result, stopped = _verdict(ssp, master, h, 2.0, {f"tire.{k}": x for k, x in parameters.items()})
+    if result is None:
+        return True, False, stopped
+    every = round(h / 1e-3)
+    v, omega = (np.max(np.abs(result[f"wheel.{n}"] - reference[n][::every])) for n in ("v", "omega"))
+    return not omega <= OMEGA0, v <= 0.01 * V0 and omega <= 0.1 * OMEGA0, stopped
+
+
 @pytest.mark.slow
 def test_every_diverged_one_wheel_run_is_stopped_and_no_accurate_one(dist):
     counts = {"diverged": 0, "stopped": 0, "accurate": 0, "false alarms": 0}
     for friction in FRICTION_MODELS:
         for parameters in ({}, STIFF_TIRE) if friction != "MagicFormula" else ({},):
             p = FRICTION_MODELS[friction].own_parameters(parameters)
-            reference = one_wheel_braking(friction, 2.0, np.round(np.arange(0.0, 2.0 + 5e-4, 1e-3), 12), p)
+            reference = _one_wheel_reference(friction, p)
             for master in ("jacobi", "gauss-seidel"):
                 for h in (1e-3, 2e-3, 5e-3, 1e-2):  # the steps where some diverge (bench/cosim_masters.py: all)
                     ssp = dist / "ssp" / f"OneWheelBraking-{friction}-native.ssp"
-                    result, stopped = _verdict(ssp, master, h, 2.0, {f"tire.{k}": x for k, x in p.items()})
-                    every = round(h / 1e-3)
-                    if result is None:
-                        diverged = True
-                    else:
-                        v, omega = (np.max(np.abs(result[f"wheel.{n}"] - reference[n][::every])) for n in ("v", "omega"))
-                        diverged = not omega <= OMEGA0
-                        if v <= 0.01 * V0 and omega <= 0.1 * OMEGA0:
-                            counts["accurate"] += 1
-                            counts["false alarms"] += stopped
-                            assert not stopped, (friction, parameters, master, h, v / V0, omega / OMEGA0)
+                    diverged, accurate, stopped = _one_wheel_row(ssp, reference, p, master, h)
+                    assert not (accurate and stopped), (friction, parameters, master, h)
+                    assert stopped or not diverged, (friction, parameters, master, h)
+                    counts["accurate"] += accurate
+                    counts["false alarms"] += accurate and stopped
                     counts["diverged"] += diverged
                     counts["stopped"] += diverged and stopped
-                    assert stopped or not diverged, (friction, parameters, master, h)
     print(counts)
     assert counts["diverged"] >= 14 and counts["stopped"] == counts["diverged"] and counts["accurate"] >= 30
+
+
+# rows of the one-wheel table (bench/cosim_masters.py --backend python): two diverged, and the two
+# accurate ones of the largest estimates, the nearest to a false alarm
+PYTHONFMU_ROWS = [("LuGreLumped", "default", "jacobi", 1e-3, "diverged"),
+                  ("LuGreDistributed", "default", "gauss-seidel", 1e-2, "diverged"),
+                  ("Dahl", "stiff", "gauss-seidel", 5e-3, "accurate"),
+                  ("Dahl", "stiff", "jacobi", 2e-3, "accurate")]
+
+
+@pytest.mark.parametrize("friction, parameter_set, master, h, kind", PYTHONFMU_ROWS)
+def test_the_pythonfmu_one_wheel_runs_get_the_verdicts_of_the_native_ones(dist, friction, parameter_set, master, h,
+                                                                         kind):
+    p = FRICTION_MODELS[friction].own_parameters(STIFF_TIRE if parameter_set == "stiff" else {})
+    diverged, accurate, stopped = _one_wheel_row(dist / "ssp" / f"OneWheelBraking-{friction}.ssp",
+                                                 _one_wheel_reference(friction, p), p, master, h)
+    assert (diverged, accurate) == (kind == "diverged", kind == "accurate")
+    assert stopped == diverged
 
 
 @pytest.mark.slow
