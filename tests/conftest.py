@@ -1,8 +1,11 @@
-"""Shared fixtures: the FMUs and SSP systems are built once per test session into a temporary folder."""
+"""Shared fixtures: the FMUs and SSP systems are built once per test session into a temporary folder
+(once for all pytest-xdist workers: the first builds, the others wait for it)."""
+import os
 import sys
 from pathlib import Path
 
 import pytest
+from filelock import FileLock
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # fmu_runner, reference
 
@@ -11,6 +14,31 @@ from tirefriction.build import (BOUND_ROAD, build_bound_systems, build_native_fm
 from tirefriction.cosim.system import exit_process  # noqa: E402
 
 _EXIT_STATUS = []
+# modules whose tests share an expensive module or session fixture, the costliest first: each runs
+# whole on one pytest-xdist worker (--dist loadgroup), so that the fixture is made once, not once
+# per worker
+SHARED_FIXTURES = [
+    "test_install.py",  # the wheel installed in a fresh environment, which then builds everything
+    "test_native.py",  # the C hosts and the FMU libraries compiled with the sanitizers
+    "test_sweep.py",  # the dask LocalCluster of two worker processes
+    "test_fuzz.py",  # the fuzzer of every model compiled with the sanitizers
+]
+
+
+def _start_rank(item) -> tuple:
+    """Under xdist, the shared-fixture modules first, then the slow tests, then the rest: the long
+    ones start early, and the short ones fill the workers at the end."""
+    name = item.path.name
+    return (SHARED_FIXTURES.index(name) if name in SHARED_FIXTURES else len(SHARED_FIXTURES),
+            item.get_closest_marker("slow") is None)
+
+
+def pytest_collection_modifyitems(items):
+    for item in items:
+        if item.path.name in SHARED_FIXTURES:
+            item.add_marker(pytest.mark.xdist_group(item.path.stem))
+    if "PYTEST_XDIST_WORKER" in os.environ:  # serially, the modules stay whole (module fixtures made once)
+        items.sort(key=_start_rank)  # handed out in this order (--no-loadscope-reorder)
 
 
 def pytest_sessionfinish(session, exitstatus):
@@ -28,15 +56,27 @@ def pytest_unconfigure(config):
 BACKENDS = ["python", "native"]
 
 
-@pytest.fixture(scope="session")
-def dist(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("dist")
+def _build(out: Path) -> Path:
+    """Every FMU of both backends, the systems and the systems with the bound road preset, in out."""
     python, native = build_python_fmus(out), build_native_fmus(out)  # no native ones without gcc: their tests skip
     build_systems(out, python)
     build_systems(out, native, "native")
     fits = fit_road_presets(roads=(BOUND_ROAD[1],), models=(BOUND_ROAD[0],))
     build_bound_systems(out, python, fits)
     build_bound_systems(out, native, fits, "native")
+    return out
+
+
+@pytest.fixture(scope="session")
+def dist(tmp_path_factory) -> Path:
+    if "PYTEST_XDIST_WORKER" not in os.environ:
+        return _build(tmp_path_factory.mktemp("dist"))
+    out = tmp_path_factory.getbasetemp().parent / "dist"  # the run's folder, shared by its workers
+    built = out / "built"
+    with FileLock(f"{out}.lock"):  # one worker builds while the others wait
+        if not built.is_file():
+            _build(out)
+            built.touch()
     return out
 
 

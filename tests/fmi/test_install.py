@@ -18,9 +18,10 @@ from tirefriction.build import PRESET_MODELS
 from tirefriction.tools.roads import ROADS
 
 ROOT = Path(__file__).resolve().parents[2]
-# what a checkout may hold beside the sources: nothing of it may reach the wheel
+# what a checkout may hold beside the sources: nothing of it may reach the wheel (.hypothesis, the
+# examples database, is written to while another pytest-xdist worker runs the property tests)
 NOT_SOURCES = shutil.ignore_patterns(".git", ".ci", "build", "dist", "*.egg-info", "__pycache__", ".pytest_cache",
-                                     ".venv", "*.csv", "*.fmu")
+                                     ".hypothesis", ".venv", "*.csv", "*.fmu")
 
 
 def run(command, cwd, **options):
