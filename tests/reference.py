@@ -2,6 +2,8 @@
 
 Nothing here calls the package's numerics: the formulas are written out again from the equations.
 """
+import math
+
 import mpmath as mp
 import numpy as np
 
@@ -264,6 +266,54 @@ def jump_history(h, duration, seed, hold, r=0.3):
             v, slip = rng.uniform(2.0, 30.0), rng.uniform(-0.5, 0.5)
         steps.append((h, v, v * (1 - slip) / r))
     return steps
+
+
+class LengthenedPatch:
+    """The continuous patch (uniform pressure) lengthened between two held steps, by characteristics:
+    from rest on [0, L1], a first step (h1, v1, omega1) that renews the whole patch (|r*omega1|*h1 >= L1),
+    then the patch is [0, L2], L2 > L1, and (v2, omega2) are held.  The new part (L1, L2] starts
+    undeflected.  At tau into the second step the bristle at zeta entered in it (zeta < c2*tau:
+    z = vr2*s*phi1(a2*s), s = zeta/c2), or was at zeta0 = zeta - c2*tau, with
+    z(zeta0) = vr1*(zeta0/c1)*phi1(a1*zeta0/c1) (zeta0 < L1) or 0 (the new part), since relaxed:
+    z = z(zeta0)*exp(-a2*tau) + vr2*tau*phi1(a2*tau).  Integrals by adaptive quadrature (scipy)."""
+
+    def __init__(self, p, first, second, L1, L2):
+        from scipy.integrate import quad
+        self.quad, self.p, self.L1, self.L2 = quad, p, L1, L2
+        (self.vr1, self.a1, self.c1), (self.vr2, self.a2, self.c2) = (self._rates(*speeds) for speeds in (first, second))
+
+    def _rates(self, v, omega):
+        p = self.p
+        vr = p["r"] * omega - v
+        g = p["mu_c"] + (p["mu_s"] - p["mu_c"]) * math.exp(-abs(vr / p["v_s"]) ** p["alpha"])
+        return vr, p["theta"] * p["sigma0"] * abs(vr) / g, abs(p["r"] * omega)
+
+    @staticmethod
+    def _loaded(vr, a, t):
+        """z after t of slip vr from z = 0: vr*t*phi1(a*t)."""
+        return vr * t * (-math.expm1(-a * t) / (a * t) if a * t > 0.0 else 1.0)
+
+    def profile(self, zeta, tau):
+        if zeta < self.c2 * tau:
+            return self._loaded(self.vr2, self.a2, zeta / self.c2)
+        zeta0 = zeta - self.c2 * tau
+        z0 = self._loaded(self.vr1, self.a1, zeta0 / self.c1) if zeta0 < self.L1 else 0.0
+        return z0 * math.exp(-self.a2 * tau) + self._loaded(self.vr2, self.a2, tau)
+
+    def force(self, tau):
+        """F/Fn at tau into the second step: sigma0*Z + sigma1*(vr - a*Z - c*z(L)/L) + sigma2*vr."""
+        p, L = self.p, self.L2
+        kinks = sorted(x for x in (self.c2 * tau, self.c2 * tau + self.L1) if 0.0 < x < L)
+        z_mean = self.quad(lambda zeta: self.profile(zeta, tau), 0.0, L, points=kinks or None,
+                           epsabs=0.0, epsrel=1e-13, limit=200)[0] / L
+        rate_mean = self.vr2 - self.a2 * z_mean - self.c2 * self.profile(L, tau) / L
+        return p["sigma0"] * z_mean + float(damping(self.vr2, p)) * rate_mean + p["sigma2"] * self.vr2
+
+    def mean_force(self, h):
+        """Mean of F/Fn over [0, h] of the second step (kinks where the new part or the first step's
+        material reaches the trailing edge)."""
+        kinks = sorted(t for t in ((self.L2 - self.L1) / self.c2, self.L2 / self.c2) if 0.0 < t < h)
+        return self.quad(self.force, 0.0, h, points=kinks or None, epsabs=0.0, epsrel=1e-12, limit=200)[0] / h
 
 
 class PressureWeight:

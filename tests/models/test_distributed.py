@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 import reference
 
-from tirefriction.models.distributed import (distributed_lugre_friction, distributed_lugre_response_from_rest,
+from tirefriction.models.distributed import (PatchState, distributed_lugre_friction, distributed_lugre_response_from_rest,
                                       distributed_lugre_steady_state, distributed_lugre_step, patch_at_rest,
                                       patch_state_from_json, patch_state_to_json, patch_state_valid,
-                                      segment_capacity)
+                                      patch_profile, segment_capacity)
 from tirefriction.fmi.interface import LUGRE_DISTRIBUTED, STIFF_TIRE
 from tirefriction.models.kinematics import speeds_from_slip, stribeck
 
@@ -287,3 +287,36 @@ def test_pressure_transients_exact(name, h):
         for k in sorted({0, 1, len(steps) // 2, len(steps) - 1}):
             assert rows[k][0] == pytest.approx(exact.force(k), rel=1e-11, abs=1e-13)
             assert rows[k][1] == pytest.approx(exact.mean_force(k), rel=1e-11, abs=1e-13)
+
+
+@pytest.mark.parametrize("h", [1e-6, 5e-3, 2e-2])
+def test_a_lengthened_patch_holds_undeflected_bristles_in_its_new_part(h):
+    # the patch renewed on L = 1 mm, then lengthened to 0.8 m: before, the last segment's shape was
+    # continued to 0.8 m (z = 0.835 m against the bound mu_s/(theta*sigma0) = 0.0225 m); the new part
+    # starts undeflected, checked against the characteristics; h = 2e-2 s carries it out of the patch
+    # (N = 100 000: L/N = 8 um, shorter than the 60 um that enter in 1 us, so nothing is merged)
+    p1, p2 = dict(DEFAULT, L=0.001, N=100_000), dict(DEFAULT, L=0.8, N=100_000)
+    first, second = (-20.0, 50.0), (-10.0, 200.0)
+    state, _ = distributed_lugre_step(patch_at_rest(p1["L"]), *first, 1e-3, **p1)
+    assert sum(state.length) == p1["L"]  # renewed: the material ends at the old trailing edge
+    state, mu_mean = distributed_lugre_step(state, *second, h, **p2)
+    exact = reference.LengthenedPatch(DEFAULT, first, second, p1["L"], p2["L"])
+    z_mean, mu = distributed_lugre_friction(state, *second, **p2)
+    assert mu == pytest.approx(exact.force(h), rel=1e-11, abs=1e-13)
+    assert mu_mean == pytest.approx(exact.mean_force(h), rel=1e-10, abs=1e-12)
+    bound = DEFAULT["mu_s"] / (DEFAULT["theta"] * DEFAULT["sigma0"])
+    profile = patch_profile(state, np.linspace(0.0, p2["L"], 801))
+    assert max(map(abs, profile)) <= bound and abs(z_mean) <= bound
+
+
+def test_a_lengthened_full_patch_stays_within_its_capacity():
+    # a patch of 2N + 3 segments lengthened: the new part is one more segment, the front merged
+    p = dict(DEFAULT, N=2, L=0.1)
+    count = segment_capacity(p["N"])
+    deflections = tuple(0.001 * j for j in range(count + 1))
+    state = PatchState(deflections[:-1], deflections[1:], (p["L"] / count,) * count, (0.0,) * count, (0.5,) * count)
+    longer = dict(p, L=0.3)
+    state, _ = distributed_lugre_step(state, 20.0, 60.0, 1e-4, **longer)
+    assert len(state.length) == count and sum(state.length) >= longer["L"]
+    assert state.z_lead[-1] == state.z_trail[-1] != 0.0  # the new part, undeflected, then loaded over the step
+    assert patch_state_valid(patch_state_to_json(state), longer)

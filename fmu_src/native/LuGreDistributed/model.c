@@ -6,7 +6,8 @@
  * the profile z(y) = z_lead + slope*y*phi1(kappa*y), kappa = a/c of that step; every bristle is
  * advanced exactly, and the patch integrals, z(L) and the step means are closed forms on that shape.
  * State: the segment count, then per segment (z_lead, z_trail, length, exponent, weight) from the
- * leading edge; at most 2*N + 3 segments (material shorter than L/N is merged). */
+ * leading edge; at most 2*N + 3 segments (material shorter than L/N is merged).  A patch lengthened
+ * between steps gets undeflected bristles (z = 0) where its segments fall short of L. */
 #include <math.h>
 #include <string.h>
 
@@ -205,6 +206,22 @@ static void merge_front(double *state) {
     first[WEIGHT] = segment_weight(exponent, length);
     memmove(second, second + FIELDS, FIELDS * (count - 2) * sizeof(double));
     state[0] = (double)(count - 1);
+}
+
+/* The patch over [0, L] where its segments fall short of L (L raised between steps) by more than the
+ * rounding of their ends: the rest as one segment of undeflected bristles, the two leading segments
+ * merged if that exceeds the capacity (tirefriction.models.distributed._lengthened). */
+static void lengthen(const double *values, double *state) {
+    double end = 0.0, L = P(L), *rest;
+    size_t count = COUNT(state);
+    for (size_t j = 0; j < count; j++) end += segment_of(state, j)[LENGTH];
+    if (!(end < L * (1.0 - 1e-12))) return;
+    rest = segment(state, count);  /* the state has room for one segment beyond the capacity */
+    rest[Z_LEAD] = rest[Z_TRAIL] = rest[EXPONENT] = 0.0;
+    rest[LENGTH] = L - end;
+    rest[WEIGHT] = segment_weight(0.0, L - end);
+    state[0] = (double)(count + 1);
+    if (count + 1 > CAPACITY(values)) merge_front(state);
 }
 
 /* The normal pressure q over the patch (tirefriction.models.pressure): pieces of
@@ -408,6 +425,7 @@ double law_step(const double *values, double *state, double *work, double h) {
     double L = P(L), mu_mean;
     Piece pieces[MAX_PIECES];
     int count = pressure_pieces(values, pieces);
+    lengthen(values, state);
     if ((int)P(pressure) == UNIFORM) {
         double integral, flux, z_mean;
         step_means(state, rates, h, L, &integral, &flux);

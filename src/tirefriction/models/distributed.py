@@ -24,6 +24,12 @@ Resolution: where the material of a step is shorter than L/N, it is merged with 
 it while the two together stay within L/N, with the exponent that keeps the segment's integral.
 This is the one approximation; it bounds the segments to 2*N + 3 whatever the step size.
 
+A patch lengthened between steps (L raised) reaches beyond the material the state holds: that new
+part holds undeflected bristles, z = 0 (material coming into contact, as at the leading edge), as one
+more segment, so every bound holds there (|z| <= mu_s/(theta*sigma0)); material the last step
+carried past the old trailing edge is still held and counts with the deflection it has.  A shorter
+patch lets the material beyond it leave.
+
 The leading edge is zeta = 0 for either sign of omega: the seed's |r*omega| formulation, where the
 belt speed is a magnitude (a reversal of omega does not bring the trailing bristles back).
 """
@@ -43,8 +49,8 @@ class PatchState(NamedTuple):
 
     z_lead, z_trail: deflection at each end [m]; length [m]; exponent: kappa [1/m];
     weight: exponential_cell_weight(kappa*length), so the segment mean is
-    z_lead + (z_trail - z_lead)*weight.  The last segment is continued (its shape extended) to L if
-    the segments fall short of it.
+    z_lead + (z_trail - z_lead)*weight.  A step first lengthens a patch whose segments fall short
+    of L (_lengthened).
     """
     z_lead: tuple
     z_trail: tuple
@@ -308,6 +314,18 @@ def _merged_front(state: PatchState) -> PatchState:
     return PatchState(*((value,) + values[2:] for value, values in zip(merged, state)))
 
 
+def _lengthened(state: PatchState, L: float, N: int) -> PatchState:
+    """The patch over [0, L] where its segments fall short of L (L raised between steps) by more
+    than the rounding of their ends: the rest as one segment of undeflected bristles (z = 0), the two
+    leading segments merged if that exceeds the capacity."""
+    end = _ends(state)[-1]
+    if not end < L * (1.0 - 1e-12):
+        return state
+    rest = (0.0, 0.0, L - end, 0.0, _segment_weight(0.0, L - end))
+    state = PatchState(*(values + (value,) for value, values in zip(rest, state)))
+    return _merged_front(state) if len(state.length) > segment_capacity(N) else state
+
+
 def _advanced(state: PatchState, ends: list, rates: _Rates, h: float, L: float, weights: tuple,
               weights_entered: tuple) -> PatchState:
     """The patch after h with the inputs held, every bristle exactly (weights: relaxation_integrals
@@ -374,8 +392,10 @@ def distributed_lugre_step(state: PatchState, v: float, omega: float, h: float, 
     """Advance the patch exactly over a step h [s] with v, omega held.
 
     Returns (state at the end of the step, mean of F/Fn over the step): in closed form for the
-    uniform pressure, by _quadrature_mean for the others.
+    uniform pressure, by _quadrature_mean for the others.  A patch lengthened since the last step
+    gets undeflected bristles where its material falls short of L (_lengthened).
     """
+    state = _lengthened(state, L, N)
     rates = _rates(v, omega, sigma0, mu_c, mu_s, v_s, alpha, theta, r)
     vr, a, c, lam = rates
     ends = _ends(state)
