@@ -573,7 +573,7 @@ static const char *snapshot_problem(const Snapshot *snapshot, size_t bytes) {
     if (!all_finite(&snapshot->run.values[N_INPUTS], N_OUTPUTS)) return "an output is not finite";
     for (int reference = 0; reference < N_VARIABLES; reference++) {
         double value = snapshot->run.values[reference];
-        if (VARIABLES[reference].type == TYPE_INTEGER && !(value == floor(value) && fabs(value) <= INT_MAX))
+        if (VARIABLES[reference].type == TYPE_INTEGER && !(value == floor(value) && value >= INT_MIN && value <= INT_MAX))
             return "an Integer variable is not a 32-bit integer";
     }
     if (!(snapshot->run.phase & INITIALIZED))

@@ -230,3 +230,46 @@ def test_a_restored_state_with_a_fractional_cell_count(fmu_paths, backend):
         fmu.slave.setFMUstate(fmu.slave.deSerializeFMUstate(python_with_checksum(data)))
         assert fmu.step_status(1e-3, **BRAKING) == "DISCARD"
     fmu.free()
+
+
+@pytest.mark.parametrize("name, variable", [("LuGreDistributed", "N"), ("LuGreDistributedCorner", "pressure")])
+def test_a_saved_state_with_the_smallest_integer_restores(fmu_paths, backend, name, variable):
+    """fmi2SetFMUstate restores the copied state (FMI 2.0), whatever fmi2SetInteger took, -2**31 too:
+    the native layer refused its own state ("not a 32-bit integer"); the value is refused where it
+    is used, at the end of initialization, naming its bound."""
+    fmu = FMUInstance(fmu_paths[name], initialize=False)
+    fmu.set(**{variable: -2**31})
+    state = fmu.slave.getFMUstate()
+    fmu.slave.setFMUstate(state)
+    copy = fmu.slave.deSerializeFMUstate(fmu.slave.serializeFMUstate(state))
+    fmu.slave.setFMUstate(copy)
+    fmu.slave.freeFMUstate(state)
+    fmu.slave.freeFMUstate(copy)
+    fmu.slave.setupExperiment(startTime=0.0)
+    fmu.slave.enterInitializationMode()
+    assert fmu.get(variable) == [-2**31]
+    with pytest.raises(FMICallException):
+        fmu.slave.exitInitializationMode()
+    assert any(f"{variable} = -2147483648" in message and "must be >=" in message for _, _, message in fmu.log)
+    if backend == "native":  # pythonfmu reports fmi2Fatal, after which FMI 2.0 allows no further call
+        fmu.slave.freeInstance()
+
+
+def test_a_lengthened_patch_keeps_the_bristle_bound(fmu_paths, backend):
+    """The patch renewed on L = 1 mm, then L = 0.8 m: the new part of the patch was the last
+    segment's shape continued (z = 0.835 m, F = -2.18e7 N with fmi2OK; the bound is
+    mu_s/(theta*sigma0) = 0.0225 m); now it holds undeflected bristles, as the Python model."""
+    model = MODELS["LuGreDistributed"]
+    p = model.default_parameters()
+    fmu = FMUInstance(fmu_paths["LuGreDistributed"], parameters={"L": 0.001})
+    rows = [(1e-3, dict(v=-20.0, omega=50.0, Fn=1000.0), dict(p, L=0.001)),
+            (1e-6, dict(v=-10.0, omega=200.0, Fn=1000.0), dict(p, L=0.8))]
+    state, t = model.initial_state(rows[0][2]), 0.0
+    for h, inputs, parameters in rows:
+        fmu.set(L=parameters["L"])
+        outputs = fmu.step(h, **inputs)
+        state, means = model.step(state, inputs, t, h, parameters)
+        t += h
+        assert outputs == pytest.approx(dict(model.evaluate(state, inputs, t, parameters), **means), rel=1e-12, abs=0)
+    assert abs(outputs["z"]) <= p["mu_s"] / (p["theta"] * p["sigma0"])
+    fmu.free()
