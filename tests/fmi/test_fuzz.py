@@ -62,7 +62,8 @@ def test_no_fuzzed_call_sequence_breaks_an_invariant(fuzzers, name):
     assert ok > accepted and discard > sequences / 100 and error > sequences and replays > sequences / 10
 
 
-# Fixes of issue 9 taken back one at a time: the fuzzer must find each (file, the fixed code, the bug).
+# Fixes taken back one at a time (those of issue 9, then the layer's INT_MIN), and each documented
+# invariant broken on purpose: the fuzzer must find each (file, the fixed code, the bug).
 PLANTED = {
     "no checksum of serialized states": ("LuGreLumped", "fmi2_layer.c",
                                          'return "its bytes were changed (checksum)";', "(void)0;",
@@ -77,13 +78,25 @@ PLANTED = {
     "negative stop-time tolerance": ("BrakeTorque", "fmi2_layer.c",
                                      "t + h > stop + 1e-12 * (fabs(stop) > 1.0 ? fabs(stop) : 1.0)",
                                      "t + h > stop * (1 + 1e-12) + 1e-12", "refused for passing it"),
+    "INT_MIN refused in a saved state": ("LuGreDistributed", "fmi2_layer.c", "value >= INT_MIN && value <= INT_MAX",
+                                         "fabs(value) <= INT_MAX", "a serialized state did not restore"),
+    "bristles beyond their bound": ("LuGreLumped", "model.c", "state[0] = z * exp(-a * h) + vr * weights[0];",
+                                    "state[0] = z * exp(-a * h) + 1.5 * vr * weights[0];", "beyond the bristle bound"),
+    "a lifted tire's force": ("LuGreLumped", "friction.c", "fmax(values[VR_Fn], 0.0)", "values[VR_Fn]",
+                              "a lifted tire (Fn < 0) gave a force"),
+    "a brake that does not hold": ("Wheel", "numerics.c", "fmax(fabs(free_torque) - T_brake, 0.0)", "fabs(free_torque)",
+                                   "a stopped wheel turned"),
+    "a car at rest on locked wheels pushed": ("Vehicle", "model.c", "return v == 0.0 && (locked ||",
+                                              "return v == 0.0 && (0 ||", "a car at rest on locked wheels moved"),
+    "an ABS torque above the demand": ("ABS", "model.c", "phase == BUILD ? demand :", "phase == BUILD ? 1.1 * demand :",
+                                       "an ABS brake torque left"),
 }
 
 
 @pytest.mark.parametrize("bug", PLANTED)
 def test_the_fuzzer_finds_a_planted_bug(dist, tmp_path, bug):
-    """The harness itself: with one fix of issue 9 taken back, it reports the broken invariant as a
-    minimized call sequence."""
+    """The harness itself: with one fix taken back, or a documented invariant broken, it reports the
+    broken invariant as a minimized call sequence."""
     name, source, fixed, broken, finding = PLANTED[bug]
     if not (dist / "native").is_dir():
         pytest.skip("no native FMUs: build_fmu.py could not build them here")

@@ -18,6 +18,15 @@
  *   - outputs are refused as not finite only after a step longer than 1000 s (inside the bounds,
  *     the models' own arithmetic stays finite);
  *   - a serialized state restores, and one whose bytes were changed does not;
+ *   - what each FMU documents of an accepted step (documented_invariants): the bristle bound of
+ *     Dahl and the LuGre models (the output z within the largest mu_s/(theta*sigma0), Dahl
+ *     mu_c/sigma0, of the parameter values of the run's initialization and accepted steps: every
+ *     held step keeps each bristle between its deflection and the steady one); no force from a
+ *     lifted tire (Fn < 0: F = F_mean = mu = 0) and none from a contact at rest (|v|, |omega| <=
+ *     REST_SPEED: F = 0); a stopped wheel held by a brake that can hold it (Wheel, OneWheel); a
+ *     car at rest on locked wheels stays at rest (Vehicle); the brake ramp within [0, T_max]
+ *     (BrakeTorque); the ABS's brake torques within [0, the larger of the torque before and the
+ *     demand], its phases 0, 1 or 2;
  *   - a "replay" call checks rollback and migration: after fmi2GetFMUstate and a few steps,
  *     fmi2SetFMUstate and the same steps give the same outputs bit for bit, and so does a second
  *     instance restored from the serialized state.
@@ -33,6 +42,7 @@
 #include <string.h>
 
 #include "fmi2_layer.c"  /* the FMI layer itself: Instance, Snapshot and VARIABLES */
+#include "numerics.h"    /* REST_SPEED */
 
 enum { SETUP, ENTER, EXIT, SET, GET, STEP, SAVE, RESTORE, SERIALIZE, CORRUPT, RESET, TERMINATE, REPLAY, OTHER,
        KINDS };
@@ -279,6 +289,88 @@ static int replay(fmi2Component c) {
     return ok;
 }
 
+/* The reference of a variable by name, or -1 when this FMU has none. */
+static int named(const char *name) {
+    for (int r = 0; r < N_VARIABLES; r++)
+        if (!strcmp(VARIABLES[r].name, name)) return r;
+    return -1;
+}
+
+/* The bristle bound of the instance's parameter values: mu_s/(theta*sigma0) (the LuGre models),
+ * mu_c/sigma0 (Dahl); 0 for an FMU without bristles (no output z, or no sigma0). */
+static double bristle_bound(fmi2Component c) {
+    const double *values = ((const Instance *)c)->run.values;
+    int z = named("z"), mu_s = named("mu_s"), theta = named("theta"), sigma0 = named("sigma0"), mu_c = named("mu_c");
+    if (z < 0 || sigma0 < 0) return 0.0;
+    return mu_s >= 0 && theta >= 0 ? values[mu_s] / (values[theta] * values[sigma0]) : values[mu_c] / values[sigma0];
+}
+
+/* The largest bristle bound of the run so far (see bristle_bound). */
+static double run_bristle_bound;
+
+/* 1 unless the output z (where there is one) is beyond the run's bristle bound. */
+static int within_bristle_bound(fmi2Component c) {
+    int z = named("sigma0") < 0 ? -1 : named("z");
+    double value = z < 0 ? 0.0 : ((const Instance *)c)->run.values[z];
+    char text[2][32];
+    if (!(fabs(value) > run_bristle_bound * (1.0 + 1e-12))) return 1;
+    snprintf(failure, sizeof(failure), "an accepted step left z = %s beyond the bristle bound %s",
+             format_number(value, text[0]), format_number(run_bristle_bound, text[1]));
+    return 0;
+}
+
+/* The value of a named variable in values, NAN where the FMU has none. */
+static double value_of(const double *values, const char *name) {
+    int r = named(name);
+    return r < 0 ? NAN : values[r];
+}
+
+static int broken(const char *what) { return fail("an accepted step broke a documented invariant: %s", what); }
+
+/* What the FMU documents of an accepted step, from the values before it (inputs, parameters and
+ * outputs) and after it; 1 if all of it holds (see the list at the top; the bristle bound apart). */
+static int documented_invariants(fmi2Component c, const double *before) {
+    const double *after = ((const Instance *)c)->run.values;
+    double F = value_of(before, "F"), T_drive = value_of(before, "T_drive"), T_brake = value_of(before, "T_brake");
+    double r = value_of(before, "r"), v = value_of(before, "v"), omega = value_of(before, "omega");
+    static const char *const corners[4] = {"FL", "FR", "RL", "RR"};
+    if (value_of(before, "Fn") < 0.0 && named("mu") >= 0
+        && (value_of(after, "F") != 0.0 || value_of(after, "F_mean") != 0.0 || value_of(after, "mu") != 0.0))
+        return !broken("a lifted tire (Fn < 0) gave a force");
+    if (named("z") >= 0 && fabs(v) <= REST_SPEED && fabs(omega) <= REST_SPEED && value_of(after, "F") != 0.0)
+        return !broken("a contact at rest gave a force");
+    if (named("F") >= 0 && VARIABLES[named("F")].causality == CAUSALITY_INPUT && named("omega") >= 0  /* a wheel */
+        && value_of(before, "omega") == 0.0
+        && fabs(T_drive - r * F) <= T_brake * (1.0 - 1e-12) && value_of(after, "omega") != 0.0)
+        return !broken("a stopped wheel turned although its brake can hold it");
+    if (named("F_FL") >= 0) {  /* the car */
+        int locked = 1;
+        for (int i = 0; i < 4; i++) {
+            char name[16];
+            snprintf(name, sizeof(name), "omega_%s", corners[i]);
+            locked &= fabs(value_of(before, name)) <= REST_SPEED;
+        }
+        if (locked && value_of(before, "v") == 0.0 && (value_of(after, "v") != 0.0 || value_of(after, "x") != value_of(before, "x")))
+            return !broken("a car at rest on locked wheels moved");
+    }
+    if (named("T_max") >= 0 && !(after[named("T_brake")] >= 0.0 && after[named("T_brake")] <= value_of(after, "T_max")))
+        return !broken("the brake ramp left [0, T_max]");
+    if (named("T_front") >= 0) {  /* the ABS */
+        for (int i = 0; i < 4; i++) {
+            char torque[16], phase[16];
+            double demand = value_of(before, i < 2 ? "T_front" : "T_rear"), T, T0;
+            snprintf(torque, sizeof(torque), "T_%s", corners[i]);
+            snprintf(phase, sizeof(phase), "phase_%s", corners[i]);
+            T = value_of(after, torque), T0 = value_of(before, torque);
+            if (!(T >= 0.0 && T <= fmax(T0, demand) * (1.0 + 1e-12)))
+                return !broken("an ABS brake torque left [0, the larger of the torque before and the demand]");
+            if (value_of(after, phase) != 0.0 && value_of(after, phase) != 1.0 && value_of(after, phase) != 2.0)
+                return !broken("an ABS phase is not 0, 1 or 2");
+        }
+    }
+    return 1;
+}
+
 /* Whether the run has taken a step beyond 1000 s: only that can make outputs legitimately not finite. */
 static int stepped_beyond_1000_s;
 
@@ -347,7 +439,7 @@ static fmi2Status restore_serialized(fmi2Component c, const Call *call, fmi2FMUs
 static int perform(fmi2Component c, const Call *call, fmi2FMUstate slots[SLOTS]) {
     fmi2Status status = fmi2OK;
     fmi2ValueReference reference = (fmi2ValueReference)call->reference;
-    double t0, h, end, real;
+    double t0, h, end, real, bound;
     int ok = 1;
     Copy *before;
     last_message[0] = '\0';
@@ -360,10 +452,12 @@ static int perform(fmi2Component c, const Call *call, fmi2FMUstate slots[SLOTS])
     case EXIT:
         status = fmi2ExitInitializationMode(c);
         if (spurious_non_finite(status)) return !fail("%s", "initialization refused non-finite outputs inside the bounds");
+        if (status <= fmi2Warning) run_bristle_bound = fmax(run_bristle_bound, bristle_bound(c));
         break;
     case SET:
         if (call->reference < N_VARIABLES && VARIABLES[call->reference].type == TYPE_INTEGER) {
-            fmi2Integer value = isfinite(call->a) && fabs(call->a) < 2e9 ? (fmi2Integer)call->a : -1;
+            /* beyond the 32-bit range (or NaN): its ends, INT_MIN included (a saved state must restore it) */
+            fmi2Integer value = call->a >= 2e9 ? INT_MAX : call->a > -2e9 ? (fmi2Integer)call->a : INT_MIN;
             status = fmi2SetInteger(c, &reference, 1, &value);
         } else {
             status = fmi2SetReal(c, &reference, 1, &call->a);
@@ -376,7 +470,9 @@ static int perform(fmi2Component c, const Call *call, fmi2FMUstate slots[SLOTS])
         end = t0 + call->a + h;
         before = copy_instance(c);
         if (!before) return !fail("%s", "out of memory");
+        bound = bristle_bound(c);  /* of the values the step runs with */
         status = fmi2DoStep(c, t0 + call->a, h, fmi2True);
+        if (status <= fmi2Warning) run_bristle_bound = fmax(run_bristle_bound, bound);
         if (status == fmi2Error && experiment.defined && strstr(last_message, "would pass the stop time")
             && end <= experiment.stop)
             ok = !fail("%s", "a step ending at or before the stop time was refused for passing it");
@@ -387,6 +483,8 @@ static int perform(fmi2Component c, const Call *call, fmi2FMUstate slots[SLOTS])
             ok = !fail("%s", "a refused step changed a value, the time or the model state");
         else if (h <= 1e3 && spurious_non_finite(status))
             ok = !fail("%s", "a step of at most 1000 s was refused for non-finite outputs inside the bounds");
+        else if (status <= fmi2Warning)
+            ok = within_bristle_bound(c) && documented_invariants(c, before->run.values);
         stepped_beyond_1000_s |= status <= fmi2Warning && h > 1e3;
         free(before);
         if (!ok) return 0;
@@ -427,6 +525,7 @@ static int run(const Sequence *sequence) {
     int ok = 1;
     experiment.defined = 0;
     stepped_beyond_1000_s = 0;
+    run_bristle_bound = 0.0;
     memset(slot_experiment, 0, sizeof(slot_experiment));
     if (!c) return !fail("%s", "fmi2Instantiate failed");
     for (int i = 0; i < sequence->n && ok; i++) {
