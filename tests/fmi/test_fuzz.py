@@ -87,7 +87,7 @@ PLANTED = {
     "a brake that does not hold": ("Wheel", "numerics.c", "fmax(fabs(free_torque) - T_brake, 0.0)", "fabs(free_torque)",
                                    "a stopped wheel turned"),
     "a car at rest on locked wheels pushed": ("Vehicle", "model.c", "return v == 0.0 && (locked ||",
-                                              "return v == 0.0 && (0 ||", "a car at rest on locked wheels moved"),
+                                              "return v == 0.0 && (locked < 0 ||", "a car at rest on locked wheels moved"),
     "an ABS torque above the demand": ("ABS", "model.c", "phase == BUILD ? demand :", "phase == BUILD ? 1.1 * demand :",
                                        "an ABS brake torque left"),
 }

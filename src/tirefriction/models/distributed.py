@@ -26,7 +26,8 @@ This is the one approximation; it bounds the segments to 2*N + 3 whatever the st
 
 A patch lengthened between steps (L raised) reaches beyond the material the state holds: that new
 part holds undeflected bristles, z = 0 (material coming into contact, as at the leading edge), as one
-more segment, so every bound holds there (|z| <= mu_s/(theta*sigma0)); material the last step
+more segment, so every bound holds there (|z| <= mu_s/(theta*sigma0)), and the next step carries their
+damping transient sigma1(vr)*vr, as a start from rest does; material the last step
 carried past the old trailing edge is still held and counts with the deflection it has.  A shorter
 patch lets the material beyond it leave.
 
