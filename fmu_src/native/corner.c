@@ -4,8 +4,10 @@
  * on substeps: the law's exact step at the midpoint wheel speed, omega1 from the momentum balance
  * (implicit midpoint, solved by the Illinois method on a bracket, the wheel locked where the brake
  * can hold it), step doubling against rtol.  State: omega, the next substep, the law's state.  A
- * substep control that cannot meet the tolerance (or needs more than MAX_SUBSTEPS) refuses the step;
- * the state is written only when the step succeeds. */
+ * substep control that cannot meet the tolerance (or needs more than MAX_SUBSTEPS) refuses the step,
+ * as does a law step that would take the work of the step past MAX_STEP_WORK (judged by the work of
+ * the law step before it; MAX_SUBSTEPS and MAX_STEP_WORK come from config.h); the state is written
+ * only when the step succeeds. */
 #include <math.h>
 #include <string.h>
 
@@ -18,7 +20,6 @@
 #define LAW 2  /* state: omega, substep, then the law's state */
 #define SMALLEST_SUBSTEP 1e-9
 #define MAX_ITERATIONS 200
-#define MAX_SUBSTEPS 10000
 
 size_t model_state_size(const double *values) { return LAW + law_state_size(values); }
 
@@ -46,21 +47,33 @@ int model_state_valid(const double *values, const double *state) {
 }
 
 typedef struct {
+    double done, latest;  /* the law work of the step so far, and of the last law step */
+    int over;  /* a law step was refused: it would have passed MAX_STEP_WORK */
+} StepWork;
+
+typedef struct {
     const double *law;  /* the law state at the start of the substep */
     double omega0, delta, load;
     double *work, *scratch;
+    StepWork *spent;
 } Substep;
 
 static void copy_law(const double *values, double *to, const double *from) {
     memcpy(to, from, law_state_used(values, from) * sizeof(double));
 }
 
-/* the wheel equation without the brake at omega1 = omega; into `into` the law state, *force the mean F */
+/* the wheel equation without the brake at omega1 = omega; into `into` the law state, *force the mean F;
+ * NAN without a law step where it would pass the work budget */
 static double residual(double *values, const Substep *s, double omega, double *into, double *force) {
-    double mu;
+    double mu, before = s->spent->done;
+    if (s->spent->over || before + s->spent->latest > MAX_STEP_WORK) {
+        s->spent->over = 1;
+        return NAN;
+    }
     copy_law(values, into, s->law);
     values[VR_omega] = 0.5 * (s->omega0 + omega);
-    mu = contact_step(values, into, s->work, s->delta);
+    mu = contact_step(values, into, s->work, s->delta, &s->spent->done);
+    s->spent->latest = s->spent->done - before;
     *force = s->load * mu;
     return P(J) * (omega - s->omega0) / s->delta - P(T_drive) + P(r) * *force;
 }
@@ -138,11 +151,12 @@ const char *model_step(double *values, double *state, double *work, double t, do
     double *half = scratch + 2 * size, *fine = scratch + 3 * size, *current = scratch + 4 * size, *swap;
     double omega = state[0], elapsed = 0.0, impulse = 0.0, delta = state[1] > 0.0 ? state[1] : h;
     double load = fmax(P(Fn), 0.0), v = P(v);
+    StepWork spent = {0.0, 0.0, 0};
     long tried;
     copy_law(values, current, state + LAW);  /* the state changes only when the step succeeds */
     for (tried = 0; tried < MAX_SUBSTEPS && elapsed < h; tried++) {
         int last = delta >= (h - elapsed) * (1.0 - 1e-9);
-        Substep s = {current, omega, 0.0, load, law_work, scratch};
+        Substep s = {current, omega, 0.0, load, law_work, scratch, &spent};
         double coarse_omega, half_omega, fine_omega, half_force, fine_force, coarse_force, error;
         if (last) delta = h - elapsed;
         s.delta = delta;
@@ -152,6 +166,9 @@ const char *model_step(double *values, double *state, double *work, double t, do
         s.law = half;
         s.omega0 = half_omega;
         fine_omega = midpoint_substep(values, &s, fine, &fine_force);
+        if (spent.over)
+            return "the step needs more than " MAX_STEP_WORK_TEXT " units of the friction law's work: a shorter "
+                   "communication step is needed";
         error = P(r) * fabs(coarse_omega - fine_omega) / (P(rtol) * fmax(fmax(fabs(v), fabs(P(r) * fine_omega)), 1.0));
         if (!isfinite(error)) return "non-finite wheel state in the substeps";
         if (error <= 1.0) {

@@ -12,15 +12,18 @@ size_t law_state_used(const double *values, const double *state);
 /* The bristles at rest. */
 void law_initial_state(const double *values, double *state);
 
-/* Advance the state over h [s] with v, omega held; returns the mean of F/Fn over the step. */
-double law_step(const double *values, double *state, double *work, double h);
+/* Advance the state over h [s] with v, omega held; returns the mean of F/Fn over the step.  A law
+ * whose cost varies adds its work to *cost (beyond the 1 of every step; the units of
+ * tirefriction.models.numerics.StepWork). */
+double law_step(const double *values, double *state, double *work, double h, double *cost);
 
 /* The mean bristle deflection z [m] and F/Fn at a state with v, omega applied. */
 void law_friction(const double *values, const double *state, double *work, double *z, double *mu);
 
 /* law_step and law_friction, but at rest (|v|, |omega| <= REST_SPEED) the state is released to the
- * law's initial state and F = 0 (friction_checks.c); what the friction FMU and the corner module call. */
-double contact_step(const double *values, double *state, double *work, double h);
+ * law's initial state and F = 0 (friction_checks.c); what the friction FMU and the corner module call.
+ * contact_step adds the step's work to *cost: 1, and what law_step adds. */
+double contact_step(const double *values, double *state, double *work, double h, double *cost);
 void contact_friction(const double *values, const double *state, double *work, double *z, double *mu);
 
 /* Only where config.h sets LAW_OWN_CHECKS (the law's own constraints instead of mu_s >= mu_c, and

@@ -43,8 +43,9 @@ static int at_rest(const double *values) {
     return fabs(values[VR_v]) <= REST_SPEED && fabs(values[VR_omega]) <= REST_SPEED;
 }
 
-double contact_step(const double *values, double *state, double *work, double h) {
-    if (!at_rest(values)) return law_step(values, state, work, h);
+double contact_step(const double *values, double *state, double *work, double h, double *cost) {
+    *cost += 1.0;
+    if (!at_rest(values)) return law_step(values, state, work, h, cost);
     memset(state, 0, law_state_size(values) * sizeof(double));
     law_initial_state(values, state);
     return 0.0;

@@ -6,6 +6,7 @@ finite, and serialized states with a poisoned value.  A refused step leaves the 
 import json
 import math
 import struct
+import time
 import zlib
 
 import pytest
@@ -13,6 +14,7 @@ from fmpy.fmi1 import FMICallException
 
 from fmu_runner import FMUInstance
 from tirefriction.fmi.interface import FRICTION_MODELS, MODELS
+from tirefriction.models.corner import MAX_STEP_WORK
 from tirefriction.models.wheel import one_wheel_step
 
 FRICTIONS = list(FRICTION_MODELS)
@@ -272,4 +274,44 @@ def test_a_lengthened_patch_keeps_the_bristle_bound(fmu_paths, backend):
         t += h
         assert outputs == pytest.approx(dict(model.evaluate(state, inputs, t, parameters), **means), rel=1e-12, abs=0)
     assert abs(outputs["z"]) <= p["mu_s"] / (p["theta"] * p["sigma0"])
+    fmu.free()
+
+
+# the slowest corner steps measured (a step refused at MAX_STEP_WORK, README "The work of one step"),
+# with room for a loaded machine
+WORST_CORNER_STEP = {"native": 5.0, "python": 60.0}  # [s]
+
+
+@pytest.mark.parametrize("name, parameters, h, inputs", [
+    ("LuGreDistributedCorner", {"pressure": 2}, 0.13, dict(v=20.0, Fn=3000.0, T_brake=500.0)),
+    ("MagicFormulaCorner", {}, 1.79e308, dict(v=20.0, Fn=3000.0))])
+def test_a_step_past_the_work_budget_is_refused_with_the_state_unchanged(fmu_paths, backend, name, parameters, h,
+                                                                          inputs):
+    """The slow steps an FMI fuzzer found (a braking step of 0.13 s on the trapezoidal pressure took
+    2.6 to 5.8 s; h = 1.79e308 on the Magic Formula 10 to 16 s before it was refused) are refused once
+    their friction law's work would pass MAX_STEP_WORK, within the worst case stated, with the state
+    unchanged: the outputs are those before, and the next 1 ms step is the Python model's from the
+    state before the refused step (the native layer, stopped by the refusal as FMI 2.0 asks, takes
+    it from the state saved before)."""
+    model = MODELS[name]
+    p = dict(model.default_parameters(), **parameters)
+    held = dict({v.name: v.start for v in model.inputs}, **inputs)
+    fmu = FMUInstance(fmu_paths[name], parameters=parameters)
+    fmu.step(1e-3, **inputs)
+    before, saved = fmu.outputs(), fmu.slave.getFMUstate()
+    start = time.perf_counter()
+    assert fmu.step_status(h, **inputs) == "DISCARD"
+    assert time.perf_counter() - start < WORST_CORNER_STEP[backend]
+    assert any(f"needs more than {MAX_STEP_WORK:g} units of the friction law's work: a shorter communication step "
+               "is needed" in message for _, _, message in fmu.log)
+    assert fmu.outputs() == before
+    if backend == "native":
+        fmu.slave.setFMUstate(saved)
+    fmu.slave.freeFMUstate(saved)
+    state, t = model.initial_state(p), 0.0
+    for _ in range(2):
+        state, means = model.step(state, held, t, 1e-3, p)
+        t += 1e-3
+    expected = dict(model.evaluate(state, held, t, p), **means)
+    assert fmu.step(1e-3, **inputs) == pytest.approx(expected, rel=1e-12 if backend == "native" else 0.0, abs=0.0)
     fmu.free()

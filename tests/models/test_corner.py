@@ -62,3 +62,27 @@ def test_a_locked_wheel_stays_locked_and_passes_the_brake_limit_force():
         state, means = model.step(state, dict(v=0.0, Fn=LOAD, T_drive=200.0, T_brake=500.0), k * STEP, STEP, p)
     assert state.omega == 0.0
     assert abs(means["F_mean"]) < 1e-9
+
+
+
+@pytest.mark.parametrize("share, taken_steps", [(0.4, 2), (0.3, 3), (1e-6, None)])
+def test_a_law_step_that_would_pass_the_work_budget_refuses_the_step(share, taken_steps):
+    """A law that reports `share` of the budget per step and no force (the wheel spins freely): the
+    law steps are taken while the work so far plus that of the last law step stays within the budget
+    (0.4: two, 0.3: three), then the step fails before the next one; a cheap law's step is taken
+    (the free wheel keeps its speed)."""
+    taken = []
+
+    def advance(law_state, omega, delta, work):
+        taken.append(omega)
+        work.done += share * corner.MAX_STEP_WORK
+        return law_state, 0.0
+
+    state = corner.CornerState(None, 60.0, 0.0)
+    if taken_steps is None:
+        assert corner.corner_step(advance, state, V, LOAD, 0.0, 0.0, STEP, J=1.2, r=0.3, rtol=1e-6)[0].omega == 60.0
+        return
+    with pytest.raises(corner.CornerError, match=r"the step of 0\.01 s needs more than 2e\+06 units of the friction "
+                                                 r"law's work: a shorter communication step is needed"):
+        corner.corner_step(advance, state, V, LOAD, 0.0, 0.0, STEP, J=1.2, r=0.3, rtol=1e-6)
+    assert len(taken) == taken_steps

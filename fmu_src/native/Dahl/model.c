@@ -60,9 +60,9 @@ static double mean_decay_deficit(double y, double beta) {
     return 1.0 - expm1(exponent * log1p(c)) / (exponent * c);
 }
 
-double law_step(const double *values, double *state, double *work, double h) {
+double law_step(const double *values, double *state, double *work, double h, double *cost) {
     double vr = relative_velocity(P(v), P(omega), P(r)), z = state[0], z_ss, w0, y;
-    (void)work;
+    (void)work, (void)cost;
     if (vr == 0.0) return P(sigma0) * z;
     z_ss = copysign(P(mu_c) / P(sigma0), vr);  /* steady deflection for this sign of vr */
     w0 = 1.0 - z / z_ss;

@@ -388,9 +388,9 @@ static double gauss_piece(const double *values, Rates rates, const double *state
 
 /* The mean of F/Fn over the step for a non-uniform pressure (tirefriction.models.distributed._quadrature_mean:
  * each interval between kinks cut at t0 + width*(2^i - 1) and t1 - width*(2^i - 1) up to its middle);
- * work: a state's worth of scratch. */
+ * work: a state's worth of scratch; *used: the number of quadrature pieces. */
 static double quadrature_mean(const double *values, Rates rates, const double *state, double *work, double h,
-                              const Piece *pieces, int count) {
+                              const Piece *pieces, int count, double *used) {
     double total = 0.0, t0 = 0.0, steepest = 0.0, rate = 0.0, scale, width, start = 0.0;
     for (size_t j = 0; j < COUNT(state); j++) {  /* the steepest shape in the patch */
         if (start < P(L)) steepest = fmax(steepest, segment_of(state, j)[EXPONENT]);
@@ -403,6 +403,7 @@ static double quadrature_mean(const double *values, Rates rates, const double *s
         double t1 = next_kink(state, rates, pieces, count, t0, h), middle = 0.5 * (t0 + t1), offsets[1100];
         int n = 0;  /* offsets width*(2^i - 1), i >= 1, below the middle: < 1100 for any finite doubles */
         for (double offset = width; t0 + offset < middle && n < 1100; offset = 2.0 * offset + width) offsets[n++] = offset;
+        *used += n == 0 ? 1.0 : 2.0 * n + 2.0;
         if (n == 0) {
             total += gauss_piece(values, rates, state, work, t0, t1, pieces, count);
         } else {  /* left to right, as the Python model sums them */
@@ -420,9 +421,9 @@ static double quadrature_mean(const double *values, Rates rates, const double *s
     return total / h;
 }
 
-double law_step(const double *values, double *state, double *work, double h) {
+double law_step(const double *values, double *state, double *work, double h, double *cost) {
     Rates rates = rates_of(values);
-    double L = P(L), mu_mean;
+    double L = P(L), mu_mean, quadrature_pieces = 0.0;
     Piece pieces[MAX_PIECES];
     int count = pressure_pieces(values, pieces);
     lengthen(values, state);
@@ -433,8 +434,10 @@ double law_step(const double *values, double *state, double *work, double h) {
         mu_mean = P(sigma0) * z_mean + bristle_damping(rates.vr, P(sigma1), P(v_d)) * (rates.vr - rates.a * z_mean - flux / L)
                   + P(sigma2) * rates.vr;
     } else {
-        mu_mean = quadrature_mean(values, rates, state, work, h, pieces, count);
+        mu_mean = quadrature_mean(values, rates, state, work, h, pieces, count, &quadrature_pieces);
     }
+    /* the segments visited: once, and at each quadrature node to advance them and in two weighted integrals */
+    *cost += (double)COUNT(state) * (1.0 + 12.0 * quadrature_pieces * (1.0 + 2.0 * count));
     advance(values, rates, state, h);
     if (rates.c * h > 0.0 && COUNT(state) > 1
         && (segment(state, 0)[LENGTH] + segment(state, 1)[LENGTH] <= L / P(N) || COUNT(state) > CAPACITY(values)))

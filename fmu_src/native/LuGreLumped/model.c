@@ -24,10 +24,10 @@ static double decay_rate(const double *values, double vr) {
            + P(kappa) * fabs(P(r) * P(omega));
 }
 
-double law_step(const double *values, double *state, double *work, double h) {
+double law_step(const double *values, double *state, double *work, double h, double *cost) {
     double vr = relative_velocity(P(v), P(omega), P(r)), a = decay_rate(values, vr), z = state[0];
     double weights[3], z_mean;
-    (void)work;
+    (void)work, (void)cost;
     relaxation_integrals(a, h, weights);
     z_mean = z * phi1(a * h) + vr * weights[1];
     state[0] = z * exp(-a * h) + vr * weights[0];

@@ -63,7 +63,7 @@ static int ascending(const void *x, const void *y) {
     return (a > b) - (a < b);
 }
 
-double law_step(const double *values, double *state, double *work, double h) {
+double law_step(const double *values, double *state, double *work, double h, double *cost) {
     double sigma = P(relaxation_length), Fz = coefficient_load(values), u = state[0];
     double vr = relative_velocity(P(v), P(omega), P(r)), a = fabs(P(v)) / sigma, weights[3], mux, B, mean = 0.0;
     size_t n = 0;
@@ -105,6 +105,7 @@ double law_step(const double *values, double *state, double *work, double h) {
     for (size_t i = 0; i + 1 < n; i++) {
         double left = work[i], right = work[i + 1], share = (right - left) / h;  /* a sum of shares does not overflow */
         if (right == left) continue;  /* a cut listed twice (the Python set holds it once) */
+        *cost += 12.0;  /* the formula's evaluations */
         for (int k = 0; k < 12; k++) {
             double t = left + GAUSS_LEGENDRE_12_NODES[k] * (right - left);
             mean += GAUSS_LEGENDRE_12_WEIGHTS[k] * share * magic_formula_mu(values, deflection_at(u, vr, a, t) / sigma, Fz);

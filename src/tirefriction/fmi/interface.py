@@ -211,7 +211,8 @@ def friction_model(name: str, description: str, parameters: tuple, step: Callabl
                    state_to_json: Callable = float, state_from_json: Callable = float,
                    state_is_valid: Callable = finite_state, load_dependent: bool = False,
                    cross_checks: Callable = _stribeck_order, input_warning: Callable = _lifted_wheel,
-                   deflection: str = "Mean bristle deflection over the contact patch") -> FMUModel:
+                   deflection: str = "Mean bristle deflection over the contact patch",
+                   reports_work: bool = False) -> FMUModel:
     """The FMU model of a normalized friction law.
 
     step(state, v, omega, h, **parameters) -> (state, mean F/Fn over the step),
@@ -220,16 +221,20 @@ def friction_model(name: str, description: str, parameters: tuple, step: Callabl
     load_dependent law also gets Fn = the normal load [N] among the keywords.
     F = max(Fn, 0) * F/Fn: a lifted wheel (Fn < 0) transmits no force.
     initial_force_dependencies: the inputs and parameters F, F_mean and mu depend on at the
-    initial state (bristles at rest, z = 0); deflection: the description of the output z.
+    initial state (bristles at rest, z = 0); deflection: the description of the output z;
+    reports_work: a step whose cost varies, which adds its work to a StepWork passed as `work`
+    (numerics.StepWork; every step counts 1 besides).
     At rest (tirefriction.models.kinematics.at_rest: |v|, |omega| <= REST_SPEED) a step releases the
     state to initial_state and F = 0 (the FMU and its corner module alike).
     """
     law_step, law_friction = step, friction
 
-    def step(state, v, omega, h, **p):
+    def step(state, v, omega, h, work=None, **p):
+        if work is not None:
+            work.done += 1
         if at_rest(v, omega):
             return initial_state(p), 0.0
-        return law_step(state, v, omega, h, **p)
+        return law_step(state, v, omega, h, work=work, **p) if reports_work else law_step(state, v, omega, h, **p)
 
     def friction(state, v, omega, **p):
         z, mu = law_friction(state, v, omega, **p)
@@ -304,7 +309,7 @@ LUGRE_DISTRIBUTED = friction_model(
     initial_force_dependencies=("v", "omega", "Fn", "sigma1", "v_d", "sigma2", "r"),
     initial_state=lambda parameters: patch_at_rest(parameters["L"]),
     state_to_json=patch_state_to_json, state_from_json=patch_state_from_json,
-    state_is_valid=patch_state_valid)
+    state_is_valid=patch_state_valid, reports_work=True)
 
 def _coefficient(name, description, start, low, high, unit="1"):
     return Variable(name, "parameter", unit, description, start, min=low, max=high)
@@ -383,7 +388,8 @@ MAGIC_FORMULA = friction_model(
     # coefficient (not the relaxation length)
     initial_force_dependencies=("v", "omega", "Fn") + tuple(v.name for v in MAGIC_FORMULA_PARAMETERS[:15]),
     load_dependent=True, cross_checks=_magic_formula_checks, input_warning=_magic_formula_warning,
-    deflection="Longitudinal deflection u of the contact point (transient slip kappa' = u/relaxation_length)")
+    deflection="Longitudinal deflection u of the contact point (transient slip kappa' = u/relaxation_length)",
+    reports_work=True)
 
 FRICTION_MODELS = {model.name: model for model in (DAHL, LUGRE_LUMPED, LUGRE_DISTRIBUTED, MAGIC_FORMULA)}
 
@@ -613,8 +619,8 @@ def corner_model(friction: FMUModel) -> FMUModel:
 
     def step(state, inputs, t, h, p):
         v, keywords = inputs["v"], law_keywords(inputs, p)
-        def advance(law_state, omega, delta):
-            return law["step"](law_state, v, omega, delta, **keywords)
+        def advance(law_state, omega, delta, work):
+            return law["step"](law_state, v, omega, delta, work=work, **keywords)
         state, F_mean = corner_step(advance, state, v, max(inputs["Fn"], 0.0), inputs["T_drive"], inputs["T_brake"],
                                     h, J=p["J"], r=p["r"], rtol=p["rtol"])
         if not finite_state(law["state_to_json"](state.law)):

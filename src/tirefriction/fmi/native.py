@@ -16,6 +16,7 @@ from typing import Sequence
 from xml.etree.ElementTree import ElementTree, indent
 
 from .. import __version__
+from ..models.corner import MAX_STEP_WORK, MAX_SUBSTEPS
 from .interface import CORNER_MODELS, FRICTION_MODELS, FMUModel
 from .model_description import LOG_CATEGORIES, model_description
 
@@ -63,6 +64,10 @@ def config_header(model: FMUModel, guid: str) -> str:
              "law_input_warning */",
              f"#define LAW_STATE_CHECK {int(_law_state_check(model))}  /* friction laws: model.c has law_state_valid */",
              ""]
+    if model.name in CORNER_MODELS:  # the bounds of tirefriction.models.corner
+        lines += [f"#define MAX_SUBSTEPS {MAX_SUBSTEPS}  /* substeps tried per step */",
+                  f"#define MAX_STEP_WORK {_c_number(MAX_STEP_WORK)}  /* the law work of one step */",
+                  f'#define MAX_STEP_WORK_TEXT "{MAX_STEP_WORK:g}"', ""]
     rows = []
     for reference, v in enumerate(model.variables):
         lines.append(f"#define VR_{v.name} {reference}")

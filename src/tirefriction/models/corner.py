@@ -12,15 +12,21 @@ turned the wheel), with sgn set-valued at 0: the wheel is locked at the end of t
 the Illinois method on a bracket.  Error control by step doubling: one substep against two
 halves (the halves kept), error = r*|domega| / (rtol*max(|v|, |r*omega|, 1 m/s)) (by the momentum
 balance this also bounds the impulse: J*|domega|/r), next substep delta*min(4, max(0.1, 0.9/error^(1/3))).
+The work of a step is bounded: the law steps report theirs (numerics.StepWork), and a law step that
+would take the step's sum past MAX_STEP_WORK (judged by the work of the law step before it) refuses
+the step before it is taken.
 """
 import math
 from typing import Callable, NamedTuple
 
-from .numerics import StepNotTaken
+from .numerics import StepNotTaken, StepWork
 
 SMALLEST_SUBSTEP = 1e-9  # [s] below it the tolerance is out of reach: the step fails
 MAX_SUBSTEPS = 10_000  # substeps tried per step; beyond, the step fails (a step far too long for its dynamics)
 MAX_ITERATIONS = 200
+# the law work one step may take (numerics.StepWork units: 1 per law step, plus the segments visited
+# of the distributed patch and the evaluations of the Magic Formula); beyond, the step fails
+MAX_STEP_WORK = 2_000_000
 
 
 class CornerError(StepNotTaken):
@@ -81,8 +87,20 @@ def _midpoint_substep(advance: Callable, law, omega0: float, delta: float, load:
 def corner_step(advance: Callable, state: CornerState, v: float, load: float, T_drive: float, T_brake: float,
                 h: float, *, J: float, r: float, rtol: float) -> tuple[CornerState, float]:
     """(state at t + h, mean force over the step [N]) with v [m/s], the load [N] >= 0 and the
-    torques [N*m] held; advance(law state, omega, delta) -> (law state, mean F/Fn) is the friction
-    law's exact step at held v, omega."""
+    torques [N*m] held; advance(law state, omega, delta, work) -> (law state, mean F/Fn) is the
+    friction law's exact step at held v, omega, adding its work to the StepWork `work`."""
+    work, latest = StepWork(), 0
+
+    def metered(law_state, omega, delta):
+        nonlocal latest
+        if work.done + latest > MAX_STEP_WORK:
+            raise CornerError(f"the step of {h!r} s needs more than {MAX_STEP_WORK:g} units of the friction law's "
+                              "work: a shorter communication step is needed")
+        before = work.done
+        result = advance(law_state, omega, delta, work)
+        latest = work.done - before
+        return result
+
     law, omega, t, impulse = state.law, state.omega, 0.0, 0.0
     delta = state.substep if state.substep > 0.0 else h
     for _ in range(MAX_SUBSTEPS):
@@ -91,10 +109,10 @@ def corner_step(advance: Callable, state: CornerState, v: float, load: float, T_
         last = delta >= (h - t) * (1.0 - 1e-9)
         if last:
             delta = h - t
-        coarse_omega = _midpoint_substep(advance, law, omega, delta, load, T_drive, T_brake, J, r)[0]
-        half_omega, half_law, half_force = _midpoint_substep(advance, law, omega, delta / 2, load, T_drive,
+        coarse_omega = _midpoint_substep(metered, law, omega, delta, load, T_drive, T_brake, J, r)[0]
+        half_omega, half_law, half_force = _midpoint_substep(metered, law, omega, delta / 2, load, T_drive,
                                                            T_brake, J, r)
-        fine_omega, fine_law, fine_force = _midpoint_substep(advance, half_law, half_omega, delta / 2, load,
+        fine_omega, fine_law, fine_force = _midpoint_substep(metered, half_law, half_omega, delta / 2, load,
                                                            T_drive, T_brake, J, r)
         fine_impulse = 0.5 * delta * (half_force + fine_force)
         error = r * abs(coarse_omega - fine_omega) / (rtol * max(abs(v), abs(r * fine_omega), 1.0))

@@ -37,10 +37,10 @@ belt speed is a magnitude (a reversal of omega does not bring the trailing brist
 import bisect
 import itertools
 import math
-from typing import NamedTuple
+from typing import NamedTuple, Optional
 
 from .kinematics import bristle_damping, bristle_decay_rate, relative_velocity, stribeck
-from .numerics import (GAUSS_LEGENDRE_12, exponential_cell_weight, graded_cuts, phi1, phi2, power_moments,
+from .numerics import (GAUSS_LEGENDRE_12, StepWork, exponential_cell_weight, graded_cuts, phi1, phi2, power_moments,
                        relaxation_integrals, simplex_integrals)
 from .pressure import UNIFORM, pressure_laplace, pressure_pieces
 
@@ -355,12 +355,13 @@ def _held_weights(rates: _Rates, h: float, L: float) -> tuple:
 
 
 def _quadrature_mean(state: PatchState, ends: list, rates: _Rates, h: float, L: float, pieces: tuple,
-                     sigmas: tuple) -> float:
+                     sigmas: tuple) -> tuple[float, int]:
     """Mean of F/Fn over the step for a non-uniform pressure: 12-point Gauss-Legendre in time on the
     exact F(t), between the moments a segment end crosses a kink of q or leaves the patch (where F
     has a kink in time).  There F is a polynomial of degree <= 3 in t times exponentials of rate at
     most R = a + c*(rate + kappa_max) that fall away from either end of the interval, so each
-    interval is cut into pieces that grow from 1/R by doubling from both ends toward its middle."""
+    interval is cut into pieces that grow from 1/R by doubling from both ends toward its middle.
+    Returns (the mean, the number of pieces)."""
     vr, a, c, _ = rates
     kinks = {0.0, h}
     if c > 0.0:
@@ -370,15 +371,16 @@ def _quadrature_mean(state: PatchState, ends: list, rates: _Rates, h: float, L: 
     steepest = max(k for k, start in zip(state.exponent, [0.0] + ends[:-1]) if start < L)
     scale = a + c * (max(piece.rate for piece in pieces) + steepest)
     times = sorted(kinks)
-    total = 0.0
+    total, count = 0.0, 0
     for t0, t1 in zip(times[:-1], times[1:]):
         cuts = graded_cuts(t0, t1, 1.0 / scale if scale > 0.0 else math.inf)
+        count += len(cuts) - 1
         for left, right in zip(cuts[:-1], cuts[1:]):
             for node, weight in zip(*GAUSS_LEGENDRE_12):
                 tau = left + node * (right - left)
                 inside = _advanced(state, ends, rates, tau, L, *_held_weights(rates, tau, L))
                 total += weight * (right - left) * _friction(inside, rates, L, pieces, *sigmas)[1]
-    return total / h
+    return total / h, count
 
 
 def _pieces(p: dict) -> tuple:
@@ -389,12 +391,15 @@ def distributed_lugre_step(state: PatchState, v: float, omega: float, h: float, 
                            sigma0: float, sigma1: float, sigma2: float, mu_c: float,
                            mu_s: float, v_s: float, alpha: float, theta: float, L: float,
                            r: float, pressure: int = UNIFORM, flat: float = 0.5,
-                           pressure_rate: float = 2.0, v_d: float = 0.0) -> tuple[PatchState, float]:
+                           pressure_rate: float = 2.0, v_d: float = 0.0,
+                           work: Optional[StepWork] = None) -> tuple[PatchState, float]:
     """Advance the patch exactly over a step h [s] with v, omega held.
 
     Returns (state at the end of the step, mean of F/Fn over the step): in closed form for the
     uniform pressure, by _quadrature_mean for the others.  A patch lengthened since the last step
-    gets undeflected bristles where its material falls short of L (_lengthened).
+    gets undeflected bristles where its material falls short of L (_lengthened).  work: adds the
+    segments visited: once for the step, and at each quadrature node (12 per piece) once to advance
+    them and once per pressure piece in each of the two weighted integrals.
     """
     state = _lengthened(state, L, N)
     rates = _rates(v, omega, sigma0, mu_c, mu_s, v_s, alpha, theta, r)
@@ -402,13 +407,17 @@ def distributed_lugre_step(state: PatchState, v: float, omega: float, h: float, 
     ends = _ends(state)
     weights, weights_entered = _held_weights(rates, h, L)
     sigma1 = bristle_damping(vr, sigma1, v_d)  # a constant over the held step
+    visits = 1
     if pressure == UNIFORM:
         integral, flux = _step_means(state, ends, rates, h, L, weights, weights_entered)
         z_mean = integral / L
         mu_mean = sigma0 * z_mean + sigma1 * (vr - a * z_mean - flux / L) + sigma2 * vr
     else:
         pieces = pressure_pieces(pressure, L, flat, pressure_rate)
-        mu_mean = _quadrature_mean(state, ends, rates, h, L, pieces, (sigma0, sigma1, sigma2))
+        mu_mean, quadrature_pieces = _quadrature_mean(state, ends, rates, h, L, pieces, (sigma0, sigma1, sigma2))
+        visits += 12 * quadrature_pieces * (1 + 2 * len(pieces))
+    if work is not None:
+        work.done += len(ends) * visits
     moved = _advanced(state, ends, rates, h, L, weights, weights_entered)
     if len(moved.length) > 1 and c * h > 0.0 and (moved.length[0] + moved.length[1] <= L / N
                                                   or len(moved.length) > segment_capacity(N)):

@@ -16,10 +16,10 @@ clamped to [0, FZMAX] (the .tir's load range), the force is Fn times F/Fz there.
 """
 import math
 import sys
-from typing import NamedTuple
+from typing import NamedTuple, Optional
 
 from .kinematics import relative_velocity
-from .numerics import GAUSS_LEGENDRE_12, graded_cuts, relaxation_integrals
+from .numerics import GAUSS_LEGENDRE_12, StepWork, graded_cuts, relaxation_integrals
 
 # The pure-slip coefficients of a .tir that the force uses, in the order of the .tir's
 # [LONGITUDINAL_COEFFICIENTS] section (FNOMIN from [VERTICAL])
@@ -113,13 +113,13 @@ def _slip_times(u0: float, vr: float, a: float, h: float, sigma: float, curve: _
 
 
 def magic_formula_step(u: float, v: float, omega: float, h: float, *, Fn: float, relaxation_length: float,
-                       FZMAX: float, r: float, **coefficients) -> tuple[float, float]:
+                       FZMAX: float, r: float, work: Optional[StepWork] = None, **coefficients) -> tuple[float, float]:
     """Advance the deflection u [m] exactly over a step h [s] with v, omega, Fn held.
 
     Returns (u at the end of the step, mean of F/Fn over the step).  The mean is 12-point
     Gauss-Legendre in time on pieces that span at most 0.5 in asinh(Bx*kx), kx = kappa' + SHx (the
     analytic scale of the Magic Formula: 1/Bx near kx = 0, |kx| beyond), and that grow from 1/a by
-    doubling."""
+    doubling.  work: adds the formula's evaluations (12 per piece)."""
     sigma, Fz = relaxation_length, coefficient_load(Fn, FZMAX)
     vr, a = relative_velocity(v, omega, r), abs(v) / relaxation_length
     end_weight = relaxation_integrals(a, h)[0]
@@ -130,6 +130,8 @@ def magic_formula_step(u: float, v: float, omega: float, h: float, *, Fn: float,
         cuts.update(_slip_times(u, vr, a, h, sigma, curve))
     times = sorted(cuts) + [h]
     path = _slip_path(u, vr, a, sigma)
+    if work is not None:
+        work.done += 12 * (len(times) - 1)
     mean = 0.0
     for left, right in zip(times[:-1], times[1:]):
         share = (right - left) / h  # of the step (a sum of shares does not overflow)

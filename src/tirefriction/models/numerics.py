@@ -170,3 +170,11 @@ def graded_cuts(t0: float, t1: float, width: float) -> list:
 class StepNotTaken(ArithmeticError):
     """A model that cannot take a step (a solver that cannot meet its tolerance, a step too long for
     it): the FMU refuses the step with its state unchanged."""
+
+
+class StepWork:
+    """The work of friction-law steps, in units that track their cost: each law step adds what it
+    did (the corner module's budget of one step, tirefriction.models.corner)."""
+
+    def __init__(self) -> None:
+        self.done = 0
