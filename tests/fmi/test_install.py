@@ -14,7 +14,7 @@ from packaging.requirements import Requirement
 
 from fmu_runner import cosimulate
 from tirefriction import __version__
-from tirefriction.build import PRESET_MODELS
+from tirefriction.build import NAMED_SET_MODELS, NAMED_SETS, PRESET_MODELS
 from tirefriction.tools.roads import ROADS
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -91,9 +91,11 @@ def test_the_installed_command_builds_and_cosimulates(installed, dist):
     assert done.returncode == 2
     assert done.stderr == 'tirefriction: error: sweeps need dask and pyarrow: pip install "tirefriction[sweep]"\n'
     built = run([tirefriction, "build", "--out", "fmus"], work).split()
-    # the FMUs and systems of the tests' build, and the road presets (which the tests fit only where they use them)
+    # the FMUs and systems of the tests' build, the road presets (which the tests fit only where they
+    # use them) and the named sets
     expected = sorted([p.relative_to(dist).as_posix() for p in dist.rglob("*") if p.suffix in (".fmu", ".ssp")]
-                      + [f"roads/{road}-{model}.ssv" for road in ROADS for model in PRESET_MODELS])
+                      + [f"roads/{road}-{model}.ssv" for road in ROADS for model in PRESET_MODELS]
+                      + [f"sets/{name}-{model}.ssv" for name in NAMED_SETS for model in NAMED_SET_MODELS])
     assert sorted(Path(p).relative_to("fmus").as_posix() for p in built) == expected
     systems = ["OneWheelBraking-LuGreLumped.ssp"]
     if (dist / "native").is_dir():  # none without gcc
