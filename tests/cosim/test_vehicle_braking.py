@@ -162,16 +162,12 @@ SHIPPED_TIRES = [(friction, "default") for friction in FRICTION_MODELS] \
 MISSES = {("LuGreDistributed", "default"): "1.065 > 1.02", ("LuGreDistributed", "stiff"): "1.037 > 1.02",
           ("Dahl", "dry-asphalt"): "1.021 > 1.02",
           ("LuGreLumped", "dry-cobblestone"): "1.020, not 3 % shorter though its grip peaks"}
-# Not measured: the distributed tire on ice, whose stop with ABS (40 s of 10 ms sample periods) takes
-# the reference more than 20 min (on snow, 0.762 measured, 10 min)
-UNMEASURED = {("LuGreDistributed", "ice")}
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("friction, tire", [case for case in SHIPPED_TIRES
-                                            if case not in MISSES and case not in UNMEASURED])
+@pytest.mark.parametrize("friction, tire", [case for case in SHIPPED_TIRES if case not in MISSES])
 def test_one_abs_never_stops_longer_than_locked_wheels(friction, tire):
-    """The same ABS on every shipped tire but the MISSES and UNMEASURED: at most 2 % longer than on locked wheels
+    """The same ABS on every shipped tire but the MISSES: at most 2 % longer than on locked wheels
     (the same pedal without ABS), at least 3 % shorter on a tire whose grip peaks below lock (by more
     than 5 % on average over the speeds of the stop; Dahl's Coulomb friction and a tire whose grip
     rises up to lock have nothing to gain), and on dry asphalt within what real cars with ABS do from
