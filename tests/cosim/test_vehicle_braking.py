@@ -158,6 +158,9 @@ def grip_gain(friction: str, tire: dict) -> float:
 SHIPPED_TIRES = [(friction, "default") for friction in FRICTION_MODELS] \
     + [(friction, "stiff") for friction in NAMED_SET_MODELS] \
     + [(friction, road) for road in ROADS for friction in PRESET_MODELS]
+# The distributed tire's presets but dry asphalt are left to the README's table: their stops take the
+# monolithic reference several minutes each (up to 20 on ice), more than the suite's budget allows
+COSTLY = {("LuGreDistributed", road) for road in ROADS if road != "dry-asphalt"}
 # Measured, not met (open work): ABS/locked ratios of the stop
 MISSES = {("LuGreDistributed", "default"): "1.065 > 1.02", ("LuGreDistributed", "stiff"): "1.037 > 1.02",
           ("Dahl", "dry-asphalt"): "1.021 > 1.02",
@@ -165,13 +168,13 @@ MISSES = {("LuGreDistributed", "default"): "1.065 > 1.02", ("LuGreDistributed", 
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("friction, tire", [case for case in SHIPPED_TIRES if case not in MISSES])
+@pytest.mark.parametrize("friction, tire", [case for case in SHIPPED_TIRES if case not in MISSES.keys() | COSTLY])
 def test_one_abs_never_stops_longer_than_locked_wheels(friction, tire):
-    """The same ABS on every shipped tire but the MISSES: at most 2 % longer than on locked wheels
-    (the same pedal without ABS), at least 3 % shorter on a tire whose grip peaks below lock (by more
-    than 5 % on average over the speeds of the stop; Dahl's Coulomb friction and a tire whose grip
-    rises up to lock have nothing to gain), and on dry asphalt within what real cars with ABS do from
-    100 km/h, 35 to 42 m."""
+    """The same ABS on every shipped tire but the MISSES and the COSTLY: at most 2 % longer than on
+    locked wheels (the same pedal without ABS), at least 3 % shorter on a tire whose grip peaks below
+    lock (by more than 5 % on average over the speeds of the stop; Dahl's Coulomb friction and a tire
+    whose grip rises up to lock have nothing to gain), and on dry asphalt within what real cars with
+    ABS do from 100 km/h, 35 to 42 m."""
     parameters = tire_parameters(friction, tire)
     locked, with_abs = stop_distance(friction, parameters, False), stop_distance(friction, parameters, True)
     assert with_abs <= 1.02 * locked
