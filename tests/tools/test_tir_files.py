@@ -179,8 +179,9 @@ def test_fx_is_mfevals_on_every_file(name):
 def test_above_fzmax_the_force_is_mfevals_at_fzmax(name):
     """MFeval clamps the load to [0, FZMAX]: the force stays at its FZMAX value, with a warning."""
     parameters, reference = fmu_parameters(name), mfeval_read(DATA / name)
-    if parameters["FZMAX"] != reference["FZMAX"]:
-        pytest.skip(f"{name} gives no FZMAX: MFeval's default 10 kN is not the reader's 4*FNOMIN")
+    # a file without FZMAX: MFeval's default (10 kN) is not the reader's (4*FNOMIN); MFeval's clamp
+    # compared at the reader's
+    reference = dict(reference, FZMAX=parameters["FZMAX"])
     pressure = reference_pressure(name) if read_tir(DATA / name).pressure else reference["NOMPRES"]
     Fz = 1.5 * parameters["FZMAX"]
     ours = np.array([project_fx(parameters, k, Fz, reference["LONGVL"]) for k in _slips(parameters)])
