@@ -16,7 +16,7 @@ from ..models.distributed import (MAX_LENGTH, distributed_lugre_friction, distri
 from ..models.kinematics import at_rest, relative_velocity, slip_ratio
 from ..models.lumped import lumped_lugre_friction, lumped_lugre_steady_state, lumped_lugre_step
 from ..models.magic_formula import (magic_formula_friction, magic_formula_steady_state, magic_formula_step,
-                                    pressure_change, pressure_factors)
+                                    pressure_change, pressure_factors, steady_slip)
 from ..models.abs_control import ControllerState, WheelMemory, controller_at_rest, controller_step
 from ..models.corner import CornerError, CornerState, corner_step
 from ..models.vehicle import (CORNERS, VehicleState, body_propagators, suspension_forces,
@@ -429,8 +429,7 @@ def _magic_formula_warning(inputs: dict, parameters: dict) -> Optional[str]:
     v = inputs["v"]
     if "omega" not in inputs or at_rest(v, inputs["omega"]):  # at rest F = 0
         return None
-    vr = relative_velocity(v, inputs["omega"], p["r"])
-    kappa = vr / abs(v) if v != 0.0 else math.copysign(math.inf, vr)
+    kappa = steady_slip(v, inputs["omega"], p["r"])
     for limit, outside in (("KPUMIN", kappa < p["KPUMIN"]), ("KPUMAX", kappa > p["KPUMAX"])):
         if outside:
             return (f"the slip kappa = vr/|v| = {kappa!r} is outside [KPUMIN, KPUMAX] = [{p['KPUMIN']!r}, "

@@ -181,9 +181,14 @@ def magic_formula_step(u: float, v: float, omega: float, h: float, *, Fn: float,
     return u_end, mean * load_share(Fn, FZMAX)
 
 
+def steady_slip(v: float, omega: float, r: float) -> float:
+    """The Magic Formula's slip kappa = vr/|v| [1] (the limit +-inf at v = 0, vr != 0; 0 at rest)."""
+    vr = relative_velocity(v, omega, r)
+    return vr / abs(v) if v != 0.0 else math.copysign(math.inf, vr) if vr != 0.0 else 0.0
+
+
 def magic_formula_steady_state(v: float, omega: float, *, Fn: float, FZMAX: float, r: float,
                                relaxation_length: float = 1.0, **coefficients) -> float:
-    """Steady F/Fn = Fx(kappa, Fz)/Fz at kappa = vr/|v| (the limit kappa -> +-inf at v = 0, vr != 0)."""
-    vr = relative_velocity(v, omega, r)
-    kappa = vr / abs(v) if v != 0.0 else math.copysign(math.inf, vr) if vr != 0.0 else 0.0
+    """Steady F/Fn = Fx(kappa, Fz)/Fz at kappa = steady_slip(v, omega, r)."""
+    kappa = steady_slip(v, omega, r)
     return magic_formula_mu(kappa, coefficient_load(Fn, FZMAX), **coefficients) * load_share(Fn, FZMAX)
