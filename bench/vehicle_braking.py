@@ -8,7 +8,7 @@ simulated second; the reference's own wall time in the same run.  Beside the err
 Gauss-Seidel: the largest coupling error estimate of their monitor (default settings, recording
 only) and the time it stops the run ("runs": not stopped).
 Usage: python bench/vehicle_braking.py [--fmus dist] [--friction NAME ...] [--backend native python]
-[--master implicit jacobi gauss-seidel]
+[--master implicit jacobi gauss-seidel] [--abs no yes]
 """
 import argparse
 import time
@@ -74,6 +74,8 @@ def main():
     parser.add_argument("--master", nargs="+", default=["implicit", "jacobi", "gauss-seidel"],
                         choices=["implicit", "jacobi", "gauss-seidel"],
                         help="the masters to run (default: all; the monitor's verdicts need only the explicit ones)")
+    parser.add_argument("--abs", nargs="+", default=["no", "yes"], choices=["no", "yes"],
+                        help="the cars to run: without ABS, with ABS (default: both)")
     args = parser.parse_args()
     if not (args.fmus / "ssp" / "VehicleBraking-LuGreLumped-native.ssp").exists():
         build_systems(args.fmus, build_python_fmus(args.fmus))
@@ -81,7 +83,7 @@ def main():
     print("stopping distance error, max v error (% of v0), max omega error (% of omega0); wall time [s] per "
           "simulated second")
     for friction in args.friction:
-        for with_abs in (False, True):
+        for with_abs in (answer == "yes" for answer in args.abs):
             reference, reference_wall = reference_run(friction, with_abs)
             print(f"\n{friction}{', ABS' if with_abs else ''}: monolithic reference {reference_wall:.3g} s per "
                   f"simulated second, stops at {stopping_point(reference['time'], reference['x'], reference['v'])[0]:.3f} m")
