@@ -17,12 +17,12 @@ FIGURES = [("dahl_response.py", "dahl_normalized_force.png"),
            pytest.param("sweep_braking.py", "sweep_braking.png", marks=pytest.mark.slow)]
 
 
-def test_every_example_is_run_here_and_listed_in_the_readme():
+def test_every_example_is_run_here_and_listed_in_the_docs():
     scripts = {p.name for p in EXAMPLES.glob("*.py")} - {"common.py"}
     tested = {getattr(case, "values", case)[0] for case in FIGURES}  # a pytest.param has its values apart
-    readme = (ROOT / "README.md").read_text()
+    listed = (ROOT / "docs" / "getting-started.md").read_text()
     assert tested == scripts
-    assert [s for s in sorted(scripts) if f"| `examples/{s}` |" not in readme] == []
+    assert [s for s in sorted(scripts) if f"| `examples/{s}` |" not in listed] == []
 
 
 @pytest.mark.parametrize("script, figure", FIGURES)

@@ -47,7 +47,7 @@ def in_extra(requirement: Requirement, extra: str) -> bool:
 def test_sweeps_are_an_extra_that_the_test_extra_includes():
     """The FMU-only user installs neither dask nor pyarrow; the tests run the sweeps."""
     needed = [Requirement(r) for r in requires("tirefriction")]
-    base = {r.name for r in needed if not any(in_extra(r, e) for e in ("sweep", "test", "examples", "hosts"))}
+    base = {r.name for r in needed if not any(in_extra(r, e) for e in ("sweep", "test", "examples", "hosts", "docs"))}
     sweep = {r.name for r in needed if in_extra(r, "sweep")}
     assert sweep == {"dask", "pyarrow"} and not sweep & base
     (itself,) = [r for r in needed if r.name == "tirefriction" and in_extra(r, "test")]
