@@ -11,6 +11,8 @@ markdown_extensions:
   - tables
   - toc:
       permalink: true
+  - pymdownx.betterem:
+      smart_enable: all
   - pymdownx.highlight
   - pymdownx.superfences
   - pymdownx.snippets:
