@@ -228,9 +228,9 @@ def test_the_car_starts_consistently_at_the_speed_of_its_start_file_in_the_host(
 
 
 def test_ecos_applies_no_bound_set_unless_its_name_is_selected(dist, tmp_path):
-    """What the README's ecos row says first: without init(parameter_set=...) ecos keeps the FMUs'
+    """What the ecos row of docs/other-tools.md says first: without init(parameter_set=...) ecos keeps the FMUs'
     own start values, so the car's brakes ramp to BrakeTorque's default 1200 N m over 0.5 s instead
-    of the bound 2800 N m over 0.2 s (if this fails, ecos applies bound sets now: update the README)."""
+    of the bound 2800 N m over 0.2 s (if this fails, ecos applies bound sets now: update that page)."""
     require("ecospy", "ecospy")
     if not (dist / "native").is_dir():
         pytest.skip("no native FMUs: build_fmu.py could not build them here")

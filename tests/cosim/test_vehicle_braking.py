@@ -158,7 +158,7 @@ def grip_gain(friction: str, tire: dict) -> float:
 SHIPPED_TIRES = [(friction, "default") for friction in FRICTION_MODELS] \
     + [(friction, "stiff") for friction in NAMED_SET_MODELS] \
     + [(friction, road) for road in ROADS for friction in PRESET_MODELS]
-# The distributed tire's presets but dry asphalt are left to the README's table: their stops take the
+# The distributed tire's presets but dry asphalt are left to the ABS table of docs/vehicle.md: their stops take the
 # monolithic reference several minutes each (up to 20 on ice), more than the suite's budget allows
 COSTLY = {("LuGreDistributed", road) for road in ROADS if road != "dry-asphalt"}
 # Measured, not met (open work): ABS/locked ratios of the stop
@@ -189,7 +189,7 @@ def test_one_abs_never_stops_longer_than_locked_wheels(friction, tire):
 def test_the_corner_module_system_with_abs_stays_within_the_grip_bounds(native):
     """The corner modules with the ABS, implicit master at 10 ms.  (Not to 0.05 % of the reference:
     the controller's decisions are thresholds on sampled means, and the co-simulation's errors of
-    about 1e-4 in omega flip some of them; see the README.)"""
+    about 1e-4 in omega flip some of them; see docs/vehicle.md.)"""
     result = run(native("MagicFormulaCorner-ABS"), parameters=NO_RESISTANCE)
     expected = reference("MagicFormula", True, resistance=False)
     distance = stopping_point(result["time"], result["vehicle.x"], result["vehicle.v"])[0]
@@ -232,7 +232,7 @@ def test_a_car_at_rest_stays_at_rest_with_zero_force(native, tire):
 
 
 # A stopped car stays stopped: from STOP_V0 (the car stops within 0.25 to 0.44 s), with the masters
-# the README uses for the car (implicit; Jacobi on corner modules) at 10 ms and 1 ms; the runs that
+# the docs use for the car (implicit; Jacobi on corner modules) at 10 ms and 1 ms; the runs that
 # take more than a few seconds (the implicit master at 1 ms, and on the LuGre and Magic Formula
 # corner modules, whose substeps follow every iteration) are marked slow
 STOP_V0, STOP_TIME = 2.0, 0.6

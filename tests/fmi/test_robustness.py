@@ -277,7 +277,7 @@ def test_a_lengthened_patch_keeps_the_bristle_bound(fmu_paths, backend):
     fmu.free()
 
 
-# the slowest corner steps measured (a step refused at MAX_STEP_WORK, README "The work of one step"),
+# the slowest corner steps measured (a step refused at MAX_STEP_WORK, docs/fmu-interface.md, "The work of one step"),
 # with room for a loaded machine
 WORST_CORNER_STEP = {"native": 5.0, "python": 60.0}  # [s]
 

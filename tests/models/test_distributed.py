@@ -219,7 +219,7 @@ PRESSURES = {"parabolic": {"pressure": 1}, "trapezoidal": {"pressure": 2, "flat"
 
 
 def pressure_density(p):
-    """q(zeta) of the parameters, in mpmath, from the definitions (README, tirefriction.models.pressure)."""
+    """q(zeta) of the parameters, in mpmath, from the definitions (docs/models.md, tirefriction.models.pressure)."""
     L, kind = mp.mpf(p["L"]), p.get("pressure", 0)
     if kind == 1:
         return lambda z: 6 * z * (L - z) / L**3
