@@ -101,3 +101,10 @@ def test_every_relative_link_of_the_readme_resolves():
         if not target.exists() or (anchor and anchor not in heading_anchors(target.read_text())):
             broken.append(link)
     assert broken == []
+
+
+def test_every_figure_is_shown_on_a_docs_page():
+    """Each PNG the examples write into docs/figures/ is on a page of the site."""
+    pages = "\n".join(page.read_text() for page in (ROOT / "docs").glob("*.md"))
+    shown = set(re.findall(r"!\[[^\]]*\]\(figures/([^)]+\.png)\)", pages))
+    assert {figure.name for figure in (ROOT / "docs" / "figures").glob("*.png")} <= shown
