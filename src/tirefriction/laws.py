@@ -182,7 +182,7 @@ class FrictionLaw:
         """Exact held-input steps over increasing times [s], from state (initial_state() if None).
 
         v [m/s], omega [rad/s], Fn [N]: a number or one sample per time; the sample at times[k] is
-        held over [times[k], times[k + 1]] (the last one only enters F[0] when there is one time).
+        held over [times[k], times[k + 1]], so the last sample is not used (but for F[0] of one time).
         Returns the force F [N] at each time (at the end of each step, with its inputs, as an FMU
         reports it), the step means F_mean [N] and the final state.
         """
@@ -192,8 +192,8 @@ class FrictionLaw:
         steps = np.diff(times)
         if not (np.all(np.isfinite(times)) and np.all(steps > 0.0)):
             k = int(np.argmin(np.isfinite(times[1:]) & np.isfinite(times[:-1]) & (steps > 0.0)))
-            raise FrictionLawError(f"times must be finite and increasing: times[{k + 1}] = {times[k + 1]!r} "
-                                   f"after times[{k}] = {times[k]!r}")
+            raise FrictionLawError(f"times must be finite and increasing: times[{k + 1}] = {float(times[k + 1])!r} "
+                                   f"after times[{k}] = {float(times[k])!r}")
         samples = {}
         for name, values in (("v", v), ("omega", omega), ("Fn", Fn)):
             values = np.asarray(values, float)
