@@ -13,6 +13,7 @@ FIGURES = [("dahl_response.py", "dahl_normalized_force.png"),
            ("distributed_transient.py", "distributed_transient.png"),
            ("cosim_braking.py", "cosim_braking.png"),
            ("fit_magic_formula.py", "fit_magic_formula_braking.png"),
+           ("python_api.py", "python_api.png"),
            pytest.param("vehicle_braking.py", "vehicle_braking.png", marks=pytest.mark.slow),
            pytest.param("sweep_braking.py", "sweep_braking.png", marks=pytest.mark.slow)]
 
