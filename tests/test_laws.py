@@ -1,6 +1,7 @@
 """The Python API of the friction laws (tirefriction.laws) against the model functions, closed forms,
 the exact solutions of tests/reference.py, MFeval's Magic Formula and the files the build and
 the fit write."""
+import doctest
 import inspect
 import math
 import re
@@ -304,3 +305,19 @@ def test_bad_inputs_and_times_are_refused_by_name():
         law.simulate([0.0, 0.1, 0.1], 20.0, 60.0, 4000.0)
     with pytest.raises(FrictionLawError, match=r"^omega has 2 samples for 3 times"):
         law.simulate([0.0, 0.1, 0.2], 20.0, [60.0, 60.0], 4000.0)
+
+
+def test_the_python_api_page_runs_as_shown(tmp_path, monkeypatch):
+    """Every code block of docs/python-api.md, run as a doctest where a user runs it: the repository
+    root after the build (the named sets in dist/sets)."""
+    page = ROOT / "docs" / "python-api.md"
+    build_named_sets(tmp_path / "dist")
+    (tmp_path / "examples").symlink_to(ROOT / "examples")
+    monkeypatch.chdir(tmp_path)
+    text = re.sub(r"^```.*$", "", page.read_text(), flags=re.MULTILINE)  # a fence ends the output before it
+    test = doctest.DocTestParser().get_doctest(text, {}, page.name, str(page), 0)
+    runner = doctest.DocTestRunner(optionflags=doctest.NORMALIZE_WHITESPACE)
+    failures, tried = runner.run(test)
+    assert failures == 0 and tried >= 40
+    figures = re.findall(r"!\[[^]]*\]\(([^)]+)\)", page.read_text())
+    assert figures and all((page.parent / figure).is_file() for figure in figures)
