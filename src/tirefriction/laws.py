@@ -9,8 +9,8 @@ functions (tirefriction.models).  Forces are in N, speeds in m/s and rad/s, time
     law.steady_force(np.linspace(-1.0, 0.0, 41), 20.0, Fn=4000.0)   # F [N] over braking slip
     law.simulate(times, v=20.0, omega=omega_samples, Fn=4000.0).F    # F [N] at each time
 
-Signed slip s, as tirefriction fit uses it: s <= 0 braking, v = speed and r*omega = v*(1 + s);
-s > 0 driving, r*omega = speed and v = r*omega*(1 - s) (the seed's slip is |s|).
+Signed slip s, as tirefriction fit uses it: s <= 0 braking, `v = speed`, `r*omega = v*(1 + s)`;
+s > 0 driving, `r*omega = speed`, `v = r*omega*(1 - s)` (the longitudinal slip is |s|).
 """
 import inspect
 import numbers
@@ -33,7 +33,8 @@ class FrictionLawError(ValueError):
 
 
 class Simulation(NamedTuple):
-    """The result of FrictionLaw.simulate."""
+    """The result of FrictionLaw.simulate: the times [s]; F [N] at each time (at the start, then at
+    the end of each step with that step's inputs); F_mean [N] over each step; the final state."""
     times: np.ndarray  # [s], as given
     F: np.ndarray  # [N] at each time: at the start, then at the end of each step with that step's inputs
     F_mean: np.ndarray  # [N] mean over each step [times[k], times[k + 1]] (one fewer than times)
@@ -42,7 +43,7 @@ class Simulation(NamedTuple):
 
 class FrictionLaw:
     """A friction law with its parameters: the base of Dahl, LuGreLumped, LuGreDistributed and
-    MagicFormula.  F = max(Fn, 0)*mu, mu = F/Fn the law's normalized force; at rest
+    MagicFormula.  `F = max(Fn, 0)*mu`, mu = F/Fn the law's normalized force; at rest
     (|v|, |omega| <= 1e-5) F = 0 and a step releases the state, as in the FMUs."""
 
     declaration: ClassVar[Any]  # the FMU declaration (tirefriction.fmi.interface.FMUModel)
@@ -127,15 +128,16 @@ class FrictionLaw:
 
     def wheel_speeds(self, slip: ArrayLike, speed: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """(v [m/s], omega [rad/s]) of signed slips at a speed [m/s], broadcast together: braking
-        (s <= 0) v = speed, r*omega = speed*(1 + s); driving (s > 0) r*omega = speed, v = speed*(1 - s)."""
+        (s <= 0) `v = speed`, `r*omega = speed*(1 + s)`; driving (s > 0) `r*omega = speed`,
+        `v = speed*(1 - s)`."""
         r = self._parameters["r"]
         return np.vectorize(lambda s, u: speeds_from_slip(abs(s), u, r, braking=s <= 0.0),
                             otypes=[float, float])(slip, speed)
 
     def steady_mu_at(self, v: ArrayLike, omega: ArrayLike, Fn: ArrayLike) -> np.ndarray:
         """Steady mu = F/Fn [1] at held v [m/s], omega [rad/s] and load Fn [N] (arrays broadcast
-        together; 0 where Fn <= 0): the FMU's steady state, e.g. mu_c*sgn(vr) for Dahl and
-        sigma0*z_ss + sigma2*vr, z_ss = vr/a, for the lumped LuGre law (vr = r*omega - v)."""
+        together; 0 where Fn <= 0): the FMU's steady state, e.g. `mu_c*sgn(vr)` for Dahl and
+        `sigma0*z_ss + sigma2*vr`, `z_ss = vr/a`, for the lumped LuGre law (`vr = r*omega - v`)."""
         self._checked_inputs(v=v, omega=omega, Fn=Fn)
         steady, p = self.declaration.steady_state, self._parameters
         mu = np.vectorize(lambda a, b, load: steady(a, b, load, p) if load > 0.0 else 0.0, otypes=[float])
@@ -147,7 +149,7 @@ class FrictionLaw:
         return self.steady_mu_at(*self.wheel_speeds(slip, speed), Fn)
 
     def steady_force(self, slip: ArrayLike, speed: ArrayLike, Fn: ArrayLike) -> np.ndarray:
-        """Steady F = Fn*mu [N] at signed slips and speeds [m/s] (see wheel_speeds) and the load Fn [N],
+        """Steady `F = Fn*mu` [N] at signed slips and speeds [m/s] (see wheel_speeds) and the load Fn [N],
         broadcast together (0 where Fn <= 0)."""
         return (np.maximum(Fn, 0.0) * self.steady_mu(slip, speed, Fn))[()]
 
@@ -166,14 +168,14 @@ class FrictionLaw:
     def step(self, state: Any, v: float, omega: float, Fn: float, h: float) -> tuple[Any, float]:
         """(the state after h [s], the mean force F_mean [N] over the step) with v [m/s], omega
         [rad/s] and Fn [N] held: the FMU's step, exact for held inputs at any h (e.g. lumped LuGre
-        z(h) = z0*exp(-a*h) + vr*h*phi1(a*h))."""
+        `z(h) = z0*exp(-a*h) + vr*h*phi1(a*h)`)."""
         self._checked_inputs(v=v, omega=omega, Fn=Fn)
         if not (h > 0.0 and np.isfinite(h)):
             raise FrictionLawError(f"{type(self).__name__}: the step h = {h!r} must be > 0 and finite")
         return self._step(state, float(v), float(omega), float(Fn), float(h))
 
     def force(self, state: Any, v: float, omega: float, Fn: float) -> float:
-        """F = max(Fn, 0)*mu [N] at a state and the inputs v [m/s], omega [rad/s], Fn [N]."""
+        """`F = max(Fn, 0)*mu` [N] at a state and the inputs v [m/s], omega [rad/s], Fn [N]."""
         self._checked_inputs(v=v, omega=omega, Fn=Fn)
         return self._force(state, float(v), float(omega), float(Fn))
 
@@ -213,30 +215,32 @@ class FrictionLaw:
 
 
 class Dahl(FrictionLaw):
-    """Dahl friction: dz/dt = vr*|1 - sigma0*z*sgn(vr)/mu_c|**beta*sgn(...) [m/s], mu = sigma0*z;
-    steady mu = mu_c*sgn(vr), vr = r*omega - v [m/s].  State: the bristle deflection z [m]."""
+    """Dahl friction: `dz/dt = vr*|w|**beta*sgn(w)`, `w = 1 - sigma0*z*sgn(vr)/mu_c` [m/s],
+    `mu = sigma0*z`; steady `mu = mu_c*sgn(vr)`, `vr = r*omega - v` [m/s].  State: the bristle
+    deflection z [m]."""
     declaration = FRICTION_MODELS["Dahl"]
 
 
 class LuGreLumped(FrictionLaw):
-    """Lumped LuGre friction: dz/dt = vr - a*z, a = theta*sigma0*|vr|/g(vr) + kappa*|r*omega| [1/s],
-    mu = sigma0*z + sigma1(vr)*dz/dt + sigma2*vr, g(vr) = mu_c + (mu_s - mu_c)*exp(-|vr/v_s|**alpha);
-    steady mu = sigma0*vr/a + sigma2*vr.  State: the bristle deflection z [m]."""
+    """Lumped LuGre friction: `dz/dt = vr - a*z`, `a = theta*sigma0*|vr|/g(vr) + kappa*|r*omega|` [1/s],
+    `mu = sigma0*z + sigma1(vr)*dz/dt + sigma2*vr`, `g(vr) = mu_c + (mu_s - mu_c)*exp(-|vr/v_s|**alpha)`;
+    steady `mu = sigma0*vr/a + sigma2*vr`.  State: the bristle deflection z [m]."""
     declaration = FRICTION_MODELS["LuGreLumped"]
 
 
 class LuGreDistributed(FrictionLaw):
-    """Distributed LuGre friction over a patch of length L [m] moving at |r*omega|:
-    dz/dt + |r*omega|*dz/dzeta = vr - a*z, mu = pressure-weighted mean of sigma0*z + sigma1(vr)*dz/dt,
-    plus sigma2*vr; steady mu (uniform pressure) = sgn(vr)*(g/theta)*(1 + (Z/L)*(exp(-L/Z) - 1)) + sigma2*vr,
-    Z = |r*omega|*g/(theta*sigma0*|vr|).  State: the patch (tirefriction.models.distributed.PatchState)."""
+    """Distributed LuGre friction over a patch of length L [m] moving at `|r*omega|`:
+    `dz/dt + |r*omega|*dz/dzeta = vr - a*z`, mu the pressure-weighted mean of
+    `sigma0*z + sigma1(vr)*dz/dt`, plus `sigma2*vr`; steady (uniform pressure)
+    `mu = sgn(vr)*(g/theta)*(1 + (Z/L)*(exp(-L/Z) - 1)) + sigma2*vr`, `Z = |r*omega|*g/(theta*sigma0*|vr|)`.
+    State: the patch (tirefriction.models.distributed.PatchState)."""
     declaration = FRICTION_MODELS["LuGreDistributed"]
 
 
 class MagicFormula(FrictionLaw):
-    """Magic Formula pure-slip force with a relaxation length sigma [m]: du/dt = vr - |v|*u/sigma,
-    mu = Fx(kappa' = u/sigma, Fz)/Fz, Fx = Dx*sin(Cx*atan(Bx*kx - Ex*(Bx*kx - atan(Bx*kx)))) + SVx;
-    steady kappa' = vr/|v|.  State: the contact deflection u [m]."""
+    """Magic Formula pure-slip force with a relaxation length sigma [m]: `du/dt = vr - |v|*u/sigma`,
+    `mu = Fx(kappa' = u/sigma, Fz)/Fz`, `Fx = Dx*sin(Cx*atan(Bx*kx - Ex*(Bx*kx - atan(Bx*kx)))) + SVx`;
+    steady `kappa' = vr/|v|`.  State: the contact deflection u [m]."""
     declaration = FRICTION_MODELS["MagicFormula"]
 
     @classmethod
@@ -253,3 +257,4 @@ class MagicFormula(FrictionLaw):
 
 
 LAWS = {law.declaration.name: law for law in (Dahl, LuGreLumped, LuGreDistributed, MagicFormula)}
+"""{FMU name: its law class}."""
