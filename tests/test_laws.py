@@ -321,3 +321,14 @@ def test_the_python_api_page_runs_as_shown(tmp_path, monkeypatch):
     assert failures == 0 and tried >= 40
     figures = re.findall(r"!\[[^]]*\]\(([^)]+)\)", page.read_text())
     assert figures and all((page.parent / figure).is_file() for figure in figures)
+
+
+def test_a_state_the_law_cannot_have_is_refused():
+    with pytest.raises(FrictionLawError, match=r"^LuGreLumped: nan is not a state of this law"):
+        LuGreLumped().step(math.nan, 20.0, 60.0, 4000.0, 1e-3)
+    patch = LuGreDistributed().initial_state()
+    with pytest.raises(FrictionLawError, match=r"^LuGreDistributed: 0.0 is not a state of this law"):
+        LuGreDistributed().simulate([0.0, 1e-3], 20.0, 60.0, 4000.0, state=0.0)
+    with pytest.raises(FrictionLawError, match=r"^Dahl: PatchState\(.*\) is not a state of this law"):
+        Dahl().force(patch, 20.0, 60.0, 4000.0)
+    assert LuGreDistributed(N=1).step(patch, 20.0, 60.0, 4000.0, 1e-3)[0] != patch

@@ -16,7 +16,7 @@ import inspect
 import numbers
 import warnings
 from pathlib import Path
-from typing import Any, ClassVar, NamedTuple
+from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -25,6 +25,9 @@ from .cosim.ssv import read_ssv
 from .fmi.interface import FRICTION_MODELS
 from .models.kinematics import speeds_from_slip
 from .tools.tir import read_tir
+
+if TYPE_CHECKING:
+    from .tools.fit import FitResult
 
 
 class FrictionLawError(ValueError):
@@ -90,7 +93,7 @@ class FrictionLaw:
         return type(other) is type(self) and other._parameters == self._parameters
 
     @classmethod
-    def from_ssv(cls, path, component: str = "tire", **changes: float) -> "FrictionLaw":
+    def from_ssv(cls, path: str | Path, component: str = "tire", **changes: float) -> "FrictionLaw":
         """The law with the parameters of an SSP parameter set (.ssv, as tirefriction build and fit
         write them), the others at their defaults, then changes.  Names may carry the component's
         prefix (`tire.sigma0`); those of other components (`wheel.J`) are left out."""
@@ -108,7 +111,7 @@ class FrictionLaw:
             raise FrictionLawError(f"{path}: {error}") from None
 
     @classmethod
-    def from_fit(cls, result, **changes: float) -> "FrictionLaw":
+    def from_fit(cls, result: "FitResult", **changes: float) -> "FrictionLaw":
         """The law with the parameters of a fit (tirefriction.tools.fit.FitResult of this model), then changes."""
         if result.model != cls.declaration.name:
             raise FrictionLawError(f"a fit of {result.model}, not of {cls.declaration.name}: "
@@ -134,7 +137,7 @@ class FrictionLaw:
         return np.vectorize(lambda s, u: speeds_from_slip(abs(s), u, r, braking=s <= 0.0),
                             otypes=[float, float])(slip, speed)
 
-    def steady_mu_at(self, v: ArrayLike, omega: ArrayLike, Fn: ArrayLike) -> np.ndarray:
+    def steady_mu_at(self, v: ArrayLike, omega: ArrayLike, Fn: ArrayLike) -> np.ndarray | float:
         """Steady mu = F/Fn [1] at held v [m/s], omega [rad/s] and load Fn [N] (arrays broadcast
         together; 0 where Fn <= 0): the FMU's steady state, e.g. `mu_c*sgn(vr)` for Dahl and
         `sigma0*z_ss + sigma2*vr`, `z_ss = vr/a`, for the lumped LuGre law (`vr = r*omega - v`)."""
@@ -143,14 +146,14 @@ class FrictionLaw:
         mu = np.vectorize(lambda a, b, load: steady(a, b, load, p) if load > 0.0 else 0.0, otypes=[float])
         return mu(v, omega, Fn)[()]
 
-    def steady_mu(self, slip: ArrayLike, speed: ArrayLike, Fn: ArrayLike) -> np.ndarray:
+    def steady_mu(self, slip: ArrayLike, speed: ArrayLike, Fn: ArrayLike) -> np.ndarray | float:
         """Steady mu = F/Fn [1] at signed slips and speeds [m/s] (see wheel_speeds) and the load Fn [N],
         broadcast together."""
         return self.steady_mu_at(*self.wheel_speeds(slip, speed), Fn)
 
-    def steady_force(self, slip: ArrayLike, speed: ArrayLike, Fn: ArrayLike) -> np.ndarray:
+    def steady_force(self, slip: ArrayLike, speed: ArrayLike, Fn: ArrayLike) -> np.ndarray | float:
         """Steady `F = Fn*mu` [N] at signed slips and speeds [m/s] (see wheel_speeds) and the load Fn [N],
-        broadcast together (0 where Fn <= 0)."""
+        broadcast together (0 where Fn <= 0); a number for numbers."""
         return (np.maximum(Fn, 0.0) * self.steady_mu(slip, speed, Fn))[()]
 
     def initial_state(self) -> Any:
@@ -165,11 +168,22 @@ class FrictionLaw:
     def _force(self, state: Any, v: float, omega: float, Fn: float) -> float:
         return self.declaration.evaluate(state, {"v": v, "omega": omega, "Fn": Fn}, 0.0, self._parameters)["F"]
 
+    def _checked_state(self, state: Any) -> None:
+        """Refuse a state the law cannot have (as an FMU refuses it in fmi2SetFMUstate)."""
+        try:
+            valid = self.declaration.state_is_valid(self.declaration.state_to_json(state), self._parameters)
+        except (TypeError, ValueError, AttributeError):
+            valid = False
+        if not valid:
+            raise FrictionLawError(f"{type(self).__name__}: {state!r} is not a state of this law "
+                                   "(one from initial_state(), step() or simulate())")
+
     def step(self, state: Any, v: float, omega: float, Fn: float, h: float) -> tuple[Any, float]:
         """(the state after h [s], the mean force F_mean [N] over the step) with v [m/s], omega
         [rad/s] and Fn [N] held: the FMU's step, exact for held inputs at any h (e.g. lumped LuGre
         `z(h) = z0*exp(-a*h) + vr*h*phi1(a*h)`)."""
         self._checked_inputs(v=v, omega=omega, Fn=Fn)
+        self._checked_state(state)
         if not (h > 0.0 and np.isfinite(h)):
             raise FrictionLawError(f"{type(self).__name__}: the step h = {h!r} must be > 0 and finite")
         return self._step(state, float(v), float(omega), float(Fn), float(h))
@@ -177,6 +191,7 @@ class FrictionLaw:
     def force(self, state: Any, v: float, omega: float, Fn: float) -> float:
         """`F = max(Fn, 0)*mu` [N] at a state and the inputs v [m/s], omega [rad/s], Fn [N]."""
         self._checked_inputs(v=v, omega=omega, Fn=Fn)
+        self._checked_state(state)
         return self._force(state, float(v), float(omega), float(Fn))
 
     def simulate(self, times: ArrayLike, v: ArrayLike, omega: ArrayLike, Fn: ArrayLike,
@@ -205,6 +220,7 @@ class FrictionLaw:
             samples[name] = np.broadcast_to(values, times.shape)
         self._checked_inputs(**samples)
         state = self.initial_state() if state is None else state
+        self._checked_state(state)
         inputs = list(zip(*(samples[name].tolist() for name in ("v", "omega", "Fn"))))
         F, F_mean = np.empty(times.size), np.empty(steps.size)
         F[0] = self._force(state, *inputs[0])
@@ -244,7 +260,7 @@ class MagicFormula(FrictionLaw):
     declaration = FRICTION_MODELS["MagicFormula"]
 
     @classmethod
-    def from_tir(cls, path, **changes: float) -> "MagicFormula":
+    def from_tir(cls, path: str | Path, **changes: float) -> "MagicFormula":
         """The law of a tire property file (.tir, MF 5.x or 6.x; r = its unloaded radius), then changes;
         what the reader drops or defaults is warned about (UserWarning), one line each."""
         tire = read_tir(path)
