@@ -14,7 +14,7 @@ import reference
 from scipy.integrate import quad
 from tools.test_tir_files import mfeval_fx0, mfeval_read, reference_pressure
 
-from tirefriction.build import build_named_sets
+from tirefriction.build import build_named_sets, build_road_presets
 from tirefriction.cosim.ssv import ParameterSetError, write_ssv
 from tirefriction.fmi.interface import FRICTION_MODELS, STIFF_TIRE
 from tirefriction.laws import (
@@ -136,6 +136,8 @@ def test_from_fit_is_the_fitted_curve_and_the_set_the_fit_writes(wet_asphalt_fit
                                rtol=0, atol=1e-15)
     np.testing.assert_array_equal(law.steady_mu(data.slip, data.speeds, data.Fn), result.curve(data.v, data.omega))
     assert LuGreLumped.from_ssv(write_fit_ssv(result, tmp_path / "fit.ssv")) == law  # r: the default 0.3 both
+    preset, = build_road_presets(tmp_path, {("wet-asphalt", "LuGreLumped"): result})  # roads/<road>-<Model>.ssv
+    assert preset.name == "wet-asphalt-LuGreLumped.ssv" and LuGreLumped.from_ssv(preset) == law
     with pytest.raises(FrictionLawError, match="a fit of LuGreLumped, not of Dahl: use LuGreLumped.from_fit"):
         Dahl.from_fit(result)
 
