@@ -11,12 +11,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 import reference
+from fmu_runner import FMUInstance
 from scipy.integrate import quad
 from tools.test_tir_files import mfeval_fx0, mfeval_read, reference_pressure
 
-from tirefriction.build import build_named_sets, build_road_presets
+from tirefriction.build import build_named_sets, build_road_presets, fmu_sources
 from tirefriction.cosim.ssv import ParameterSetError, write_ssv
 from tirefriction.fmi.interface import FRICTION_MODELS, STIFF_TIRE
+from tirefriction.fmi.native import HOST_PLATFORM, available_platforms, build_native_fmu
 from tirefriction.laws import (
     LAWS,
     Dahl,
@@ -264,6 +266,43 @@ def test_simulate_the_magic_formula_is_the_exact_relaxation_with_mfevals_force()
         assert result.F_mean[k] == pytest.approx(quad(force, 0.0, h, epsabs=0.0, epsrel=1e-13)[0] / h,
                                                   abs=1e-10 * peak)
     assert result.state == pytest.approx(u, rel=1e-12)
+
+
+@pytest.fixture(scope="module")
+def native_fmus(tmp_path_factory) -> dict:
+    """The C FMUs of the four laws, for this machine only (none without its compiler, as in the build)."""
+    if HOST_PLATFORM not in available_platforms():
+        pytest.skip(f"no C compiler for {HOST_PLATFORM}: the native FMUs are not built")
+    out = tmp_path_factory.mktemp("native")
+    return {name: build_native_fmu(FRICTION_MODELS[name], fmu_sources() / "native", out, [HOST_PLATFORM])
+            for name in LAWS}
+
+
+NATIVE_CASES = {"Dahl": Dahl(sigma0=100.0, beta=2.0), "LuGreLumped": LuGreLumped(**STIFF_TIRE, kappa=6.0, v_d=2.0),
+                "LuGreDistributed": LuGreDistributed(pressure=1, N=20, L=0.2),
+                "MagicFormula": MagicFormula.from_tir(ROOT / "tests" / "data" / "tir" / "MagicFormula61_Parameters.tir",
+                                                      relaxation_length=0.3)}  # MF 6.1: the pressure terms
+
+
+@pytest.mark.parametrize("name", NATIVE_CASES)
+def test_simulate_gives_the_native_fmus_numbers(native_fmus, name):
+    """The C implementation of the same declaration, driven through FMI with the law's parameters and
+    the same held inputs: F and F_mean agree to 1e-9 (the models' check of C against Python)."""
+    law = NATIVE_CASES[name]
+    times = _times(4, 40, 1e-4, 1e-2)
+    v, omega, Fn = _held_step_inputs(times, law.parameters["r"])
+    result = law.simulate(times, v, omega, Fn)
+    fmu = FMUInstance(native_fmus[name], parameters=law.parameters, inputs={"v": v[0], "omega": omega[0], "Fn": Fn[0]})
+    try:
+        F, F_mean = fmu.get("F"), []
+        for k, h in enumerate(np.diff(times)):
+            outputs = fmu.step(h, v=v[k], omega=omega[k], Fn=Fn[k])
+            F.append(outputs["F"])
+            F_mean.append(outputs["F_mean"])
+    finally:
+        fmu.free()
+    np.testing.assert_allclose(result.F, F, rtol=1e-9, atol=1e-9 * 5000.0)
+    np.testing.assert_allclose(result.F_mean, F_mean, rtol=1e-9, atol=1e-9 * 5000.0)
 
 
 @pytest.mark.parametrize("path", TIR_FILES, ids=[p.name for p in TIR_FILES])
