@@ -287,7 +287,8 @@ NATIVE_CASES = {"Dahl": Dahl(sigma0=100.0, beta=2.0), "LuGreLumped": LuGreLumped
 @pytest.mark.parametrize("name", NATIVE_CASES)
 def test_simulate_gives_the_native_fmus_numbers(native_fmus, name):
     """The C implementation of the same declaration, driven through FMI with the law's parameters and
-    the same held inputs: F and F_mean agree to 1e-9 (the models' check of C against Python)."""
+    the same held inputs: F and F_mean agree to 1e-12, as native and Python do on the shared vectors
+    (tests/fmi/test_native.py)."""
     law = NATIVE_CASES[name]
     times = _times(4, 40, 1e-4, 1e-2)
     v, omega, Fn = _held_step_inputs(times, law.parameters["r"])
@@ -301,8 +302,8 @@ def test_simulate_gives_the_native_fmus_numbers(native_fmus, name):
             F_mean.append(outputs["F_mean"])
     finally:
         fmu.free()
-    np.testing.assert_allclose(result.F, F, rtol=1e-9, atol=1e-9 * 5000.0)
-    np.testing.assert_allclose(result.F_mean, F_mean, rtol=1e-9, atol=1e-9 * 5000.0)
+    np.testing.assert_allclose(result.F, F, rtol=1e-12, atol=1e-12 * 5000.0)
+    np.testing.assert_allclose(result.F_mean, F_mean, rtol=1e-12, atol=1e-12 * 5000.0)
 
 
 @pytest.mark.parametrize("path", TIR_FILES, ids=[p.name for p in TIR_FILES])
