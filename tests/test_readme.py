@@ -1,8 +1,8 @@
 """The README's interface and model-structure tables are the ones generated from the declarations."""
 from pathlib import Path
 
-from tirefriction.fmi.interface import (ABS, BRAKE_TORQUE, MAGIC_FORMULA, ONE_WHEEL, VEHICLE, WHEEL,
-                                        corner_table_markdown, initial_dependencies_markdown, interface_table_markdown)
+from tirefriction.fmi.interface import ABS, BRAKE_TORQUE, MAGIC_FORMULA, ONE_WHEEL, VEHICLE, WHEEL
+from tirefriction.fmi.tables import (corner_table_markdown, initial_dependencies_markdown, interface_table_markdown)
 
 
 def test_readme_interface_tables_are_current():

@@ -6,14 +6,15 @@ from fmpy.ssp.ssd import read_ssd
 
 from fmu_runner import cosimulate
 from tirefriction.cosim.masters import ImplicitMaster, simulate, write_csv
-from tirefriction.fmi.interface import FRICTION_MODELS, STIFF_TIRE
+from tirefriction.fmi.interface import FRICTION_MODELS, ONE_WHEEL, STIFF_TIRE
 from tirefriction.cosim.monolithic import one_wheel_braking
 from tirefriction.cosim.system import CosimulationError, System
 
 FRICTIONS = ["Dahl", "LuGreLumped", "LuGreDistributed", "MagicFormula"]
 BRISTLES = FRICTIONS[:3]  # the models of the stiff parameter set
 STIFF = STIFF_TIRE
-V0, OMEGA0 = 20.0, 20.0 / 0.3
+START = ONE_WHEEL.default_parameters()
+V0, OMEGA0 = START["v0"], START["v0"] / START["r"]  # the one-wheel system's start (slip0 = 0)
 
 
 def tire_parameters(friction, parameters):

@@ -10,10 +10,11 @@ import pytest
 from tirefriction.cosim.masters import COUPLING_WINDOW, CouplingMonitor, CouplingWarning, simulate
 from tirefriction.cosim.monolithic import one_wheel_braking, vehicle_braking
 from tirefriction.cosim.system import CosimulationError, Connection, System
-from tirefriction.fmi.interface import FRICTION_MODELS, OMEGA0_VEHICLE, STIFF_TIRE, V0_VEHICLE
+from tirefriction.fmi.interface import FRICTION_MODELS, OMEGA0_VEHICLE, ONE_WHEEL, STIFF_TIRE, V0_VEHICLE
 from tirefriction.tools.sweep import run_one
 
-V0, OMEGA0 = 20.0, 20.0 / 0.3
+START = ONE_WHEEL.default_parameters()
+V0, OMEGA0 = START["v0"], START["v0"] / START["r"]  # the one-wheel system's start (slip0 = 0)
 
 
 class _Loop:

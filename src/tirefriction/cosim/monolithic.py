@@ -27,11 +27,11 @@ from ..models.dahl import dahl_friction, dahl_rate
 from ..fmi.interface import ABS, BRAKE_TORQUE, FRICTION_MODELS, ONE_WHEEL, VEHICLE, WHEEL
 from ..models.abs_control import BUILD, HOLD, RELEASE, WheelMemory, decide_wheel
 from ..models.vehicle import VehicleState, body_matrix, suspension_forces
-from .ssp import BRAKE_RAMP, FRONT_SHARE, T_PEDAL
 from ..models.kinematics import bristle_damping, bristle_decay_rate, relative_velocity
 from ..models.lumped import lumped_lugre_friction, lumped_lugre_rate
 from ..models.magic_formula import magic_formula_friction
 from ..models.wheel import brake_ramp, initial_wheel_speed
+from ..scenarios import BRAKE_RAMP, FRONT_SHARE, T_PEDAL
 
 
 class _WindowTooLong(RuntimeError):

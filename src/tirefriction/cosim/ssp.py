@@ -19,6 +19,7 @@ from lxml import etree
 
 from ..fmi.interface import MODELS
 from ..models.vehicle import CORNERS
+from ..scenarios import BRAKE_RAMP, FRONT_SHARE, T_PEDAL, VEHICLE_STOP_TIME
 from .ssv import SSV, ParameterSetError, parameters_of, ssv_bytes
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
@@ -105,12 +106,6 @@ def one_wheel_braking(friction: str) -> SystemDeclaration:
          ("tire.F_mean", "wheel.F")))
 
 
-# The emergency stop of the vehicle systems: a pedal torque of T_PEDAL [N*m] over the four brakes,
-# 70 % front and 30 % rear, ramped in over BRAKE_RAMP [s]
-T_PEDAL = 8000.0
-FRONT_SHARE = 0.7
-BRAKE_RAMP = 0.2
-VEHICLE_STOP_TIME = 5.0
 BRAKE_SET = "emergency-stop"  # the name of every parameter set of the car (ecos applies the sets of a name selected)
 
 

@@ -14,7 +14,7 @@ from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Integer, Real
 
 from ..models.numerics import StepNotTaken
-from .interface import FMUModel, finite_state
+from .variables import FMUModel, finite_state
 from .model_description import model_description
 
 # pythonfmu 0.7's C++ wrapper (findClass, run by every fmi2Instantiate) re-executes the FMU

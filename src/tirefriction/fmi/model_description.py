@@ -4,7 +4,7 @@ from datetime import datetime, timezone
 from xml.etree.ElementTree import Element, SubElement
 
 from .. import __version__
-from .interface import FMUModel
+from .variables import FMUModel
 
 # SI base-unit exponents of every unit the interface uses
 UNIT_BASES = {

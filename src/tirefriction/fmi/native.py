@@ -17,7 +17,7 @@ from xml.etree.ElementTree import ElementTree, indent
 
 from .. import __version__
 from ..models.corner import MAX_STEP_WORK, MAX_SUBSTEPS
-from .interface import CORNER_MODELS, FRICTION_MODELS, FMUModel
+from .variables import FMUModel
 from .model_description import LOG_CATEGORIES, model_description
 
 SHARED_SOURCES = ("fmi2_layer.c", "model.h", "rounding.h", "numerics.c", "numerics.h")
@@ -64,7 +64,7 @@ def config_header(model: FMUModel, guid: str) -> str:
              "law_input_warning */",
              f"#define LAW_STATE_CHECK {int(_law_state_check(model))}  /* friction laws: model.c has law_state_valid */",
              ""]
-    if model.name in CORNER_MODELS:  # the bounds of tirefriction.models.corner
+    if model.tire is not None:  # a corner module: the bounds of tirefriction.models.corner
         lines += [f"#define MAX_SUBSTEPS {MAX_SUBSTEPS}  /* substeps tried per step */",
                   f"#define MAX_STEP_WORK {_c_number(MAX_STEP_WORK)}  /* the law work of one step */",
                   f'#define MAX_STEP_WORK_TEXT "{MAX_STEP_WORK:g}"', ""]
@@ -88,24 +88,25 @@ def config_header(model: FMUModel, guid: str) -> str:
 
 
 def _law_of(model: FMUModel) -> str:
-    """The folder of fmu_src/native/ whose model.c the model's FMU compiles (a corner module: its law's)."""
-    return model.name.removesuffix("Corner") if model.name in CORNER_MODELS else model.name
+    """The folder whose model.c the model's FMU compiles (a corner module: its friction law's)."""
+    return model.name if model.tire is None else model.tire.name
 
 
 def _law_state_check(model: FMUModel) -> bool:
-    law = FRICTION_MODELS.get(_law_of(model))
-    return law is not None and law.has_state_check
+    law = model.tire or model
+    return law.law is not None and law.has_state_check
 
 
 def source_names(model: FMUModel) -> tuple:
     """The files under sources/ of the model's FMU; the .c files are its SourceFiles."""
-    extra = CORNER_SOURCES if model.name in CORNER_MODELS else FRICTION_SOURCES if model.name in FRICTION_MODELS else ()
+    extra = CORNER_SOURCES if model.tire is not None else FRICTION_SOURCES if model.law is not None else ()
     return SHARED_SOURCES + extra + ("model.c", "config.h") + FMI_HEADERS
 
 
-def write_sources(model: FMUModel, source_root: Path, destination: Path) -> None:
-    """Copy the model's C sources into destination, write config.h and, beside destination,
-    modelDescription.xml."""
+def write_sources(model: FMUModel, source_root: Path, destination: Path, model_root: Path = None) -> None:
+    """Copy the model's C sources into destination (the shared ones from source_root, its
+    <Name>/model.c from model_root, by default source_root), write config.h and, beside
+    destination, modelDescription.xml."""
     destination.mkdir(parents=True, exist_ok=True)
     names = source_names(model)
     root = model_description(model, f"tirefriction {__version__} native C",
@@ -116,7 +117,7 @@ def write_sources(model: FMUModel, source_root: Path, destination: Path) -> None
         if name in FMI_HEADERS:
             shutil.copy(fmi_headers_directory() / name, destination / name)
         elif name == "model.c":
-            shutil.copy(source_root / _law_of(model) / name, destination / name)
+            shutil.copy((model_root or source_root) / _law_of(model) / name, destination / name)
         elif name != "config.h":
             shutil.copy(source_root / name, destination / name)
     (destination / "config.h").write_text(config_header(model, root.get("guid")))
@@ -147,12 +148,13 @@ def available_platforms() -> list:
             if shutil.which(compiler) and (name != "linux64" or native_linux64)]
 
 
-def build_native_fmu(model: FMUModel, source_root: Path, destination: Path, platforms: Sequence[str]) -> Path:
-    """destination/<Name>.fmu with its sources and a binary for each of the platforms."""
+def build_native_fmu(model: FMUModel, source_root: Path, destination: Path, platforms: Sequence[str],
+                     model_root: Path = None) -> Path:
+    """destination/<Name>.fmu with its sources (write_sources) and a binary for each of the platforms."""
     import tempfile
     with tempfile.TemporaryDirectory() as staging:
         unpacked = Path(staging)
-        write_sources(model, source_root, unpacked / "sources")
+        write_sources(model, source_root, unpacked / "sources", model_root)
         for name in platforms:
             compiler, suffix, extra = PLATFORMS[name]
             compile_binary(unpacked / "sources", unpacked / "binaries" / name / f"{model.name}{suffix}",
