@@ -5,6 +5,7 @@ import shutil
 import subprocess
 import sys
 import venv
+import zipfile
 from importlib.metadata import requires, version
 from pathlib import Path
 
@@ -54,25 +55,34 @@ def test_sweeps_are_an_extra_that_the_test_extra_includes():
     assert "sweep" in itself.extras
 
 
-def test_every_native_model_folder_and_every_subpackage_is_packaged():
-    tomllib = pytest.importorskip("tomllib", reason="tomllib needs Python 3.11")
-    packages = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"]
-    folders = {f"tirefriction.fmu_src.native.{p.name}" for p in (ROOT / "fmu_src" / "native").iterdir() if p.is_dir()}
-    subpackages = {"tirefriction." + ".".join(p.parent.relative_to(ROOT / "src" / "tirefriction").parts)
-                   for p in (ROOT / "src" / "tirefriction").glob("*/__init__.py")}
-    assert folders <= set(packages) and subpackages <= set(packages)
-
-
 @pytest.fixture(scope="module")
-def installed(tmp_path_factory):
-    """(the tirefriction command of a fresh environment with only the wheel installed, a work folder).
-    The wheel is built from a clean copy of the sources: a build/ folder left in the checkout by
-    an earlier build would otherwise fill in files that the package data misses."""
-    work = tmp_path_factory.mktemp("install")
+def wheel(tmp_path_factory) -> Path:
+    """The wheel, built from a clean copy of the sources: a build/ folder left in the checkout by an
+    earlier build would otherwise fill in files that the package data misses."""
+    work = tmp_path_factory.mktemp("wheel")
     shutil.copytree(ROOT, work / "source", ignore=NOT_SOURCES)
     run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "--wheel-dir", work / "wheel",
          work / "source"], work)
-    (wheel,) = (work / "wheel").glob("tirefriction-*.whl")
+    (built,) = (work / "wheel").glob("tirefriction-*.whl")
+    return built
+
+
+def test_every_source_file_is_in_the_wheel(wheel):
+    """Every Python module and C source of the package (the packages found by discovery, the C
+    sources of every native model folder) is in the wheel."""
+    package = ROOT / "src" / "tirefriction"
+    sources = {("tirefriction" / path.relative_to(package)).as_posix() for path in package.rglob("*")
+               if path.suffix in (".py", ".c", ".h") and "__pycache__" not in path.parts}
+    with zipfile.ZipFile(wheel) as archive:
+        packaged = set(archive.namelist())
+    assert {"tirefriction/fmu_src/native/Dahl/model.c", "tirefriction/fmi/interface.py"} <= sources
+    assert sources <= packaged, sorted(sources - packaged)
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory, wheel):
+    """(the tirefriction command of a fresh environment with only the wheel installed, a work folder)."""
+    work = tmp_path_factory.mktemp("install")
     (work / "pins.txt").write_text(base_dependency_pins())
     venv.create(work / "env", with_pip=True)
     bin_dir = work / "env" / ("Scripts" if os.name == "nt" else "bin")

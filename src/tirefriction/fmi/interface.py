@@ -6,7 +6,7 @@ vehicle and the ABS in .wheel_vehicle, the corner modules in .corners; they are 
 here.  The FMU adapters of both backends (the pythonfmu scripts, config.h), the parameter checks and
 every modelDescription.xml are generated from these declarations.  A new model: its declaration in
 its family's module and in MODELS below, its equations in tirefriction.models, its C model in
-fmu_src/native/<Name>/model.c.
+tirefriction/fmu_src/native/<Name>/model.c.
 """
 from ..scenarios import OMEGA0_VEHICLE, STIFF_TIRE, V0_ONE_WHEEL, V0_VEHICLE, WHEEL_RADIUS
 from .corners import CORNER_MODELS, CORNER_RTOL, corner_model

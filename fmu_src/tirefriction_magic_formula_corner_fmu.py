@@ -1,7 +1,0 @@
-"""FMU script of the Magic Formula corner module (built by build_fmu.py with pythonfmu)."""
-from tirefriction_fmu.fmi.fmu_slave import ModelSlave
-from tirefriction_fmu.fmi.interface import CORNER_MODELS
-
-
-class MagicFormulaCorner(ModelSlave):
-    model = CORNER_MODELS["MagicFormulaCorner"]
