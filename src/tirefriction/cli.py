@@ -22,13 +22,12 @@ import numpy as np
 from tqdm import tqdm
 
 from . import __version__
+from .errors import TirefrictionError
 from .cosim.masters import COUPLING_LIMIT, COUPLING_TOLERANCE, MASTERS, simulate, write_csv
-from .fmi.native import BuildError
-from .tools.fit import RMS_WARNING, FitError
+from .tools.fit import RMS_WARNING
 from .tools.roads import ROADS
-from .tools.tir import TirError
-from .cosim.ssp import CosimulationFileError, component_of
-from .cosim.ssv import ParameterSetError, read_ssv
+from .cosim.ssp import component_of
+from .cosim.ssv import read_ssv
 from .cosim.system import CosimulationError, System, exit_process
 
 
@@ -211,11 +210,8 @@ def _bound_parameters(ssp: str, files: list) -> dict:
     """{"component.variable": value} of the --parameters files, in order."""
     values = {}
     for component, path in files:
-        try:
-            parameters = read_ssv(path)
-            component = component_of(ssp, parameters, path, component)
-        except (ParameterSetError, CosimulationFileError) as error:
-            raise CosimulationError(str(error)) from None
+        parameters = read_ssv(path)
+        component = component_of(ssp, parameters, path, component)
         values.update({f"{component}.{name}": value for name, value in parameters.items()})
     return values
 
@@ -332,11 +328,11 @@ def _sweep(args) -> str:
     return summary
 
 
-class CommandError(Exception):
+class CommandError(TirefrictionError):
     """A command that cannot run (exit code 2): the one-line reason."""
 
 
-class RunsFailed(Exception):
+class RunsFailed(TirefrictionError):
     """A command that ran but whose every run failed (exit code 1): its output and the reason."""
 
     def __init__(self, output: str, reason: str):
@@ -370,7 +366,7 @@ def main(argv=None) -> int:
         print(failed.output)
         sys.stderr.write(f"tirefriction: error: {failed}\n")
         return 1
-    except (CosimulationError, BuildError, FitError, TirError, CommandError, OSError) as error:
+    except (TirefrictionError, OSError) as error:
         if _interrupt.received:  # a pythonfmu FMU reports the interrupt as its own failure
             sys.stderr.write("tirefriction: interrupted\n")
             return INTERRUPTED

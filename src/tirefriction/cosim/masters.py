@@ -27,6 +27,7 @@ import numpy as np
 from numpy.lib.recfunctions import unstructured_to_structured
 from tqdm import tqdm
 
+from ..errors import TirefrictionError
 from .system import CosimulationError, Exchange, StepRefused, System
 
 MASTERS = ("jacobi", "gauss-seidel", "implicit")
@@ -388,5 +389,5 @@ def write_csv(result: np.ndarray, path) -> None:
                header=",".join(result.dtype.names), comments="", fmt="%.17g")
 
 
-class _NotConverged(Exception):
+class _NotConverged(TirefrictionError):
     pass

@@ -23,6 +23,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
+from ..errors import TirefrictionError
 from ..models.dahl import dahl_friction, dahl_rate
 from ..fmi.interface import ABS, BRAKE_TORQUE, FRICTION_MODELS, ONE_WHEEL, VEHICLE, WHEEL
 from ..models.abs_control import BUILD, HOLD, RELEASE, WheelMemory, decide_wheel
@@ -34,7 +35,7 @@ from ..models.wheel import brake_ramp, initial_wheel_speed
 from ..scenarios import BRAKE_RAMP, FRONT_SHARE, T_PEDAL
 
 
-class _WindowTooLong(RuntimeError):
+class _WindowTooLong(TirefrictionError, RuntimeError):
     """The bristle at the trailing edge entered during the window being solved."""
 
 

@@ -17,6 +17,7 @@ from typing import NamedTuple
 from fmpy import read_model_description
 from lxml import etree
 
+from ..errors import TirefrictionError
 from ..fmi.interface import MODELS
 from ..models.vehicle import CORNERS
 from ..scenarios import BRAKE_RAMP, FRONT_SHARE, T_PEDAL, VEHICLE_STOP_TIME
@@ -264,7 +265,7 @@ def _binding_source(archive: zipfile.ZipFile, ssp: Path, source: str, line: int)
                                 f"in the SSP nor beside it")
 
 
-class CosimulationFileError(ValueError):
+class CosimulationFileError(TirefrictionError, ValueError):
     """An SSP file that cannot be read (one line naming the file and, where known, the line)."""
 
 

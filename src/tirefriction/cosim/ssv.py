@@ -7,6 +7,7 @@ from pathlib import Path
 
 from lxml import etree
 
+from ..errors import TirefrictionError
 from ..fmi.model_description import UNIT_BASES
 
 SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
@@ -14,7 +15,7 @@ SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 NAMESPACES = {"ssv": SSV, "ssc": SSC}
 
 
-class ParameterSetError(ValueError):
+class ParameterSetError(TirefrictionError, ValueError):
     """A malformed parameter set (the message names the file and the line)."""
 
 

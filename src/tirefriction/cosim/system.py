@@ -22,6 +22,7 @@ from fmpy.logging import addLoggerProxy
 
 import numpy as np
 
+from ..errors import TirefrictionError
 from .ssp import SYSTEM, CosimulationFileError, read_system
 
 STATUS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
@@ -61,7 +62,7 @@ def exit_process(code: int):
     os._exit(code)
 
 
-class CosimulationError(Exception):
+class CosimulationError(TirefrictionError):
     """A problem with the system description or its use (bad file, unknown variable, ...)."""
 
 

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Sequence
 from xml.etree.ElementTree import ElementTree, indent
 
+from ..errors import TirefrictionError
 from .. import __version__
 from ..models.corner import MAX_STEP_WORK, MAX_SUBSTEPS
 from .variables import FMUModel
@@ -124,7 +125,7 @@ def write_sources(model: FMUModel, source_root: Path, destination: Path, model_r
     ElementTree(root).write(destination.parent / "modelDescription.xml", encoding="UTF-8", xml_declaration=True)
 
 
-class BuildError(Exception):
+class BuildError(TirefrictionError):
     """A native FMU that does not compile (the compiler's first error line)."""
 
 

@@ -11,6 +11,8 @@ import math
 
 import numpy as np
 
+from ..errors import TirefrictionError
+
 # Taylor coefficients (-1)**k / (k+2)! of phi2; 18 terms: truncation < 1e-17 for x < 1
 _PHI2_SERIES = tuple((-1) ** k / math.factorial(k + 2) for k in range(18))
 _PHI3_SERIES = tuple((-1) ** k / math.factorial(k + 3) for k in range(18))
@@ -167,7 +169,7 @@ def graded_cuts(t0: float, t1: float, width: float) -> list:
     return near + [middle] + far[::-1] if len(near) > 1 else [t0, t1]
 
 
-class StepNotTaken(ArithmeticError):
+class StepNotTaken(TirefrictionError, ArithmeticError):
     """A model that cannot take a step (a solver that cannot meet its tolerance, a step too long for
     it): the FMU refuses the step with its state unchanged."""
 

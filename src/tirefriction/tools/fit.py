@@ -23,6 +23,7 @@ from scipy.optimize import least_squares
 from scipy.stats import qmc
 from tqdm import tqdm
 
+from ..errors import TirefrictionError
 from ..fmi.interface import FRICTION_MODELS, FMUModel
 from ..models.kinematics import speeds_from_slip
 from ..models.magic_formula import coefficient_load, shape_factors
@@ -46,7 +47,7 @@ TIRE_SLIPS = tuple(np.linspace(-1.0, 1.0, 81))  # braking and driving (Magic For
 PURE_SLIP_RANGE = 1e3  # the widest slip range [KPUMIN, KPUMAX] of the MagicFormula FMU: the pure formula's data
 
 
-class FitError(ValueError):
+class FitError(TirefrictionError, ValueError):
     """Bad fit input (infeasible bounds, unknown names, bad data): one line."""
 
 

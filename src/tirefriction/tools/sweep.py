@@ -44,11 +44,12 @@ try:
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
+from ..errors import TirefrictionError
 from .. import __version__
 from ..cosim.braking_figures import key_figures
 from ..cosim.masters import MASTERS, simulate, step_count
 from ..cosim.ssp import CosimulationFileError, component_of, settable_variables
-from ..cosim.ssv import ParameterSetError, read_ssv
+from ..cosim.ssv import read_ssv
 from ..cosim.system import CosimulationError, StepRefused, System
 
 SPEC_KEYS = {"system", "master", "step", "stop", "rtol", "grid", "list", "sample"}
@@ -63,7 +64,7 @@ LOCAL_WORKER_CONFIG = {"distributed.worker.profile.enabled": False, "distributed
                        "distributed.admin.system-monitor.interval": "5s"}
 
 
-class SweepSpecError(Exception):
+class SweepSpecError(TirefrictionError):
     """A sweep spec that cannot be run: one line naming the file and the line."""
 
 
@@ -271,11 +272,8 @@ def run_parameters(sweep: Sweep, values: tuple, spec_dir: Path, sets: dict = Non
             continue
         if (name, value) not in sets:
             file = spec_dir / value
-            try:
-                values_of_set = read_ssv(file)
-                component = component_of(sweep.system, values_of_set, str(file), name)
-            except (ParameterSetError, CosimulationFileError) as error:
-                raise CosimulationError(str(error)) from None
+            values_of_set = read_ssv(file)
+            component = component_of(sweep.system, values_of_set, str(file), name)
             sets[name, value] = {f"{component}.{k}": v for k, v in values_of_set.items()}
         parameters.update(sets[name, value])
     return {**parameters, **numbers}

@@ -30,6 +30,7 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..errors import TirefrictionError
 from ..models.magic_formula import COEFFICIENTS
 
 # the units of the [UNITS] block, in SI
@@ -52,7 +53,7 @@ _ENTRY = re.compile(r"([A-Za-z][A-Za-z0-9_]*)\s*=\s*(.*)\Z")
 _NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eEdD][-+]?\d+)?\Z")
 
 
-class TirError(ValueError):
+class TirError(TirefrictionError, ValueError):
     """A malformed or incomplete tire property file (the message names the file and the line)."""
 
 
