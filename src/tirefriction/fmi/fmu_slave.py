@@ -14,6 +14,7 @@ from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Integer, Real
 
 from ..models.numerics import StepNotTaken
+from .checks import STOP_TIME_TOLERANCE
 from .variables import FMUModel, finite_state
 from .model_description import model_description
 
@@ -122,7 +123,7 @@ class ModelSlave(Fmi2Slave):
         if not math.isfinite(end):
             return self._refuse(f"step refused: it would end at t + h = {end!r}, not a finite time")
         # a few rounding errors of a host's running time past the stop time are accepted, for any sign
-        if self.stop_time is not None and not end <= self.stop_time + 1e-12 * max(abs(self.stop_time), 1.0):
+        if self.stop_time is not None and not end <= self.stop_time + STOP_TIME_TOLERANCE * max(abs(self.stop_time), 1.0):
             return self._refuse(f"step refused: t = {end!r} would pass the stop time "
                                 f"{self.stop_time!r} given to fmi2SetupExperiment")
         parameters = self.parameters()

@@ -15,6 +15,7 @@ from ..models.kinematics import at_rest, relative_velocity, slip_ratio
 from ..models.lumped import lumped_lugre_friction, lumped_lugre_steady_state, lumped_lugre_step
 from ..models.magic_formula import (magic_formula_friction, magic_formula_steady_state, magic_formula_step,
                                     pressure_change, pressure_factors, steady_slip)
+from . import checks
 from .variables import FMUModel, Variable, finite_state, parameter
 from .wheel_variables import LOAD, R, SPEED, WHEEL_SPEED
 
@@ -49,7 +50,7 @@ STRIBECK_PARAMETERS = (
 
 def _stribeck_order(parameters: dict) -> list:
     if "mu_s" in parameters and parameters["mu_s"] < parameters["mu_c"]:
-        return [f"mu_s = {parameters['mu_s']!r} must be >= mu_c = {parameters['mu_c']!r}"]
+        return [checks.STRIBECK_ORDER % (repr(parameters["mu_s"]), repr(parameters["mu_c"]))]
     return []
 
 
@@ -215,12 +216,9 @@ def _load_changes(p: dict) -> tuple:
     return -1.0, p["FZMAX"] / p["FNOMIN"] - 1.0
 
 
-B_RANGE = (1e-100, 1e100)  # the stiffness factor Bx = Kx/(Cx*Dx) stays in here over the load range
-
-
 def _range_problems(p: dict) -> list:
     """Each range of the data must be a range: FZMIN < FZMAX, KPUMIN < KPUMAX, PRESMIN < PRESMAX."""
-    return [f"{low} = {p[low]!r} must be < {high} = {p[high]!r}"
+    return [checks.DATA_RANGE % (low, repr(p[low]), high, repr(p[high]))
             for low, high in (("FZMIN", "FZMAX"), ("KPUMIN", "KPUMAX"), ("PRESMIN", "PRESMAX"))
             if not p[low] < p[high]]
 
@@ -228,7 +226,7 @@ def _range_problems(p: dict) -> list:
 def _magic_formula_checks(p: dict) -> list:
     """The ranges; the pressure factors of Kx and mux must be > 0 at the (clamped) pressure; mux =
     (PDX1 + PDX2*dfz)*factor and Kx/Fz = (PKX1 + PKX2*dfz)*exp(PKX3*dfz)*factor must stay > 0 over
-    the load range [0, FZMAX], and Bx = Kx/(Cx*Dx) within B_RANGE (each factor is monotone in dfz,
+    the load range [0, FZMAX], and Bx = Kx/(Cx*Dx) within checks.B_RANGE (each factor is monotone in dfz,
     so the ends decide: Bx lies between the products of the factors' extremes)."""
     problems = _range_problems(p)
     if problems:
@@ -237,19 +235,17 @@ def _magic_formula_checks(p: dict) -> list:
     pressure = pressure_factors(dpi, p["PPX1"], p["PPX2"], p["PPX3"], p["PPX4"])
     for factor, terms, of in zip(pressure, ("PPX1*dpi + PPX2", "PPX3*dpi + PPX4"), ("Kx", "mux")):
         if not factor > 0.0:
-            problems.append(f"the pressure factor of {of} 1 + {terms}*dpi^2 = {factor!r} must be > 0 at "
-                            f"dpi = {dpi!r} (INFLPRES = {p['INFLPRES']!r} Pa in [PRESMIN, PRESMAX])")
+            problems.append(checks.PRESSURE_FACTOR % (of, terms, repr(factor), repr(dpi), repr(p["INFLPRES"])))
     if problems:
         return problems
     ends = _load_changes(p)
-    for dfz, where in zip(ends, ("Fz = 0", f"Fz = FZMAX = {p['FZMAX']!r} N")):
+    for dfz, where in zip(ends, (checks.AT_NO_LOAD, checks.AT_FZMAX % repr(p["FZMAX"]))):
         if not p["PDX1"] + p["PDX2"] * dfz > 0.0:
-            problems.append(f"mux = PDX1 + PDX2*dfz = {p['PDX1'] + p['PDX2'] * dfz!r} must be > 0 at {where}")
+            problems.append(checks.FRICTION_POSITIVE % (repr(p["PDX1"] + p["PDX2"] * dfz), where))
         if not p["PKX1"] + p["PKX2"] * dfz > 0.0:
-            problems.append(f"Kx/Fz = (PKX1 + PKX2*dfz)*exp(PKX3*dfz) must be > 0 at {where} "
-                            f"(PKX1 + PKX2*dfz = {p['PKX1'] + p['PKX2'] * dfz!r})")
-        if not abs(p["PKX3"] * dfz) <= 230.0:
-            problems.append(f"PKX3*dfz = {p['PKX3'] * dfz!r} must be within [-230, 230] at {where}")
+            problems.append(checks.STIFFNESS_POSITIVE % (where, repr(p["PKX1"] + p["PKX2"] * dfz)))
+        if not abs(p["PKX3"] * dfz) <= checks.GROWTH_LIMIT:
+            problems.append(checks.GROWTH_RANGE % (repr(p["PKX3"] * dfz), where))
     if problems:
         return problems
     stiffness = [(p["PKX1"] + p["PKX2"] * dfz) * pressure[0] for dfz in ends]
@@ -257,9 +253,8 @@ def _magic_formula_checks(p: dict) -> list:
     growth = [p["PKX3"] * dfz for dfz in ends]
     highest = max(stiffness) * math.exp(max(growth)) / (p["PCX1"] * min(friction))
     lowest = min(stiffness) * math.exp(min(growth)) / (p["PCX1"] * max(friction))
-    if not (lowest >= B_RANGE[0] and highest <= B_RANGE[1]):
-        problems.append(f"Bx = Kx/(Cx*Dx) must stay within [{B_RANGE[0]:g}, {B_RANGE[1]:g}] over the load range "
-                        f"[0, FZMAX]: it may reach {lowest!r} to {highest!r}")
+    if not (lowest >= checks.B_RANGE[0] and highest <= checks.B_RANGE[1]):
+        problems.append(checks.SHAPE_RANGE % (repr(lowest), repr(highest)))
     return problems
 
 

@@ -18,8 +18,6 @@
 
 #define P(name) values[VR_##name]
 #define LAW 2  /* state: omega, substep, then the law's state */
-#define SMALLEST_SUBSTEP 1e-9
-#define MAX_ITERATIONS 200
 
 size_t model_state_size(const double *values) { return LAW + law_state_size(values); }
 
@@ -179,11 +177,11 @@ const char *model_step(double *values, double *state, double *work, double t, do
             elapsed = last ? h : elapsed + delta;
             impulse += 0.5 * delta * (half_force + fine_force);
         } else if (delta <= SMALLEST_SUBSTEP) {
-            return "the substep control needs substeps below 1e-9 s for rtol";
+            return "the substep control needs substeps below " SMALLEST_SUBSTEP_TEXT " s for rtol";
         }
         delta *= fmin(4.0, fmax(0.1, 0.9 / pow(fmax(error, 1e-16), 1.0 / 3.0)));
     }
-    if (elapsed < h) return "more than 10000 substeps in the step: a shorter communication step is needed";
+    if (elapsed < h) return "more than " MAX_SUBSTEPS_TEXT " substeps in the step: a shorter communication step is needed";
     if (!all_finite(current, law_state_used(values, current))) return "the tire's state would not be finite";
     copy_law(values, state + LAW, current);
     state[0] = omega;

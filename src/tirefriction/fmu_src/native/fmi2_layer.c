@@ -703,7 +703,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     }
     /* a few rounding errors of a host's running time past the stop time are accepted, for any sign */
     stop = instance->run.stop_time;
-    if (instance->run.stop_time_defined && t + h > stop + 1e-12 * (fabs(stop) > 1.0 ? fabs(stop) : 1.0)) {
+    if (instance->run.stop_time_defined && t + h > stop + STOP_TIME_TOLERANCE * (fabs(stop) > 1.0 ? fabs(stop) : 1.0)) {
         log_message(instance, fmi2Error, "fmi2DoStep: t = %s would pass the stop time %s given to "
                     "fmi2SetupExperiment", format_number(t + h, text[0]), format_number(stop, text[1]));
         return fmi2Error;

@@ -17,8 +17,8 @@ int model_cross_check(const double *values, char *message, size_t size) {
 #elif defined(VR_mu_s)
     if (values[VR_mu_s] < values[VR_mu_c]) {
         char mu_s[32], mu_c[32];
-        snprintf(message, size, "mu_s = %s must be >= mu_c = %s",
-                 format_number(values[VR_mu_s], mu_s), format_number(values[VR_mu_c], mu_c));
+        snprintf(message, size, CHECK_STRIBECK_ORDER, format_number(values[VR_mu_s], mu_s),
+                 format_number(values[VR_mu_c], mu_c));
         return 1;
     }
     return 0;

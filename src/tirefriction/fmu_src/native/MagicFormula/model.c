@@ -97,7 +97,7 @@ double law_step(const double *values, double *state, double *work, double h, dou
     double vr = relative_velocity(P(v), P(omega), P(r)), a = fabs(P(v)) / sigma, weights[3], mux, B, mean = 0.0;
     size_t n = 0;
     relaxation_integrals(a, h, weights);
-    B = shape_B(values, Fz, &mux);  /* within [1e-100, 1e100]: law_cross_check */
+    B = shape_B(values, Fz, &mux);  /* within [B_RANGE_LOW, B_RANGE_HIGH]: law_cross_check */
     work[n++] = 0.0;
     if (a > 0.0) {  /* numerics.graded_cuts(0, h, 1/a) without its end h */
         double width = 1.0 / a, middle = 0.5 * h, offsets[MAX_OFFSETS];
@@ -156,7 +156,7 @@ static int range_check(const double *values, char *message, size_t size) {
     char low[32], high[32];
     for (int i = 0; i < 3; i++) {
         if (!(ranges[i][0] < ranges[i][1])) {
-            snprintf(message, size, "%s = %s must be < %s = %s", names[i][0], format_number(ranges[i][0], low),
+            snprintf(message, size, CHECK_DATA_RANGE, names[i][0], format_number(ranges[i][0], low),
                      names[i][1], format_number(ranges[i][1], high));
             return 1;
         }
@@ -167,47 +167,41 @@ static int range_check(const double *values, char *message, size_t size) {
 int law_cross_check(const double *values, char *message, size_t size) {
     double ends[2] = {-1.0, P(FZMAX) / P(FNOMIN) - 1.0}, stiffness[2], friction[2], growth[2], lowest, highest;
     double pressure[2], dpi = pressure_change(values);
-    char number[32], load[32], other[32];
+    char number[32], load[32], other[32], at_fzmax[64];
     if (range_check(values, message, size)) return 1;
     pressure_factors(values, &pressure[0], &pressure[1]);
     for (int i = 0; i < 2; i++) {
         if (!(pressure[i] > 0.0)) {
-            snprintf(message, size, "the pressure factor of %s 1 + %s*dpi^2 = %s must be > 0 at dpi = %s "
-                     "(INFLPRES = %s Pa in [PRESMIN, PRESMAX])", i == 0 ? "Kx" : "mux",
+            snprintf(message, size, CHECK_PRESSURE_FACTOR, i == 0 ? "Kx" : "mux",
                      i == 0 ? "PPX1*dpi + PPX2" : "PPX3*dpi + PPX4", format_number(pressure[i], number),
                      format_number(dpi, other), format_number(P(INFLPRES), load));
             return 1;
         }
     }
     for (int i = 0; i < 2; i++) {
-        const char *where = i == 0 ? "Fz = 0" : "Fz = FZMAX = ";
-        const char *value = i == 0 ? "" : format_number(P(FZMAX), load);
-        const char *unit = i == 0 ? "" : " N";
+        const char *where = i == 0 ? CHECK_AT_NO_LOAD : at_fzmax;
+        if (i == 1) snprintf(at_fzmax, sizeof(at_fzmax), CHECK_AT_FZMAX, format_number(P(FZMAX), load));
         friction[i] = P(PDX1) + P(PDX2) * ends[i];
         stiffness[i] = P(PKX1) + P(PKX2) * ends[i];
         growth[i] = P(PKX3) * ends[i];
         if (!(friction[i] > 0.0)) {
-            snprintf(message, size, "mux = PDX1 + PDX2*dfz = %s must be > 0 at %s%s%s",
-                     format_number(friction[i], number), where, value, unit);
+            snprintf(message, size, CHECK_FRICTION_POSITIVE, format_number(friction[i], number), where);
             return 1;
         }
         if (!(stiffness[i] > 0.0)) {
-            snprintf(message, size, "Kx/Fz = (PKX1 + PKX2*dfz)*exp(PKX3*dfz) must be > 0 at %s%s%s "
-                     "(PKX1 + PKX2*dfz = %s)", where, value, unit, format_number(stiffness[i], number));
+            snprintf(message, size, CHECK_STIFFNESS_POSITIVE, where, format_number(stiffness[i], number));
             return 1;
         }
-        if (!(fabs(growth[i]) <= 230.0)) {
-            snprintf(message, size, "PKX3*dfz = %s must be within [-230, 230] at %s%s%s",
-                     format_number(growth[i], number), where, value, unit);
+        if (!(fabs(growth[i]) <= GROWTH_LIMIT)) {
+            snprintf(message, size, CHECK_GROWTH_RANGE, format_number(growth[i], number), where);
             return 1;
         }
     }
     for (int i = 0; i < 2; i++) stiffness[i] *= pressure[0], friction[i] *= pressure[1];
     highest = fmax(stiffness[0], stiffness[1]) * exp(fmax(growth[0], growth[1])) / (P(PCX1) * fmin(friction[0], friction[1]));
     lowest = fmin(stiffness[0], stiffness[1]) * exp(fmin(growth[0], growth[1])) / (P(PCX1) * fmax(friction[0], friction[1]));
-    if (!(lowest >= 1e-100 && highest <= 1e100)) {
-        snprintf(message, size, "Bx = Kx/(Cx*Dx) must stay within [1e-100, 1e+100] over the load range [0, FZMAX]: "
-                 "it may reach %s to %s", format_number(lowest, number), format_number(highest, other));
+    if (!(lowest >= B_RANGE_LOW && highest <= B_RANGE_HIGH)) {
+        snprintf(message, size, CHECK_SHAPE_RANGE, format_number(lowest, number), format_number(highest, other));
         return 1;
     }
     return 0;
