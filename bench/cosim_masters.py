@@ -18,7 +18,8 @@ import numpy as np
 from tirefriction.build import build_native_fmus, build_python_fmus, build_systems
 from tirefriction.fmi.interface import FRICTION_MODELS, STIFF_TIRE
 from tirefriction.cosim.monolithic import one_wheel_braking
-from tirefriction.cosim.system import CosimulationError, exit_process
+from tirefriction.cosim.process import exit_process
+from tirefriction.cosim.system import CosimulationError
 from timed_run import monitor_cell, timed_simulation, watching_monitor
 
 ROOT = Path(__file__).resolve().parents[1]

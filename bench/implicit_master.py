@@ -16,7 +16,8 @@ import numpy as np
 from tirefriction.build import build_native_fmus, build_systems
 from tirefriction.cosim.masters import simulate
 from tirefriction.cosim.monolithic import one_wheel_braking
-from tirefriction.cosim.system import System, exit_process
+from tirefriction.cosim.process import exit_process
+from tirefriction.cosim.system import System
 
 ROOT = Path(__file__).resolve().parents[1]
 STOP, STEP, V0, OMEGA0 = 2.0, 0.01, 20.0, 20.0 / 0.3

@@ -27,7 +27,8 @@ from tirefriction.cosim.masters import simulate
 from tirefriction.cosim.monolithic import one_wheel_braking
 from tirefriction.fmi.interface import FRICTION_MODELS
 from tirefriction.fmi.native import RELEASE_FLAGS, fmi_headers_directory
-from tirefriction.cosim.system import CALLBACKS, System, exit_process
+from tirefriction.cosim.process import CALLBACKS, exit_process
+from tirefriction.cosim.system import System
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -21,7 +21,7 @@ import dask
 from dask.distributed import Client, LocalCluster
 
 from tirefriction.build import build_native_fmus, build_systems
-from tirefriction.cosim.system import exit_process
+from tirefriction.cosim.process import exit_process
 from tirefriction.tools.sweep import LOCAL_WORKER_CONFIG, read_spec, run_one, run_parameters, run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -19,7 +19,8 @@ import numpy as np
 from tirefriction.build import build_native_fmus, build_python_fmus, build_systems
 from tirefriction.cosim.braking_figures import stopping_point
 from tirefriction.cosim.monolithic import vehicle_braking
-from tirefriction.cosim.system import CosimulationError, exit_process
+from tirefriction.cosim.process import exit_process
+from tirefriction.cosim.system import CosimulationError
 from tirefriction.fmi.interface import OMEGA0_VEHICLE, V0_VEHICLE
 from timed_run import monitor_cell, timed_simulation, watching_monitor
 

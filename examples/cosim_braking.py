@@ -5,7 +5,8 @@ from common import fmu_path, parse_arguments, save
 
 from tirefriction.cosim.masters import simulate
 from tirefriction.cosim.monolithic import one_wheel_braking
-from tirefriction.cosim.system import CosimulationError, System, exit_process
+from tirefriction.cosim.process import exit_process
+from tirefriction.cosim.system import CosimulationError, System
 
 
 def main():

@@ -3,7 +3,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from common import fmu_path, parse_arguments, save, simulate
 
-from tirefriction.cosim.system import exit_process
+from tirefriction.cosim.process import exit_process
 
 
 def main():

@@ -9,7 +9,7 @@ from tirefriction.models.distributed import (distributed_lugre_response_from_res
                                       distributed_lugre_step, patch_at_rest, patch_profile)
 from tirefriction.fmi.interface import LUGRE_DISTRIBUTED
 from tirefriction.models.kinematics import speeds_from_slip
-from tirefriction.cosim.system import exit_process
+from tirefriction.cosim.process import exit_process
 
 
 def main():

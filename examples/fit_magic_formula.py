@@ -5,7 +5,8 @@ import numpy as np
 from common import ROOT, fmu_path, parse_arguments, save
 
 from tirefriction.cosim.masters import simulate
-from tirefriction.cosim.system import System, exit_process
+from tirefriction.cosim.process import exit_process
+from tirefriction.cosim.system import System
 from tirefriction.tools.fit import fit, plot_fits, tir_data
 from tirefriction.tools.tir import read_tir
 

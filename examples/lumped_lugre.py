@@ -9,7 +9,7 @@ from common import fmu_path, parse_arguments, save, simulate, steady_state_sweep
 from tirefriction.fmi.interface import LUGRE_LUMPED
 from tirefriction.models.kinematics import speeds_from_slip
 from tirefriction.models.lumped import lumped_lugre_steady_state
-from tirefriction.cosim.system import exit_process
+from tirefriction.cosim.process import exit_process
 
 SPEED = 20.0  # [m/s]
 RAMP = 1.0  # [s]: the slip ramp 0 -> 1

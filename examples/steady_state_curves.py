@@ -6,7 +6,7 @@ from common import fmu_path, parse_arguments, save, steady_state_sweep
 from tirefriction.models.distributed import distributed_lugre_steady_state
 from tirefriction.fmi.interface import LUGRE_DISTRIBUTED
 from tirefriction.models.kinematics import speeds_from_slip
-from tirefriction.cosim.system import exit_process
+from tirefriction.cosim.process import exit_process
 
 
 def main():

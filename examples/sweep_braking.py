@@ -15,8 +15,8 @@ import pyarrow.parquet as pq
 
 from common import parse_arguments, plt, save
 from tirefriction.build import build_native_fmus, build_systems
-from tirefriction.cosim.ssp import FRONT_SHARE
-from tirefriction.cosim.system import exit_process
+from tirefriction.cosim.process import exit_process
+from tirefriction.scenarios import FRONT_SHARE
 from tirefriction.tools.sweep import run_sweep
 
 HERE = Path(__file__).resolve().parent

@@ -15,7 +15,8 @@ from tirefriction.build import (build_native_fmus, build_python_fmus, build_road
                                 fit_road_presets)
 from tirefriction.cosim.braking_figures import braking_bound, peak_friction, stopping_point
 from tirefriction.cosim.masters import simulate
-from tirefriction.cosim.system import System, exit_process
+from tirefriction.cosim.process import exit_process
+from tirefriction.cosim.system import System
 from tirefriction.cosim.ssv import read_ssv
 from tirefriction.fmi.interface import FRICTION_MODELS, V0_VEHICLE
 from tirefriction.models.vehicle import CORNERS

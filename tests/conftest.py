@@ -11,7 +11,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))  # fmu_runner, referenc
 
 from tirefriction.build import (BOUND_ROAD, build_bound_systems, build_native_fmus, build_python_fmus,  # noqa: E402
                                 build_systems, fit_road_presets)
-from tirefriction.cosim.system import exit_process  # noqa: E402
+from tirefriction.cosim.process import exit_process  # noqa: E402
 
 _EXIT_STATUS = []
 # modules whose tests share an expensive module or session fixture, the costliest first: each runs

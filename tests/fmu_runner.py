@@ -6,7 +6,8 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
 from tirefriction.cosim.masters import simulate
-from tirefriction.cosim.system import CALLBACKS, STATUS, System, unique_instance_name
+from tirefriction.cosim.process import CALLBACKS, STATUS, unique_instance_name
+from tirefriction.cosim.system import System
 
 _EXTRACTED = {}
 

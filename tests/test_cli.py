@@ -13,7 +13,7 @@ from interrupting import interrupted
 
 from tirefriction.build import PYTHON_FMU_SCRIPTS
 from tirefriction.cosim.masters import simulate
-from tirefriction.cosim.ssp import one_wheel_braking
+from tirefriction.cosim.systems import one_wheel_braking
 from tirefriction.cosim.system import System
 from tirefriction.fmi.interface import MODELS
 from tirefriction.models.vehicle import CORNERS

@@ -26,9 +26,10 @@ from .errors import TirefrictionError
 from .cosim.masters import COUPLING_LIMIT, COUPLING_TOLERANCE, MASTERS, simulate, write_csv
 from .tools.fit import RMS_WARNING
 from .tools.roads import ROADS
-from .cosim.ssp import component_of
+from .cosim.ssp_reader import component_of
 from .cosim.ssv import read_ssv
-from .cosim.system import CosimulationError, System, exit_process
+from .cosim.process import exit_process
+from .cosim.system import CosimulationError, System
 
 
 class _Parser(argparse.ArgumentParser):

@@ -11,7 +11,8 @@ from fmpy.validation import validate_fmu
 from tirefriction.build import BOUND_ROAD
 from tirefriction.cosim.container import write_container_fmu
 from tirefriction.cosim.masters import simulate
-from tirefriction.cosim.ssp import one_wheel_braking, read_system, vehicle_braking
+from tirefriction.cosim.ssp_reader import read_system
+from tirefriction.cosim.systems import one_wheel_braking, vehicle_braking
 from tirefriction.cosim.system import System
 from tirefriction.fmi.interface import MODELS
 

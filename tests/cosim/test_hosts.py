@@ -24,7 +24,7 @@ from fmpy.validation import validate_fmu
 
 from fmu_runner import cosimulate
 from tirefriction.build import BOUND_ROAD
-from tirefriction.cosim.ssp import BRAKE_SET, one_wheel_braking
+from tirefriction.cosim.systems import BRAKE_SET, one_wheel_braking
 from tirefriction.cosim.ssv import ssv_bytes
 from tirefriction.fmi.interface import FRICTION_MODELS, MODELS, VEHICLE
 from tirefriction.models.vehicle import CORNERS

@@ -8,9 +8,10 @@ from pathlib import Path
 import pytest
 from lxml import etree
 
-from tirefriction.cosim.ssp import (BRAKE_SET, FRONT_SHARE, IDENTIFIER, NAMESPACES, OMS, SSC, SSD, T_PEDAL,
-                                    VEHICLE_STOP_TIME, CosimulationFileError, SystemDeclaration, one_wheel_braking,
-                                    read_system, vehicle_braking)
+from tirefriction.cosim.ssp import NAMESPACES, OMS, SSC, SSD
+from tirefriction.cosim.ssp_reader import CosimulationFileError, read_system
+from tirefriction.cosim.systems import BRAKE_SET, IDENTIFIER, SystemDeclaration, one_wheel_braking, vehicle_braking
+from tirefriction.scenarios import FRONT_SHARE, T_PEDAL, VEHICLE_STOP_TIME
 from tirefriction.cosim.ssv import read_ssv
 from tirefriction.fmi.interface import FRICTION_MODELS, V0_VEHICLE
 from tirefriction.models.vehicle import CORNERS

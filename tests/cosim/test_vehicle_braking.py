@@ -8,10 +8,10 @@ from tirefriction.build import NAMED_SET_MODELS, PRESET_MODELS, fit_road_presets
 from tirefriction.cosim.braking_figures import braking_bound, first_lock, peak_friction, stopping_point
 from tirefriction.cosim.masters import simulate
 from tirefriction.cosim.monolithic import vehicle_braking
-from tirefriction.cosim.ssp import FRONT_SHARE
 from tirefriction.cosim.system import System
 from tirefriction.fmi.interface import FRICTION_MODELS, OMEGA0_VEHICLE, STIFF_TIRE, V0_VEHICLE, VEHICLE
 from tirefriction.models.vehicle import CORNERS
+from tirefriction.scenarios import FRONT_SHARE
 from tirefriction.tools.roads import ROADS
 
 STEP = 0.01

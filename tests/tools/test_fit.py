@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from tirefriction.cli import main
-from tirefriction.cosim.ssp import one_wheel_braking, write_ssp
+from tirefriction.cosim.ssp import write_ssp
+from tirefriction.cosim.systems import one_wheel_braking
 from tirefriction.cosim.ssv import read_ssv
 from tirefriction.cosim.system import System
 from tirefriction.fmi.interface import FRICTION_MODELS

@@ -250,7 +250,7 @@ def test_a_bad_spec_is_one_line_naming_file_and_line(system, tmp_path, capsys, t
 def test_an_unknown_name_lists_what_the_component_can_be_given(system, tmp_path):
     """The names listed are the model's declared parameters and its inputs that no connection of
     the system drives (the tire's inputs all are; the wheel's T_drive is not)."""
-    from tirefriction.cosim.ssp import one_wheel_braking as declaration_of
+    from tirefriction.cosim.systems import one_wheel_braking as declaration_of
     from tirefriction.fmi.interface import MODELS
     declaration = declaration_of("LuGreLumped")
     connected = {end for _, end in declaration.connections}

@@ -17,7 +17,8 @@ from fmpy.container_fmu.config import Component, Configuration, Connection
 from fmpy.model_description import CoSimulation, DefaultExperiment, ModelDescription, ModelVariable, Unknown
 from lxml import etree
 
-from .ssp import NAMESPACES, CosimulationFileError, read_system
+from .ssp import NAMESPACES
+from .ssp_reader import CosimulationFileError, read_system
 from .system import CosimulationError
 
 _FMI3_TYPE_NAMES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}

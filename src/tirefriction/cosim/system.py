@@ -1,65 +1,25 @@
 """A co-simulation system read from an SSP file: FMU instances (fmpy FMU2Slave) and connections.
 
-The masters in cosim.py drive a System; it owns everything FMI-specific: instantiation with
+The masters (tirefriction.cosim.masters) drive a System; it owns everything FMI-specific: instantiation with
 parameters, consistent initialization, value access by name and FMU state save/restore.
 """
-import ctypes
-import itertools
 import math
-import os
 import shutil
-import sys
 import tempfile
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from fmpy import calloc, extract, free, read_model_description
+from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Real, fmi2ValueReference)
-from fmpy.logging import addLoggerProxy
+from fmpy.fmi2 import FMU2Slave, fmi2Real, fmi2ValueReference
 
 import numpy as np
 
 from ..errors import TirefrictionError
-from .ssp import SYSTEM, CosimulationFileError, read_system
-
-STATUS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
-_LOGS = {}  # instance name -> [(status, category, message), ...]
-_NAMES = itertools.count(1)
-
-
-def _route_log_message(component, instance_name, status, category, message):
-    _LOGS.setdefault((instance_name or b"").decode(), []).append(
-        (STATUS[status], (category or b"").decode(), (message or b"").decode()))
-
-
-# fmpy's logger proxy keeps one Python logger for the whole process, so there is one set of
-# callbacks that routes every message by instance name.  It lives as long as the process: an FMU
-# that failed fatally cannot be freed and may still log when the process unloads it.
-CALLBACKS = fmi2CallbackFunctions()
-CALLBACKS.logger = fmi2CallbackLoggerTYPE(_route_log_message)
-CALLBACKS.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-CALLBACKS.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-addLoggerProxy(ctypes.byref(CALLBACKS))
-
-
-def unique_instance_name(name: str) -> tuple:
-    """(an instance name not used before in this process, the list its log messages go to)."""
-    unique = f"{name}#{next(_NAMES)}"
-    return unique, _LOGS.setdefault(unique, [])
-
-
-def exit_process(code: int):
-    """Flush and end the process without running library destructors.
-
-    pythonfmu 0.7's binaries tear down their embedded-Python bookkeeping when they are unloaded
-    at exit, and with several pythonfmu FMUs loaded that sometimes corrupts the heap (seen as
-    "corrupted double-linked list", exit code 134, after all work is done)."""
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(code)
+from .process import CALLBACKS, unique_instance_name
+from .ssp_reader import CosimulationFileError, read_system
+from .systems import SYSTEM
 
 
 class CosimulationError(TirefrictionError):

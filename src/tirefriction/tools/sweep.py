@@ -48,7 +48,7 @@ from ..errors import TirefrictionError
 from .. import __version__
 from ..cosim.braking_figures import key_figures
 from ..cosim.masters import MASTERS, simulate, step_count
-from ..cosim.ssp import CosimulationFileError, component_of, settable_variables
+from ..cosim.ssp_reader import CosimulationFileError, component_of, settable_variables
 from ..cosim.ssv import read_ssv
 from ..cosim.system import CosimulationError, StepRefused, System
 
