@@ -22,7 +22,8 @@ from dask.distributed import Client, LocalCluster
 
 from tirefriction.build import build_native_fmus, build_systems
 from tirefriction.cosim.process import exit_process
-from tirefriction.tools.sweep import LOCAL_WORKER_CONFIG, read_spec, run_one, run_parameters, run_sweep
+from tirefriction.tools.sweep import LOCAL_WORKER_CONFIG, run_one, run_sweep
+from tirefriction.tools.sweep_spec import read_spec, run_parameters
 
 ROOT = Path(__file__).resolve().parents[1]
 SPEC = """system = "{system}"

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from tirefriction.build import build_native_fmus, build_python_fmus, build_systems
-from tirefriction.cosim.braking_figures import stopping_point
+from tirefriction.cosim.braking_numbers import stopping_point
 from tirefriction.cosim.monolithic import vehicle_braking
 from tirefriction.cosim.process import exit_process
 from tirefriction.cosim.system import CosimulationError

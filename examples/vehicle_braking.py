@@ -13,7 +13,7 @@ import numpy as np
 from common import parse_arguments, plt, save
 from tirefriction.build import (build_native_fmus, build_python_fmus, build_road_presets, build_systems,
                                 fit_road_presets)
-from tirefriction.cosim.braking_figures import braking_bound, peak_friction, stopping_point
+from tirefriction.cosim.braking_numbers import braking_bound, peak_friction, stopping_point
 from tirefriction.cosim.masters import simulate
 from tirefriction.cosim.process import exit_process
 from tirefriction.cosim.system import System

@@ -312,7 +312,8 @@ def _sweep(args) -> str:
         import pyarrow.parquet  # noqa: F401
     except ImportError:
         raise CommandError('sweeps need dask and pyarrow: pip install "tirefriction[sweep]"') from None
-    from .tools.sweep import SweepSpecError, run_sweep
+    from .tools.sweep import run_sweep
+    from .tools.sweep_spec import SweepSpecError
     try:
         done = run_sweep(args.spec, args.out, scheduler=args.scheduler, workers=args.workers,
                          trajectories=args.trajectories, progress=not args.quiet, system=args.system)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from tirefriction.build import NAMED_SET_MODELS, PRESET_MODELS, fit_road_presets
-from tirefriction.cosim.braking_figures import braking_bound, first_lock, peak_friction, stopping_point
+from tirefriction.cosim.braking_numbers import braking_bound, first_lock, peak_friction, stopping_point
 from tirefriction.cosim.masters import simulate
 from tirefriction.cosim.monolithic import vehicle_braking
 from tirefriction.cosim.system import System

@@ -13,7 +13,7 @@ from scipy.stats import norm, qmc
 
 from tirefriction import __version__
 from tirefriction.cli import main
-from tirefriction.cosim.braking_figures import key_figures
+from tirefriction.cosim.braking_numbers import key_numbers
 from tirefriction.cosim.masters import simulate
 from tirefriction.cosim.monolithic import one_wheel_braking
 from tirefriction.cosim.ssv import write_ssv
@@ -21,8 +21,9 @@ from tirefriction.cosim.system import System
 from tirefriction.fmi.interface import LUGRE_LUMPED
 from tirefriction.models.vehicle import CORNERS
 from tirefriction.tools import sweep as sweep_module
-from tirefriction.tools.sweep import (FIGURES, METADATA_SPEC, METADATA_SYSTEM, METADATA_VERSION, SweepSpecError, read_spec,
-                                      run_one, run_parameters, run_sweep, write_results)
+from tirefriction.tools.sweep import (RUN_NUMBERS, METADATA_SPEC, METADATA_SYSTEM, METADATA_VERSION, run_one, run_sweep,
+                                      write_results)
+from tirefriction.tools.sweep_spec import SweepSpecError, read_spec, run_parameters
 
 STOP = 2.0
 SPEC = """system = "{system}"
@@ -94,12 +95,12 @@ def test_every_run_is_a_row_and_a_failing_one_does_not_stop_the_sweep(swept, sys
     for row in rows:
         if row["brake.T_max"] < 0.0:
             assert row["status"] == "failed" and "T_max" in row["message"]
-            assert all(math.isnan(row[name]) for name in FIGURES)
+            assert all(math.isnan(row[name]) for name in RUN_NUMBERS)
             continue
         assert row["status"] == "ok" and row["message"] == "" and row["wall"] > 0.0
         parameters = {name: row[name] for name in ("tire.theta", "brake.T_max", "wheel.v0", "wheel.slip0")}
-        expected = key_figures(plain_run(system, parameters))
-        assert {name: row[name] for name in FIGURES} == pytest.approx(expected, rel=0, abs=0, nan_ok=True)
+        expected = key_numbers(plain_run(system, parameters))
+        assert {name: row[name] for name in RUN_NUMBERS} == pytest.approx(expected, rel=0, abs=0, nan_ok=True)
 
 
 def test_the_stopping_distance_of_a_run_against_the_monolithic_reference(swept):
@@ -113,7 +114,7 @@ def test_the_stopping_distance_of_a_run_against_the_monolithic_reference(swept):
                                   wheel_parameters={"v0": 10.0, "slip0": row["wheel.slip0"]})
     result = np.zeros(times.size, dtype=[("time", float), ("wheel.v", float)])
     result["time"], result["wheel.v"] = times, reference["v"]
-    expected = key_figures(result)["stopping_distance"]
+    expected = key_numbers(result)["stopping_distance"]
     assert math.isfinite(row["stopping_distance"])
     assert row["stopping_distance"] == pytest.approx(expected, rel=2e-3)
 
@@ -178,7 +179,7 @@ def test_the_command_line_on_a_local_cluster(system, tmp_path, capsys):
     assert [row["tire"] for row in rows] == ["stiff.ssv", "stiff.ssv"]
     loaded = System.from_ssp(system, {"tire.sigma0": 181.54, "tire.mu_s": 1.2, "tire.theta": 1.0})
     try:
-        expected = key_figures(simulate(loaded, "jacobi", 0.0001, 0.2))
+        expected = key_numbers(simulate(loaded, "jacobi", 0.0001, 0.2))
     finally:
         loaded.free()
     assert rows[1]["peak_mu"] == expected["peak_mu"]
@@ -325,7 +326,7 @@ def test_runs_in_threads_of_one_worker_do_not_share_fmus(system):
     for row, (_, _, _, _, _, _, parameters) in zip(rows, arguments):
         loaded = System.from_ssp(system, parameters)
         try:
-            expected = key_figures(simulate(loaded, "implicit", 0.01, 0.5))
+            expected = key_numbers(simulate(loaded, "implicit", 0.01, 0.5))
         finally:
             loaded.free()
         assert row["peak_mu"] == expected["peak_mu"] and row["max_slip"] == expected["max_slip"]

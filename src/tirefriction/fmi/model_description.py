@@ -36,7 +36,7 @@ LOG_CATEGORIES = {
 }
 
 
-def _number(value) -> str:
+def _xml_number(value) -> str:
     return repr(value) if isinstance(value, float) else str(value)
 
 
@@ -89,11 +89,11 @@ def model_description(model: FMUModel, generation_tool: str, source_files: tuple
         if v.type == "Real" and v.unit != "1":
             typed["unit"] = v.unit
         if v.min is not None:
-            typed["min"] = _number(v.min)
+            typed["min"] = _xml_number(v.min)
         if v.max is not None:
-            typed["max"] = _number(v.max)
+            typed["max"] = _xml_number(v.max)
         if v.causality != "output":
-            typed["start"] = _number(v.start)
+            typed["start"] = _xml_number(v.start)
         SubElement(scalar, v.type, typed)
 
     # Outputs are values of the last completed step: none feeds through from an input.  In

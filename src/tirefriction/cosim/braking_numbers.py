@@ -1,4 +1,5 @@
-"""Key figures of a braking run from its trajectories (co-simulation results and references alike)."""
+"""The key numbers of a braking run from its trajectories (co-simulation results and references alike):
+the stopping point, the first lock, the peak friction and the braking bound."""
 import math
 
 import numpy as np
@@ -38,8 +39,8 @@ def braking_bound(v0: float, mu_peak: float, g: float = 9.81) -> float:
     return v0 * v0 / (2.0 * g * mu_peak)
 
 
-def key_figures(result: np.ndarray) -> dict:
-    """The key figures of a braking co-simulation result (fields "time" and "<component>.<output>"):
+def key_numbers(result: np.ndarray) -> dict:
+    """The key numbers of a braking co-simulation result (fields "time" and "<component>.<output>"):
     stopping distance [m] and time [s] (v below STOPPED, v the vehicle's speed, or the wheel's in
     the one-wheel system; NaN without either, whose distance is the trapezoidal integral of v over the communication
     points), the first time any wheel locks [s], max |slip|, max |F|/Fn (the outputs mu) and the
