@@ -21,18 +21,6 @@
 static const Variable VARIABLES[N_VARIABLES] = VARIABLE_TABLE;
 #define INPUTS 1024
 
-/* the helpers model.h declares and the FMI layer defines (the floor runs without the layer) */
-const char *format_number(double x, char buffer[32]) {
-    snprintf(buffer, 32, "%.17g", x);
-    return buffer;
-}
-
-int all_finite(const double *x, size_t n) {
-    int finite = 1;
-    for (size_t i = 0; i < n; i++) finite &= isfinite(x[i]) != 0;
-    return finite;
-}
-
 static double seconds(void) {
     struct timespec now;
     clock_gettime(CLOCK_MONOTONIC, &now);

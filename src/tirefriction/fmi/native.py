@@ -2,9 +2,9 @@
 compiled with the shared FMI 2.0 layer of fmu_src/native/ into self-contained FMUs.
 
 Sources of an FMU (all under sources/, listed as FMI 2.0 SourceFiles so that `fmpy compile`
-rebuilds it): fmi2_layer.c (the FMI layer), model.h, rounding.h, the model's model.c, the
-generated config.h, the FMI 2.0 headers, numerics.c and, for the friction models, friction.c (a corner
-module: corner.c and its friction law's model.c).
+rebuilds it): fmi2_layer.c (the FMI layer), values.c (all_finite, format_number), model.h,
+rounding.h, the model's model.c, the generated config.h, the FMI 2.0 headers, numerics.c and, for
+the friction models, friction.c (a corner module: corner.c and its friction law's model.c).
 """
 import platform
 import shutil
@@ -22,7 +22,7 @@ from . import checks
 from .variables import FMUModel
 from .model_description import LOG_CATEGORIES, model_description
 
-SHARED_SOURCES = ("fmi2_layer.c", "model.h", "rounding.h", "numerics.c", "numerics.h")
+SHARED_SOURCES = ("fmi2_layer.c", "values.c", "model.h", "rounding.h", "numerics.c", "numerics.h")
 # a friction FMU: its law's model.c with friction.c; a corner module: the law's model.c with corner.c
 FRICTION_SOURCES = ("friction.c", "friction_checks.c", "friction.h")
 CORNER_SOURCES = ("corner.c", "friction_checks.c", "friction.h")

@@ -71,16 +71,6 @@ typedef struct {
     size_t state_size;  /* doubles in state and backup (work is scratch: its size is only needed to allocate it) */
 } Instance;
 
-const char *format_number(double x, char buffer[32]) {
-    if (isnan(x)) return strcpy(buffer, "nan");
-    for (int digits = 15; digits <= 17; digits++) {
-        snprintf(buffer, 32, "%.*g", digits, x);
-        if (strtod(buffer, NULL) == x) break;
-    }
-    if (isfinite(x) && !strpbrk(buffer, ".e")) strcat(buffer, ".0");  /* like Python's repr */
-    return buffer;
-}
-
 static void log_message(Instance *instance, fmi2Status status, const char *format, ...) {
     static const int by_status[] = {LOG_logAll, LOG_logStatusWarning, LOG_logStatusDiscard, LOG_logStatusError,
                                     LOG_logStatusFatal, LOG_logAll};
@@ -140,12 +130,6 @@ static int bound_violation(int reference, double value, char *message, size_t si
     if (strcmp(bound, "finite"))
         snprintf(message + strlen(message), size - strlen(message), " %g", bound[0] == '<' ? v->highest : v->lowest);
     return 1;
-}
-
-int all_finite(const double *x, size_t n) {
-    int finite = 1;
-    for (size_t i = 0; i < n; i++) finite &= isfinite(x[i]) != 0;
-    return finite;
 }
 
 static void output_start_values(Instance *instance) {
