@@ -79,7 +79,11 @@ def build_python_fmus(out: Path, bar=None, extra: Sequence[ModuleType] = (), reg
     models of MODELS (unless not registry) and those of the extra declaration modules (each a
     top-level module, one file, whose MODELS holds its FMU models; it may import tirefriction, and is
     copied into its FMUs)."""
+    import pythonfmu
     from pythonfmu.builder import FmuBuilder
+    if not (Path(pythonfmu.__file__).parent / "resources" / "binaries").is_dir():
+        raise BuildError(f"pythonfmu imported from {Path(pythonfmu.__file__).parent}, without its binaries (the copy "
+                         "inside a loaded pythonfmu FMU?): build the FMUs in a process that has loaded none")
     destination = out / "python"
     destination.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as staging:

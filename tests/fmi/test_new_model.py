@@ -2,18 +2,19 @@
 its Python equations and its C model, all written here into a temporary folder) builds into a
 pythonfmu and a native FMU that fmpy validates and simulates, with the force of the closed form,
 without any file of the repository changed and without the registry knowing it.'''
-import importlib
 import math
+import os
+import subprocess
+import sys
 import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
 from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
-from tirefriction.build import build_native_fmus, build_python_fmus
 from tirefriction.fmi.interface import MODELS
-from tirefriction.fmi.native import available_platforms
 
 DECLARATION = '''"""Coulomb friction F/Fn = mu_k*sgn(vr), vr = r*omega - v: no state, the same force at any step."""
 import math
@@ -79,30 +80,45 @@ void law_friction(const double *values, const double *state, double *work, doubl
 '''
 
 
+# run in a fresh process: one that has loaded pythonfmu FMUs imports pythonfmu from their resources
+BUILD = """import sys
+from pathlib import Path
+
+import coulomb_toy
+from tirefriction.build import build_native_fmus, build_python_fmus
+from tirefriction.fmi.interface import MODELS
+from tirefriction.fmi.native import available_platforms
+
+out = Path(sys.argv[1])
+built = build_python_fmus(out, extra=(coulomb_toy,), registry=False)
+if "linux64" in available_platforms():
+    built += build_native_fmus(out, extra=(coulomb_toy,), registry=False)
+print("Coulomb" in MODELS, *built, sep="\\n")
+"""
+
+
 @pytest.fixture(scope="module")
-def toy(tmp_path_factory):
-    """The toy's declaration module, imported from its temporary folder (with native/Coulomb/model.c)."""
+def toy_build(tmp_path_factory) -> tuple:
+    """(whether the registry knew the toy after the build, {backend: FMU}): the declaration module
+    and native/Coulomb/model.c written into a temporary folder, built there by the package's build."""
     folder = tmp_path_factory.mktemp("toy")
     (folder / "coulomb_toy.py").write_text(DECLARATION)
     (folder / "native" / "Coulomb").mkdir(parents=True)
     (folder / "native" / "Coulomb" / "model.c").write_text(C_MODEL)
-    with pytest.MonkeyPatch.context() as patch:
-        patch.syspath_prepend(str(folder))
-        yield importlib.import_module("coulomb_toy")
-        del importlib.sys.modules["coulomb_toy"]
+    done = subprocess.run([sys.executable, "-c", BUILD, str(folder / "fmus")], cwd=folder, capture_output=True,
+                          text=True, env=dict(os.environ, PYTHONPATH=str(folder)))
+    assert done.returncode == 0, done.stderr[-3000:]
+    known, *paths = done.stdout.split()
+    return known == "True", {Path(path).parent.name: Path(path) for path in paths}
 
 
 @pytest.fixture(scope="module")
-def toy_fmus(toy, tmp_path_factory) -> dict:
-    out = tmp_path_factory.mktemp("toy_fmus")
-    built = build_python_fmus(out, extra=(toy,), registry=False)
-    if "linux64" in available_platforms():
-        built += build_native_fmus(out, extra=(toy,), registry=False)
-    return {path.parent.name: path for path in built}
+def toy_fmus(toy_build) -> dict:
+    return toy_build[1]
 
 
-def test_the_registry_does_not_know_the_toy(toy_fmus):
-    assert "Coulomb" not in MODELS
+def test_the_registry_does_not_know_the_toy(toy_build):
+    assert toy_build[0] is False and "Coulomb" not in MODELS
 
 
 def test_the_python_fmu_carries_the_declaration_on_its_own_package(toy_fmus):
