@@ -5,7 +5,8 @@ import numpy as np
 from common import ROOT, fmu_path, parse_arguments, save
 
 from tirefriction.cosim.masters import simulate
-from tirefriction.cosim.system import System, exit_process
+from tirefriction.cosim.process import exit_process
+from tirefriction.cosim.system import System
 from tirefriction.tools.fit import fit, plot_fits, tir_data
 from tirefriction.tools.tir import read_tir
 
@@ -62,4 +63,4 @@ def main():
 
 if __name__ == "__main__":
     main()
-    exit_process(0)  # without pythonfmu's library destructors (see tirefriction.cosim.system)
+    exit_process(0)  # without pythonfmu's library destructors (see tirefriction.cosim.process)

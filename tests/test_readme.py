@@ -2,8 +2,8 @@
 declarations."""
 from pathlib import Path
 
-from tirefriction.fmi.interface import (ABS, BRAKE_TORQUE, MAGIC_FORMULA, ONE_WHEEL, VEHICLE, WHEEL,
-                                        corner_table_markdown, initial_dependencies_markdown, interface_table_markdown)
+from tirefriction.fmi.interface import ABS, BRAKE_TORQUE, MAGIC_FORMULA, ONE_WHEEL, VEHICLE, WHEEL
+from tirefriction.fmi.tables import (corner_table_markdown, initial_dependencies_markdown, interface_table_markdown)
 
 INTERFACE_PAGE = Path(__file__).resolve().parents[1] / "docs" / "fmu-interface.md"
 

@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .cosim.ssv import read_ssv
+from .errors import TirefrictionError
 from .fmi.interface import FRICTION_MODELS
 from .models.kinematics import speeds_from_slip
 from .tools.tir import read_tir
@@ -30,7 +31,7 @@ if TYPE_CHECKING:
     from .tools.fit import FitResult
 
 
-class FrictionLawError(ValueError):
+class FrictionLawError(TirefrictionError, ValueError):
     """A parameter or input of a friction law that it refuses: the message names it and the bound or
     constraint it breaks."""
 
