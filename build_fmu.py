@@ -2,6 +2,7 @@
 DIR/python/<Name>.fmu (pythonfmu), DIR/native/<Name>.fmu (C, binaries for linux64 and, with
 mingw-w64 installed, win64) and DIR/ssp/OneWheelBraking-<Friction>[-native].ssp (default DIR: dist).
 The same as `tirefriction build --out DIR` of an installed package."""
+
 import sys
 from pathlib import Path
 

@@ -9,18 +9,19 @@ monitor (tirefriction.cosim.masters.CouplingMonitor, default settings) and the t
 the run ("runs": not stopped); the errors are those of the whole run, the monitor only recording.
 Usage: python bench/cosim_masters.py [--fmus dist] [--friction NAME ...] (builds the FMUs and SSPs if missing)
 """
+
 import argparse
 import time
 from pathlib import Path
 
 import numpy as np
+from timed_run import monitor_cell, timed_simulation, watching_monitor
 
 from tirefriction.build import build_native_fmus, build_python_fmus, build_systems
-from tirefriction.fmi.interface import FRICTION_MODELS, STIFF_TIRE
 from tirefriction.cosim.monolithic import one_wheel_braking
 from tirefriction.cosim.process import exit_process
 from tirefriction.cosim.system import CosimulationError
-from timed_run import monitor_cell, timed_simulation, watching_monitor
+from tirefriction.fmi.interface import FRICTION_MODELS, STIFF_TIRE
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -39,11 +40,12 @@ def reference_run(friction: str, parameters: dict) -> tuple:
 
 
 def run(ssp: Path, parameters: dict, reference: dict, master: str, h: float) -> dict:
-    every = int(round(h / min(EXPLICIT_STEPS)))
+    every = round(h / min(EXPLICIT_STEPS))
     reference = {k: v[::every] for k, v in reference.items()}
     monitor = watching_monitor() if master != "implicit" else None
-    result, wall = timed_simulation(ssp, master, h, STOP, {f"tire.{k}": v for k, v in parameters.items()},
-                                    monitor or False)
+    result, wall = timed_simulation(
+        ssp, master, h, STOP, {f"tire.{k}": v for k, v in parameters.items()}, monitor or False
+    )
     if isinstance(result, CosimulationError):
         return {"v": np.nan, "omega": np.nan, "diverged": True, "wall": wall, "monitor": monitor}
     v_error = np.max(np.abs(result["wheel.v"] - reference["v"])) / V0
@@ -60,10 +62,16 @@ def cell(row: dict) -> str:
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--fmus", type=Path, default=ROOT / "dist")
-    parser.add_argument("--backend", choices=["python", "native"], default="python",
-                        help="the FMUs: pythonfmu (default) or native")
-    parser.add_argument("--friction", nargs="+", choices=list(FRICTION_MODELS), default=list(FRICTION_MODELS),
-                        help="the friction models to run (default: all)")
+    parser.add_argument(
+        "--backend", choices=["python", "native"], default="python", help="the FMUs: pythonfmu (default) or native"
+    )
+    parser.add_argument(
+        "--friction",
+        nargs="+",
+        choices=list(FRICTION_MODELS),
+        default=list(FRICTION_MODELS),
+        help="the friction models to run (default: all)",
+    )
     args = parser.parse_args()
     suffix = "-native" if args.backend == "native" else ""
     if not (args.fmus / "ssp" / f"OneWheelBraking-Dahl{suffix}.ssp").is_file():
@@ -74,17 +82,26 @@ def main():
             p = FRICTION_MODELS[friction].own_parameters(parameters)
             if parameters and not p:
                 continue  # the set has no parameter of this model (the Magic Formula)
-            print(f"\n{friction}, {set_name} parameters: max error of v, omega (% of v0, omega0); "
-                  "wall time [s] per simulated second")
-            print(f"{'master':<13} {'step [ms]':>9} {'v err':>10} {'omega err':>10}  {'wall/s':>8} "
-                  f"{'estimate':>7} {'monitor':>14}")
+            print(
+                f"\n{friction}, {set_name} parameters: max error of v, omega (% of v0, omega0); "
+                "wall time [s] per simulated second"
+            )
+            print(
+                f"{'master':<13} {'step [ms]':>9} {'v err':>10} {'omega err':>10}  {'wall/s':>8} "
+                f"{'estimate':>7} {'monitor':>14}"
+            )
             reference, reference_wall = reference_run(friction, p)
-            for master, steps in (("jacobi", EXPLICIT_STEPS), ("gauss-seidel", EXPLICIT_STEPS),
-                                  ("implicit", IMPLICIT_STEPS)):
+            for master, steps in (
+                ("jacobi", EXPLICIT_STEPS),
+                ("gauss-seidel", EXPLICIT_STEPS),
+                ("implicit", IMPLICIT_STEPS),
+            ):
                 for h in steps:
                     row = run(ssp, p, reference, master, h)
-                    print(f"{master:<13} {h * 1e3:9.1f} {cell(row)}{row['wall']:8.3f} {monitor_cell(row['monitor'])}",
-                          flush=True)
+                    print(
+                        f"{master:<13} {h * 1e3:9.1f} {cell(row)}{row['wall']:8.3f} {monitor_cell(row['monitor'])}",
+                        flush=True,
+                    )
             print(f"{'monolithic':<13} {'Radau':>9} {'(reference)':>22}{reference_wall:8.3f}")
 
 

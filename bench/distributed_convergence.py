@@ -15,6 +15,7 @@
    N = 100; the Python step's us.
 The native step's cost is in bench/native_fmus.py.  Usage: python bench/distributed_convergence.py
 """
+
 import sys
 import timeit
 from pathlib import Path
@@ -23,12 +24,16 @@ import numpy as np
 from scipy.integrate import quad
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-import reference  # noqa: E402  (the tests' exact solution by characteristics)
+import reference
 
-from tirefriction.models.distributed import (distributed_lugre_friction, distributed_lugre_response_from_rest,  # noqa: E402
-                                      distributed_lugre_step, patch_at_rest)
-from tirefriction.fmi.interface import LUGRE_DISTRIBUTED, STIFF_TIRE  # noqa: E402
-from tirefriction.models.kinematics import speeds_from_slip  # noqa: E402
+from tirefriction.fmi.interface import LUGRE_DISTRIBUTED, STIFF_TIRE
+from tirefriction.models.distributed import (
+    distributed_lugre_friction,
+    distributed_lugre_response_from_rest,
+    distributed_lugre_step,
+    patch_at_rest,
+)
+from tirefriction.models.kinematics import speeds_from_slip
 
 DEFAULT = LUGRE_DISTRIBUTED.default_parameters()
 PARAMETER_SETS = {"default": DEFAULT, "stiff": dict(DEFAULT, **STIFF_TIRE)}
@@ -53,11 +58,12 @@ def from_rest_errors(p, h, N):
         for speed in SPEEDS:
             v, omega = speeds_from_slip(slip, speed, p["r"], True)
             front = p["L"] / abs(p["r"] * omega)
-            n = int(round(min(max(0.04, 1.2 * front), 0.3) / h))
+            n = round(min(max(0.04, 1.2 * front), 0.3) / h)
             rows = run([(h, v, omega)] * n, dict(p, N=N))
 
             def exact(t):
                 return distributed_lugre_response_from_rest(t, v, omega, **p)[1]
+
             for k in sorted({0, 1, n // 4, n // 2, n - 1} | {int(front / h) - 1, int(front / h)} & set(range(n))):
                 t0, t1 = k * h, (k + 1) * h
                 worst_F = max(worst_F, abs(rows[k][0] - exact(t1)) / abs(exact(t1)))
@@ -76,8 +82,10 @@ def history_errors(steps, N, exact, samples):
 
 
 def main():
-    print("1. From rest, held inputs: largest relative error of F / of F_mean "
-          f"(slips {SLIPS[0]:g}..{SLIPS[-1]:g}, v {SPEEDS[0]:g}..{SPEEDS[-1]:g} m/s)")
+    print(
+        "1. From rest, held inputs: largest relative error of F / of F_mean "
+        f"(slips {SLIPS[0]:g}..{SLIPS[-1]:g}, v {SPEEDS[0]:g}..{SPEEDS[-1]:g} m/s)"
+    )
     print("| parameters | h [ms] | N = 1 | N = 10 | N = 100 |\n|---|---:|---:|---:|---:|")
     for name, p in PARAMETER_SETS.items():
         for h in STEPS:
@@ -88,10 +96,14 @@ def main():
     for h in STEPS:
         duration = 0.3 if h < 1e-3 else 1.0
         cases += [(f"smooth {seed}", h, reference.smooth_history(h, duration, seed)) for seed in (1, 2, 3)]
-        cases += [("jumps every 10 ms", h, reference.jump_history(h, duration, 4, 0.01)),
-                  ("jumps every step", h, reference.jump_history(h, duration, 5, h))]
-    print("\n2. Input histories, default parameters: pointwise error (smooth: worst of 3 histories) / "
-          "for the jumps also max|F - F_exact| / max|F_exact|")
+        cases += [
+            ("jumps every 10 ms", h, reference.jump_history(h, duration, 4, 0.01)),
+            ("jumps every step", h, reference.jump_history(h, duration, 5, h)),
+        ]
+    print(
+        "\n2. Input histories, default parameters: pointwise error (smooth: worst of 3 histories) / "
+        "for the jumps also max|F - F_exact| / max|F_exact|"
+    )
     cells = (10, 25, 50, 100, 200, 400, 800, 1600)
     print("| history | h [ms] | " + " | ".join(f"N = {N}" for N in cells) + " |\n|---|---:|" + "---:|" * len(cells))
     exact_cache = {}
@@ -103,10 +115,15 @@ def main():
         for h in STEPS:
             row = []
             for N in cells:
-                errors = [history_errors(steps, N, exact_cache[label, hh][1], exact_cache[label, hh][0])
-                          for label, hh, steps in cases if hh == h and label.startswith(kind)]
+                errors = [
+                    history_errors(steps, N, exact_cache[label, hh][1], exact_cache[label, hh][0])
+                    for label, hh, steps in cases
+                    if hh == h and label.startswith(kind)
+                ]
                 pointwise = max(e[0] for e in errors)
-                row.append(f"{pointwise:.1e}" if kind == "smooth" else f"{pointwise:.1e} / {max(e[1] for e in errors):.1e}")
+                row.append(
+                    f"{pointwise:.1e}" if kind == "smooth" else f"{pointwise:.1e} / {max(e[1] for e in errors):.1e}"
+                )
             print(f"| {kind} | {h * 1e3:g} | " + " | ".join(row) + " |", flush=True)
 
     p = DEFAULT
@@ -114,17 +131,26 @@ def main():
     state = patch_at_rest(p["L"])
     for _ in range(300):
         state, _ = distributed_lugre_step(state, v, omega, 1e-3, **p)
-    runs = [timeit.timeit(lambda: distributed_lugre_step(state, v, omega, 1e-3, **p), number=2000) / 2000 * 1e6
-            for _ in range(7)]
-    print(f"\n3. Python distributed_lugre_step, N = 100, h = 1 ms, v = 20 m/s, slip 0.1 "
-          f"({len(state.length)} segments): {np.median(runs):.1f} us (median of 7)")
+    runs = [
+        timeit.timeit(lambda: distributed_lugre_step(state, v, omega, 1e-3, **p), number=2000) / 2000 * 1e6
+        for _ in range(7)
+    ]
+    print(
+        f"\n3. Python distributed_lugre_step, N = 100, h = 1 ms, v = 20 m/s, slip 0.1 "
+        f"({len(state.length)} segments): {np.median(runs):.1f} us (median of 7)"
+    )
 
     print("\n4. Pressure distributions, h = 1 ms, N = 100: largest |error| / max(|F|, 0.05) of F / of F_mean")
     print("| pressure | from rest | smooth history | jumps every step | Python step [us] |\n|---|---:|---:|---:|---:|")
     h = 1e-3
     histories = ([(h, v, omega)] * 40, reference.smooth_history(h, 0.3, 1), reference.jump_history(h, 0.3, 5, h))
-    for label, extra in (("uniform", {}), ("parabolic", {"pressure": 1}), ("trapezoidal, flat 0.4", {"pressure": 2, "flat": 0.4}),
-                         ("triangular", {"pressure": 2, "flat": 0.0}), ("exponential, rate 4", {"pressure": 3, "pressure_rate": 4.0})):
+    for label, extra in (
+        ("uniform", {}),
+        ("parabolic", {"pressure": 1}),
+        ("trapezoidal, flat 0.4", {"pressure": 2, "flat": 0.4}),
+        ("triangular", {"pressure": 2, "flat": 0.0}),
+        ("exponential, rate 4", {"pressure": 3, "pressure_rate": 4.0}),
+    ):
         q = dict(DEFAULT, **extra)
         cells = []
         for steps in histories:

@@ -7,6 +7,7 @@
 
 python bench/fit_targets.py
 """
+
 import time
 
 import numpy as np
@@ -16,8 +17,10 @@ from tirefriction.tools.roads import ROADS
 
 
 def road_table():
-    print("| road | mu_peak | slip at peak | distributed RMS | max | lumped RMS | Dahl RMS | "
-          "distributed: sigma0, mu_c, mu_s, v_s, alpha, sigma2 | fit time [s] |")
+    print(
+        "| road | mu_peak | slip at peak | distributed RMS | max | lumped RMS | Dahl RMS | "
+        "distributed: sigma0, mu_c, mu_s, v_s, alpha, sigma2 | fit time [s] |"
+    )
     print("|---|---|---|---|---|---|---|---|---|")
     for road, curve in ROADS.items():
         slip, peak = curve.peak()
@@ -27,8 +30,10 @@ def road_table():
         lumped, dahl = fit("LuGreLumped", road_data(road)), fit("Dahl", road_data(road))
         p = distributed.parameters
         values = ", ".join(f"{p[k]:.4g}" for k in ("sigma0", "mu_c", "mu_s", "v_s", "alpha", "sigma2"))
-        print(f"| {road} | {peak:.3f} | {slip:.3f} | {distributed.rms:.4f} | {distributed.max_error:.4f} | "
-              f"{lumped.rms:.4f} | {dahl.rms:.4f} | {values} | {elapsed:.1f} |")
+        print(
+            f"| {road} | {peak:.3f} | {slip:.3f} | {distributed.rms:.4f} | {distributed.max_error:.4f} | "
+            f"{lumped.rms:.4f} | {dahl.rms:.4f} | {values} | {elapsed:.1f} |"
+        )
 
 
 def recovery_table():
@@ -37,8 +42,10 @@ def recovery_table():
     for B, C, D, E in ((10.0, 1.9, 1.0, 0.97), (12.0, 1.65, 1.2, 0.5), (5.0, 2.3, 0.8, -0.5), (20.0, 1.3, 0.3, 0.0)):
         result = fit("MagicFormula", bcde_data(B, C, D, E, slips=np.linspace(-1.0, 1.0, 81)))
         expected = {"PCX1": C, "PDX1": D, "PEX1": E, "PKX1": B * C * D}
-        relative = max(abs(result.parameters[k] - v) / max(abs(v), 1e-300) if v else abs(result.parameters[k])
-                       for k, v in expected.items())
+        relative = max(
+            abs(result.parameters[k] - v) / max(abs(v), 1e-300) if v else abs(result.parameters[k])
+            for k, v in expected.items()
+        )
         shifts = max(abs(result.parameters["PHX1"]), abs(result.parameters["PVX1"]))
         print(f"| {B:g}, {C:g}, {D:g}, {E:g} | {relative:.2e} | {shifts:.2e} | {result.rms:.1e} |")
 

@@ -6,6 +6,7 @@ simulated second (medians of --repeat alternating runs), their ratio, and the ma
 of v and omega (% of v0 and omega0) against the reference on the 10 ms points.
 Usage: python bench/implicit_master.py [--fmus dist] [--repeat 5] [--friction NAME ...]
 """
+
 import argparse
 import statistics
 import time
@@ -34,8 +35,10 @@ def main():
         build_systems(args.fmus, build_native_fmus(args.fmus), "native")
     grid = np.round(np.arange(0.0, STOP + 5e-4, 1e-3), 12)
     print(f"OneWheelBraking, {STOP:g} s, native FMUs: wall time [s] per simulated second, medians of {args.repeat}")
-    print(f"{'friction':<18} {'implicit 10 ms':>14} {'monolithic':>11} {'ratio':>6} {'target':>7} {'v err':>9} "
-          f"{'omega err':>10}")
+    print(
+        f"{'friction':<18} {'implicit 10 ms':>14} {'monolithic':>11} {'ratio':>6} {'target':>7} {'v err':>9} "
+        f"{'omega err':>10}"
+    )
     for friction in args.friction:
         system = System.from_ssp(args.fmus / "ssp" / f"OneWheelBraking-{friction}-native.ssp")
         master, reference = [], []
@@ -54,8 +57,11 @@ def main():
         v_error = np.max(np.abs(result["wheel.v"] - expected["v"][::every])) / V0
         omega_error = np.max(np.abs(result["wheel.omega"] - expected["omega"][::every])) / OMEGA0
         implicit, monolithic = statistics.median(master), statistics.median(reference)
-        print(f"{friction:<18} {implicit:14.3f} {monolithic:11.3f} {implicit / monolithic:6.2f} "
-              f"{TARGETS.get(friction, float('nan')):7.2f} {100 * v_error:8.2g}% {100 * omega_error:9.2g}%", flush=True)
+        print(
+            f"{friction:<18} {implicit:14.3f} {monolithic:11.3f} {implicit / monolithic:6.2f} "
+            f"{TARGETS.get(friction, float('nan')):7.2f} {100 * v_error:8.2g}% {100 * omega_error:9.2g}%",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

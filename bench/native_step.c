@@ -4,7 +4,7 @@
  * The two loops alternate, repeats times; prints the medians: "floor_ns fmu_ns".  With the
  * mode "floor" or "fmu" only that loop runs (for counting instructions with callgrind).
  * Usage: native_step <library> <guid> <steps> <repeats> [N [both|floor|fmu]] */
-#define _POSIX_C_SOURCE 200809L  /* clock_gettime, dlopen */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime, dlopen */
 
 #include <dlfcn.h>
 #include <stdio.h>
@@ -64,9 +64,9 @@ int main(int argc, char **argv) {
     cells = argc > 5 ? atoi(argv[5]) : 0;
     run_floor = argc <= 6 || strcmp(argv[6], "fmu");
     run_fmu = argc <= 6 || strcmp(argv[6], "floor");
-    (void)cells;  /* used by the distributed model only */
+    (void)cells; /* used by the distributed model only */
     if (repeats > 64) repeats = 64;
-    for (int k = 0; k < INPUTS; k++) {  /* braking with a little noise: a realistic, varying input */
+    for (int k = 0; k < INPUTS; k++) { /* braking with a little noise: a realistic, varying input */
         inputs[k][0] = 20.0 + 0.01 * (k % 7);
         inputs[k][1] = (20.0 - 2.0 * (k % 11) / 10.0) / 0.3;
         inputs[k][2] = 3000.0 + k % 13;
@@ -89,7 +89,7 @@ int main(int argc, char **argv) {
     get_real = (fmi2GetRealTYPE *)symbol(library, "fmi2GetReal");
     do_step = (fmi2DoStepTYPE *)symbol(library, "fmi2DoStep");
     fmu = ((fmi2InstantiateTYPE *)symbol(library, "fmi2Instantiate"))("bench", fmi2CoSimulation, argv[2], "",
-                                                                     &callbacks, fmi2False, fmi2False);
+                                                                      &callbacks, fmi2False, fmi2False);
     ((fmi2SetupExperimentTYPE *)symbol(library, "fmi2SetupExperiment"))(fmu, fmi2False, 0.0, 0.0, fmi2False, 0.0);
     ((fmi2EnterInitializationModeTYPE *)symbol(library, "fmi2EnterInitializationMode"))(fmu);
 #ifdef VR_N
@@ -113,8 +113,8 @@ int main(int argc, char **argv) {
         start = seconds();
         for (long k = 0; k < steps * run_fmu; k++, fmu_time += h) {
             fmi2Real F;
-            if (set_real(fmu, input_references, 3, inputs[k % INPUTS]) > fmi2Warning
-                || do_step(fmu, fmu_time, h, fmi2True) > fmi2Warning || get_real(fmu, &force, 1, &F) > fmi2Warning)
+            if (set_real(fmu, input_references, 3, inputs[k % INPUTS]) > fmi2Warning ||
+                do_step(fmu, fmu_time, h, fmi2True) > fmi2Warning || get_real(fmu, &force, 1, &F) > fmi2Warning)
                 return 1;
             sink += F;
         }

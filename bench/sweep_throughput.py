@@ -11,6 +11,7 @@ theta x T_max x sigma0 grid).
    shared machine, whose speed drifts by tens of % over a minute.
 Usage: python bench/sweep_throughput.py [--fmus dist] [--runs 200] [--repeat 3]
 """
+
 import argparse
 import statistics
 import tempfile
@@ -50,8 +51,10 @@ def sweep_wall(spec: Path, workers: int, folder: Path) -> float:
 def interleaved(spec: Path) -> tuple:
     """(cluster start [s], loop [s], Dask [s]) over every run, in alternating chunks."""
     sweep = read_spec(spec)
-    tasks = [(sweep.system, sweep.master, sweep.step, sweep.stop, sweep.rtol, k,
-              run_parameters(sweep, values, spec.parent)) for k, values in enumerate(sweep.runs)]
+    tasks = [
+        (sweep.system, sweep.master, sweep.step, sweep.stop, sweep.rtol, k, run_parameters(sweep, values, spec.parent))
+        for k, values in enumerate(sweep.runs)
+    ]
     start = time.perf_counter()
     with dask.config.set(LOCAL_WORKER_CONFIG):
         cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0")
@@ -62,7 +65,7 @@ def interleaved(spec: Path) -> tuple:
         run_one(*tasks[0])
         loop = on_dask = 0.0
         for first in range(0, len(tasks), CHUNK):
-            chunk = tasks[first:first + CHUNK]
+            chunk = tasks[first : first + CHUNK]
             begin = time.perf_counter()
             rows = [run_one(*task) for task in chunk]
             loop += time.perf_counter() - begin
@@ -102,10 +105,14 @@ def main():
         print(f"{workers:<8} {wall:>9.2f} {1000 * wall / runs:>13.1f}")
     print(f"2 workers / 1 worker speed-up: {one / two:.2f} (target >= 1.7)")
     print(f"\n2. the same runs in chunks of {CHUNK}, a plain loop and 1 Dask worker alternately")
-    print(f"plain loop {loop:.2f} s, Dask {on_dask:.2f} s: overhead per run {1000 * (on_dask - loop) / runs:.1f} ms "
-          f"= {100 * (on_dask - loop) / loop:.1f} % of a plain run (target <= 10 %)")
-    print(f"once per sweep: the LocalCluster's start and the worker's first load of the system, {started:.2f} s "
-          f"({100 * started / loop:.1f} % of the {runs} plain runs)")
+    print(
+        f"plain loop {loop:.2f} s, Dask {on_dask:.2f} s: overhead per run {1000 * (on_dask - loop) / runs:.1f} ms "
+        f"= {100 * (on_dask - loop) / loop:.1f} % of a plain run (target <= 10 %)"
+    )
+    print(
+        f"once per sweep: the LocalCluster's start and the worker's first load of the system, {started:.2f} s "
+        f"({100 * started / loop:.1f} % of the {runs} plain runs)"
+    )
 
 
 if __name__ == "__main__":

@@ -1,4 +1,5 @@
 """What the co-simulation benches share: one timed co-simulation of an SSP system."""
+
 import time
 from pathlib import Path
 
@@ -6,8 +7,9 @@ from tirefriction.cosim.masters import CouplingMonitor, simulate
 from tirefriction.cosim.system import CosimulationError, System
 
 
-def timed_simulation(ssp: Path, master: str, h: float, stop: float, parameters: dict = None,
-                     monitor=True) -> tuple:
+def timed_simulation(
+    ssp: Path, master: str, h: float, stop: float, parameters: dict | None = None, monitor=True
+) -> tuple:
     """(the result, or the CosimulationError the master gave up with; wall time [s] per simulated
     second) of ssp from 0 to stop [s] at the step h [s]; monitor: simulate's coupling monitor."""
     system = System.from_ssp(ssp, parameters)

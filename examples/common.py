@@ -1,13 +1,14 @@
 """Helpers shared by the example scripts: build the FMUs if needed, simulate with fmpy, save PNGs."""
+
 import argparse
 from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from fmpy import simulate_fmu  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from fmpy import simulate_fmu
 
 ROOT = Path(__file__).resolve().parents[1]
 from tirefriction.build import build_python_fmus, build_systems  # noqa: E402
@@ -27,8 +28,9 @@ def fmu_path(fmus: Path, name: str) -> Path:
     return path
 
 
-def simulate(path: Path, stop_time: float, step: float, parameters: dict = None,
-             inputs: dict = None) -> np.ndarray:
+def simulate(
+    path: Path, stop_time: float, step: float, parameters: dict | None = None, inputs: dict | None = None
+) -> np.ndarray:
     """fmpy simulation with a fixed communication step; inputs: name -> constant or function of t."""
     inputs = inputs or {}
     constants, table = dict(inputs), None
@@ -39,8 +41,13 @@ def simulate(path: Path, stop_time: float, step: float, parameters: dict = None,
         for name, signal in inputs.items():
             table[name] = signal(t) if callable(signal) else signal
         constants = {}
-    return simulate_fmu(str(path), stop_time=stop_time, output_interval=step,
-                        start_values={**(parameters or {}), **constants}, input=table)
+    return simulate_fmu(
+        str(path),
+        stop_time=stop_time,
+        output_interval=step,
+        start_values={**(parameters or {}), **constants},
+        input=table,
+    )
 
 
 def save(figure, out: Path, name: str) -> Path:
@@ -53,8 +60,9 @@ def save(figure, out: Path, name: str) -> Path:
     return path
 
 
-def steady_state_sweep(path: Path, v: np.ndarray, omega: np.ndarray, parameters: dict = None,
-                       hold: float = 1.0) -> np.ndarray:
+def steady_state_sweep(
+    path: Path, v: np.ndarray, omega: np.ndarray, parameters: dict | None = None, hold: float = 1.0
+) -> np.ndarray:
     """F/Fn at the end of holding each (v, omega) pair for `hold` seconds, in one fmpy run."""
     step = hold / 2
     n = len(v)

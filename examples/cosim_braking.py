@@ -1,4 +1,5 @@
 """One-wheel braking co-simulated with each master beside the monolithic reference (lumped LuGre)."""
+
 import matplotlib.pyplot as plt
 import numpy as np
 from common import fmu_path, parse_arguments, save
@@ -27,7 +28,7 @@ def main():
             continue
         finally:
             system.free()
-        every = max(1, int(round(0.02 / h)))
+        every = max(1, round(0.02 / h))
         label = f"{master}, h = {h * 1e3:g} ms"
         top.plot(result["time"][::every], result["wheel.v"][::every], style, markersize=3, label=label)
         bottom.plot(result["time"][::every], 0.3 * result["wheel.omega"][::every], style, markersize=3)

@@ -1,4 +1,5 @@
 """Dahl model: normalized friction force F/Fc versus time for a harmonic relative velocity."""
+
 import matplotlib.pyplot as plt
 import numpy as np
 from common import fmu_path, parse_arguments, save, simulate

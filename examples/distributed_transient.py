@@ -1,15 +1,21 @@
 """Distributed LuGre: the force building up from rest (FMU at N = 10 and 100 beside the exact
 solution of the PDE), the bristle profile over the patch while the loading front crosses it, and
 the steady state under the four normal pressure distributions."""
+
 import matplotlib.pyplot as plt
 import numpy as np
 from common import fmu_path, parse_arguments, save, simulate, steady_state_sweep
 
-from tirefriction.models.distributed import (distributed_lugre_response_from_rest, distributed_lugre_steady_state,
-                                      distributed_lugre_step, patch_at_rest, patch_profile)
-from tirefriction.fmi.interface import LUGRE_DISTRIBUTED
-from tirefriction.models.kinematics import speeds_from_slip
 from tirefriction.cosim.process import exit_process
+from tirefriction.fmi.interface import LUGRE_DISTRIBUTED
+from tirefriction.models.distributed import (
+    distributed_lugre_response_from_rest,
+    distributed_lugre_steady_state,
+    distributed_lugre_step,
+    patch_at_rest,
+    patch_profile,
+)
+from tirefriction.models.kinematics import speeds_from_slip
 
 
 def main():
@@ -26,8 +32,14 @@ def main():
         left.plot(t * 1e3, exact, "-", color=f"C{index}", label=f"exact, s = {slip:g}")
         for N, step, marker in ((10, 1e-3, "o"), (100, 2.5e-3, "x")):
             result = simulate(path, stop, step, {"N": N}, {"v": v, "omega": omega, "Fn": Fn})
-            left.plot(result["time"][1:] * 1e3, -result["F"][1:], marker, markersize=4, color=f"C{index}",
-                      label=f"FMU, N = {N}, h = {step * 1e3:g} ms")
+            left.plot(
+                result["time"][1:] * 1e3,
+                -result["F"][1:],
+                marker,
+                markersize=4,
+                color=f"C{index}",
+                label=f"FMU, N = {N}, h = {step * 1e3:g} ms",
+            )
         front = p["L"] / abs(p["r"] * omega) * 1e3
         left.axvline(front, color=f"C{index}", linestyle=":", linewidth=1)
     left.set_xlabel("time [ms]")
@@ -55,13 +67,19 @@ def main():
     slips = np.linspace(0.0, 1.0, 41)
     v, omega = np.array([speeds_from_slip(s, 20.0, p["r"], braking=True) for s in slips]).T
     few = slice(2, None, 4)
-    pressures = (("uniform", {}), ("parabolic", {"pressure": 1}), ("trapezoidal, flat 0.4", {"pressure": 2, "flat": 0.4}),
-                 ("exponential, rate 4", {"pressure": 3, "pressure_rate": 4.0}))
+    pressures = (
+        ("uniform", {}),
+        ("parabolic", {"pressure": 1}),
+        ("trapezoidal, flat 0.4", {"pressure": 2, "flat": 0.4}),
+        ("exponential, rate 4", {"pressure": 3, "pressure_rate": 4.0}),
+    )
     for index, (label, extra) in enumerate(pressures):
         q = dict(p, **extra)
         closed = [-distributed_lugre_steady_state(vi, wi, **q) for vi, wi in zip(v, omega)]
         right.plot(slips, closed, "-", color=f"C{index}", label=f"{label} (closed form)")
-        right.plot(slips[few], -steady_state_sweep(path, v[few], omega[few], extra), "o", markersize=3, color=f"C{index}")
+        right.plot(
+            slips[few], -steady_state_sweep(path, v[few], omega[few], extra), "o", markersize=3, color=f"C{index}"
+        )
     right.set_xlabel("braking slip s")
     right.set_ylabel("-F / Fn")
     right.set_title("Steady state per normal pressure, v = 20 m/s (dots: FMU)", fontsize=10)

@@ -1,15 +1,16 @@
 """Lumped LuGre model: braking force build-up at several slips, a slip ramp, and steady friction vs slip
 per road; with the seed's constant bristle damping sigma1 and with sigma1*exp(-(vr/v_d)^2)."""
+
 import math
 
 import matplotlib.pyplot as plt
 import numpy as np
 from common import fmu_path, parse_arguments, save, simulate, steady_state_sweep
 
+from tirefriction.cosim.process import exit_process
 from tirefriction.fmi.interface import LUGRE_LUMPED
 from tirefriction.models.kinematics import speeds_from_slip
 from tirefriction.models.lumped import lumped_lugre_steady_state
-from tirefriction.cosim.process import exit_process
 
 SPEED = 20.0  # [m/s]
 RAMP = 1.0  # [s]: the slip ramp 0 -> 1
@@ -38,14 +39,19 @@ def main():
             left.plot(result["time"], -result["F"], style, markersize=3, label=label, color=color)
         damped = simulate(path, 0.1, 1e-3, parameters={"v_d": v_d}, inputs={"v": v, "omega": omega, "Fn": 1.0})
         left.plot(damped["time"], -damped["F"], "--", color=color)
-        print(f"slip step to s = {slip:g}: peak -F/Fn {-result['F'].min():.3f} (v_d = 0), "
-              f"{-damped['F'].min():.3f} (v_d = {v_d:g} m/s)")
+        print(
+            f"slip step to s = {slip:g}: peak -F/Fn {-result['F'].min():.3f} (v_d = 0), "
+            f"{-damped['F'].min():.3f} (v_d = {v_d:g} m/s)"
+        )
     left.axhline(p["mu_s"], color="k", linewidth=0.8, linestyle=":")
     left.set_yscale("log")  # the whole curve: at t = 0, z = 0 and F/Fn = (sigma1 + sigma2)*|vr|, up to 30 here
     left.set_xlabel("time [s]")
     left.set_ylabel("-F / Fn")
-    left.set_title(f"Slip steps from rest, v = {SPEED:g} m/s (lines h = 1 ms, dots h = 10 ms,\n"
-                   f"dashed v_d = {v_d:g} m/s; dotted mu_s)", fontsize=10)
+    left.set_title(
+        f"Slip steps from rest, v = {SPEED:g} m/s (lines h = 1 ms, dots h = 10 ms,\n"
+        f"dashed v_d = {v_d:g} m/s; dotted mu_s)",
+        fontsize=10,
+    )
     left.legend()
     left.grid(True, which="both")
 
@@ -57,12 +63,19 @@ def main():
     steady = [-lumped_lugre_steady_state(vi, wi, **p) for vi, wi in zip(v_ramp, omega_ramp)]
     middle.plot(slip_grid, steady, "k-", linewidth=0.8, label="steady state")
     for damping, style in ((0.0, "-"), (v_d, "--")):
-        result = simulate(path, RAMP, 1e-4, parameters={"v_d": damping},
-                          inputs={"v": SPEED, "omega": lambda t: SPEED * (1.0 - slip_at(t)) / p["r"], "Fn": 1.0})
+        result = simulate(
+            path,
+            RAMP,
+            1e-4,
+            parameters={"v_d": damping},
+            inputs={"v": SPEED, "omega": lambda t: SPEED * (1.0 - slip_at(t)) / p["r"], "Fn": 1.0},
+        )
         label = "sigma1 constant (v_d = 0)" if damping == 0.0 else f"v_d = {damping:g} m/s"
         middle.plot(slip_at(result["time"]), -result["F"], style, color="C0", label=label)
         peak = int(np.argmin(result["F"]))
-        print(f"slip ramp, v_d = {damping:g} m/s: peak -F/Fn {-result['F'][peak]:.3f} at s = {slip_at(result['time'][peak]):.4f}")
+        print(
+            f"slip ramp, v_d = {damping:g} m/s: peak -F/Fn {-result['F'][peak]:.3f} at s = {slip_at(result['time'][peak]):.4f}"
+        )
     middle.set_xscale("log")
     middle.set_xlim(1e-3, 1.0)
     middle.set_xlabel("braking slip s")
@@ -76,10 +89,16 @@ def main():
     for theta in (1.0, 2.0, 4.0):
         q = dict(p, theta=theta)
         closed = [-lumped_lugre_steady_state(vi, wi, **q) for vi, wi in zip(v, omega)]
-        right.plot(slips, closed, "-", color=f"C{[1.0, 2.0, 4.0].index(theta)}",
-                   label=f"closed form, theta = {theta:g}")
-        right.plot(slips, -steady_state_sweep(path, v, omega, {"theta": theta}), "o", markersize=3,
-                   color=f"C{[1.0, 2.0, 4.0].index(theta)}")
+        right.plot(
+            slips, closed, "-", color=f"C{[1.0, 2.0, 4.0].index(theta)}", label=f"closed form, theta = {theta:g}"
+        )
+        right.plot(
+            slips,
+            -steady_state_sweep(path, v, omega, {"theta": theta}),
+            "o",
+            markersize=3,
+            color=f"C{[1.0, 2.0, 4.0].index(theta)}",
+        )
     right.set_xlabel("braking slip s")
     right.set_ylabel("-F / Fn")
     right.set_title(f"Steady state (dots: FMU), v = {SPEED:g} m/s", fontsize=10)

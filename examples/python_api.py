@@ -1,4 +1,5 @@
 """The steady mu-slip curves of the four friction laws at three speeds, from the Python API (no FMUs)."""
+
 import matplotlib.pyplot as plt
 import numpy as np
 from common import parse_arguments, save

@@ -1,5 +1,6 @@
 """Shared fixtures: the FMUs and SSP systems are built once per test session into a temporary folder
 (once for all pytest-xdist workers: the first builds, the others wait for it)."""
+
 import os
 import sys
 from pathlib import Path
@@ -9,9 +10,15 @@ from filelock import FileLock
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # fmu_runner, reference
 
-from tirefriction.build import (BOUND_ROAD, build_bound_systems, build_native_fmus, build_python_fmus,  # noqa: E402
-                                build_systems, fit_road_presets)
-from tirefriction.cosim.process import exit_process  # noqa: E402
+from tirefriction.build import (
+    BOUND_ROAD,
+    build_bound_systems,
+    build_native_fmus,
+    build_python_fmus,
+    build_systems,
+    fit_road_presets,
+)
+from tirefriction.cosim.process import exit_process
 
 _EXIT_STATUS = []
 # modules whose tests share an expensive module or session fixture, the costliest first: each runs
@@ -29,8 +36,10 @@ def _start_rank(item) -> tuple:
     """Under xdist, the shared-fixture modules first, then the slow tests, then the rest: the long
     ones start early, and the short ones fill the workers at the end."""
     name = item.path.name
-    return (SHARED_FIXTURES.index(name) if name in SHARED_FIXTURES else len(SHARED_FIXTURES),
-            item.get_closest_marker("slow") is None)
+    return (
+        SHARED_FIXTURES.index(name) if name in SHARED_FIXTURES else len(SHARED_FIXTURES),
+        item.get_closest_marker("slow") is None,
+    )
 
 
 def pytest_collection_modifyitems(items):
@@ -96,13 +105,18 @@ def fmu_paths(dist, backend) -> dict:
 @pytest.fixture(scope="session")
 def ssp_paths(dist, backend) -> dict:
     """{friction model: OneWheelBraking system} of the backend."""
-    return {path.stem.split("-")[1]: path for path in (dist / "ssp").glob("OneWheelBraking-*.ssp")
-            if path.stem.endswith("-native") == (backend == "native")}
+    return {
+        path.stem.split("-")[1]: path
+        for path in (dist / "ssp").glob("OneWheelBraking-*.ssp")
+        if path.stem.endswith("-native") == (backend == "native")
+    }
 
 
 @pytest.fixture(scope="session")
 def vehicle_ssp_paths(dist, backend) -> dict:
     """{"<tire>[-ABS]": VehicleBraking system} of the backend."""
-    return {path.stem.removeprefix("VehicleBraking-").removesuffix("-native"): path
-            for path in (dist / "ssp").glob("VehicleBraking-*.ssp")
-            if path.stem.endswith("-native") == (backend == "native")}
+    return {
+        path.stem.removeprefix("VehicleBraking-").removesuffix("-native"): path
+        for path in (dist / "ssp").glob("VehicleBraking-*.ssp")
+        if path.stem.endswith("-native") == (backend == "native")
+    }

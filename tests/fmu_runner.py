@@ -1,4 +1,5 @@
 """A small fmpy host for the tests: named variables, captured log messages, FMI statuses."""
+
 from pathlib import Path
 
 from fmpy import extract, read_model_description
@@ -15,17 +16,26 @@ _EXTRACTED = {}
 class FMUInstance:
     """One co-simulation instance of an FMU, driven with names instead of value references."""
 
-    def __init__(self, path: Path, instance_name: str = "instance", parameters: dict = None,
-                 inputs: dict = None, initialize: bool = True):
+    def __init__(
+        self,
+        path: Path,
+        instance_name: str = "instance",
+        parameters: dict | None = None,
+        inputs: dict | None = None,
+        initialize: bool = True,
+    ):
         path = Path(path)
         if path not in _EXTRACTED:
             _EXTRACTED[path] = (read_model_description(path), extract(path))
         self.description, directory = _EXTRACTED[path]
         self.variables = {v.name: v for v in self.description.modelVariables}
         instance_name, self.log = unique_instance_name(instance_name)  # log: (status, category, message)
-        self.slave = FMU2Slave(guid=self.description.guid, unzipDirectory=directory,
-                               modelIdentifier=self.description.coSimulation.modelIdentifier,
-                               instanceName=instance_name)
+        self.slave = FMU2Slave(
+            guid=self.description.guid,
+            unzipDirectory=directory,
+            modelIdentifier=self.description.coSimulation.modelIdentifier,
+            instanceName=instance_name,
+        )
         self.slave.instantiate(callbacks=CALLBACKS, loggingOn=True)
         self.time = 0.0
         if initialize:
@@ -46,9 +56,12 @@ class FMUInstance:
                 self.slave.setReal([variable.valueReference], [float(value)])
 
     def get(self, *names) -> list:
-        return [self.slave.getInteger([self.variables[n].valueReference])[0]
-                if self.variables[n].type == "Integer"
-                else self.slave.getReal([self.variables[n].valueReference])[0] for n in names]
+        return [
+            self.slave.getInteger([self.variables[n].valueReference])[0]
+            if self.variables[n].type == "Integer"
+            else self.slave.getReal([self.variables[n].valueReference])[0]
+            for n in names
+        ]
 
     def outputs(self) -> dict:
         names = [n for n, v in self.variables.items() if v.causality == "output"]
@@ -74,7 +87,7 @@ class FMUInstance:
         self.slave.freeInstance()
 
 
-def cosimulate(ssp, master: str, h: float, stop: float, parameters: dict = None, **options):
+def cosimulate(ssp, master: str, h: float, stop: float, parameters: dict | None = None, **options):
     """The result of one of the project's masters on an SSP system {"component.variable": value}."""
     system = System.from_ssp(ssp, parameters)
     try:

@@ -1,4 +1,5 @@
 """A command of the command line interrupted as by Ctrl-C in a terminal."""
+
 import os
 import re
 import signal
@@ -12,13 +13,20 @@ from pathlib import Path
 def interrupted(arguments: list, started: str, cwd: Path, timeout: float = 120.0) -> tuple:
     """(exit code, stderr) of the command sent SIGINT, to its process group as a terminal's Ctrl-C
     does, once `started` (a regular expression) appears on its stderr (the command is at work)."""
-    process = subprocess.Popen([sys.executable, "-m", "tirefriction.cli", *map(str, arguments)], cwd=cwd,
-                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    process = subprocess.Popen(
+        [sys.executable, "-m", "tirefriction.cli", *map(str, arguments)],
+        cwd=cwd,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
     chunks = []
 
     def read():
         while character := process.stderr.read(1):
             chunks.append(character)
+
     reader = threading.Thread(target=read, daemon=True)
     reader.start()
     deadline = time.monotonic() + timeout

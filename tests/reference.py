@@ -2,6 +2,8 @@
 
 Nothing here calls the package's numerics: the formulas are written out again from the equations.
 """
+
+import itertools
 import math
 
 import mpmath as mp
@@ -11,13 +13,13 @@ mp.mp.dps = 40
 
 
 def stribeck(vr, p):
-    return p["mu_c"] + (p["mu_s"] - p["mu_c"]) * mp.exp(-abs(vr / p["v_s"]) ** p["alpha"])
+    return p["mu_c"] + (p["mu_s"] - p["mu_c"]) * mp.exp(-(abs(vr / p["v_s"]) ** p["alpha"]))
 
 
 def damping(vr, p):
     """The bristle damping sigma1*exp(-(vr/v_d)^2) (Olsson et al. 1998); v_d = 0: sigma1."""
     v_d = p.get("v_d", 0.0)
-    return p["sigma1"] * mp.exp(-(mp.mpf(vr) / v_d) ** 2) if v_d > 0 else mp.mpf(p["sigma1"])
+    return p["sigma1"] * mp.exp(-((mp.mpf(vr) / v_d) ** 2)) if v_d > 0 else mp.mpf(p["sigma1"])
 
 
 def linear_held_step(z0, vr, a, h):
@@ -70,6 +72,7 @@ def dahl_check_step(z0, z_end, h, vr, p):
     candidate only speeds up convergence); the step mean of z is the quadrature of z(w) dt/dw
     plus the time spent at saturation.  Returns (z_end reference, mean of z).
     """
+
     def quad(f, a, b):  # integrands ~ x**-beta over many decades: integrate in y = log(x)
         if a >= b:
             return mp.mpf(0)
@@ -95,8 +98,10 @@ def dahl_check_step(z0, z_end, h, vr, p):
         T = quad(lambda x: 1 / (k * x**beta), a, b)
         if T > h:
             return float("nan"), float("nan")
+
     def z_of(x):
         return s * z_sat * (1 - sign * x)
+
     integral = quad(lambda x: z_of(x) / (k * x**beta), a, b)
     integral += (h - T) * z_of(a)
     return float(z_of(a)), float(integral / h)
@@ -161,7 +166,7 @@ class ExactPatch:
         h, v, omega = (np.array(column, dtype=float) for column in zip(*steps))
         self.h = h
         self.vr = p["r"] * omega - v
-        g = p["mu_c"] + (p["mu_s"] - p["mu_c"]) * np.exp(-np.abs(self.vr / p["v_s"]) ** p["alpha"])
+        g = p["mu_c"] + (p["mu_s"] - p["mu_c"]) * np.exp(-(np.abs(self.vr / p["v_s"]) ** p["alpha"]))
         self.a = p["theta"] * p["sigma0"] * np.abs(self.vr) / g
         self.c = np.abs(p["r"] * omega)
         self.t = np.concatenate(([0.0], np.cumsum(h)))
@@ -175,7 +180,7 @@ class ExactPatch:
         now = self.t[k] + tau
         belt = self.S[k] + self.c[k] * tau - zeta  # belt coordinate of the bristle at zeta
         entered = belt >= 0.0
-        j = np.where(entered, np.searchsorted(self.S[:k + 1], belt, side="right") - 1, 0)
+        j = np.where(entered, np.searchsorted(self.S[: k + 1], belt, side="right") - 1, 0)
         with np.errstate(divide="ignore", invalid="ignore"):
             t_entry = np.where(entered, self.t[j] + (belt - self.S[j]) / self.c[j], 0.0)
         t_entry = np.where(np.isfinite(t_entry), t_entry, self.t[j])
@@ -192,11 +197,11 @@ class ExactPatch:
         """Breakpoints in zeta and the profile rate of each piece."""
         L = self.p["L"]
         front = self.S[k] + self.c[k] * tau
-        kinks = front - self.S[:k + 1]  # where the bristles at the leading edge at t_0..t_k are now
+        kinks = front - self.S[: k + 1]  # where the bristles at the leading edge at t_0..t_k are now
         edges = np.unique(np.concatenate(([0.0, L], kinks[(kinks > 0.0) & (kinks < L)], self.pressure.breaks)))
         mids = 0.5 * (edges[:-1] + edges[1:])
         belt = front - mids
-        j = np.searchsorted(self.S[:k + 1], belt, side="right") - 1
+        j = np.searchsorted(self.S[: k + 1], belt, side="right") - 1
         rate = np.where(belt >= 0.0, self.kappa[np.clip(j, 0, k)], 0.0)
         return edges, rate
 
@@ -207,14 +212,17 @@ class ExactPatch:
         for left, right, kappa in zip(edges[:-1], edges[1:], rate):
             m = int(np.ceil(max(kappa * (right - left) / 2.0, (right - left) / (self.p["L"] / 16)))) or 1
             cuts = np.linspace(left, right, m + 1)
-            for a, b in zip(cuts[:-1], cuts[1:]):
+            for a, b in itertools.pairwise(cuts):
                 points.append(0.5 * (a + b) + 0.5 * (b - a) * self.NODES)
                 weights.append(0.5 * (b - a) * self.WEIGHTS)
         points = np.concatenate(points)
         z = self.profile(np.concatenate((points, [self.p["L"]])), k, tau)
         weights = np.concatenate(weights)
-        return (float(np.dot(z[:-1], weights * self.pressure.q(points))),
-                float(np.dot(z[:-1], weights * self.pressure.dq(points))), float(z[-1]))
+        return (
+            float(np.dot(z[:-1], weights * self.pressure.q(points))),
+            float(np.dot(z[:-1], weights * self.pressure.dq(points))),
+            float(z[-1]),
+        )
 
     def force(self, k, tau=None):
         """F/Fn at t_k + tau (default: the end of step k)."""
@@ -231,16 +239,16 @@ class ExactPatch:
         h, c = self.h[k], self.c[k]
         exits = []
         if c > 0.0:  # a kink leaves the patch: F has a kink in time
-            exits = (self.p["L"] - (self.S[k] - self.S[:k + 1])) / c
+            exits = (self.p["L"] - (self.S[k] - self.S[: k + 1])) / c
             for b in self.pressure.breaks:  # or crosses a kink of the pressure
-                exits = np.concatenate((exits, (b - (self.S[k] - self.S[:k + 1])) / c))
+                exits = np.concatenate((exits, (b - (self.S[k] - self.S[: k + 1])) / c))
         cuts = np.unique(np.concatenate(([0.0, h], [e for e in exits if 0.0 < e < h])))
-        rate = self.a[k] + c * float(np.max(self.kappa[:k + 1])) + c * self.pressure.rate
+        rate = self.a[k] + c * float(np.max(self.kappa[: k + 1])) + c * self.pressure.rate
         total = 0.0
-        for left, right in zip(cuts[:-1], cuts[1:]):
+        for left, right in itertools.pairwise(cuts):
             m = int(np.ceil(rate * (right - left) / 2.0)) or 1
             sub = np.linspace(left, right, m + 1)
-            for a, b in zip(sub[:-1], sub[1:]):
+            for a, b in itertools.pairwise(sub):
                 taus = 0.5 * (a + b) + 0.5 * (b - a) * self.NODES
                 total += 0.5 * (b - a) * sum(w * self.force(k, s) for w, s in zip(self.WEIGHTS, taus))
         return total / h
@@ -250,7 +258,7 @@ def smooth_history(h, duration, seed, r=0.3):
     """Held steps [(h, v, omega)]: v 5..25 m/s and slip within +-0.35, sums of sines of 0.5..4 Hz
     (the distributed patch's benchmark histories; r: the tire radius)."""
     rng = np.random.default_rng(seed)
-    t = np.arange(int(round(duration / h))) * h
+    t = np.arange(round(duration / h)) * h
     f, phase = rng.uniform(0.5, 4.0, (2, 3)), rng.uniform(0.0, 2 * np.pi, (2, 3))
     v = 15.0 + 10.0 * np.mean(np.sin(2 * np.pi * f[0][:, None] * t + phase[0][:, None]), axis=0)
     slip = 0.35 * np.mean(np.sin(2 * np.pi * f[1][:, None] * t + phase[1][:, None]), axis=0)
@@ -260,8 +268,8 @@ def smooth_history(h, duration, seed, r=0.3):
 def jump_history(h, duration, seed, hold, r=0.3):
     """Held steps [(h, v, omega)]: random v 2..30 m/s and slip -0.5..0.5, each held for `hold` seconds."""
     rng = np.random.default_rng(seed)
-    every, steps = max(1, int(round(hold / h))), []
-    for k in range(int(round(duration / h))):
+    every, steps = max(1, round(hold / h)), []
+    for k in range(round(duration / h)):
         if k % every == 0:
             v, slip = rng.uniform(2.0, 30.0), rng.uniform(-0.5, 0.5)
         steps.append((h, v, v * (1 - slip) / r))
@@ -279,13 +287,16 @@ class LengthenedPatch:
 
     def __init__(self, p, first, second, L1, L2):
         from scipy.integrate import quad
+
         self.quad, self.p, self.L1, self.L2 = quad, p, L1, L2
-        (self.vr1, self.a1, self.c1), (self.vr2, self.a2, self.c2) = (self._rates(*speeds) for speeds in (first, second))
+        (self.vr1, self.a1, self.c1), (self.vr2, self.a2, self.c2) = (
+            self._rates(*speeds) for speeds in (first, second)
+        )
 
     def _rates(self, v, omega):
         p = self.p
         vr = p["r"] * omega - v
-        g = p["mu_c"] + (p["mu_s"] - p["mu_c"]) * math.exp(-abs(vr / p["v_s"]) ** p["alpha"])
+        g = p["mu_c"] + (p["mu_s"] - p["mu_c"]) * math.exp(-(abs(vr / p["v_s"]) ** p["alpha"]))
         return vr, p["theta"] * p["sigma0"] * abs(vr) / g, abs(p["r"] * omega)
 
     @staticmethod
@@ -304,8 +315,12 @@ class LengthenedPatch:
         """F/Fn at tau into the second step: sigma0*Z + sigma1*(vr - a*Z - c*z(L)/L) + sigma2*vr."""
         p, L = self.p, self.L2
         kinks = sorted(x for x in (self.c2 * tau, self.c2 * tau + self.L1) if 0.0 < x < L)
-        z_mean = self.quad(lambda zeta: self.profile(zeta, tau), 0.0, L, points=kinks or None,
-                           epsabs=0.0, epsrel=1e-13, limit=200)[0] / L
+        z_mean = (
+            self.quad(
+                lambda zeta: self.profile(zeta, tau), 0.0, L, points=kinks or None, epsabs=0.0, epsrel=1e-13, limit=200
+            )[0]
+            / L
+        )
         rate_mean = self.vr2 - self.a2 * z_mean - self.c2 * self.profile(L, tau) / L
         return p["sigma0"] * z_mean + float(damping(self.vr2, p)) * rate_mean + p["sigma2"] * self.vr2
 
@@ -348,4 +363,3 @@ class PressureWeight:
         if self.kind == 3 and self.beta > 0.0:
             return -self.beta / L * self.q(zeta)
         return np.zeros_like(zeta)
-

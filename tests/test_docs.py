@@ -1,6 +1,7 @@
 """The documentation: the README's fmpy example runs and prints the steady force of the closed form,
 the MkDocs site builds strictly, no user-facing page cites an issue, and the README's relative
 links resolve."""
+
 import math
 import os
 import re
@@ -28,7 +29,7 @@ def lumped_steady_mu(p: dict, v: float, omega: float) -> float:
     """F/Fn of the lumped LuGre steady state, sigma0*z_ss + sigma2*vr with z_ss = vr/a and
     a = theta*sigma0*|vr|/g(vr) + kappa*|r*omega| (the closed form, written out here)."""
     vr = p["r"] * omega - v
-    g = p["mu_c"] + (p["mu_s"] - p["mu_c"]) * math.exp(-abs(vr / p["v_s"]) ** p["alpha"])
+    g = p["mu_c"] + (p["mu_s"] - p["mu_c"]) * math.exp(-(abs(vr / p["v_s"]) ** p["alpha"]))
     a = p["theta"] * p["sigma0"] * abs(vr) / g + p["kappa"] * abs(p["r"] * omega)
     return p["sigma0"] * vr / a + p["sigma2"] * vr
 
@@ -62,18 +63,35 @@ def test_the_readme_fmpy_example_prints_the_steady_braking_force(dist, tmp_path)
 def test_the_site_builds_strictly(tmp_path):
     """`mkdocs build --strict`: no missing page, no broken link or anchor, no warning (mkdocs.yml
     turns the link and anchor checks into warnings)."""
-    done = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--config-file", ROOT / "mkdocs.yml",
-                           "--site-dir", tmp_path / "site"], cwd=tmp_path, capture_output=True, text=True,
-                          check=False, env={**os.environ, "NO_MKDOCS_2_WARNING": "1"})
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "mkdocs",
+            "build",
+            "--strict",
+            "--config-file",
+            ROOT / "mkdocs.yml",
+            "--site-dir",
+            tmp_path / "site",
+        ],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        check=False,
+        env={**os.environ, "NO_MKDOCS_2_WARNING": "1"},
+    )
     assert done.returncode == 0, done.stderr[-3000:]
     assert "WARNING" not in done.stderr, done.stderr[-3000:]
     assert (tmp_path / "site" / "reference" / "index.html").is_file()
 
 
-ISSUE_REFERENCES = [re.compile(r"\b(issue|pull request|PR)s?\s+#?\d+", re.I),  # "issue 12", "issues 9"
-                    re.compile(r"(?<![\w/&#])#\d+\b"),  # "#12", not an anchor, a URL or an HTML entity
-                    re.compile(r"\bcommit\s+[0-9a-f]{7,40}\b", re.I),
-                    re.compile(r"\bthe slides\b", re.I)]
+ISSUE_REFERENCES = [
+    re.compile(r"\b(issue|pull request|PR)s?\s+#?\d+", re.I),  # "issue 12", "issues 9"
+    re.compile(r"(?<![\w/&#])#\d+\b"),  # "#12", not an anchor, a URL or an HTML entity
+    re.compile(r"\bcommit\s+[0-9a-f]{7,40}\b", re.I),
+    re.compile(r"\bthe slides\b", re.I),
+]
 
 
 @pytest.mark.parametrize("page", USER_PAGES, ids=lambda page: page.name)

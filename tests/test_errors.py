@@ -1,5 +1,6 @@
 """Every exception class of the package (not its warnings) derives from TirefrictionError, the one the
 command line catches."""
+
 import importlib
 import inspect
 import pkgutil
@@ -21,8 +22,16 @@ def _modules():
 
 
 def test_every_exception_of_the_package_is_a_tirefriction_error():
-    defined = [cls for module in _modules() for _, cls in inspect.getmembers(module, inspect.isclass)
-               if issubclass(cls, Exception) and not issubclass(cls, Warning) and cls.__module__ == module.__name__]
-    assert len(defined) >= 15 and {cls.__name__ for cls in defined} >= {"CosimulationError", "BuildError",
-                                                                          "SweepSpecError", "StepNotTaken"}
+    defined = [
+        cls
+        for module in _modules()
+        for _, cls in inspect.getmembers(module, inspect.isclass)
+        if issubclass(cls, Exception) and not issubclass(cls, Warning) and cls.__module__ == module.__name__
+    ]
+    assert len(defined) >= 15 and {cls.__name__ for cls in defined} >= {
+        "CosimulationError",
+        "BuildError",
+        "SweepSpecError",
+        "StepNotTaken",
+    }
     assert [cls for cls in defined if not issubclass(cls, TirefrictionError)] == []

@@ -1,6 +1,7 @@
 """The Python API of the friction laws (tirefriction.laws) against the model functions, closed forms,
 the exact solutions of tests/reference.py, MFeval's Magic Formula and the files the build and
 the fit write."""
+
 import doctest
 import inspect
 import math
@@ -38,8 +39,12 @@ from tirefriction.tools.tir import read_tir
 ROOT = Path(__file__).resolve().parents[1]
 TIR_FILES = sorted((ROOT / "tests" / "data" / "tir").glob("*.tir"))
 EXAMPLE_TIRE = ROOT / "examples" / "data" / "205_60R15.tir"
-MODEL_FUNCTIONS = {"Dahl": dahl_steady_state, "LuGreLumped": lumped_lugre_steady_state,
-                   "LuGreDistributed": distributed_lugre_steady_state, "MagicFormula": magic_formula_steady_state}
+MODEL_FUNCTIONS = {
+    "Dahl": dahl_steady_state,
+    "LuGreLumped": lumped_lugre_steady_state,
+    "LuGreDistributed": distributed_lugre_steady_state,
+    "MagicFormula": magic_formula_steady_state,
+}
 # operating points off rest: braking, driving, locked, spinning on the spot, backwards
 V, OMEGA = np.meshgrid([-10.0, 0.0, 0.5, 5.0, 20.0, 40.0], [-30.0, 0.0, 3.0, 40.0, 66.0, 150.0])
 OFF_REST = (V != 0.0) | (OMEGA != 0.0)
@@ -57,8 +62,11 @@ def test_the_parameters_their_defaults_and_bounds_are_the_fmus(law):
             if bound is None:
                 continue
             value = bound + outside * max(abs(bound), 1.0)
-            with pytest.raises(FrictionLawError, match=rf"^{law.__name__}: {variable.name} = .* must be "
-                                                       rf"{relation} {re.escape(f'{bound:g}')}$"):
+            with pytest.raises(
+                FrictionLawError,
+                match=rf"^{law.__name__}: {variable.name} = .* must be "
+                rf"{relation} {re.escape(f'{bound:g}')}$",
+            ):
                 law(**{variable.name: value})
 
 
@@ -104,8 +112,12 @@ def test_from_ssv_takes_the_components_prefix_and_leaves_other_components_out(tm
     path = write_ssv(tmp_path / "tire.ssv", "prefixed", values, variables)
     assert LuGreLumped.from_ssv(path) == LuGreLumped(sigma0=181.54, mu_s=1.2, theta=0.5)
     assert LuGreLumped.from_ssv(path, mu_c=0.7) == LuGreLumped(sigma0=181.54, mu_s=1.2, theta=0.5, mu_c=0.7)
-    twice = write_ssv(tmp_path / "twice.ssv", "twice", {"sigma0": 40.0, "tire.sigma0": 50.0}, variables | {
-        "sigma0": declared["sigma0"], "tire.sigma0": declared["sigma0"]})
+    twice = write_ssv(
+        tmp_path / "twice.ssv",
+        "twice",
+        {"sigma0": 40.0, "tire.sigma0": 50.0},
+        variables | {"sigma0": declared["sigma0"], "tire.sigma0": declared["sigma0"]},
+    )
     with pytest.raises(FrictionLawError, match="twice.ssv: sigma0 is given twice"):
         LuGreLumped.from_ssv(twice)
 
@@ -134,11 +146,12 @@ def test_from_fit_is_the_fitted_curve_and_the_set_the_fit_writes(wet_asphalt_fit
     data = result.data
     assert law.parameters == FRICTION_MODELS["LuGreLumped"].own_parameters(result.parameters)
     # the fit's residuals are its model's curve minus the data, evaluated point by point
-    np.testing.assert_allclose(law.steady_mu_at(data.v, data.omega, data.Fn), data.mu + result.residuals,
-                               rtol=0, atol=1e-15)
+    np.testing.assert_allclose(
+        law.steady_mu_at(data.v, data.omega, data.Fn), data.mu + result.residuals, rtol=0, atol=1e-15
+    )
     np.testing.assert_array_equal(law.steady_mu(data.slip, data.speeds, data.Fn), result.curve(data.v, data.omega))
     assert LuGreLumped.from_ssv(write_fit_ssv(result, tmp_path / "fit.ssv")) == law  # r: the default 0.3 both
-    preset, = build_road_presets(tmp_path, {("wet-asphalt", "LuGreLumped"): result})  # roads/<road>-<Model>.ssv
+    (preset,) = build_road_presets(tmp_path, {("wet-asphalt", "LuGreLumped"): result})  # roads/<road>-<Model>.ssv
     assert preset.name == "wet-asphalt-LuGreLumped.ssv" and LuGreLumped.from_ssv(preset) == law
     with pytest.raises(FrictionLawError, match="a fit of LuGreLumped, not of Dahl: use LuGreLumped.from_fit"):
         Dahl.from_fit(result)
@@ -148,8 +161,10 @@ def test_from_fit_is_the_fitted_curve_and_the_set_the_fit_writes(wet_asphalt_fit
 def test_the_steady_state_is_the_model_functions_on_arrays(law):
     p = law().parameters
     for Fn in (500.0, 4000.0, 12000.0):
-        expected = [MODEL_FUNCTIONS[law.__name__](v, omega, **p, **({"Fn": Fn} if law is MagicFormula else {}))
-                    for v, omega in zip(V, OMEGA)]
+        expected = [
+            MODEL_FUNCTIONS[law.__name__](v, omega, **p, **({"Fn": Fn} if law is MagicFormula else {}))
+            for v, omega in zip(V, OMEGA)
+        ]
         np.testing.assert_array_equal(law().steady_mu_at(V, OMEGA, Fn), expected)
         np.testing.assert_array_equal(law().steady_mu_at(V, OMEGA, -Fn), 0.0)  # a lifted wheel
     assert law().steady_mu_at(0.0, 0.0, 4000.0) == 0.0  # at rest
@@ -159,22 +174,29 @@ def test_the_steady_state_closed_forms():
     vr = 0.3 * OMEGA - V
     np.testing.assert_array_equal(Dahl(mu_c=0.7).steady_mu_at(V, OMEGA, 1.0), 0.7 * np.sign(vr))
     p = dict(STIFF_TIRE, kappa=6.0, sigma2=0.01, theta=1.3, alpha=0.8, sigma1=50.0)
-    g = p["mu_c"] + (p["mu_s"] - p["mu_c"]) * np.exp(-np.abs(vr / p["v_s"]) ** p["alpha"])
+    g = p["mu_c"] + (p["mu_s"] - p["mu_c"]) * np.exp(-(np.abs(vr / p["v_s"]) ** p["alpha"]))
     a = p["theta"] * p["sigma0"] * np.abs(vr) / g + p["kappa"] * np.abs(0.3 * OMEGA)
     z_ss = np.divide(vr, a, out=np.zeros_like(vr), where=a > 0.0)
     Fn = 3000.0
     # F_ss = Fn*(sigma0*z_ss + sigma2*vr), sigma1 drops out with dz/dt = 0
-    np.testing.assert_allclose(LuGreLumped(**p).steady_mu_at(V, OMEGA, Fn) * Fn,
-                               Fn * (p["sigma0"] * z_ss + p["sigma2"] * vr), rtol=1e-14, atol=1e-12)
+    np.testing.assert_allclose(
+        LuGreLumped(**p).steady_mu_at(V, OMEGA, Fn) * Fn,
+        Fn * (p["sigma0"] * z_ss + p["sigma2"] * vr),
+        rtol=1e-14,
+        atol=1e-12,
+    )
     distributed = LuGreDistributed(**STIFF_TIRE)
     q = distributed.parameters
     rolling, locked = (vr != 0.0) & (OMEGA != 0.0), OMEGA == 0.0
     exact = [reference.distributed_steady_state(v, omega, q) for v, omega in zip(V[rolling], OMEGA[rolling])]
     np.testing.assert_allclose(distributed.steady_mu_at(V[rolling], OMEGA[rolling], 1.0), exact, rtol=1e-12, atol=1e-15)
     # a locked wheel: every bristle at its sliding deflection, sgn(vr)*g(vr)/theta + sigma2*vr
-    g = q["mu_c"] + (q["mu_s"] - q["mu_c"]) * np.exp(-np.abs(vr[locked] / q["v_s"]) ** q["alpha"])
-    np.testing.assert_allclose(distributed.steady_mu_at(V[locked], 0.0, 1.0),
-                               np.sign(vr[locked]) * g / q["theta"] + q["sigma2"] * vr[locked], rtol=1e-14)
+    g = q["mu_c"] + (q["mu_s"] - q["mu_c"]) * np.exp(-(np.abs(vr[locked] / q["v_s"]) ** q["alpha"]))
+    np.testing.assert_allclose(
+        distributed.steady_mu_at(V[locked], 0.0, 1.0),
+        np.sign(vr[locked]) * g / q["theta"] + q["sigma2"] * vr[locked],
+        rtol=1e-14,
+    )
 
 
 @pytest.mark.parametrize("law", LAWS.values(), ids=LAWS)
@@ -187,8 +209,9 @@ def test_slip_and_speed_broadcast_and_equal_the_scalar_loop(law):
         s, u, Fn = slips[j, 0], speeds[k], loads[i, 0, 0]
         assert law().steady_force(s, u, Fn) == F and isinstance(law().steady_force(s, u, Fn), float)
         v, omega = speeds_from_slip(abs(s), u, r, braking=s <= 0.0)
-        model = MODEL_FUNCTIONS[law.__name__](v, omega, **law().parameters,
-                                              **({"Fn": Fn} if law is MagicFormula else {}))
+        model = MODEL_FUNCTIONS[law.__name__](
+            v, omega, **law().parameters, **({"Fn": Fn} if law is MagicFormula else {})
+        )
         assert F == Fn * model
         assert law().steady_mu(s, u, Fn) == model
 
@@ -213,10 +236,16 @@ def _held_step_inputs(times: np.ndarray, r: float = 0.3) -> tuple:
     return np.full(times.size, 20.0), 20.0 * (1.0 - slip) / r, np.where(times < 0.1, 4000.0, 5000.0)
 
 
-@pytest.mark.parametrize("law, run", [(LuGreLumped(), reference.lumped_run),
-                                      (LuGreLumped(**STIFF_TIRE, kappa=6.0, v_d=2.0), reference.lumped_run),
-                                      (Dahl(), reference.dahl_run_beta1), (Dahl(sigma0=400.0), reference.dahl_run_beta1)],
-                         ids=["lumped", "lumped-stiff", "dahl", "dahl-stiff"])
+@pytest.mark.parametrize(
+    "law, run",
+    [
+        (LuGreLumped(), reference.lumped_run),
+        (LuGreLumped(**STIFF_TIRE, kappa=6.0, v_d=2.0), reference.lumped_run),
+        (Dahl(), reference.dahl_run_beta1),
+        (Dahl(sigma0=400.0), reference.dahl_run_beta1),
+    ],
+    ids=["lumped", "lumped-stiff", "dahl", "dahl-stiff"],
+)
 def test_simulate_is_the_exact_solution_for_held_inputs(law, run):
     times = _times(1, 60, 1e-4, 1e-2)
     v, omega, Fn = _held_step_inputs(times)
@@ -263,8 +292,7 @@ def test_simulate_the_magic_formula_is_the_exact_relaxation_with_mfevals_force()
         u = vr / a + (u - vr / a) * math.exp(-a * h)
         peak = tire["PDX1"] * Fn[k]
         assert result.F[k + 1] == pytest.approx(force(h), abs=1e-10 * peak)
-        assert result.F_mean[k] == pytest.approx(quad(force, 0.0, h, epsabs=0.0, epsrel=1e-13)[0] / h,
-                                                  abs=1e-10 * peak)
+        assert result.F_mean[k] == pytest.approx(quad(force, 0.0, h, epsabs=0.0, epsrel=1e-13)[0] / h, abs=1e-10 * peak)
     assert result.state == pytest.approx(u, rel=1e-12)
 
 
@@ -274,14 +302,19 @@ def native_fmus(tmp_path_factory) -> dict:
     if HOST_PLATFORM not in available_platforms():
         pytest.skip(f"no C compiler for {HOST_PLATFORM}: the native FMUs are not built")
     out = tmp_path_factory.mktemp("native")
-    return {name: build_native_fmu(FRICTION_MODELS[name], fmu_sources() / "native", out, [HOST_PLATFORM])
-            for name in LAWS}
+    return {
+        name: build_native_fmu(FRICTION_MODELS[name], fmu_sources() / "native", out, [HOST_PLATFORM]) for name in LAWS
+    }
 
 
-NATIVE_CASES = {"Dahl": Dahl(sigma0=100.0, beta=2.0), "LuGreLumped": LuGreLumped(**STIFF_TIRE, kappa=6.0, v_d=2.0),
-                "LuGreDistributed": LuGreDistributed(pressure=1, N=20, L=0.2),
-                "MagicFormula": MagicFormula.from_tir(ROOT / "tests" / "data" / "tir" / "MagicFormula61_Parameters.tir",
-                                                      relaxation_length=0.3)}  # MF 6.1: the pressure terms
+NATIVE_CASES = {
+    "Dahl": Dahl(sigma0=100.0, beta=2.0),
+    "LuGreLumped": LuGreLumped(**STIFF_TIRE, kappa=6.0, v_d=2.0),
+    "LuGreDistributed": LuGreDistributed(pressure=1, N=20, L=0.2),
+    "MagicFormula": MagicFormula.from_tir(
+        ROOT / "tests" / "data" / "tir" / "MagicFormula61_Parameters.tir", relaxation_length=0.3
+    ),
+}  # MF 6.1: the pressure terms
 
 
 @pytest.mark.parametrize("name", NATIVE_CASES)
@@ -309,9 +342,14 @@ def test_simulate_gives_the_native_fmus_numbers(native_fmus, name):
 @pytest.mark.parametrize("path", TIR_FILES, ids=[p.name for p in TIR_FILES])
 def test_from_tir_is_mfevals_magic_formula_on_every_file(path):
     changes = {}
-    if path.name == "HMMWV_Pac02Tire.tir":  # its own FZMAX lies beyond the loads where its Kx > 0: refused, as the FMU does
-        with pytest.raises(FrictionLawError, match=rf"^{re.escape(str(path))}: MagicFormula: Kx/Fz = .* must be > 0 "
-                                                   r"at Fz = FZMAX = 78750.0 N"):
+    if (
+        path.name == "HMMWV_Pac02Tire.tir"
+    ):  # its own FZMAX lies beyond the loads where its Kx > 0: refused, as the FMU does
+        with pytest.raises(
+            FrictionLawError,
+            match=rf"^{re.escape(str(path))}: MagicFormula: Kx/Fz = .* must be > 0 "
+            r"at Fz = FZMAX = 78750.0 N",
+        ):
             MagicFormula.from_tir(path)
         coefficients = read_tir(path).coefficients  # Kx > 0 up to dfz = -PKX1/PKX2
         changes = {"FZMAX": 0.9 * coefficients["FNOMIN"] * (1.0 - coefficients["PKX1"] / coefficients["PKX2"])}
@@ -342,8 +380,11 @@ def test_bad_inputs_and_times_are_refused_by_name():
         law.step(0.0, 20.0, 60.0, 4000.0, 0.0)
     with pytest.raises(FrictionLawError, match=r"^LuGreLumped: input v = 2000.0 must be <= 1000$"):
         law.simulate([0.0, 0.1], [20.0, 2000.0], 60.0, 4000.0)
-    with pytest.raises(FrictionLawError, match=r"^times must be finite and increasing: times\[2\] = 0.1 after "
-                                               r"times\[1\] = 0.1$"):
+    with pytest.raises(
+        FrictionLawError,
+        match=r"^times must be finite and increasing: times\[2\] = 0.1 after "
+        r"times\[1\] = 0.1$",
+    ):
         law.simulate([0.0, 0.1, 0.1], 20.0, 60.0, 4000.0)
     with pytest.raises(FrictionLawError, match=r"^omega has 2 samples for 3 times"):
         law.simulate([0.0, 0.1, 0.2], 20.0, [60.0, 60.0], 4000.0)

@@ -1,9 +1,10 @@
 """The interface and model-structure tables of the documentation are the ones generated from the
 declarations."""
+
 from pathlib import Path
 
 from tirefriction.fmi.interface import ABS, BRAKE_TORQUE, MAGIC_FORMULA, ONE_WHEEL, VEHICLE, WHEEL
-from tirefriction.fmi.tables import (corner_table_markdown, initial_dependencies_markdown, interface_table_markdown)
+from tirefriction.fmi.tables import corner_table_markdown, initial_dependencies_markdown, interface_table_markdown
 
 INTERFACE_PAGE = Path(__file__).resolve().parents[1] / "docs" / "fmu-interface.md"
 

@@ -11,6 +11,7 @@ tirefriction build [--out DIR] [--quiet]
 Exit codes: 0 done, 1 a sweep whose every run failed, 2 bad input (one line on stderr), 130
 interrupted (Ctrl-C: one line on stderr; a sweep's results file keeps the runs done).
 """
+
 import argparse
 import math
 import signal
@@ -22,14 +23,14 @@ import numpy as np
 from tqdm import tqdm
 
 from . import __version__
-from .errors import TirefrictionError
 from .cosim.masters import COUPLING_LIMIT, COUPLING_TOLERANCE, MASTERS, simulate, write_csv
-from .tools.fit import RMS_WARNING
-from .tools.roads import ROADS
+from .cosim.process import exit_process
 from .cosim.ssp_reader import component_of
 from .cosim.ssv import read_ssv
-from .cosim.process import exit_process
 from .cosim.system import CosimulationError, System
+from .errors import TirefrictionError
+from .tools.fit import RMS_WARNING
+from .tools.roads import ROADS
 
 
 class _Parser(argparse.ArgumentParser):
@@ -57,6 +58,7 @@ def _numbers(count: int):
         if len(values) != count:
             raise argparse.ArgumentTypeError(f"{text!r} is not {count} numbers separated by commas")
         return values
+
     return parse
 
 
@@ -121,38 +123,71 @@ def parser() -> argparse.ArgumentParser:
     commands = main.add_subparsers(dest="command", required=True, parser_class=_Parser)
     cosim = commands.add_parser("cosim", help="co-simulate an SSP system")
     cosim.add_argument("system", help="SSP file (e.g. dist/ssp/OneWheelBraking-LuGreLumped.ssp)")
-    cosim.add_argument("--master", choices=MASTERS, default="implicit",
-                       help="implicit (default): converged tire/wheel coupling with error control; jacobi and "
-                            "gauss-seidel: explicit, one pass per step (they go wrong at large steps for stiff "
-                            "tires, see the README)")
+    cosim.add_argument(
+        "--master",
+        choices=MASTERS,
+        default="implicit",
+        help="implicit (default): converged tire/wheel coupling with error control; jacobi and "
+        "gauss-seidel: explicit, one pass per step (they go wrong at large steps for stiff "
+        "tires, see the README)",
+    )
     cosim.add_argument("--step", type=_positive, required=True, help="communication step [s]")
     cosim.add_argument("--stop", type=_positive, required=True, help="stop time [s]")
-    cosim.add_argument("--parameters", type=_parameter_file, action="append", default=[], metavar="[C=]FILE.ssv",
-                       help="an SSP parameter set applied to component C (default: the one component that has "
-                            "every parameter of the set); after the SSP's own bindings")
-    cosim.add_argument("--set", type=_assignment, action="append", default=[], metavar="C.V=X",
-                       help="start value of a parameter or input, e.g. tire.sigma0=181.54 (wins over --parameters); "
-                            "system.v0=20: the car's initial speed (body and every wheel)")
-    cosim.add_argument("--rtol", type=_positive, default=1e-4,
-                       help="implicit master: local error tolerance per step (default 1e-4)")
-    cosim.add_argument("--coupling-tol", type=_positive, default=COUPLING_TOLERANCE, metavar="X",
-                       help="jacobi, gauss-seidel: warn when the coupling error estimate passes X of a signal's "
-                            f"size (default {COUPLING_TOLERANCE:g})")
-    cosim.add_argument("--coupling-limit", type=_positive, default=COUPLING_LIMIT, metavar="X",
-                       help="jacobi, gauss-seidel: stop as diverged (exit 2) past X or when the estimate grows "
-                            f"(default {COUPLING_LIMIT:g})")
-    cosim.add_argument("--no-coupling-check", action="store_true",
-                       help="jacobi, gauss-seidel: no coupling error estimate, no warning, no stop")
+    cosim.add_argument(
+        "--parameters",
+        type=_parameter_file,
+        action="append",
+        default=[],
+        metavar="[C=]FILE.ssv",
+        help="an SSP parameter set applied to component C (default: the one component that has "
+        "every parameter of the set); after the SSP's own bindings",
+    )
+    cosim.add_argument(
+        "--set",
+        type=_assignment,
+        action="append",
+        default=[],
+        metavar="C.V=X",
+        help="start value of a parameter or input, e.g. tire.sigma0=181.54 (wins over --parameters); "
+        "system.v0=20: the car's initial speed (body and every wheel)",
+    )
+    cosim.add_argument(
+        "--rtol", type=_positive, default=1e-4, help="implicit master: local error tolerance per step (default 1e-4)"
+    )
+    cosim.add_argument(
+        "--coupling-tol",
+        type=_positive,
+        default=COUPLING_TOLERANCE,
+        metavar="X",
+        help="jacobi, gauss-seidel: warn when the coupling error estimate passes X of a signal's "
+        f"size (default {COUPLING_TOLERANCE:g})",
+    )
+    cosim.add_argument(
+        "--coupling-limit",
+        type=_positive,
+        default=COUPLING_LIMIT,
+        metavar="X",
+        help="jacobi, gauss-seidel: stop as diverged (exit 2) past X or when the estimate grows "
+        f"(default {COUPLING_LIMIT:g})",
+    )
+    cosim.add_argument(
+        "--no-coupling-check",
+        action="store_true",
+        help="jacobi, gauss-seidel: no coupling error estimate, no warning, no stop",
+    )
     cosim.add_argument("--out", required=True, help="CSV file of every output at every step")
     cosim.add_argument("--quiet", action="store_true", help="no progress bar")
     container = commands.add_parser("container", help="export an SSP system as one container FMU")
     container.add_argument("system", help="SSP file")
-    container.add_argument("--step", type=_positive, required=True,
-                           help="fixed internal step of the container's Jacobi master [s]")
+    container.add_argument(
+        "--step", type=_positive, required=True, help="fixed internal step of the container's Jacobi master [s]"
+    )
     container.add_argument("--out", required=True, help="FMU file to write")
     sweep = commands.add_parser("sweep", help="run a sweep of an SSP system on Dask, results in Parquet")
-    sweep.add_argument("spec", help="sweep spec (TOML): system, master, step, stop and the values varied "
-                                    "(see examples/sweep_braking.toml)")
+    sweep.add_argument(
+        "spec",
+        help="sweep spec (TOML): system, master, step, stop and the values varied (see examples/sweep_braking.toml)",
+    )
     sweep.add_argument("--out", required=True, help="Parquet file, one row per run; runs already in it are skipped")
     sweep.add_argument("--system", help="SSP file to sweep in place of the spec's system")
     sweep.add_argument("--scheduler", help="address of a running Dask scheduler (default: a LocalCluster here)")
@@ -167,42 +202,89 @@ def parser() -> argparse.ArgumentParser:
     source.add_argument("--csv", help="measured curve: columns slip, mu and optionally v [m/s]")
     source.add_argument("--road", help="road preset: " + ", ".join(ROADS))
     sense = fit.add_mutually_exclusive_group()
-    sense.add_argument("--braking", dest="braking", action="store_const", const=True, default=None,
-                       help="--csv: slip and mu are the magnitudes (>= 0) of a braking curve (read as s < 0, "
-                            "mu < 0); a file whose slips and mu are all >= 0 needs --braking or --driving")
-    sense.add_argument("--driving", dest="braking", action="store_const", const=False,
-                       help="--csv: a driving curve, slip >= 0 and mu >= 0")
-    fit.add_argument("--load", type=_positive, default=None,
-                     help="normal load Fz [N] of the data (the .tir's Magic Formula is evaluated there; default: "
-                          "the .tir's FNOMIN, 4000 for the other sources)")
-    fit.add_argument("--speed", type=_positive, action="append", default=[],
-                     help="speed [m/s] of the generated data, repeat for a joint fit (default 20; .tir: LONGVL); "
-                          "--csv: the speed of rows without v")
-    fit.add_argument("--slips", type=_slip_range, metavar="LO:HI:N",
-                     help="slips of the generated data, s < 0 braking (default -1:1:81 for --mf; -1:0:41 for "
-                          "--road; for --tir 81 across the file's slip range KPUMIN..KPUMAX, outside which slips are "
-                          "refused)")
-    fit.add_argument("--free", type=lambda text: tuple(filter(None, text.split(","))), default=None,
-                     metavar="P1,P2", help="the parameters to fit (default: those the steady state determines)")
-    fit.add_argument("--fix", type=_named_number, action="append", default=[], metavar="P=X",
-                     help="hold a parameter at a value")
-    fit.add_argument("--bound", type=_bound, action="append", default=[], metavar="P=LO:HI",
-                     help="narrow a parameter's range (default: its FMU range, mu_c >= 0.05)")
+    sense.add_argument(
+        "--braking",
+        dest="braking",
+        action="store_const",
+        const=True,
+        default=None,
+        help="--csv: slip and mu are the magnitudes (>= 0) of a braking curve (read as s < 0, "
+        "mu < 0); a file whose slips and mu are all >= 0 needs --braking or --driving",
+    )
+    sense.add_argument(
+        "--driving",
+        dest="braking",
+        action="store_const",
+        const=False,
+        help="--csv: a driving curve, slip >= 0 and mu >= 0",
+    )
+    fit.add_argument(
+        "--load",
+        type=_positive,
+        default=None,
+        help="normal load Fz [N] of the data (the .tir's Magic Formula is evaluated there; default: "
+        "the .tir's FNOMIN, 4000 for the other sources)",
+    )
+    fit.add_argument(
+        "--speed",
+        type=_positive,
+        action="append",
+        default=[],
+        help="speed [m/s] of the generated data, repeat for a joint fit (default 20; .tir: LONGVL); "
+        "--csv: the speed of rows without v",
+    )
+    fit.add_argument(
+        "--slips",
+        type=_slip_range,
+        metavar="LO:HI:N",
+        help="slips of the generated data, s < 0 braking (default -1:1:81 for --mf; -1:0:41 for "
+        "--road; for --tir 81 across the file's slip range KPUMIN..KPUMAX, outside which slips are "
+        "refused)",
+    )
+    fit.add_argument(
+        "--free",
+        type=lambda text: tuple(filter(None, text.split(","))),
+        default=None,
+        metavar="P1,P2",
+        help="the parameters to fit (default: those the steady state determines)",
+    )
+    fit.add_argument(
+        "--fix", type=_named_number, action="append", default=[], metavar="P=X", help="hold a parameter at a value"
+    )
+    fit.add_argument(
+        "--bound",
+        type=_bound,
+        action="append",
+        default=[],
+        metavar="P=LO:HI",
+        help="narrow a parameter's range (default: its FMU range, mu_c >= 0.05)",
+    )
     fit.add_argument("--starts", type=_count, default=8, help="least-squares starts (default 8)")
     fit.add_argument("--seed", type=int, default=0, help="seed of the Latin-hypercube starts")
     fit.add_argument("--ssv", help="write the fitted parameter set (SSP 1.0 .ssv)")
     fit.add_argument("--png", help="write a plot of the data, the fitted curve and the residuals")
     fit.add_argument("--quiet", action="store_true", help="no progress bar over the least-squares starts")
-    fit.epilog = (f"A fit whose RMS of mu is above {RMS_WARNING:.0%} of the data's peak |mu| gets a warning on "
-                  "stderr: the model does not follow the curve; so does a .tir fit whose fitted parameters end at a "
-                  "bound, and a .tir whose values were dropped or defaulted or whose slip stiffness is not positive at "
-                  "the load.")
+    fit.epilog = (
+        f"A fit whose RMS of mu is above {RMS_WARNING:.0%} of the data's peak |mu| gets a warning on "
+        "stderr: the model does not follow the curve; so does a .tir fit whose fitted parameters end at a "
+        "bound, and a .tir whose values were dropped or defaulted or whose slip stiffness is not positive at "
+        "the load."
+    )
     build = commands.add_parser("build", help="build every FMU and SSP system of the project")
-    build.add_argument("--out", type=Path, default=Path("dist"),
-                       help="output folder: python/, native/, ssp/ and roads/ inside (default: dist)")
-    build.add_argument("--bind", action="append", default=[], metavar="ROAD",
-                       help="also write ssp/roads/OneWheelBraking-LuGreDistributed-ROAD[-native].ssp with the "
-                            "road's preset bound to the tire; repeatable (default: wet-asphalt)")
+    build.add_argument(
+        "--out",
+        type=Path,
+        default=Path("dist"),
+        help="output folder: python/, native/, ssp/ and roads/ inside (default: dist)",
+    )
+    build.add_argument(
+        "--bind",
+        action="append",
+        default=[],
+        metavar="ROAD",
+        help="also write ssp/roads/OneWheelBraking-LuGreDistributed-ROAD[-native].ssp with the "
+        "road's preset bound to the tire; repeatable (default: wet-asphalt)",
+    )
     build.add_argument("--quiet", action="store_true", help="no progress bar")
     return main
 
@@ -221,9 +303,18 @@ def _cosim(args) -> str:
     parameters = {**_bound_parameters(args.system, args.parameters), **dict(args.set)}
     system = System.from_ssp(args.system, parameters, stop_time=args.stop)
     try:
-        result = simulate(system, args.master, args.step, args.stop, progress=not args.quiet,
-                          rtol=args.rtol, coupling_tolerance=args.coupling_tol, coupling_limit=args.coupling_limit,
-                          monitor=not args.no_coupling_check, on_warning=_warning)
+        result = simulate(
+            system,
+            args.master,
+            args.step,
+            args.stop,
+            progress=not args.quiet,
+            rtol=args.rtol,
+            coupling_tolerance=args.coupling_tol,
+            coupling_limit=args.coupling_limit,
+            monitor=not args.no_coupling_check,
+            on_warning=_warning,
+        )
         write_csv(result, args.out)
     finally:
         system.free()
@@ -239,12 +330,16 @@ def _fit_data(args):
     """(the data of the fit's source, the defaults of the held parameters, the warning lines or '')."""
     from .tools import fit
     from .tools.tir import read_tir
+
     if args.csv and (len(args.speed) > 1 or args.slips):
-        raise CosimulationError("--csv: the file has its own slips and speeds (column v); --speed gives one speed "
-                                "for rows without v, and --slips does not apply")
+        raise CosimulationError(
+            "--csv: the file has its own slips and speeds (column v); --speed gives one speed "
+            "for rows without v, and --slips does not apply"
+        )
     if args.braking is not None and not args.csv:
-        raise CosimulationError(f"--{'braking' if args.braking else 'driving'} applies to --csv (the other sources "
-                                "give signed slips)")
+        raise CosimulationError(
+            f"--{'braking' if args.braking else 'driving'} applies to --csv (the other sources give signed slips)"
+        )
     speeds = tuple(args.speed) or (20.0,)
     slips = {"slips": np.linspace(*args.slips)} if args.slips else {}
     load = args.load or 4000.0
@@ -258,29 +353,44 @@ def _fit_data(args):
     load = args.load or tire.coefficients["FNOMIN"]
     warnings = list(tire.warnings)
     if load > tire.max_load:
-        warnings.append(f"--load {load:g} N is above FZMAX = {tire.max_load:g} N of {args.tir}: the force is that "
-                        "at FZMAX")
+        warnings.append(
+            f"--load {load:g} N is above FZMAX = {tire.max_load:g} N of {args.tir}: the force is that at FZMAX"
+        )
     stiffness = fit.tir_slip_stiffness(tire, load)
     if not stiffness > 0.0:
-        warnings.append(f"the slip stiffness of {args.tir} at Fz = {load:g} N, Kx/Fz = (PKX1 + PKX2*dfz)*exp(PKX3*dfz)"
-                        f" = {stiffness:.4g}, is not positive: its curve falls where it should rise")
+        warnings.append(
+            f"the slip stiffness of {args.tir} at Fz = {load:g} N, Kx/Fz = (PKX1 + PKX2*dfz)*exp(PKX3*dfz)"
+            f" = {stiffness:.4g}, is not positive: its curve falls where it should rise"
+        )
     # a MagicFormula fit holds what it does not fit at the file's values: they must make a valid FMU
     defaults = tire.fmu_parameters() if args.model == "MagicFormula" else {}
     model = fit.FRICTION_MODELS["MagicFormula"]
     problems = model.parameter_problems(dict(model.default_parameters(), **tire.fmu_parameters(), **dict(args.fix)))
     if problems and args.model == "MagicFormula":
-        raise fit.FitError(f"{args.tir}: the file's own coefficients do not meet {problems[0]}: the MagicFormula FMU "
-                           "refuses them (hold another value with --fix, or fit another model to the file)")
+        raise fit.FitError(
+            f"{args.tir}: the file's own coefficients do not meet {problems[0]}: the MagicFormula FMU "
+            "refuses them (hold another value with --fix, or fit another model to the file)"
+        )
     lines = "".join(f"tirefriction: warning: {w}\n" for w in warnings)
     return fit.tir_data(tire, load, tuple(args.speed) or None, **slips), defaults, lines
 
 
 def _fit(args) -> str:
     from .tools import fit
+
     data, defaults, warning = _fit_data(args)
     sys.stderr.write(warning)
-    result = fit.fit(args.model, data, free=args.free, fixed=dict(args.fix), bounds=dict(args.bound),
-                     starts=args.starts, seed=args.seed, defaults=defaults, progress=not args.quiet)
+    result = fit.fit(
+        args.model,
+        data,
+        free=args.free,
+        fixed=dict(args.fix),
+        bounds=dict(args.bound),
+        starts=args.starts,
+        seed=args.seed,
+        defaults=defaults,
+        progress=not args.quiet,
+    )
     for line in (result.rms_warning(), result.bound_warning() if args.tir else ""):
         if line:
             sys.stderr.write(f"tirefriction: {line}\n")
@@ -294,6 +404,7 @@ def _fit(args) -> str:
 
 def _container(args) -> str:
     from .cosim.container import write_container_fmu
+
     if not Path(args.system).is_file():
         raise CosimulationError(f"{args.system}: no such file")
     return str(write_container_fmu(Path(args.system), Path(args.out), args.step))
@@ -301,7 +412,9 @@ def _container(args) -> str:
 
 def _build(args) -> str:
     import logging
+
     from .build import build_all
+
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s: %(message)s")
     return "\n".join(map(str, build_all(args.out, tuple(args.bind) or ("wet-asphalt",), progress=not args.quiet)))
 
@@ -314,19 +427,33 @@ def _sweep(args) -> str:
         raise CommandError('sweeps need dask and pyarrow: pip install "tirefriction[sweep]"') from None
     from .tools.sweep import run_sweep
     from .tools.sweep_spec import SweepSpecError
+
     try:
-        done = run_sweep(args.spec, args.out, scheduler=args.scheduler, workers=args.workers,
-                         trajectories=args.trajectories, progress=not args.quiet, system=args.system)
+        done = run_sweep(
+            args.spec,
+            args.out,
+            scheduler=args.scheduler,
+            workers=args.workers,
+            trajectories=args.trajectories,
+            progress=not args.quiet,
+            system=args.system,
+        )
     except SweepSpecError as error:
         raise CommandError(str(error)) from error
-    summary = (f"{args.out}: {done['runs']} runs, {done['skipped']} done before, {done['ok']} ok, "
-               f"{done['failed']} failed")
+    summary = (
+        f"{args.out}: {done['runs']} runs, {done['skipped']} done before, {done['ok']} ok, {done['failed']} failed"
+    )
     if done["failed"] and not done["ok"]:
-        raise RunsFailed(summary, f"every one of the {done['failed']} runs failed ({done['failure']}); their "
-                                  f"status and message are in {args.out}")
+        raise RunsFailed(
+            summary,
+            f"every one of the {done['failed']} runs failed ({done['failure']}); their "
+            f"status and message are in {args.out}",
+        )
     if done["failed"]:
-        sys.stderr.write(f"tirefriction: warning: {done['failed']} of {done['failed'] + done['ok']} runs failed "
-                         f"({done['failure']}); their status and message are in {args.out}\n")
+        sys.stderr.write(
+            f"tirefriction: warning: {done['failed']} of {done['failed'] + done['ok']} runs failed "
+            f"({done['failure']}); their status and message are in {args.out}\n"
+        )
     return summary
 
 

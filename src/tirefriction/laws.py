@@ -12,6 +12,7 @@ functions (tirefriction.models).  Forces are in N, speeds in m/s and rad/s, time
 Signed slip s, as tirefriction fit uses it: s <= 0 braking, `v = speed`, `r*omega = v*(1 + s)`;
 s > 0 driving, `r*omega = speed`, `v = r*omega*(1 - s)` (the longitudinal slip is |s|).
 """
+
 import inspect
 import numbers
 import warnings
@@ -39,6 +40,7 @@ class FrictionLawError(TirefrictionError, ValueError):
 class Simulation(NamedTuple):
     """The result of FrictionLaw.simulate: the times [s]; F [N] at each time (at the start, then at
     the end of each step with that step's inputs); F_mean [N] over each step; the final state."""
+
     times: np.ndarray  # [s], as given
     F: np.ndarray  # [N] at each time: at the start, then at the end of each step with that step's inputs
     F_mean: np.ndarray  # [N] mean over each step [times[k], times[k + 1]] (one fewer than times)
@@ -54,10 +56,12 @@ class FrictionLaw:
 
     def __init_subclass__(cls, **kwargs) -> None:
         super().__init_subclass__(**kwargs)
-        cls.__signature__ = inspect.Signature([inspect.Parameter(p.name, inspect.Parameter.KEYWORD_ONLY,
-                                                                 default=value)
-                                               for p, value in zip(cls.declaration.parameters,
-                                                                   cls.declaration.default_parameters().values())])
+        cls.__signature__ = inspect.Signature(
+            [
+                inspect.Parameter(p.name, inspect.Parameter.KEYWORD_ONLY, default=value)
+                for p, value in zip(cls.declaration.parameters, cls.declaration.default_parameters().values())
+            ]
+        )
 
     def __init__(self, **parameters: float) -> None:
         """Keyword parameters of the FMU (the rest at the FMU's defaults), checked as the FMU checks
@@ -65,16 +69,18 @@ class FrictionLaw:
         declared = {p.name: p for p in self.declaration.parameters}
         for name, value in parameters.items():
             if name not in declared:
-                raise FrictionLawError(f"{type(self).__name__} has no parameter {name!r} (its parameters: "
-                                       f"{', '.join(declared)})")
+                raise FrictionLawError(
+                    f"{type(self).__name__} has no parameter {name!r} (its parameters: {', '.join(declared)})"
+                )
             if isinstance(value, bool) or not isinstance(value, numbers.Real):
                 raise FrictionLawError(f"{type(self).__name__}: {name} = {value!r} must be a number")
         values = dict(self.declaration.default_parameters(), **parameters)
         problems = self.declaration.parameter_problems(values)
         if problems:
             raise FrictionLawError(f"{type(self).__name__}: {'; '.join(problems)}")
-        self._parameters = {name: int(value) if declared[name].type == "Integer" else float(value)
-                            for name, value in values.items()}
+        self._parameters = {
+            name: int(value) if declared[name].type == "Integer" else float(value) for name, value in values.items()
+        }
 
     @property
     def parameters(self) -> dict:
@@ -115,8 +121,9 @@ class FrictionLaw:
     def from_fit(cls, result: "FitResult", **changes: float) -> "FrictionLaw":
         """The law with the parameters of a fit (tirefriction.tools.fit.FitResult of this model), then changes."""
         if result.model != cls.declaration.name:
-            raise FrictionLawError(f"a fit of {result.model}, not of {cls.declaration.name}: "
-                                   f"use {result.model}.from_fit")
+            raise FrictionLawError(
+                f"a fit of {result.model}, not of {cls.declaration.name}: use {result.model}.from_fit"
+            )
         return cls(**dict(cls.declaration.own_parameters(result.parameters), **changes))
 
     def _checked_inputs(self, **inputs: ArrayLike) -> None:
@@ -127,16 +134,18 @@ class FrictionLaw:
             high = np.inf if variable.max is None else variable.max
             bad = ~(np.isfinite(values) & (values >= low) & (values <= high))
             if bad.any():
-                raise FrictionLawError(f"{type(self).__name__}: input "
-                                       f"{variable.bound_violation(float(values[bad].flat[0]))}")
+                raise FrictionLawError(
+                    f"{type(self).__name__}: input {variable.bound_violation(float(values[bad].flat[0]))}"
+                )
 
     def wheel_speeds(self, slip: ArrayLike, speed: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """(v [m/s], omega [rad/s]) of signed slips at a speed [m/s], broadcast together: braking
         (s <= 0) `v = speed`, `r*omega = speed*(1 + s)`; driving (s > 0) `r*omega = speed`,
         `v = speed*(1 - s)`."""
         r = self._parameters["r"]
-        return np.vectorize(lambda s, u: speeds_from_slip(abs(s), u, r, braking=s <= 0.0),
-                            otypes=[float, float])(slip, speed)
+        return np.vectorize(lambda s, u: speeds_from_slip(abs(s), u, r, braking=s <= 0.0), otypes=[float, float])(
+            slip, speed
+        )
 
     def steady_mu_at(self, v: ArrayLike, omega: ArrayLike, Fn: ArrayLike) -> np.ndarray | float:
         """Steady mu = F/Fn [1] at held v [m/s], omega [rad/s] and load Fn [N] (arrays broadcast
@@ -176,8 +185,10 @@ class FrictionLaw:
         except (TypeError, ValueError, AttributeError):
             valid = False
         if not valid:
-            raise FrictionLawError(f"{type(self).__name__}: {state!r} is not a state of this law "
-                                   "(one from initial_state(), step() or simulate())")
+            raise FrictionLawError(
+                f"{type(self).__name__}: {state!r} is not a state of this law "
+                "(one from initial_state(), step() or simulate())"
+            )
 
     def step(self, state: Any, v: float, omega: float, Fn: float, h: float) -> tuple[Any, float]:
         """(the state after h [s], the mean force F_mean [N] over the step) with v [m/s], omega
@@ -195,8 +206,9 @@ class FrictionLaw:
         self._checked_state(state)
         return self._force(state, float(v), float(omega), float(Fn))
 
-    def simulate(self, times: ArrayLike, v: ArrayLike, omega: ArrayLike, Fn: ArrayLike,
-                 state: Any = None) -> Simulation:
+    def simulate(
+        self, times: ArrayLike, v: ArrayLike, omega: ArrayLike, Fn: ArrayLike, state: Any = None
+    ) -> Simulation:
         """Exact held-input steps over increasing times [s], from state (initial_state() if None).
 
         v [m/s], omega [rad/s], Fn [N]: a number or one sample per time; the sample at times[k] is
@@ -210,14 +222,17 @@ class FrictionLaw:
         steps = np.diff(times)
         if not (np.all(np.isfinite(times)) and np.all(steps > 0.0)):
             k = int(np.argmin(np.isfinite(times[1:]) & np.isfinite(times[:-1]) & (steps > 0.0)))
-            raise FrictionLawError(f"times must be finite and increasing: times[{k + 1}] = {float(times[k + 1])!r} "
-                                   f"after times[{k}] = {float(times[k])!r}")
+            raise FrictionLawError(
+                f"times must be finite and increasing: times[{k + 1}] = {float(times[k + 1])!r} "
+                f"after times[{k}] = {float(times[k])!r}"
+            )
         samples = {}
         for name, values in (("v", v), ("omega", omega), ("Fn", Fn)):
             values = np.asarray(values, float)
-            if values.ndim > 1 or values.ndim == 1 and values.size != times.size:
-                raise FrictionLawError(f"{name} has {values.size} samples for {times.size} times "
-                                       "(give one per time, or a number)")
+            if values.ndim > 1 or (values.ndim == 1 and values.size != times.size):
+                raise FrictionLawError(
+                    f"{name} has {values.size} samples for {times.size} times (give one per time, or a number)"
+                )
             samples[name] = np.broadcast_to(values, times.shape)
         self._checked_inputs(**samples)
         state = self.initial_state() if state is None else state
@@ -235,6 +250,7 @@ class Dahl(FrictionLaw):
     """Dahl friction: `dz/dt = vr*|w|**beta*sgn(w)`, `w = 1 - sigma0*z*sgn(vr)/mu_c` [m/s],
     `mu = sigma0*z`; steady `mu = mu_c*sgn(vr)`, `vr = r*omega - v` [m/s].  State: the bristle
     deflection z [m]."""
+
     declaration = FRICTION_MODELS["Dahl"]
 
 
@@ -242,6 +258,7 @@ class LuGreLumped(FrictionLaw):
     """Lumped LuGre friction: `dz/dt = vr - a*z`, `a = theta*sigma0*|vr|/g(vr) + kappa*|r*omega|` [1/s],
     `mu = sigma0*z + sigma1(vr)*dz/dt + sigma2*vr`, `g(vr) = mu_c + (mu_s - mu_c)*exp(-|vr/v_s|**alpha)`;
     steady `mu = sigma0*vr/a + sigma2*vr`.  State: the bristle deflection z [m]."""
+
     declaration = FRICTION_MODELS["LuGreLumped"]
 
 
@@ -251,6 +268,7 @@ class LuGreDistributed(FrictionLaw):
     `sigma0*z + sigma1(vr)*dz/dt`, plus `sigma2*vr`; steady (uniform pressure)
     `mu = sgn(vr)*(g/theta)*(1 + (Z/L)*(exp(-L/Z) - 1)) + sigma2*vr`, `Z = |r*omega|*g/(theta*sigma0*|vr|)`.
     State: the patch (tirefriction.models.distributed.PatchState)."""
+
     declaration = FRICTION_MODELS["LuGreDistributed"]
 
 
@@ -258,6 +276,7 @@ class MagicFormula(FrictionLaw):
     """Magic Formula pure-slip force with a relaxation length sigma [m]: `du/dt = vr - |v|*u/sigma`,
     `mu = Fx(kappa' = u/sigma, Fz)/Fz`, `Fx = Dx*sin(Cx*atan(Bx*kx - Ex*(Bx*kx - atan(Bx*kx)))) + SVx`;
     steady `kappa' = vr/|v|`.  State: the contact deflection u [m]."""
+
     declaration = FRICTION_MODELS["MagicFormula"]
 
     @classmethod

@@ -3,7 +3,7 @@
 Plain numbers, imported by every layer (the declarations take their defaults from here)."""
 
 # The stiff, high-grip tire of the benchmark scenarios (besides the defaults)
-STIFF_TIRE = dict(sigma0=181.54, sigma1=0.7, mu_c=0.8, mu_s=1.55, v_s=6.57)
+STIFF_TIRE = {"sigma0": 181.54, "sigma1": 0.7, "mu_c": 0.8, "mu_s": 1.55, "v_s": 6.57}
 
 WHEEL_RADIUS = 0.3  # [m] the effective tire radius of every wheel
 

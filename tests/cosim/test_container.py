@@ -1,6 +1,7 @@
 """The container FMU of an SSP system (write_container_fmu, fmpy's container_fmu): its variables
 against the system's declaration (fmi/interface.py, cosim/ssp.py), and its results with a
 parameter and an input set against the project's Jacobi master at the container's step."""
+
 import zipfile
 
 import numpy as np
@@ -12,14 +13,16 @@ from tirefriction.build import BOUND_ROAD
 from tirefriction.cosim.container import write_container_fmu
 from tirefriction.cosim.masters import simulate
 from tirefriction.cosim.ssp_reader import read_system
-from tirefriction.cosim.systems import one_wheel_braking, vehicle_braking
 from tirefriction.cosim.system import System
+from tirefriction.cosim.systems import one_wheel_braking, vehicle_braking
 from tirefriction.fmi.interface import MODELS
 
 STEP, STOP = 1e-4, 0.5
 RTOL = 1e-9  # the same Jacobi steps in the same order: equal to rounding
-SYSTEMS = {"one-wheel": ("OneWheelBraking-Dahl-native.ssp", one_wheel_braking("Dahl")),
-           "car": ("VehicleBraking-LuGreLumpedCorner-ABS-native.ssp", vehicle_braking("LuGreLumpedCorner", True))}
+SYSTEMS = {
+    "one-wheel": ("OneWheelBraking-Dahl-native.ssp", one_wheel_braking("Dahl")),
+    "car": ("VehicleBraking-LuGreLumpedCorner-ABS-native.ssp", vehicle_braking("LuGreLumpedCorner", True)),
+}
 BOUND_SSP = f"roads/OneWheelBraking-{BOUND_ROAD[0]}-{BOUND_ROAD[1]}-native.ssp"
 
 
@@ -33,8 +36,11 @@ def native(dist):
 def platforms(fmu) -> set:
     """The platform folders under binaries/ of an FMU that hold a file."""
     with zipfile.ZipFile(fmu) as archive:
-        return {name.split("/")[1] for name in archive.namelist() if name.startswith("binaries/")
-                and name.count("/") == 2 and not name.endswith("/")}
+        return {
+            name.split("/")[1]
+            for name in archive.namelist()
+            if name.startswith("binaries/") and name.count("/") == 2 and not name.endswith("/")
+        }
 
 
 @pytest.mark.parametrize("system", SYSTEMS)
@@ -56,15 +62,22 @@ def test_the_container_declares_every_output_unconnected_input_and_parameter(nat
         for v in MODELS[model].outputs + MODELS[model].parameters + MODELS[model].inputs:
             name = f"{component}.{v.name}"
             if name not in connected:
-                expected[name] = (v.causality, None if v.unit == "1" else v.unit, v.description,
-                                  None if v.causality == "output" else bound.get(v.name, v.start))
-    assert {name: (v.causality, v.unit, v.description, None if v.start is None else float(v.start))
-            for name, v in got.items()} == expected
+                expected[name] = (
+                    v.causality,
+                    None if v.unit == "1" else v.unit,
+                    v.description,
+                    None if v.causality == "output" else bound.get(v.name, v.start),
+                )
+    assert {
+        name: (v.causality, v.unit, v.description, None if v.start is None else float(v.start))
+        for name, v in got.items()
+    } == expected
     with zipfile.ZipFile(native / file) as ssp:
         sources = [name for name in ssp.namelist() if name.endswith(".fmu")]
         ssp.extractall(tmp_path / "ssp", members=sources)
-    assert platforms(container) == set.intersection(*(platforms(tmp_path / "ssp" / s) for s in sources)) and \
-        "linux64" in platforms(container)
+    assert platforms(container) == set.intersection(
+        *(platforms(tmp_path / "ssp" / s) for s in sources)
+    ) and "linux64" in platforms(container)
 
 
 @pytest.mark.parametrize("file", [SYSTEMS["one-wheel"][0], BOUND_SSP])
@@ -85,8 +98,9 @@ def test_a_parameter_and_an_input_set_in_the_container_act_as_in_the_jacobi_mast
         system.free()
     runs = {}
     for label, values in (("changed", changed), ("brake only", {"brake.T_max": 900.0})):
-        runs[label] = simulate_fmu(str(container), stop_time=STOP, output_interval=STEP, start_values=values,
-                                   output=outputs)
+        runs[label] = simulate_fmu(
+            str(container), stop_time=STOP, output_interval=STEP, start_values=values, output=outputs
+        )
     got = runs["changed"]
     np.testing.assert_allclose(got["time"], ours["time"], rtol=0, atol=1e-12 * STOP)
     for name in outputs:

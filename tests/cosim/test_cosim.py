@@ -1,14 +1,15 @@
 """Co-simulation of the one-wheel braking systems against the monolithic reference."""
+
 import numpy as np
 import pytest
 from fmpy.ssp.simulation import simulate_ssp
 from fmpy.ssp.ssd import read_ssd
-
 from fmu_runner import cosimulate
+
 from tirefriction.cosim.masters import ImplicitMaster, simulate, write_csv
-from tirefriction.fmi.interface import FRICTION_MODELS, ONE_WHEEL, STIFF_TIRE
 from tirefriction.cosim.monolithic import one_wheel_braking
 from tirefriction.cosim.system import CosimulationError, System
+from tirefriction.fmi.interface import FRICTION_MODELS, ONE_WHEEL, STIFF_TIRE
 
 FRICTIONS = ["Dahl", "LuGreLumped", "LuGreDistributed", "MagicFormula"]
 BRISTLES = FRICTIONS[:3]  # the models of the stiff parameter set
@@ -36,13 +37,16 @@ def test_ssp_files_are_valid_and_run_in_fmpy(ssp_paths, friction):
     ours = run(ssp_paths[friction], "jacobi", h, stop=0.3)
     reference = one_wheel_braking(friction, 0.3, ours["time"])
     n = min(result.size, reference["time"].size - 1)
-    assert np.max(np.abs(result["wheel.v"][:n] - reference["v"][1:n + 1])) < 1e-3 * V0
-    assert np.max(np.abs(result["wheel.omega"][:n] - reference["omega"][1:n + 1])) < 1e-2 * OMEGA0
-    assert np.max(np.abs(result["wheel.omega"][:n] - ours["wheel.omega"][1:n + 1])) < 1e-3 * OMEGA0
+    assert np.max(np.abs(result["wheel.v"][:n] - reference["v"][1 : n + 1])) < 1e-3 * V0
+    assert np.max(np.abs(result["wheel.omega"][:n] - reference["omega"][1 : n + 1])) < 1e-2 * OMEGA0
+    assert np.max(np.abs(result["wheel.omega"][:n] - ours["wheel.omega"][1 : n + 1])) < 1e-3 * OMEGA0
 
 
-@pytest.mark.parametrize("friction, parameters", [(f, {}) for f in FRICTIONS] + [(f, STIFF) for f in BRISTLES],
-                         ids=[f"{f}-default" for f in FRICTIONS] + [f"{f}-stiff" for f in BRISTLES])
+@pytest.mark.parametrize(
+    "friction, parameters",
+    [(f, {}) for f in FRICTIONS] + [(f, STIFF) for f in BRISTLES],
+    ids=[f"{f}-default" for f in FRICTIONS] + [f"{f}-stiff" for f in BRISTLES],
+)
 def test_implicit_master_at_10_ms_meets_the_targets(ssp_paths, friction, parameters):
     parameters = tire_parameters(friction, parameters)
     result = run(ssp_paths[friction], "implicit", 0.01, parameters=parameters)
@@ -65,7 +69,7 @@ def test_lock_and_unlock(ssp_paths):
     result = run(ssp_paths["LuGreDistributed"], "implicit", 0.01, parameters=STIFF)
     reference = one_wheel_braking("LuGreDistributed", 2.0, result["time"], STIFF)
     locked = reference["omega"] == 0.0
-    assert locked.any() and (~locked[np.argmax(locked):]).any()  # locks, then turns again
+    assert locked.any() and (~locked[np.argmax(locked) :]).any()  # locks, then turns again
     assert np.array_equal(result["wheel.omega"] == 0.0, locked)  # locked at the same steps, exactly
 
 
@@ -153,6 +157,7 @@ def test_bad_system_inputs(ssp_paths, tmp_path):
 def test_mixed_native_and_python_fmus(dist, tmp_path, tire):
     """A native tire with the pythonfmu wheel and brake, and the other way round, in one system."""
     from tirefriction.cosim.ssp import write_one_wheel_braking
+
     if not (dist / "native").is_dir():
         pytest.skip("no native FMUs: build_fmu.py could not build them here")
     wheel = "python" if tire == "native" else "native"

@@ -1,6 +1,7 @@
 """The explicit masters' coupling error monitor: its estimate on signals whose exchange error is
 known in closed form, and its verdicts on the one-wheel and car systems against their monolithic
 references (every diverged run stopped, no run within 1 % of v0 and 10 % of omega0 stopped)."""
+
 import subprocess
 import sys
 
@@ -9,7 +10,7 @@ import pytest
 
 from tirefriction.cosim.masters import COUPLING_WINDOW, CouplingMonitor, CouplingWarning, simulate
 from tirefriction.cosim.monolithic import one_wheel_braking, vehicle_braking
-from tirefriction.cosim.system import CosimulationError, Connection, System
+from tirefriction.cosim.system import Connection, CosimulationError, System
 from tirefriction.fmi.interface import FRICTION_MODELS, OMEGA0_VEHICLE, ONE_WHEEL, STIFF_TIRE, V0_VEHICLE
 from tirefriction.tools.sweep import run_one
 
@@ -31,8 +32,9 @@ def _watch(monitor: CouplingMonitor, outputs: np.ndarray) -> list:
     outputs: each input held at its source's value at the start of the step."""
     loop = _Loop()
     monitor.start(loop, loop)
-    return [monitor.observe(k, outputs[k - 1][loop.sources], outputs[k - 1], outputs[k])
-            for k in range(1, len(outputs))]
+    return [
+        monitor.observe(k, outputs[k - 1][loop.sources], outputs[k - 1], outputs[k]) for k in range(1, len(outputs))
+    ]
 
 
 def test_a_ramp_has_the_lag_of_half_a_step_on_a_state_and_a_whole_step_on_a_step_mean():
@@ -130,18 +132,22 @@ def test_every_diverged_one_wheel_run_is_stopped_and_no_accurate_one(dist):
 
 # rows of the one-wheel table (bench/cosim_masters.py --backend python): two diverged, and the two
 # accurate ones of the largest estimates, the nearest to a false alarm
-PYTHONFMU_ROWS = [("LuGreLumped", "default", "jacobi", 1e-3, "diverged"),
-                  ("LuGreDistributed", "default", "gauss-seidel", 1e-2, "diverged"),
-                  ("Dahl", "stiff", "gauss-seidel", 5e-3, "accurate"),
-                  ("Dahl", "stiff", "jacobi", 2e-3, "accurate")]
+PYTHONFMU_ROWS = [
+    ("LuGreLumped", "default", "jacobi", 1e-3, "diverged"),
+    ("LuGreDistributed", "default", "gauss-seidel", 1e-2, "diverged"),
+    ("Dahl", "stiff", "gauss-seidel", 5e-3, "accurate"),
+    ("Dahl", "stiff", "jacobi", 2e-3, "accurate"),
+]
 
 
 @pytest.mark.parametrize("friction, parameter_set, master, h, kind", PYTHONFMU_ROWS)
-def test_the_pythonfmu_one_wheel_runs_get_the_verdicts_of_the_native_ones(dist, friction, parameter_set, master, h,
-                                                                         kind):
+def test_the_pythonfmu_one_wheel_runs_get_the_verdicts_of_the_native_ones(
+    dist, friction, parameter_set, master, h, kind
+):
     p = FRICTION_MODELS[friction].own_parameters(STIFF_TIRE if parameter_set == "stiff" else {})
-    diverged, accurate, stopped = _one_wheel_row(dist / "ssp" / f"OneWheelBraking-{friction}.ssp",
-                                                 _one_wheel_reference(friction, p), p, master, h)
+    diverged, accurate, stopped = _one_wheel_row(
+        dist / "ssp" / f"OneWheelBraking-{friction}.ssp", _one_wheel_reference(friction, p), p, master, h
+    )
     assert (diverged, accurate) == (kind == "diverged", kind == "accurate")
     assert stopped == diverged
 
@@ -150,10 +156,13 @@ def test_the_pythonfmu_one_wheel_runs_get_the_verdicts_of_the_native_ones(dist, 
 def test_the_car_diverged_on_separate_fmus_is_stopped_and_on_corner_modules_runs(dist):
     times = np.round(np.arange(0.0, 5.0 + 5e-4, 1e-3), 12)
     reference = vehicle_braking("LuGreLumped", times, rtol=1e-9)
-    for tire, master, h, expected in (("LuGreLumped", "jacobi", 0.01, True), ("LuGreLumped", "gauss-seidel", 0.01, True),
-                                      ("LuGreLumpedCorner", "jacobi", 0.001, False),
-                                      ("LuGreLumpedCorner", "gauss-seidel", 0.001, False),
-                                      ("LuGreLumped", "gauss-seidel", 0.001, False)):
+    for tire, master, h, expected in (
+        ("LuGreLumped", "jacobi", 0.01, True),
+        ("LuGreLumped", "gauss-seidel", 0.01, True),
+        ("LuGreLumpedCorner", "jacobi", 0.001, False),
+        ("LuGreLumpedCorner", "gauss-seidel", 0.001, False),
+        ("LuGreLumped", "gauss-seidel", 0.001, False),
+    ):
         result, stopped = _verdict(dist / "ssp" / f"VehicleBraking-{tire}-native.ssp", master, h, 5.0)
         if result is None:  # an FMU refused its inputs: diverged, and stopped
             assert expected, (tire, master, h)
@@ -171,8 +180,22 @@ def test_the_car_diverged_on_separate_fmus_is_stopped_and_on_corner_modules_runs
 
 def test_the_command_line_stops_a_diverged_run_with_one_line_and_names_the_remedy(dist, tmp_path):
     ssp = dist / "ssp" / "OneWheelBraking-LuGreLumped-native.ssp"
-    command = [sys.executable, "-m", "tirefriction.cli", "cosim", str(ssp), "--master", "jacobi", "--step", "0.01",
-               "--stop", "2", "--quiet", "--out", str(tmp_path / "x.csv")]
+    command = [
+        sys.executable,
+        "-m",
+        "tirefriction.cli",
+        "cosim",
+        str(ssp),
+        "--master",
+        "jacobi",
+        "--step",
+        "0.01",
+        "--stop",
+        "2",
+        "--quiet",
+        "--out",
+        str(tmp_path / "x.csv"),
+    ]
     done = subprocess.run(command, capture_output=True, text=True)
     assert done.returncode == 2 and not (tmp_path / "x.csv").exists()
     lines = done.stderr.strip().splitlines()
@@ -180,9 +203,26 @@ def test_the_command_line_stops_a_diverged_run_with_one_line_and_names_the_remed
     assert "--master implicit" in lines[-1] and "smaller step" in lines[-1]
     unchecked = subprocess.run(command + ["--no-coupling-check"], capture_output=True, text=True)
     assert unchecked.returncode == 0 and "warning" not in unchecked.stderr
-    warned = subprocess.run(command[:5] + ["--master", "jacobi", "--step", "0.005", "--stop", "2", "--quiet",
-                                           "--out", str(tmp_path / "y.csv"), "--coupling-tol", "0.01",
-                                           "--coupling-limit", "100"], capture_output=True, text=True)
+    warned = subprocess.run(
+        command[:5]
+        + [
+            "--master",
+            "jacobi",
+            "--step",
+            "0.005",
+            "--stop",
+            "2",
+            "--quiet",
+            "--out",
+            str(tmp_path / "y.csv"),
+            "--coupling-tol",
+            "0.01",
+            "--coupling-limit",
+            "100",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert warned.returncode == 0 and warned.stderr.count("tirefriction: warning: coupling error estimate") == 1
 
 

@@ -9,6 +9,7 @@ project uses t0 + k*h.  Those differences (<= 2e-13 s) move the brake ramp by <=
 tolerance of 1e-9 of each signal's largest magnitude is wide enough and still catches any real
 difference in initialization or coupling.
 """
+
 import functools
 import os
 import shutil
@@ -21,11 +22,11 @@ import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
-
 from fmu_runner import cosimulate
+
 from tirefriction.build import BOUND_ROAD
-from tirefriction.cosim.systems import BRAKE_SET, one_wheel_braking
 from tirefriction.cosim.ssv import ssv_bytes
+from tirefriction.cosim.systems import BRAKE_SET, one_wheel_braking
 from tirefriction.fmi.interface import FRICTION_MODELS, MODELS, VEHICLE
 from tirefriction.models.vehicle import CORNERS
 
@@ -37,7 +38,7 @@ SIGNALS = ["brake.T_brake", "wheel.v", "wheel.omega", "tire.F", "tire.F_mean", "
 RTOL = 1e-9
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def host_missing(module: str) -> str:
     """'' if module imports in a fresh interpreter, else why not (the last line of the error)."""
     done = subprocess.run([sys.executable, "-c", f"import {module}"], capture_output=True, text=True)
@@ -47,8 +48,7 @@ def host_missing(module: str) -> str:
 def require(module: str, package: str):
     problem = host_missing(module)
     if problem:
-        pytest.skip(f"{package} not usable here ({problem}); install the test extra "
-                    "(and Debian's libtbb12 for ecospy)")
+        pytest.skip(f"{package} not usable here ({problem}); install the test extra (and Debian's libtbb12 for ecospy)")
 
 
 def toolbox_command(name: str) -> str:
@@ -77,6 +77,7 @@ def jacobi(native_ssp):
         if friction not in results:
             results[friction] = cosimulate(native_ssp[friction], "jacobi", STEP, STOP, progress=False)
         return results[friction]
+
     return result
 
 
@@ -91,17 +92,32 @@ def assert_same_trajectories(got: np.ndarray, ours: np.ndarray, names: list):
         assert error <= RTOL * np.max(np.abs(expected)), f"{name}: max difference {error:.3g}"
 
 
-@pytest.mark.parametrize("host, module, package", [("libcosim", "libcosimpy", "libcosimpy"),
-                                                   ("ecos", "ecospy", "ecospy")])
+@pytest.mark.parametrize(
+    "host, module, package", [("libcosim", "libcosimpy", "libcosimpy"), ("ecos", "ecospy", "ecospy")]
+)
 @pytest.mark.parametrize("friction", FRICTIONS + [BOUND])
-def test_ssp_runs_unchanged_in_the_host_and_matches_the_jacobi_master(native_ssp, jacobi, tmp_path,
-                                                                      host, module, package, friction):
+def test_ssp_runs_unchanged_in_the_host_and_matches_the_jacobi_master(
+    native_ssp, jacobi, tmp_path, host, module, package, friction
+):
     require(module, package)
     out = tmp_path / f"{host}.npy"
     # ecos applies a bound parameter set when it is selected by name (libcosim applies it by itself)
     selected = ["--parameter-set", f"{BOUND_ROAD[1]}-{BOUND_ROAD[0]}"] if friction == BOUND and host == "ecos" else []
-    done = subprocess.run([sys.executable, str(HOSTS_SCRIPT), host, str(native_ssp[friction]), repr(STEP),
-                           repr(STOP), str(out), *selected, *SIGNALS], capture_output=True, text=True)
+    done = subprocess.run(
+        [
+            sys.executable,
+            str(HOSTS_SCRIPT),
+            host,
+            str(native_ssp[friction]),
+            repr(STEP),
+            repr(STOP),
+            str(out),
+            *selected,
+            *SIGNALS,
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert done.returncode == 0, done.stderr[-2000:]
     got = np.load(out)
     assert_same_trajectories(got, jacobi(friction), SIGNALS)
@@ -110,8 +126,9 @@ def test_ssp_runs_unchanged_in_the_host_and_matches_the_jacobi_master(native_ssp
 
 @pytest.mark.parametrize("name", MODELS)
 def test_fmu_manipulation_toolbox_checker_passes(fmu_paths, name):
-    done = subprocess.run([toolbox_command("fmutool"), "-input", str(fmu_paths[name]), "-check"],
-                          capture_output=True, text=True)
+    done = subprocess.run(
+        [toolbox_command("fmutool"), "-input", str(fmu_paths[name]), "-check"], capture_output=True, text=True
+    )
     log = done.stdout + done.stderr
     assert done.returncode == 0, log
     assert "This FMU seems to be compliant with FMI-2.0." in log
@@ -122,25 +139,31 @@ def test_fmu_manipulation_toolbox_checker_passes(fmu_paths, name):
 @pytest.mark.parametrize("variant", ["python", "native"])
 @pytest.mark.parametrize("friction", FRICTIONS)
 def test_fmucontainer_builds_from_the_ssp_and_its_container_matches_the_jacobi_master(
-        dist, request, tmp_path, friction, variant):
+    dist, request, tmp_path, friction, variant
+):
     """Built from every SSP file (renamed OneWheelBraking.ssp: the container's model identifier is
     the file name, and FMI wants a C identifier), run by fmpy, against the Jacobi master on the
     same SSP."""
     fmucontainer = toolbox_command("fmucontainer")
-    source = request.getfixturevalue("native_ssp")[friction] if variant == "native" else \
-        dist / "ssp" / f"OneWheelBraking-{friction}.ssp"
+    source = (
+        request.getfixturevalue("native_ssp")[friction]
+        if variant == "native"
+        else dist / "ssp" / f"OneWheelBraking-{friction}.ssp"
+    )
     ssp = tmp_path / "OneWheelBraking.ssp"
     ssp.write_bytes(source.read_bytes())
-    done = subprocess.run([fmucontainer, "-container", f"{ssp.name}:{STEP!r}"], cwd=tmp_path,
-                          capture_output=True, text=True)
+    done = subprocess.run(
+        [fmucontainer, "-container", f"{ssp.name}:{STEP!r}"], cwd=tmp_path, capture_output=True, text=True
+    )
     log = done.stdout + done.stderr
     container = tmp_path / "OneWheelBraking.fmu"
     assert done.returncode == 0 and container.is_file(), log
     # fmucontainer 2.0 warns about every loop of links between FMUs whatever their ModelStructure
     # says (the wheel's initial outputs depend on no input); the only error is the wheel's
     # unconnected T_drive (it keeps its start value 0)
-    assert [line for line in log.splitlines() if line.startswith("ERROR")] == \
-        ["ERROR    | Input 'Port OneWheel.fmu/T_drive' is not connected"]
+    assert [line for line in log.splitlines() if line.startswith("ERROR")] == [
+        "ERROR    | Input 'Port OneWheel.fmu/T_drive' is not connected"
+    ]
     assert validate_fmu(str(container)) == []
     # the container exposes the links as locals named after the embedded FMUs; its default stop
     # time comes from the first FMU (BrakeTorque: 1 s), not from the SSP (2 s)
@@ -148,8 +171,12 @@ def test_fmucontainer_builds_from_the_ssp_and_its_container_matches_the_jacobi_m
     stop_time = read_model_description(str(container)).defaultExperiment.stopTime
     assert float(stop_time) == float(first) != one_wheel_braking(friction).stop_time
     tire = friction.lower()
-    names = {"brake.T_brake": "braketorque.T_brake", "wheel.v": "onewheel.v", "wheel.omega": "onewheel.omega",
-             "tire.F_mean": f"{tire}.F_mean"}
+    names = {
+        "brake.T_brake": "braketorque.T_brake",
+        "wheel.v": "onewheel.v",
+        "wheel.omega": "onewheel.omega",
+        "tire.F_mean": f"{tire}.F_mean",
+    }
     if variant == "native":
         stop, ours = STOP, request.getfixturevalue("jacobi")(friction)
     else:  # pythonfmu steps cost ~50 us: a shorter run
@@ -160,14 +187,23 @@ def test_fmucontainer_builds_from_the_ssp_and_its_container_matches_the_jacobi_m
     assert_same_trajectories(got, ours, list(names))
 
 
-VEHICLE_SIGNALS = ["vehicle.v", "vehicle.x", "vehicle.Fn_FL", "corner_FL.omega", "corner_RL.omega", "abs.T_FL",
-                   "abs.T_RL"]
+VEHICLE_SIGNALS = [
+    "vehicle.v",
+    "vehicle.x",
+    "vehicle.Fn_FL",
+    "corner_FL.omega",
+    "corner_RL.omega",
+    "abs.T_FL",
+    "abs.T_RL",
+]
 
 
-@pytest.mark.parametrize("host, module, package", [("libcosim", "libcosimpy", "libcosimpy"),
-                                                   ("ecos", "ecospy", "ecospy")])
-def test_the_car_on_corner_modules_runs_in_the_host_at_10_ms_as_in_the_jacobi_master(dist, tmp_path, host,
-                                                                                     module, package):
+@pytest.mark.parametrize(
+    "host, module, package", [("libcosim", "libcosimpy", "libcosimpy"), ("ecos", "ecospy", "ecospy")]
+)
+def test_the_car_on_corner_modules_runs_in_the_host_at_10_ms_as_in_the_jacobi_master(
+    dist, tmp_path, host, module, package
+):
     """What third-party tools run: a fixed-step explicit master at 10 ms, here on the car with ABS
     and corner modules; ecos applies the brakes' sets when their shared name is selected."""
     require(module, package)
@@ -176,8 +212,21 @@ def test_the_car_on_corner_modules_runs_in_the_host_at_10_ms_as_in_the_jacobi_ma
     ssp, step, stop = dist / "ssp" / "VehicleBraking-LuGreLumpedCorner-ABS-native.ssp", 0.01, 2.0
     out = tmp_path / f"{host}.npy"
     selected = ["--parameter-set", BRAKE_SET] if host == "ecos" else []
-    done = subprocess.run([sys.executable, str(HOSTS_SCRIPT), host, str(ssp), repr(step), repr(stop), str(out),
-                           *selected, *VEHICLE_SIGNALS], capture_output=True, text=True)
+    done = subprocess.run(
+        [
+            sys.executable,
+            str(HOSTS_SCRIPT),
+            host,
+            str(ssp),
+            repr(step),
+            repr(stop),
+            str(out),
+            *selected,
+            *VEHICLE_SIGNALS,
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert done.returncode == 0, done.stderr[-2000:]
     got, ours = np.load(out), cosimulate(ssp, "jacobi", step, stop, progress=False)
     assert got.shape == (ours.size - 1, len(VEHICLE_SIGNALS) + 1)
@@ -200,10 +249,10 @@ def with_start_speed(ssp: Path, out: Path, v0: float) -> Path:
     return out
 
 
-@pytest.mark.parametrize("host, module, package", [("libcosim", "libcosimpy", "libcosimpy"),
-                                                   ("ecos", "ecospy", "ecospy")])
-def test_the_car_starts_consistently_at_the_speed_of_its_start_file_in_the_host(dist, tmp_path, host, module,
-                                                                                  package):
+@pytest.mark.parametrize(
+    "host, module, package", [("libcosim", "libcosimpy", "libcosimpy"), ("ecos", "ecospy", "ecospy")]
+)
+def test_the_car_starts_consistently_at_the_speed_of_its_start_file_in_the_host(dist, tmp_path, host, module, package):
     """The system's v0 changed where a third-party user changes it, in its one .ssv: the host
     starts the body and every corner at it, rolling freely, as the Jacobi master does with
     --set system.v0 on the unchanged file (ecos: with the car's set name selected)."""
@@ -214,8 +263,12 @@ def test_the_car_starts_consistently_at_the_speed_of_its_start_file_in_the_host(
     changed, out = with_start_speed(ssp, tmp_path / ssp.name, v0), tmp_path / f"{host}.npy"
     names = VEHICLE_SIGNALS + [f"corner_{c}.F" for c in CORNERS]
     selected = ["--parameter-set", BRAKE_SET] if host == "ecos" else []
-    done = subprocess.run([sys.executable, str(HOSTS_SCRIPT), host, str(changed), repr(step), repr(stop), str(out),
-                           *selected, *names], capture_output=True, text=True, check=False)
+    done = subprocess.run(
+        [sys.executable, str(HOSTS_SCRIPT), host, str(changed), repr(step), repr(stop), str(out), *selected, *names],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert done.returncode == 0, done.stderr[-2000:]
     got, ours = np.load(out), cosimulate(ssp, "jacobi", step, stop, {"system.v0": v0}, progress=False)
     assert ours["vehicle.v"][0] == v0 and ours["corner_FL.omega"][0] == pytest.approx(v0 / 0.3, rel=1e-15)
@@ -236,8 +289,22 @@ def test_ecos_applies_no_bound_set_unless_its_name_is_selected(dist, tmp_path):
         pytest.skip("no native FMUs: build_fmu.py could not build them here")
     ssp, out = dist / "ssp" / "VehicleBraking-LuGreLumpedCorner-native.ssp", tmp_path / "ecos.npy"
     changed = with_start_speed(ssp, tmp_path / ssp.name, 20.0)
-    done = subprocess.run([sys.executable, str(HOSTS_SCRIPT), "ecos", str(changed), "0.01", "0.05", str(out),
-                           "brake_front.T_brake", "vehicle.v"], capture_output=True, text=True, check=False)
+    done = subprocess.run(
+        [
+            sys.executable,
+            str(HOSTS_SCRIPT),
+            "ecos",
+            str(changed),
+            "0.01",
+            "0.05",
+            str(out),
+            "brake_front.T_brake",
+            "vehicle.v",
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert done.returncode == 0, done.stderr[-2000:]
     got = np.load(out)
     brake = MODELS["BrakeTorque"].default_parameters()

@@ -1,4 +1,5 @@
 """The SSP files build_fmu.py writes, checked by a third party's reader and the standard's schema."""
+
 import copy
 import os
 import shutil
@@ -10,11 +11,11 @@ from lxml import etree
 
 from tirefriction.cosim.ssp import NAMESPACES, OMS, SSC, SSD
 from tirefriction.cosim.ssp_reader import CosimulationFileError, read_system
-from tirefriction.cosim.systems import BRAKE_SET, IDENTIFIER, SystemDeclaration, one_wheel_braking, vehicle_braking
-from tirefriction.scenarios import FRONT_SHARE, T_PEDAL, VEHICLE_STOP_TIME
 from tirefriction.cosim.ssv import read_ssv
+from tirefriction.cosim.systems import BRAKE_SET, IDENTIFIER, SystemDeclaration, one_wheel_braking, vehicle_braking
 from tirefriction.fmi.interface import FRICTION_MODELS, V0_VEHICLE
 from tirefriction.models.vehicle import CORNERS
+from tirefriction.scenarios import FRONT_SHARE, T_PEDAL, VEHICLE_STOP_TIME
 
 pyssp = pytest.importorskip("pyssp_standard.ssd", reason="pyssp-standard (the test extra) is not installed")
 
@@ -24,7 +25,7 @@ def ssp_files(dist):
     preset bound; the vehicle on each tire and each corner module, with and without ABS."""
     files = sorted((dist / "ssp").glob("*.ssp")) + sorted((dist / "ssp" / "roads").glob("*.ssp"))
     per_backend = len(FRICTION_MODELS) + 1 + 4 * len(FRICTION_MODELS)
-    assert len(files) == 2 * per_backend or not (dist / "native").is_dir() and len(files) == per_backend
+    assert len(files) == 2 * per_backend or (not (dist / "native").is_dir() and len(files) == per_backend)
     return files
 
 
@@ -51,16 +52,21 @@ def test_every_ssp_is_schema_valid_with_the_standard_prefixes(dist, tmp_path):
         assert "ns0:" not in text and "ns1:" not in text
 
 
-@pytest.mark.parametrize("stem, declaration", [
-    ("OneWheelBraking-LuGreLumped", one_wheel_braking("LuGreLumped")),
-    ("VehicleBraking-LuGreLumped-ABS", vehicle_braking("LuGreLumped", True)),
-    ("VehicleBraking-MagicFormulaCorner", vehicle_braking("MagicFormulaCorner", False))])
+@pytest.mark.parametrize(
+    "stem, declaration",
+    [
+        ("OneWheelBraking-LuGreLumped", one_wheel_braking("LuGreLumped")),
+        ("VehicleBraking-LuGreLumped-ABS", vehicle_braking("LuGreLumped", True)),
+        ("VehicleBraking-MagicFormulaCorner", vehicle_braking("MagicFormulaCorner", False)),
+    ],
+)
 def test_the_system_is_what_the_declaration_says(dist, tmp_path, stem, declaration):
     with pyssp.SSD(extracted_ssd(dist / "ssp" / f"{stem}.ssp", tmp_path)) as ssd:
         assert ssd.name == declaration.name
         assert [e.name for e in ssd.system.elements] == list(declaration.components)
-        links = {(f"{c.start_element}.{c.start_connector}", f"{c.end_element}.{c.end_connector}")
-                 for c in ssd.connections()}
+        links = {
+            (f"{c.start_element}.{c.start_connector}", f"{c.end_element}.{c.end_connector}") for c in ssd.connections()
+        }
         assert links == set(declaration.connections)
         if stem.startswith("OneWheel"):  # every output and every connected input is a connector, not T_drive
             wheel = {c.name: c.kind for c in next(e for e in ssd.system.elements if e.name == "wheel").connectors}
@@ -94,13 +100,17 @@ def test_the_car_has_one_initial_speed_bound_to_the_system_the_body_and_every_wh
     assert all(system.parameters[f"{t}.v0"] == V0_VEHICLE for t in targets)
     root = etree.parse(str(extracted_ssd(ssp, tmp_path)))
     structure = root.find("ssd:System", NAMESPACES)
-    assert [(c.get("name"), c.get("kind")) for c in structure.iterfind("ssd:Connectors/ssd:Connector", NAMESPACES)] \
-        == [("v0", "parameter")]
+    assert [(c.get("name"), c.get("kind")) for c in structure.iterfind("ssd:Connectors/ssd:Connector", NAMESPACES)] == [
+        ("v0", "parameter")
+    ]
     start = declaration.start_file()
     binding = f"ssd:ParameterBindings/ssd:ParameterBinding[@source='{start}']"
     assert structure.find(binding, NAMESPACES) is not None
-    assert {e.get("name") for e in structure.iterfind("ssd:Elements/ssd:Component", NAMESPACES)
-            if e.find(binding, NAMESPACES) is not None} == targets
+    assert {
+        e.get("name")
+        for e in structure.iterfind("ssd:Elements/ssd:Component", NAMESPACES)
+        if e.find(binding, NAMESPACES) is not None
+    } == targets
     with zipfile.ZipFile(ssp) as archive:  # one value, and the car's one set name (ecos applies sets by name)
         assert read_ssv(start, archive.read(start)) == {"v0": V0_VEHICLE}
         assert etree.fromstring(archive.read(start)).get("name") == BRAKE_SET
@@ -108,9 +118,14 @@ def test_the_car_has_one_initial_speed_bound_to_the_system_the_body_and_every_wh
 
 def test_a_connection_of_the_systems_own_connectors_is_refused_with_its_line(dist, tmp_path):
     ssp = dist / "ssp" / "VehicleBraking-LuGreLumped.ssp"
-    text = extracted_ssd(ssp, tmp_path).read_text().replace(
-        "</ssd:Connections>", '<ssd:Connection startConnector="v0" endElement="vehicle" endConnector="v0"/>'
-                              "</ssd:Connections>")
+    text = (
+        extracted_ssd(ssp, tmp_path)
+        .read_text()
+        .replace(
+            "</ssd:Connections>",
+            '<ssd:Connection startConnector="v0" endElement="vehicle" endConnector="v0"/></ssd:Connections>',
+        )
+    )
     changed = tmp_path / "changed.ssp"
     with zipfile.ZipFile(ssp) as source, zipfile.ZipFile(changed, "w") as copy:
         for item in source.infolist():
@@ -126,8 +141,10 @@ def oms_schema():
     program = shutil.which("OMSimulator")
     if program:
         prefix = Path(program).resolve().parents[1]
-        candidates += [prefix / "share" / "OMSimulator" / "schema" / "oms.xsd",
-                       *sorted(prefix.glob("lib/*/OMSimulator/schema/oms.xsd"))]
+        candidates += [
+            prefix / "share" / "OMSimulator" / "schema" / "oms.xsd",
+            *sorted(prefix.glob("lib/*/OMSimulator/schema/oms.xsd")),
+        ]
     return next((Path(c) for c in candidates if c and Path(c).is_file()), None)
 
 
@@ -135,8 +152,10 @@ def oms_information(ssp, tmp_path) -> dict:
     """{parent: [oms:SimulationInformation]} of the annotations on the root system and the default experiment."""
     root = etree.parse(str(extracted_ssd(ssp, tmp_path)))
     path = "ssd:Annotations/ssc:Annotation[@type='org.openmodelica']/oms:Annotations/oms:SimulationInformation"
-    return {parent: root.find(parent, NAMESPACES).findall(path, dict(NAMESPACES, oms=OMS))
-            for parent in ("ssd:System", "ssd:DefaultExperiment")}
+    return {
+        parent: root.find(parent, NAMESPACES).findall(path, dict(NAMESPACES, oms=OMS))
+        for parent in ("ssd:System", "ssd:DefaultExperiment")
+    }
 
 
 def test_every_system_carries_omsimulators_fixed_step_master(dist, tmp_path):
@@ -160,5 +179,9 @@ def test_the_omsimulator_annotation_is_valid_against_oms_xsd(dist, tmp_path):
 
 
 def test_a_system_parameter_needs_the_parameter_in_each_of_its_components():
-    with pytest.raises(ValueError, match="system parameter v0: 'brake' is not a declared component with a parameter v0"):
-        SystemDeclaration("S", {"brake": "BrakeTorque", "wheel": "Wheel"}, (), system_parameters={"v0": ("wheel", "brake")})
+    with pytest.raises(
+        ValueError, match="system parameter v0: 'brake' is not a declared component with a parameter v0"
+    ):
+        SystemDeclaration(
+            "S", {"brake": "BrakeTorque", "wheel": "Wheel"}, (), system_parameters={"v0": ("wheel", "brake")}
+        )

@@ -1,5 +1,6 @@
 """The package as users install it: the built wheel alone in a fresh virtual environment, used
 outside the repository (needs the package registry for the dependencies, as pip always does)."""
+
 import os
 import shutil
 import subprocess
@@ -11,9 +12,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fmu_runner import cosimulate
 from packaging.requirements import Requirement
 
-from fmu_runner import cosimulate
 from tirefriction import __version__
 from tirefriction.build import NAMED_SET_MODELS, NAMED_SETS, PRESET_MODELS
 from tirefriction.tools.roads import ROADS
@@ -21,8 +22,19 @@ from tirefriction.tools.roads import ROADS
 ROOT = Path(__file__).resolve().parents[2]
 # what a checkout may hold beside the sources: nothing of it may reach the wheel (.hypothesis, the
 # examples database, is written to while another pytest-xdist worker runs the property tests)
-NOT_SOURCES = shutil.ignore_patterns(".git", ".ci", "build", "dist", "*.egg-info", "__pycache__", ".pytest_cache",
-                                     ".hypothesis", ".venv", "*.csv", "*.fmu")
+NOT_SOURCES = shutil.ignore_patterns(
+    ".git",
+    ".ci",
+    "build",
+    "dist",
+    "*.egg-info",
+    "__pycache__",
+    ".pytest_cache",
+    ".hypothesis",
+    ".venv",
+    "*.csv",
+    "*.fmu",
+)
 
 
 def run(command, cwd, **options):
@@ -61,8 +73,10 @@ def wheel(tmp_path_factory) -> Path:
     earlier build would otherwise fill in files that the package data misses."""
     work = tmp_path_factory.mktemp("wheel")
     shutil.copytree(ROOT, work / "source", ignore=NOT_SOURCES)
-    run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "--wheel-dir", work / "wheel",
-         work / "source"], work)
+    run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "--wheel-dir", work / "wheel", work / "source"],
+        work,
+    )
     (built,) = (work / "wheel").glob("tirefriction-*.whl")
     return built
 
@@ -71,8 +85,11 @@ def test_every_source_file_is_in_the_wheel(wheel):
     """Every Python module and C source of the package (the packages found by discovery, the C
     sources of every native model folder) is in the wheel."""
     package = ROOT / "src" / "tirefriction"
-    sources = {("tirefriction" / path.relative_to(package)).as_posix() for path in package.rglob("*")
-               if path.suffix in (".py", ".c", ".h") and "__pycache__" not in path.parts}
+    sources = {
+        ("tirefriction" / path.relative_to(package)).as_posix()
+        for path in package.rglob("*")
+        if path.suffix in (".py", ".c", ".h") and "__pycache__" not in path.parts
+    }
     with zipfile.ZipFile(wheel) as archive:
         packaged = set(archive.namelist())
     assert {"tirefriction/fmu_src/native/Dahl/model.c", "tirefriction/fmi/interface.py"} <= sources
@@ -96,23 +113,45 @@ def test_the_installed_command_builds_and_cosimulates(installed, dist):
     assert "build" in run([tirefriction, "--help"], work) and "cosim" in run([tirefriction, "cosim", "--help"], work)
     assert run([tirefriction, "--version"], work).strip() == f"tirefriction {__version__}"
     # without the extra "sweep": no dask, and the sweep command says what to install
-    done = subprocess.run([tirefriction, "sweep", ROOT / "examples" / "sweep_braking.toml", "--out", "s.parquet"],
-                          cwd=work, capture_output=True, text=True, check=False)
+    done = subprocess.run(
+        [tirefriction, "sweep", ROOT / "examples" / "sweep_braking.toml", "--out", "s.parquet"],
+        cwd=work,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert done.returncode == 2
     assert done.stderr == 'tirefriction: error: sweeps need dask and pyarrow: pip install "tirefriction[sweep]"\n'
     built = run([tirefriction, "build", "--out", "fmus"], work).split()
     # the FMUs and systems of the tests' build, the road presets (which the tests fit only where they
     # use them) and the named sets
-    expected = sorted([p.relative_to(dist).as_posix() for p in dist.rglob("*") if p.suffix in (".fmu", ".ssp")]
-                      + [f"roads/{road}-{model}.ssv" for road in ROADS for model in PRESET_MODELS]
-                      + [f"sets/{name}-{model}.ssv" for name in NAMED_SETS for model in NAMED_SET_MODELS])
+    expected = sorted(
+        [p.relative_to(dist).as_posix() for p in dist.rglob("*") if p.suffix in (".fmu", ".ssp")]
+        + [f"roads/{road}-{model}.ssv" for road in ROADS for model in PRESET_MODELS]
+        + [f"sets/{name}-{model}.ssv" for name in NAMED_SETS for model in NAMED_SET_MODELS]
+    )
     assert sorted(Path(p).relative_to("fmus").as_posix() for p in built) == expected
     systems = ["OneWheelBraking-LuGreLumped.ssp"]
     if (dist / "native").is_dir():  # none without gcc
         systems.append("OneWheelBraking-LuGreDistributed-native.ssp")
     for ssp in systems:
-        run([tirefriction, "cosim", work / "fmus" / "ssp" / ssp, "--master", "implicit", "--step", "0.01",
-             "--stop", "0.5", "--quiet", "--out", "result.csv"], work)
+        run(
+            [
+                tirefriction,
+                "cosim",
+                work / "fmus" / "ssp" / ssp,
+                "--master",
+                "implicit",
+                "--step",
+                "0.01",
+                "--stop",
+                "0.5",
+                "--quiet",
+                "--out",
+                "result.csv",
+            ],
+            work,
+        )
         header = (work / "result.csv").read_text().splitlines()[0].split(",")
         got = dict(zip(header, np.loadtxt(work / "result.csv", delimiter=",", skiprows=1).T))
         # the same FMUs built from the checkout, run here with the same numpy and scipy: the same numbers

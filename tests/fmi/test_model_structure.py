@@ -6,21 +6,36 @@ not feed through from any input after initialization.  The declared dependencies
 real (each one moves the output, at the generic operating point or at rest), so that hosts see no
 algebraic loop that is not there.
 """
+
 import pytest
 from fmpy import read_model_description
-
 from fmu_runner import FMUInstance
+
 from tirefriction.fmi.interface import MODELS
 
 # a generic operating point (no output is zero by accident): braking, 0.25 s into the brake ramp
 START_TIME = 0.25
-INPUTS = {"v": 20.0, "omega": 60.0, "Fn": 3000.0, "F": -1500.0, "T_drive": 40.0, "T_brake": 300.0,
-          "F_FL": -1500.0, "F_FR": -1400.0, "F_RL": -700.0, "F_RR": -600.0,  # the vehicle
-          "omega_FL": 60.0, "omega_FR": 61.0, "omega_RL": 62.0, "omega_RR": 63.0, "T_front": 800.0, "T_rear": 300.0}
+INPUTS = {
+    "v": 20.0,
+    "omega": 60.0,
+    "Fn": 3000.0,
+    "F": -1500.0,
+    "T_drive": 40.0,
+    "T_brake": 300.0,
+    "F_FL": -1500.0,
+    "F_FR": -1400.0,
+    "F_RL": -700.0,
+    "F_RR": -600.0,  # the vehicle
+    "omega_FL": 60.0,
+    "omega_FR": 61.0,
+    "omega_RL": 62.0,
+    "omega_RR": 63.0,
+    "T_front": 800.0,
+    "T_rear": 300.0,
+}
 # at rest: the car stopped on locked wheels, where the tires' force is the reaction 0 and the car is
 # held (dependencies through that switch move nothing at the generic point)
-AT_REST = {"v": 0.0, "omega": 0.0, "omega_FL": 0.0, "omega_FR": 0.0, "omega_RL": 0.0, "omega_RR": 0.0,
-           "v0": 0.0}
+AT_REST = {"v": 0.0, "omega": 0.0, "omega_FL": 0.0, "omega_FR": 0.0, "omega_RL": 0.0, "omega_RR": 0.0, "v0": 0.0}
 # a corner's wheel just off rest: omega0 = v0*(1 - slip0)/r = 1.2e-5 rad/s, above REST_SPEED = 1e-5,
 # and below it once slip0 is perturbed (0.5 -> 0.625): the at-rest switch makes F depend on slip0
 NEAR_REST = dict(AT_REST, v0=1.2e-5 * 0.3 / 0.5, slip0=0.5)
@@ -48,8 +63,7 @@ def declared(path):
     """{output name: (names of its initial dependencies, names of its output dependencies)}."""
     description = read_model_description(str(path))
     initial = {u.variable.name: {d.name for d in u.dependencies} for u in description.initialUnknowns}
-    return {u.variable.name: (initial[u.variable.name], {d.name for d in u.dependencies})
-            for u in description.outputs}
+    return {u.variable.name: (initial[u.variable.name], {d.name for d in u.dependencies}) for u in description.outputs}
 
 
 def instance_at_operating_point(path, model, initialize: bool, point: dict | None = None):
@@ -58,8 +72,10 @@ def instance_at_operating_point(path, model, initialize: bool, point: dict | Non
     instance = FMUInstance(path, "structure", initialize=False)
     instance.slave.setupExperiment(startTime=START_TIME)
     instance.slave.enterInitializationMode()
-    instance.set(**{v.name: point.get(v.name, INPUTS[v.name]) for v in model.inputs},
-                 **{p.name: point[p.name] for p in model.parameters if p.name in point})
+    instance.set(
+        **{v.name: point.get(v.name, INPUTS[v.name]) for v in model.inputs},
+        **{p.name: point[p.name] for p in model.parameters if p.name in point},
+    )
     if initialize:
         instance.slave.exitInitializationMode()
         instance.time = START_TIME
@@ -89,15 +105,19 @@ def test_initial_unknowns_have_the_dependencies_they_really_have(fmu_paths, name
     try:
         befores = [instance.outputs() for instance in instances]
         for variable in model.inputs + model.parameters:
-            moved = set().union(*(moved_outputs(instance, variable, before, point)
-                                  for instance, before, point in zip(instances, befores, POINTS)))
+            moved = set().union(
+                *(
+                    moved_outputs(instance, variable, before, point)
+                    for instance, before, point in zip(instances, befores, POINTS)
+                )
+            )
             for output in moved:
-                assert variable.name in dependencies[output][0], \
+                assert variable.name in dependencies[output][0], (
                     f"{name}.{output} changes with {variable.name} in initialization mode, not declared"
+                )
             for output, (initial, _) in dependencies.items():
                 if variable.name in initial:
-                    assert output in moved, \
-                        f"{name}.{output} declared to depend on {variable.name}, but it does not"
+                    assert output in moved, f"{name}.{output} declared to depend on {variable.name}, but it does not"
     finally:
         for instance in instances:
             instance.slave.exitInitializationMode()

@@ -1,7 +1,8 @@
-'''A model added in one place: a toy friction law declared outside the package (its declaration,
+"""A model added in one place: a toy friction law declared outside the package (its declaration,
 its Python equations and its C model, all written here into a temporary folder) builds into a
 pythonfmu and a native FMU that fmpy validates and simulates, with the force of the closed form,
-without any file of the repository changed and without the registry knowing it.'''
+without any file of the repository changed and without the registry knowing it."""
+
 import math
 import os
 import subprocess
@@ -47,7 +48,7 @@ COULOMB = friction_model(
 MODELS = {COULOMB.name: COULOMB}
 '''
 
-C_MODEL = r'''/* Coulomb friction F/Fn = mu_k*sgn(vr), vr = r*omega - v (the toy law of the test). */
+C_MODEL = r"""/* Coulomb friction F/Fn = mu_k*sgn(vr), vr = r*omega - v (the toy law of the test). */
 #include "config.h"
 #include "friction.h"
 #include "numerics.h"
@@ -77,7 +78,7 @@ void law_friction(const double *values, const double *state, double *work, doubl
     *z = 0.0;
     *mu = coulomb(values);
 }
-'''
+"""
 
 
 # run in a fresh process: one that has loaded pythonfmu FMUs imports pythonfmu from their resources
@@ -105,8 +106,13 @@ def toy_build(tmp_path_factory) -> tuple:
     (folder / "coulomb_toy.py").write_text(DECLARATION)
     (folder / "native" / "Coulomb").mkdir(parents=True)
     (folder / "native" / "Coulomb" / "model.c").write_text(C_MODEL)
-    done = subprocess.run([sys.executable, "-c", BUILD, str(folder / "fmus")], cwd=folder, capture_output=True,
-                          text=True, env=dict(os.environ, PYTHONPATH=str(folder)))
+    done = subprocess.run(
+        [sys.executable, "-c", BUILD, str(folder / "fmus")],
+        cwd=folder,
+        capture_output=True,
+        text=True,
+        env=dict(os.environ, PYTHONPATH=str(folder)),
+    )
     assert done.returncode == 0, done.stderr[-3000:]
     known, *paths = done.stdout.split()
     return known == "True", {Path(path).parent.name: Path(path) for path in paths}
@@ -138,8 +144,13 @@ def test_the_toy_builds_into_an_fmu_that_fmpy_validates_and_simulates(toy_fmus, 
     path = toy_fmus[backend]
     assert path.name == "Coulomb.fmu" and validate_fmu(str(path)) == []
     v, r, mu_k = 20.0, 0.3, 0.8
-    result = simulate_fmu(str(path), stop_time=0.1, output_interval=0.01, output=["F", "F_mean", "mu", "vr"],
-                          start_values={"v": v, "omega": omega, "Fn": Fn, "mu_k": mu_k, "r": r})
+    result = simulate_fmu(
+        str(path),
+        stop_time=0.1,
+        output_interval=0.01,
+        output=["F", "F_mean", "mu", "vr"],
+        start_values={"v": v, "omega": omega, "Fn": Fn, "mu_k": mu_k, "r": r},
+    )
     vr = r * omega - v
     expected = max(Fn, 0.0) * (math.copysign(mu_k, vr) if vr != 0.0 else 0.0)  # the closed form
     np.testing.assert_array_equal(result["vr"], vr)

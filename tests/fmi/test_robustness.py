@@ -3,6 +3,7 @@
 Times of any sign and magnitude, step ends that overflow, steps whose outputs would not be
 finite, and serialized states with a poisoned value.  A refused step leaves the state as it was.
 """
+
 import json
 import math
 import struct
@@ -11,8 +12,8 @@ import zlib
 
 import pytest
 from fmpy.fmi1 import FMICallException
-
 from fmu_runner import FMUInstance
+
 from tirefriction.fmi.interface import FRICTION_MODELS, MODELS
 from tirefriction.models.corner import MAX_STEP_WORK
 from tirefriction.models.wheel import one_wheel_step
@@ -20,14 +21,14 @@ from tirefriction.models.wheel import one_wheel_step
 FRICTIONS = list(FRICTION_MODELS)
 # a refused step: pythonfmu can only return fmi2Discard where FMI asks for fmi2Error
 ILLEGAL_ARGUMENT = {"python": "DISCARD", "native": "ERROR"}
-BRAKING = dict(v=20.0, omega=60.0, Fn=3000.0)
+BRAKING = {"v": 20.0, "omega": 60.0, "Fn": 3000.0}
 
 
 def inputs_of(name):
     return BRAKING if name in FRICTION_MODELS else {}
 
 
-def started(path, start: float, stop: float = None) -> FMUInstance:
+def started(path, start: float, stop: float | None = None) -> FMUInstance:
     fmu = FMUInstance(path, initialize=False)
     if stop is None:
         fmu.slave.setupExperiment(startTime=start)
@@ -105,15 +106,16 @@ def native_with_checksum(data: bytes, guid: str) -> bytes:
     """Native serialized bytes with their checksum recomputed (zlib's CRC-32, as the FMUs compute it
     over the block with the checksum field, after the token and the size, counted as 0)."""
     block, field = bytearray(data), (len(guid) + 1 + 7) // 8 * 8 + 8
-    block[field:field + 4] = bytes(4)
-    block[field:field + 4] = struct.pack("I", zlib.crc32(bytes(block)))
+    block[field : field + 4] = bytes(4)
+    block[field : field + 4] = struct.pack("I", zlib.crc32(bytes(block)))
     return bytes(block)
 
 
 def python_with_checksum(state: dict) -> bytes:
     """A pythonfmu state dict as serialized bytes, with its checksum recomputed."""
-    state["checksum"] = zlib.crc32(json.dumps({k: v for k, v in state.items() if k != "checksum"},
-                                              sort_keys=True).encode())
+    state["checksum"] = zlib.crc32(
+        json.dumps({k: v for k, v in state.items() if k != "checksum"}, sort_keys=True).encode()
+    )
     return json.dumps(state).encode()
 
 
@@ -140,8 +142,11 @@ def test_a_poisoned_serialized_state_is_refused(fmu_paths, backend, name, with_c
     for _ in range(5):
         fmu.step(1e-3, **(inputs_of(name) or {"F": -2000.0, "T_brake": 100.0}))
     bad = poisoned(serialized_state(fmu), backend, fmu.description.guid, with_checksum)
-    expected = {("native", False): "bytes were changed (checksum)", ("native", True): "model state is not",
-                ("python", True): "non-finite values"}
+    expected = {
+        ("native", False): "bytes were changed (checksum)",
+        ("native", True): "model state is not",
+        ("python", True): "non-finite values",
+    }
     before = fmu.outputs()
     if backend == "native":  # fmi2Error at fmi2DeSerializeFMUstate, the instance goes on
         with pytest.raises(FMICallException) as refused:
@@ -168,7 +173,7 @@ def test_the_patch_at_a_subnormal_wheel_speed(fmu_paths, omega):
     the force inf*0 = NaN.  lam is a0/c*cell now, and takes the upwind limit where it underflows."""
     model = MODELS["LuGreDistributed"]
     p = dict(model.default_parameters(), N=9999)
-    held = dict(v=0.0, omega=omega, Fn=3000.0)
+    held = {"v": 0.0, "omega": omega, "Fn": 3000.0}
     fmu = FMUInstance(fmu_paths["LuGreDistributed"], initialize=False)
     fmu.slave.setupExperiment(startTime=0.0)
     fmu.slave.enterInitializationMode()
@@ -222,8 +227,11 @@ def test_a_restored_state_with_a_fractional_cell_count(fmu_paths, backend):
     if backend == "native":
         assert serialized.count(struct.pack("d", 100.0)) == 1  # N, the only double equal to 100
         with pytest.raises(FMICallException):
-            fmu.slave.deSerializeFMUstate(native_with_checksum(
-                serialized.replace(struct.pack("d", 100.0), struct.pack("d", 100.5)), fmu.description.guid))
+            fmu.slave.deSerializeFMUstate(
+                native_with_checksum(
+                    serialized.replace(struct.pack("d", 100.0), struct.pack("d", 100.5)), fmu.description.guid
+                )
+            )
         assert any("not a 32-bit integer" in message for _, _, message in fmu.log)
         assert fmu.step_status(1e-3, **BRAKING) == "OK"
     else:
@@ -240,7 +248,7 @@ def test_a_saved_state_with_the_smallest_integer_restores(fmu_paths, backend, na
     the native layer refused its own state ("not a 32-bit integer"); the value is refused where it
     is used, at the end of initialization, naming its bound."""
     fmu = FMUInstance(fmu_paths[name], initialize=False)
-    fmu.set(**{variable: -2**31})
+    fmu.set(**{variable: -(2**31)})
     state = fmu.slave.getFMUstate()
     fmu.slave.setFMUstate(state)
     copy = fmu.slave.deSerializeFMUstate(fmu.slave.serializeFMUstate(state))
@@ -249,7 +257,7 @@ def test_a_saved_state_with_the_smallest_integer_restores(fmu_paths, backend, na
     fmu.slave.freeFMUstate(copy)
     fmu.slave.setupExperiment(startTime=0.0)
     fmu.slave.enterInitializationMode()
-    assert fmu.get(variable) == [-2**31]
+    assert fmu.get(variable) == [-(2**31)]
     with pytest.raises(FMICallException):
         fmu.slave.exitInitializationMode()
     assert any(f"{variable} = -2147483648" in message and "must be >=" in message for _, _, message in fmu.log)
@@ -264,8 +272,10 @@ def test_a_lengthened_patch_keeps_the_bristle_bound(fmu_paths, backend):
     model = MODELS["LuGreDistributed"]
     p = model.default_parameters()
     fmu = FMUInstance(fmu_paths["LuGreDistributed"], parameters={"L": 0.001})
-    rows = [(1e-3, dict(v=-20.0, omega=50.0, Fn=1000.0), dict(p, L=0.001)),
-            (1e-6, dict(v=-10.0, omega=200.0, Fn=1000.0), dict(p, L=0.8))]
+    rows = [
+        (1e-3, {"v": -20.0, "omega": 50.0, "Fn": 1000.0}, dict(p, L=0.001)),
+        (1e-6, {"v": -10.0, "omega": 200.0, "Fn": 1000.0}, dict(p, L=0.8)),
+    ]
     state, t = model.initial_state(rows[0][2]), 0.0
     for h, inputs, parameters in rows:
         fmu.set(L=parameters["L"])
@@ -282,11 +292,16 @@ def test_a_lengthened_patch_keeps_the_bristle_bound(fmu_paths, backend):
 WORST_CORNER_STEP = {"native": 5.0, "python": 60.0}  # [s]
 
 
-@pytest.mark.parametrize("name, parameters, h, inputs", [
-    ("LuGreDistributedCorner", {"pressure": 2}, 0.13, dict(v=20.0, Fn=3000.0, T_brake=500.0)),
-    ("MagicFormulaCorner", {}, 1.79e308, dict(v=20.0, Fn=3000.0))])
-def test_a_step_past_the_work_budget_is_refused_with_the_state_unchanged(fmu_paths, backend, name, parameters, h,
-                                                                          inputs):
+@pytest.mark.parametrize(
+    "name, parameters, h, inputs",
+    [
+        ("LuGreDistributedCorner", {"pressure": 2}, 0.13, {"v": 20.0, "Fn": 3000.0, "T_brake": 500.0}),
+        ("MagicFormulaCorner", {}, 1.79e308, {"v": 20.0, "Fn": 3000.0}),
+    ],
+)
+def test_a_step_past_the_work_budget_is_refused_with_the_state_unchanged(
+    fmu_paths, backend, name, parameters, h, inputs
+):
     """The slow steps an FMI fuzzer found (a braking step of 0.13 s on the trapezoidal pressure took
     2.6 to 5.8 s; h = 1.79e308 on the Magic Formula 10 to 16 s before it was refused) are refused once
     their friction law's work would pass MAX_STEP_WORK, within the worst case stated, with the state
@@ -302,8 +317,11 @@ def test_a_step_past_the_work_budget_is_refused_with_the_state_unchanged(fmu_pat
     start = time.perf_counter()
     assert fmu.step_status(h, **inputs) == "DISCARD"
     assert time.perf_counter() - start < WORST_CORNER_STEP[backend]
-    assert any(f"needs more than {MAX_STEP_WORK:g} units of the friction law's work: a shorter communication step "
-               "is needed" in message for _, _, message in fmu.log)
+    assert any(
+        f"needs more than {MAX_STEP_WORK:g} units of the friction law's work: a shorter communication step "
+        "is needed" in message
+        for _, _, message in fmu.log
+    )
     assert fmu.outputs() == before
     if backend == "native":
         fmu.slave.setFMUstate(saved)

@@ -1,4 +1,5 @@
 """OneWheel and BrakeTorque FMUs through fmpy: validation, behaviour, bad input, state."""
+
 import pytest
 from fmpy.validation import validate_fmu
 from fmu_runner import FMUInstance
@@ -46,12 +47,20 @@ def test_brake_torque_ramp_and_state(fmu_paths):
     brake.free()
 
 
-@pytest.mark.parametrize("parameter, value, bound", [("m", 0.0, ">= 0.1"), ("m", 5e-324, ">= 0.1"),
-                                                     ("J", -1.0, ">= 0.001"), ("J", 1e-310, ">= 0.001"),
-                                                     ("g", 0.0, ">= 0.1")])
+@pytest.mark.parametrize(
+    "parameter, value, bound",
+    [
+        ("m", 0.0, ">= 0.1"),
+        ("m", 5e-324, ">= 0.1"),
+        ("J", -1.0, ">= 0.001"),
+        ("J", 1e-310, ">= 0.001"),
+        ("g", 0.0, ">= 0.1"),
+    ],
+)
 def test_one_wheel_invalid_parameter(fmu_paths, parameter, value, bound):
     """Below the smallest physical values, including those a fuzzer found to give v or omega = inf."""
     from fmpy.fmi1 import FMICallException
+
     wheel = FMUInstance(fmu_paths["OneWheel"], initialize=False)
     with pytest.raises(FMICallException):
         wheel.initialize({parameter: value}, {})

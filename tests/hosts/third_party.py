@@ -8,24 +8,27 @@ initialization (--parameter-set NAME). OUT.npy holds one row per communication p
 after the start (the host's time first, then the variables). Run in a process of its own: a host
 that crashes takes only this process down.
 """
+
 import sys
 
 import numpy as np
 
 
-def run_libcosim(ssp: str, step: float, stop: float, names: list, parameter_set: str = None) -> np.ndarray:
+def run_libcosim(ssp: str, step: float, stop: float, names: list, parameter_set: str | None = None) -> np.ndarray:
     from libcosimpy.CosimEnums import CosimExecutionState
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
+
     log_output_level(CosimLogLevel.WARNING)
     nanoseconds = round(step * 1e9)  # libcosim counts time in integer nanoseconds
     execution = CosimExecution.from_ssp_file(ssp_path=ssp, step_size=nanoseconds)
     observer = CosimObserver.create_last_value()
     execution.add_observer(observer)
     slaves = {info.name.decode(): info.index for info in execution.slave_infos()}
-    references = {name: {v.name.decode(): v.reference for v in execution.slave_variables(index)}
-                  for name, index in slaves.items()}
+    references = {
+        name: {v.name.decode(): v.reference for v in execution.slave_variables(index)} for name, index in slaves.items()
+    }
     wanted = [(slaves[c], references[c][v]) for c, v in (n.split(".") for n in names)]
     rows = []
     for _ in range(round(stop / step)):
@@ -38,9 +41,10 @@ def run_libcosim(ssp: str, step: float, stop: float, names: list, parameter_set:
     return np.array(rows)
 
 
-def run_ecos(ssp: str, step: float, stop: float, names: list, parameter_set: str = None) -> np.ndarray:
+def run_ecos(ssp: str, step: float, stop: float, names: list, parameter_set: str | None = None) -> np.ndarray:
     from ecospy import EcosSimulation
     from ecospy.lib import EcosLib
+
     EcosLib.set_log_level("warn")
     rows = []
     with EcosSimulation(ssp_path=ssp, step_size=step) as simulation:

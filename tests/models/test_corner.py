@@ -1,4 +1,5 @@
 """Corner modules: the wheel and tire solved together, against the monolithic Radau reference."""
+
 import numpy as np
 import pytest
 
@@ -14,15 +15,18 @@ def run_corner(name: str, rtol: float, steps: int, counted: list):
     model = CORNER_MODELS[name + "Corner"]
     p = dict(model.default_parameters(), v0=V, rtol=rtol)  # rolling freely: V/0.3
     state, omegas = model.initial_state(p), [V / 0.3]
-    inputs = dict(v=V, Fn=LOAD, T_drive=0.0, T_brake=BRAKE)
+    inputs = {"v": V, "Fn": LOAD, "T_drive": 0.0, "T_brake": BRAKE}
     for k in range(steps):
         state, _ = model.step(state, inputs, k * STEP, STEP, p)
         omegas.append(state.omega)
     return np.array(omegas)
 
 
-@pytest.mark.parametrize("name", [n for n in FRICTION_MODELS if n != "LuGreDistributed"] + [
-    pytest.param("LuGreDistributed", marks=pytest.mark.slow)])
+@pytest.mark.parametrize(
+    "name",
+    [n for n in FRICTION_MODELS if n != "LuGreDistributed"]
+    + [pytest.param("LuGreDistributed", marks=pytest.mark.slow)],
+)
 def test_a_locking_wheel_follows_the_reference_within_the_substep_tolerance(name, monkeypatch):
     """A brake torque beyond the grip locks the wheel in about 0.17 s; v held (a huge mass).  Step
     doubling keeps each substep's local error within rtol*max(|v|, |r*omega|)/3 in r*omega (order 2),
@@ -32,9 +36,14 @@ def test_a_locking_wheel_follows_the_reference_within_the_substep_tolerance(name
     monkeypatch.setattr(corner, "_midpoint_substep", lambda *a: accepted.append(1) or original(*a))
     steps, rtol, mass = 40, 1e-6, 1e13
     times = np.arange(steps + 1) * STEP
-    reference = one_wheel_braking(name, times[-1], times, rtol=1e-11,
-                                  wheel_parameters=dict(m=mass, J=1.2, v0=V, g=LOAD / mass),
-                                  brake_parameters=dict(t_start=0.0, t_ramp=0.0, T_max=BRAKE))
+    reference = one_wheel_braking(
+        name,
+        times[-1],
+        times,
+        rtol=1e-11,
+        wheel_parameters={"m": mass, "J": 1.2, "v0": V, "g": LOAD / mass},
+        brake_parameters={"t_start": 0.0, "t_ramp": 0.0, "T_max": BRAKE},
+    )
     got = run_corner(name, rtol, steps, accepted)
     substeps = len(accepted) / 3  # three midpoint solves per substep tried
     bound = substeps * rtol * V / 3 / 0.3
@@ -47,9 +56,14 @@ def test_the_error_falls_with_the_tolerance():
     """Second order: the error falls with rtol (about linearly: substeps grow as rtol^(-1/3))."""
     steps = 20
     times = np.arange(steps + 1) * STEP
-    reference = one_wheel_braking("LuGreLumped", times[-1], times, rtol=1e-12,
-                                  wheel_parameters=dict(m=1e13, J=1.2, v0=V, g=LOAD / 1e13),
-                                  brake_parameters=dict(t_start=0.0, t_ramp=0.0, T_max=BRAKE))
+    reference = one_wheel_braking(
+        "LuGreLumped",
+        times[-1],
+        times,
+        rtol=1e-12,
+        wheel_parameters={"m": 1e13, "J": 1.2, "v0": V, "g": LOAD / 1e13},
+        brake_parameters={"t_start": 0.0, "t_ramp": 0.0, "T_max": BRAKE},
+    )
     errors = [np.max(np.abs(run_corner("LuGreLumped", rtol, steps, []) - reference["omega"])) for rtol in (1e-5, 1e-7)]
     assert errors[1] < errors[0] / 20
 
@@ -59,10 +73,9 @@ def test_a_locked_wheel_stays_locked_and_passes_the_brake_limit_force():
     p = dict(model.default_parameters(), slip0=1.0)  # locked
     state = model.initial_state(p)
     for k in range(100):  # at rest, braked, pushed by a drive torque below the brake torque
-        state, means = model.step(state, dict(v=0.0, Fn=LOAD, T_drive=200.0, T_brake=500.0), k * STEP, STEP, p)
+        state, means = model.step(state, {"v": 0.0, "Fn": LOAD, "T_drive": 200.0, "T_brake": 500.0}, k * STEP, STEP, p)
     assert state.omega == 0.0
     assert abs(means["F_mean"]) < 1e-9
-
 
 
 @pytest.mark.parametrize("share, taken_steps", [(0.4, 2), (0.3, 3), (1e-6, None)])
@@ -82,7 +95,10 @@ def test_a_law_step_that_would_pass_the_work_budget_refuses_the_step(share, take
     if taken_steps is None:
         assert corner.corner_step(advance, state, V, LOAD, 0.0, 0.0, STEP, J=1.2, r=0.3, rtol=1e-6)[0].omega == 60.0
         return
-    with pytest.raises(corner.CornerError, match=r"the step of 0\.01 s needs more than 2e\+06 units of the friction "
-                                                 r"law's work: a shorter communication step is needed"):
+    with pytest.raises(
+        corner.CornerError,
+        match=r"the step of 0\.01 s needs more than 2e\+06 units of the friction "
+        r"law's work: a shorter communication step is needed",
+    ):
         corner.corner_step(advance, state, V, LOAD, 0.0, 0.0, STEP, J=1.2, r=0.3, rtol=1e-6)
     assert len(taken) == taken_steps

@@ -1,10 +1,11 @@
 """Dahl: exact held-input steps against a 40-digit solution (beta = 1) and a converged Radau solve."""
+
 import numpy as np
 import pytest
 import reference
 
-from tirefriction.models.dahl import dahl_friction, dahl_step
 from tirefriction.fmi.interface import DAHL
+from tirefriction.models.dahl import dahl_friction, dahl_step
 
 DEFAULT = DAHL.default_parameters()
 STEPS = [1e-6, 1e-4, 1e-3, 1e-2, 0.1, 1.0]

@@ -4,18 +4,28 @@ References: the closed-form steady state (mpmath), the closed-form response from
 against quadrature here), and reference.ExactPatch, the solution by characteristics for any held
 input history (no grid).
 """
-import math
-import mpmath as mp
 
+import math
+
+import mpmath as mp
 import numpy as np
 import pytest
 import reference
 
-from tirefriction.models.distributed import (PatchState, distributed_lugre_friction, distributed_lugre_response_from_rest,
-                                      distributed_lugre_steady_state, distributed_lugre_step, patch_at_rest,
-                                      patch_state_from_json, patch_state_to_json, patch_state_valid,
-                                      patch_profile, segment_capacity)
 from tirefriction.fmi.interface import LUGRE_DISTRIBUTED, STIFF_TIRE
+from tirefriction.models.distributed import (
+    PatchState,
+    distributed_lugre_friction,
+    distributed_lugre_response_from_rest,
+    distributed_lugre_steady_state,
+    distributed_lugre_step,
+    patch_at_rest,
+    patch_profile,
+    patch_state_from_json,
+    patch_state_to_json,
+    patch_state_valid,
+    segment_capacity,
+)
 from tirefriction.models.kinematics import speeds_from_slip, stribeck
 
 DEFAULT = LUGRE_DISTRIBUTED.default_parameters()
@@ -76,7 +86,7 @@ def test_from_rest_held_inputs_exact_at_every_N(p, h):
     duration = 0.02 if h < 1e-3 else 0.05  # past the front passage L/(r*omega) <= 0.01 s but for 1 m/s
     for slip, speed in [(0.02, 25.0), (-0.3, 10.0), (0.9, 40.0), (0.1, 1.0)]:
         v, omega = speeds_from_slip(slip, speed, p["r"], True)
-        steps = [(h, v, omega)] * int(round(duration / h))
+        steps = [(h, v, omega)] * round(duration / h)
         exact = reference.ExactPatch(steps, p)
         for N in (1, 100):
             rows, _ = run(steps, dict(p, N=N))
@@ -214,8 +224,12 @@ def test_belt_speeds_where_kappa_times_length_would_overflow():
     assert patch_state_valid(patch_state_to_json(state), DEFAULT)
 
 
-PRESSURES = {"parabolic": {"pressure": 1}, "trapezoidal": {"pressure": 2, "flat": 0.4},
-             "triangular": {"pressure": 2, "flat": 0.0}, "exponential": {"pressure": 3, "pressure_rate": 4.0}}
+PRESSURES = {
+    "parabolic": {"pressure": 1},
+    "trapezoidal": {"pressure": 2, "flat": 0.4},
+    "triangular": {"pressure": 2, "flat": 0.0},
+    "exponential": {"pressure": 3, "pressure_rate": 4.0},
+}
 
 
 def pressure_density(p):
@@ -244,9 +258,11 @@ def test_pressure_steady_state_closed_form_against_quadrature(name):
             for slip, speed in [(0.02, 20.0), (0.1, 20.0), (-0.4, 5.0), (0.9, 40.0)]:
                 v, omega = speeds_from_slip(slip, speed, p["r"], True)
                 vr = mp.mpf(p["r"]) * omega - v
-                g = p["mu_c"] + (p["mu_s"] - p["mu_c"]) * mp.exp(-abs(vr / p["v_s"]) ** p["alpha"])
+                g = p["mu_c"] + (p["mu_s"] - p["mu_c"]) * mp.exp(-(abs(vr / p["v_s"]) ** p["alpha"]))
                 a, c = p["theta"] * p["sigma0"] * abs(vr) / g, abs(p["r"] * mp.mpf(omega))
-                exact = p["sigma0"] * mp.quad(lambda z: q(z) * (vr / a) * -mp.expm1(-a * z / c), breaks) + p["sigma2"] * vr
+                exact = (
+                    p["sigma0"] * mp.quad(lambda z: q(z) * (vr / a) * -mp.expm1(-a * z / c), breaks) + p["sigma2"] * vr
+                )
                 assert distributed_lugre_steady_state(v, omega, **p) == pytest.approx(float(exact), rel=1e-13)
                 for N in (1, 100):
                     rows, _ = run([(0.003, v, omega), (1e3, v, omega)], dict(p, N=N))
@@ -271,7 +287,9 @@ def test_damped_response_from_rest_closed_form_against_quadrature():
     for v, omega in [(20.0, 60.0), (20.0, 70.0), (30.0, 40.0)]:
         for t in [2e-3, 0.02]:
             exact = reference.distributed_from_rest(t, v, omega, p)
-            assert distributed_lugre_response_from_rest(t, v, omega, **p)[1] == pytest.approx(exact, rel=1e-11, abs=1e-13)
+            assert distributed_lugre_response_from_rest(t, v, omega, **p)[1] == pytest.approx(
+                exact, rel=1e-11, abs=1e-13
+            )
 
 
 @pytest.mark.parametrize("name", PRESSURES)
@@ -280,8 +298,11 @@ def test_pressure_transients_exact(name, h):
     # held inputs from rest and varying inputs, each step's material longer than L/N: F exact (the
     # weighted integrals are closed forms) and F_mean to the time quadrature's 1e-13
     p = dict(DEFAULT, **PRESSURES[name])
-    for steps in ([(h, 20.0, 55.0)] * int(0.04 / h), reference.smooth_history(h, 0.12, 2),
-                  reference.jump_history(h, 0.12, 3, h)):
+    for steps in (
+        [(h, 20.0, 55.0)] * int(0.04 / h),
+        reference.smooth_history(h, 0.12, 2),
+        reference.jump_history(h, 0.12, 3, h),
+    ):
         rows, _ = run(steps, p)
         exact = reference.ExactPatch(steps, p)
         for k in sorted({0, 1, len(steps) // 2, len(steps) - 1}):

@@ -1,4 +1,5 @@
 """Slip and relative velocity as defined in the seed."""
+
 import pytest
 
 from tirefriction.models.kinematics import relative_velocity, slip_ratio, speeds_from_slip, stribeck

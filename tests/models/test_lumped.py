@@ -1,4 +1,5 @@
 """Lumped LuGre: the exact held-input step against a 40-digit exact solution."""
+
 import math
 
 import numpy as np
@@ -6,8 +7,12 @@ import pytest
 import reference
 
 from tirefriction.fmi.interface import LUGRE_LUMPED, STIFF_TIRE
-from tirefriction.models.lumped import (lumped_lugre_friction, lumped_lugre_rate, lumped_lugre_steady_state,
-                                       lumped_lugre_step)
+from tirefriction.models.lumped import (
+    lumped_lugre_friction,
+    lumped_lugre_rate,
+    lumped_lugre_steady_state,
+    lumped_lugre_step,
+)
 
 DEFAULT = LUGRE_LUMPED.default_parameters()
 STIFF = dict(DEFAULT, **STIFF_TIRE, kappa=3.0)
@@ -63,8 +68,9 @@ def test_stiffest_decay_is_stable():
     # a = theta*sigma0*|vr|/g ~ 181.54*30/0.8 ~ 7e3 1/s: a*h = 7e3 at h = 1 s
     z, _ = lumped_lugre_step(0.0, 30.0, 0.0, 1.0, **STIFF)
     vr = -30.0
-    assert z == pytest.approx(lumped_lugre_steady_state(30.0, 0.0, **dict(STIFF, sigma2=0.0)) / STIFF["sigma0"],
-                              rel=1e-14)
+    assert z == pytest.approx(
+        lumped_lugre_steady_state(30.0, 0.0, **dict(STIFF, sigma2=0.0)) / STIFF["sigma0"], rel=1e-14
+    )
     assert abs(z) < abs(vr)
 
 
@@ -81,7 +87,8 @@ def test_steady_state_closed_form(p):
     for v, omega in [(20.0, 60.0), (20.0, 70.0), (1.0, 0.0), (0.0, 5.0)]:
         z, _ = lumped_lugre_step(0.0, v, omega, 100.0, **p)
         assert lumped_lugre_friction(z, v, omega, **p)[1] == pytest.approx(
-            lumped_lugre_steady_state(v, omega, **p), rel=1e-12)
+            lumped_lugre_steady_state(v, omega, **p), rel=1e-12
+        )
 
 
 def test_damped_force_of_a_held_step_closed_form():
@@ -90,10 +97,10 @@ def test_damped_force_of_a_held_step_closed_form():
     p = DAMPED
     for v, omega, z0, t in [(20.0, 60.0, 0.0, 1e-3), (20.0, 66.0, 0.01, 5e-3), (10.0, 40.0, -0.005, 0.02)]:
         vr = p["r"] * omega - v
-        g = p["mu_c"] + (p["mu_s"] - p["mu_c"]) * math.exp(-abs(vr / p["v_s"]) ** p["alpha"])
+        g = p["mu_c"] + (p["mu_s"] - p["mu_c"]) * math.exp(-(abs(vr / p["v_s"]) ** p["alpha"]))
         a = p["theta"] * p["sigma0"] * abs(vr) / g
         z = vr / a + (z0 - vr / a) * math.exp(-a * t)
-        expected = p["sigma0"] * z + p["sigma1"] * math.exp(-(vr / p["v_d"]) ** 2) * (vr - a * z) + p["sigma2"] * vr
+        expected = p["sigma0"] * z + p["sigma1"] * math.exp(-((vr / p["v_d"]) ** 2)) * (vr - a * z) + p["sigma2"] * vr
         z_end, _ = lumped_lugre_step(z0, v, omega, t, **p)
         # terms of size <= sigma1*|vr| ~ 10, each to a few roundings
         assert lumped_lugre_friction(z_end, v, omega, **p)[1] == pytest.approx(expected, rel=1e-12, abs=1e-13)
@@ -106,7 +113,11 @@ def test_zero_v_d_is_the_constant_damping_bit_for_bit():
     for h, v, omega, _ in held_inputs(seed=3, h=1e-3):
         z = 1e-3
         vr = DEFAULT["r"] * omega - v
-        seed = DEFAULT["sigma0"] * z + DEFAULT["sigma1"] * lumped_lugre_rate(z, v, omega, **DEFAULT) + DEFAULT["sigma2"] * vr
+        seed = (
+            DEFAULT["sigma0"] * z
+            + DEFAULT["sigma1"] * lumped_lugre_rate(z, v, omega, **DEFAULT)
+            + DEFAULT["sigma2"] * vr
+        )
         assert lumped_lugre_friction(z, v, omega, **DEFAULT)[1] == seed
         assert lumped_lugre_friction(z, v, omega, **far) == lumped_lugre_friction(z, v, omega, **DEFAULT)
         assert lumped_lugre_step(z, v, omega, h, **far) == lumped_lugre_step(z, v, omega, h, **DEFAULT)

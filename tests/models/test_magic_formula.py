@@ -1,4 +1,5 @@
 """The Magic Formula model against properties of the formula, an ODE solver and 30-digit quadrature."""
+
 import math
 
 import mpmath
@@ -8,8 +9,12 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
 from tirefriction.fmi.interface import MAGIC_FORMULA
-from tirefriction.models.magic_formula import (magic_formula_mu, magic_formula_steady_state, magic_formula_step,
-                                               shape_factors)
+from tirefriction.models.magic_formula import (
+    magic_formula_mu,
+    magic_formula_steady_state,
+    magic_formula_step,
+    shape_factors,
+)
 
 P = MAGIC_FORMULA.default_parameters()
 # the formula itself: without the ranges of the data (the slip clamp is tested on its own)
@@ -21,8 +26,12 @@ CENTERED = dict(COEFFICIENTS, PHX1=0.0, PHX2=0.0, PVX1=0.0, PVX2=0.0)
 def test_peak_is_D_and_slope_at_zero_slip_is_BCD(Fz):
     """Without shifts the peak of Fx/Fz is mux (sin = 1, as Cx > 1) and the slope at kappa = 0 is Kx/Fz."""
     B, C, mux = shape_factors(Fz, **CENTERED)
-    peak = minimize_scalar(lambda k: -magic_formula_mu(float(k), Fz, **CENTERED), bounds=(0.0, 0.5), method="bounded",
-                           options={"xatol": 1e-12})
+    peak = minimize_scalar(
+        lambda k: -magic_formula_mu(float(k), Fz, **CENTERED),
+        bounds=(0.0, 0.5),
+        method="bounded",
+        options={"xatol": 1e-12},
+    )
     assert -peak.fun == pytest.approx(mux, rel=1e-12)
     assert mux == pytest.approx(P["PDX1"] + P["PDX2"] * (Fz / P["FNOMIN"] - 1.0), rel=1e-15)
     h = 1e-6
@@ -34,7 +43,7 @@ def test_peak_is_D_and_slope_at_zero_slip_is_BCD(Fz):
 
 def test_limits_at_infinite_slip_and_symmetry_without_shifts():
     Fz = 4000.0
-    B, C, mux = shape_factors(Fz, **CENTERED)
+    _B, C, mux = shape_factors(Fz, **CENTERED)
     E = P["PEX1"]
     assert magic_formula_mu(math.inf, Fz, **CENTERED) == pytest.approx(mux * math.sin(C * math.pi / 2), rel=1e-15)
     assert magic_formula_mu(1e12, Fz, **CENTERED) == pytest.approx(magic_formula_mu(math.inf, Fz, **CENTERED), rel=1e-9)
@@ -59,9 +68,13 @@ def _exact_mean(u0, vr, a, h, sigma, Fz, P=P):
         kx = kappa + P["PHX1"] + P["PHX2"] * dfz
         mux = P["PDX1"] + P["PDX2"] * dfz
         B = (P["PKX1"] + P["PKX2"] * dfz) * mpmath.exp(P["PKX3"] * dfz) / (P["PCX1"] * mux)
-        E = min((P["PEX1"] + P["PEX2"] * dfz + P["PEX3"] * dfz ** 2) * (1 - P["PEX4"] * mpmath.sign(kx)), 1)
-        return mux * mpmath.sin(P["PCX1"] * mpmath.atan(B * kx - E * (B * kx - mpmath.atan(B * kx)))) \
-            + P["PVX1"] + P["PVX2"] * dfz
+        E = min((P["PEX1"] + P["PEX2"] * dfz + P["PEX3"] * dfz**2) * (1 - P["PEX4"] * mpmath.sign(kx)), 1)
+        return (
+            mux * mpmath.sin(P["PCX1"] * mpmath.atan(B * kx - E * (B * kx - mpmath.atan(B * kx))))
+            + P["PVX1"]
+            + P["PVX2"] * dfz
+        )
+
     points = [h * k / 64 for k in range(65)]
     # the steep part of the curve: where kx = kappa' + SHx crosses 0, with points graded around it
     shift = P["PHX1"] + P["PHX2"] * (mpmath.mpf(Fz) / P["FNOMIN"] - 1)
@@ -72,8 +85,9 @@ def _exact_mean(u0, vr, a, h, sigma, Fz, P=P):
         ratio = (target - end) / (u0 - end) if u0 != end else -1
         crossing = -mpmath.log(ratio) / a if 0 < ratio < 1 else -1
     if 0 < crossing < h:
-        points += [crossing + s * d for d in (10.0 ** -k * h for k in range(1, 12)) for s in (-1, 1)
-                   if 0 < crossing + s * d < h] + [crossing]
+        points += [
+            crossing + s * d for d in (10.0**-k * h for k in range(1, 12)) for s in (-1, 1) if 0 < crossing + s * d < h
+        ] + [crossing]
     for limit in (P["KPUMIN"], P["KPUMAX"]):  # the kinks of the clamp
         if a == 0:
             kink = (limit * sigma - u0) / vr if vr != 0 else -1
@@ -86,15 +100,15 @@ def _exact_mean(u0, vr, a, h, sigma, Fz, P=P):
 
 
 CASES = [  # (u0 [m], v [m/s], omega [rad/s], h [s], Fn [N])
-    (0.0, 20.0, 60.0, 0.001, 4000.0),   # braking, slip 0.1, from rest
-    (0.0, 20.0, 40.0, 0.01, 4000.0),    # slip 0.4 over the peak in one step
-    (0.02, 20.0, 66.0, 0.01, 3000.0),   # relaxing back through zero slip
-    (-0.01, 1.0, 0.0, 0.1, 5000.0),     # locked wheel at low speed
-    (0.0, 0.0, 10.0, 0.01, 4000.0),     # spinning at standstill: a = 0, u grows linearly
-    (0.0, 40.0, 100.0, 10.0, 4000.0),   # a*h = 3200: the steady state
-    (0.003, 5.0, 16.0, 0.001, 12000.0), # above FZMAX: the force at FZMAX
-    (0.0, 2.0, 40.0, 0.1, 4000.0),      # spinning up: kappa' passes KPUMAX = 1.5 in the step (5 at the end)
-    (0.3, 0.0, -20.0, 0.1, 4000.0),     # a = 0, from kappa' = 2.4 down through KPUMAX, 0 and KPUMIN
+    (0.0, 20.0, 60.0, 0.001, 4000.0),  # braking, slip 0.1, from rest
+    (0.0, 20.0, 40.0, 0.01, 4000.0),  # slip 0.4 over the peak in one step
+    (0.02, 20.0, 66.0, 0.01, 3000.0),  # relaxing back through zero slip
+    (-0.01, 1.0, 0.0, 0.1, 5000.0),  # locked wheel at low speed
+    (0.0, 0.0, 10.0, 0.01, 4000.0),  # spinning at standstill: a = 0, u grows linearly
+    (0.0, 40.0, 100.0, 10.0, 4000.0),  # a*h = 3200: the steady state
+    (0.003, 5.0, 16.0, 0.001, 12000.0),  # above FZMAX: the force at FZMAX
+    (0.0, 2.0, 40.0, 0.1, 4000.0),  # spinning up: kappa' passes KPUMAX = 1.5 in the step (5 at the end)
+    (0.3, 0.0, -20.0, 0.1, 4000.0),  # a = 0, from kappa' = 2.4 down through KPUMAX, 0 and KPUMIN
 ]
 
 
@@ -120,9 +134,10 @@ def test_step_mean_is_exact_where_the_curve_is_shifted_far_from_zero_slip(shifte
     p = dict(MAGIC_FORMULA.default_parameters(), **shifted)
     sigma, v = p["relaxation_length"], 20.0
     omega = v / p["r"]
-    u_end, mean = magic_formula_step(-2 * sigma, v, omega, 0.05, Fn=4000.0, **p)
-    assert mean == pytest.approx(_exact_mean(-2 * sigma, p["r"] * omega - v, v / sigma, 0.05, sigma, 4000.0, p),
-                                 abs=1e-14)
+    _u_end, mean = magic_formula_step(-2 * sigma, v, omega, 0.05, Fn=4000.0, **p)
+    assert mean == pytest.approx(
+        _exact_mean(-2 * sigma, p["r"] * omega - v, v / sigma, 0.05, sigma, 4000.0, p), abs=1e-14
+    )
 
 
 def test_long_step_reaches_the_steady_state_and_the_steady_state_is_the_formula():
@@ -157,6 +172,7 @@ def test_parameter_checks_name_the_coefficients_and_the_load():
 def test_python_step_time():
     """Budget of the pythonfmu backend: a step of a braking history is well under a millisecond."""
     import time
+
     p = MAGIC_FORMULA.default_parameters()
     start = time.perf_counter()
     u = 0.0
@@ -174,8 +190,9 @@ def test_the_slip_is_clamped_to_the_data_range_with_a_warning():
         assert magic_formula_mu(kappa, 4000.0, **P) == magic_formula_mu(limit, 4000.0, **P)
     assert magic_formula_mu(1.2, 4000.0, **P) == magic_formula_mu(1.2, 4000.0, **COEFFICIENTS)
     spinning = {"v": 10.0, "omega": 30.0 / p["r"], "Fn": 4000.0}  # kappa = 2
-    assert MAGIC_FORMULA.input_warning(spinning, p) == ("the slip kappa = vr/|v| = 2.0 is outside [KPUMIN, KPUMAX] "
-                                                        "= [-1.5, 1.5]: the force is that at KPUMAX = 1.5")
+    assert MAGIC_FORMULA.input_warning(spinning, p) == (
+        "the slip kappa = vr/|v| = 2.0 is outside [KPUMIN, KPUMAX] = [-1.5, 1.5]: the force is that at KPUMAX = 1.5"
+    )
     assert "KPUMAX" in MAGIC_FORMULA.input_warning(dict(spinning, v=0.0), p)  # kappa = +inf
     assert MAGIC_FORMULA.input_warning(dict(spinning, v=0.0, omega=1e-6), p) is None  # at rest
     assert "wheel off the ground" in MAGIC_FORMULA.input_warning(dict(spinning, Fn=-1.0), p)
@@ -184,11 +201,13 @@ def test_the_slip_is_clamped_to_the_data_range_with_a_warning():
 def test_the_load_and_pressure_ranges_warn_and_the_ranges_are_checked():
     p = MAGIC_FORMULA.default_parameters()
     rolling = {"v": 20.0, "omega": 20.0 / p["r"], "Fn": 50.0}
-    assert MAGIC_FORMULA.input_warning(rolling, p) == ("Fn = 50.0 < FZMIN = 100.0: the formula is extrapolated "
-                                                       "below the tire data's loads")
+    assert MAGIC_FORMULA.input_warning(rolling, p) == (
+        "Fn = 50.0 < FZMIN = 100.0: the formula is extrapolated below the tire data's loads"
+    )
     high = dict(p, INFLPRES=2e6)
     assert "INFLPRES = 2000000.0 Pa is outside [PRESMIN, PRESMAX]" in MAGIC_FORMULA.input_warning(
-        dict(rolling, Fn=3000.0), high)
+        dict(rolling, Fn=3000.0), high
+    )
     # the pressure is clamped: at PRESMAX = 1e6 Pa, dpi = (1e6 - 2.2e5)/2.2e5
     pressured = dict(P, PPX1=-0.1, PPX3=-0.05)
     dpi = (1e6 - 2.2e5) / 2.2e5
@@ -197,7 +216,9 @@ def test_the_load_and_pressure_ranges_warn_and_the_ranges_are_checked():
     assert B * C * mux == pytest.approx(21.51 * (1 - 0.1 * dpi), rel=1e-15)
     for low, high_name in (("FZMIN", "FZMAX"), ("KPUMIN", "KPUMAX"), ("PRESMIN", "PRESMAX")):
         bad = dict(p, **{low: p[high_name]}) if low != "KPUMIN" else dict(p, KPUMIN=0.0, KPUMAX=0.0)
-        assert MAGIC_FORMULA.parameter_problems(bad)[0].startswith(f"{low} = ") and f"must be < {high_name}" in \
-            MAGIC_FORMULA.parameter_problems(bad)[0]
+        assert (
+            MAGIC_FORMULA.parameter_problems(bad)[0].startswith(f"{low} = ")
+            and f"must be < {high_name}" in MAGIC_FORMULA.parameter_problems(bad)[0]
+        )
     negative = dict(p, PPX1=-1.0, INFLPRES=5e5)  # 1 - dpi < 0 at dpi = 1.27
     assert "the pressure factor of Kx 1 + PPX1*dpi + PPX2*dpi^2" in MAGIC_FORMULA.parameter_problems(negative)[0]

@@ -1,11 +1,20 @@
 """phi1, phi2, phi3, the exponential cell weight and the divided differences of exp against
 high-precision evaluations of their definitions."""
+
 import mpmath as mp
 import numpy as np
 import pytest
 
-from tirefriction.models.numerics import (exp_divided_difference, exponential_cell_weight, phi1, phi2, phi3,
-                                   power_moments, relaxation_integrals, simplex_integrals)
+from tirefriction.models.numerics import (
+    exp_divided_difference,
+    exponential_cell_weight,
+    phi1,
+    phi2,
+    phi3,
+    power_moments,
+    relaxation_integrals,
+    simplex_integrals,
+)
 
 ARGUMENTS = [0.0, 1e-300, 1e-12, 1e-6, 1e-3, 0.05, 0.0999, 0.1, 0.1001, 0.5, 1.0, 3.0, 30.0, 1e3, 1e8, 1e300]
 
@@ -19,8 +28,7 @@ def reference(name, x):
     return mp.mpf(0.5) if x == 0 else -1 / mp.expm1(-x) - 1 / x
 
 
-@pytest.mark.parametrize("name, function", [("phi1", phi1), ("phi2", phi2),
-                                            ("weight", exponential_cell_weight)])
+@pytest.mark.parametrize("name, function", [("phi1", phi1), ("phi2", phi2), ("weight", exponential_cell_weight)])
 @pytest.mark.parametrize("x", ARGUMENTS)
 def test_accurate_to_a_few_ulp(name, function, x):
     with mp.workdps(700):  # enough digits for the cancellation in the definitions at x = 1e-300
@@ -43,6 +51,7 @@ def simplex_reference(points):
 
         def dd(xs):
             return mp.exp(xs[0]) if len(xs) == 1 else (dd(xs[1:]) - dd(xs[:-1])) / (xs[-1] - xs[0])
+
         return dd(xs)
 
 
@@ -73,8 +82,10 @@ def test_divided_differences_of_exp():
     assert exp_divided_difference((0.0, 0.0, 0.0, -2.0)) == pytest.approx(phi3(2.0), rel=1e-15)
 
 
-@pytest.mark.parametrize("x, q", [(0.0, 0.0), (1e-9, 0.5), (0.3, 0.3), (0.999, 0.01), (1.0, 1.0),
-                                  (1.01, 0.2), (5.0, 5.0), (40.0, 1e-3), (1e4, 3e4)])
+@pytest.mark.parametrize(
+    "x, q",
+    [(0.0, 0.0), (1e-9, 0.5), (0.3, 0.3), (0.999, 0.01), (1.0, 1.0), (1.01, 0.2), (5.0, 5.0), (40.0, 1e-3), (1e4, 3e4)],
+)
 def test_simplex_integrals(x, q):
     triangle, tetrahedron = simplex_integrals(x, q)
     assert triangle == pytest.approx(float(simplex_reference([0.0, -x, -q])), rel=4e-15)

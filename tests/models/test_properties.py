@@ -6,6 +6,7 @@
   finite states and outputs.
 - Symmetry: driving and braking mirror each other, (v, omega, z) -> (-v, -omega, -z) flips F.
 """
+
 import math
 
 import numpy as np
@@ -13,9 +14,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from tirefriction.fmi.interface import FRICTION_MODELS, ONE_WHEEL
 from tirefriction.models.distributed import PatchState, patch_profile
 from tirefriction.models.magic_formula import pressure_change, pressure_factors
-from tirefriction.fmi.interface import FRICTION_MODELS, ONE_WHEEL
 
 # derandomized: every run draws the same examples (reproducible in CI)
 SETTINGS = settings(max_examples=150, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
@@ -25,10 +26,12 @@ MAX_CELLS = 40  # N up to 40 of its 100000: the properties do not depend on N
 def parameter_values(model):
     """Every parameter of the model inside its declared bounds, with mu_s >= mu_c, meeting the
     model's constraints between parameters (the Magic Formula's mux > 0 and Kx > 0 over its load range)."""
+
     def value(variable):
         if variable.type == "Integer":
             return st.integers(int(variable.min), min(int(variable.max), MAX_CELLS))
         return st.floats(variable.min, variable.max, allow_nan=False)
+
     parameters = st.fixed_dictionaries({p.name: value(p) for p in model.parameters})
     parameters = parameters.map(lambda p: dict(p, mu_s=max(p["mu_s"], p["mu_c"])) if "mu_s" in p else p)
     return parameters.map(_tire_data_ranges).filter(lambda p: not model.parameter_problems(p))

@@ -1,4 +1,5 @@
 """The vehicle body: exact held-force steps against an independent ODE solution, statics and load transfer."""
+
 import math
 
 import numpy as np
@@ -6,8 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from tirefriction.fmi.interface import VEHICLE
-from tirefriction.models.vehicle import (VehicleState, longitudinal_motion, static_loads, suspension_forces,
-                                         vehicle_step)
+from tirefriction.models.vehicle import VehicleState, longitudinal_motion, static_loads, suspension_forces, vehicle_step
 
 P = VEHICLE.default_parameters()
 
@@ -21,9 +21,15 @@ def reference(state: VehicleState, forces, h, p):
         Fs = suspension_forces(s, p)
         front0, rear0 = static_loads(**p)
         road = sum(forces) - p["f_roll"] * p["m"] * p["g"]
-        return [s.v, (road - p["c_air"] * s.v * abs(s.v)) / p["m"], s.heave_rate, s.pitch_rate,
-                (sum(Fs) - 2 * front0 - 2 * rear0) / p["m"],
-                (-hc * road - a * (Fs[0] + Fs[1]) + b * (Fs[2] + Fs[3])) / p["I_pitch"]]
+        return [
+            s.v,
+            (road - p["c_air"] * s.v * abs(s.v)) / p["m"],
+            s.heave_rate,
+            s.pitch_rate,
+            (sum(Fs) - 2 * front0 - 2 * rear0) / p["m"],
+            (-hc * road - a * (Fs[0] + Fs[1]) + b * (Fs[2] + Fs[3])) / p["I_pitch"],
+        ]
+
     solution = solve_ivp(rates, (0, h), list(state), method="DOP853", rtol=1e-12, atol=1e-14)
     return VehicleState(*solution.y[:, -1])
 

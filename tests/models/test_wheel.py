@@ -1,4 +1,5 @@
 """One-wheel dynamics and brake ramp: exact piecewise-linear motion, locking without chatter."""
+
 import pytest
 
 from tirefriction.fmi.interface import ONE_WHEEL
@@ -39,7 +40,7 @@ def test_wheel_unlocks_when_the_torque_exceeds_the_brake():
 
 
 def test_brake_ramp():
-    ramp = dict(t_start=0.1, t_ramp=0.5, T_max=1200.0)
+    ramp = {"t_start": 0.1, "t_ramp": 0.5, "T_max": 1200.0}
     assert [brake_ramp(t, **ramp) for t in (0.0, 0.1, 0.35, 0.6, 5.0)] == pytest.approx([0, 0, 600, 1200, 1200])
     assert brake_ramp(0.2, t_start=0.1, t_ramp=0.0, T_max=5.0) == 5.0
 

@@ -90,8 +90,8 @@ static void fail(const char *format, ...) {
     exit(1);
 }
 
-static void logger(fmi2ComponentEnvironment environment, fmi2String instance, fmi2Status status,
-                   fmi2String category, fmi2String message, ...) {
+static void logger(fmi2ComponentEnvironment environment, fmi2String instance, fmi2Status status, fmi2String category,
+                   fmi2String message, ...) {
     char text[2048];
     va_list arguments;
     (void)environment;
@@ -173,8 +173,8 @@ static fmi2Status run(int argc, char **argv) {
         if (n_instances == MAX_INSTANCES) fail("too many instances");
         snprintf(created->name, sizeof(created->name), "%s", argv[1]);
         created->fmu = find_fmu(argv[2]);
-        created->component = created->fmu->instantiate(argv[1], fmi2CoSimulation, created->fmu->guid, "",
-                                                       &CALLBACKS, fmi2False, argc < 4 || atoi(argv[3]));
+        created->component = created->fmu->instantiate(argv[1], fmi2CoSimulation, created->fmu->guid, "", &CALLBACKS,
+                                                       fmi2False, argc < 4 || atoi(argv[3]));
         n_instances++;
         if (!created->component) return fmi2Error;
         current = created;
@@ -302,7 +302,8 @@ int main(void) {
     }
     for (int i = 0; i < n_instances; i++) {
         if (!instances[i].component) continue;
-        for (int k = 0; k < MAX_SLOTS; k++) instances[i].fmu->free_state(instances[i].component, &instances[i].slots[k]);
+        for (int k = 0; k < MAX_SLOTS; k++)
+            instances[i].fmu->free_state(instances[i].component, &instances[i].slots[k]);
         instances[i].fmu->free_instance(instances[i].component);
     }
     for (int i = 0; i < n_fmus; i++) CLOSE_LIBRARY(fmus[i].library);

@@ -1,4 +1,5 @@
 """Build and drive the C FMI host (fmi_host.c) from the tests: scripts in, values and log lines out."""
+
 import os
 import subprocess
 import zipfile
@@ -9,16 +10,38 @@ from tirefriction.fmi.native import WARNINGS, fmi_headers_directory
 
 HOST_SOURCE = Path(__file__).resolve().parent / "fmi_host.c"
 # float-cast-overflow is not part of gcc's "undefined": a double cast to an integer it does not fit
-SANITIZERS = ("-fsanitize=address,undefined,float-cast-overflow", "-fno-sanitize-recover=all",
-              "-fno-omit-frame-pointer", "-g")
-SANITIZER_ENVIRONMENT = {"ASAN_OPTIONS": "detect_leaks=1:halt_on_error=1:abort_on_error=0",
-                         "UBSAN_OPTIONS": "halt_on_error=1:print_stacktrace=1"}
+SANITIZERS = (
+    "-fsanitize=address,undefined,float-cast-overflow",
+    "-fno-sanitize-recover=all",
+    "-fno-omit-frame-pointer",
+    "-g",
+)
+SANITIZER_ENVIRONMENT = {
+    "ASAN_OPTIONS": "detect_leaks=1:halt_on_error=1:abort_on_error=0",
+    "UBSAN_OPTIONS": "halt_on_error=1:print_stacktrace=1",
+}
 
 
 def compile_host(output: Path, compiler: str = "gcc", flags=()) -> Path:
     libraries = [] if compiler.endswith("mingw32-gcc") else ["-ldl"]
-    subprocess.run([compiler, "-std=c99", "-O1", *WARNINGS, *flags, "-I", str(fmi_headers_directory()),
-                    str(HOST_SOURCE), "-o", str(output), *libraries], check=True, capture_output=True, text=True)
+    subprocess.run(
+        [
+            compiler,
+            "-std=c99",
+            "-O1",
+            *WARNINGS,
+            *flags,
+            "-I",
+            str(fmi_headers_directory()),
+            str(HOST_SOURCE),
+            "-o",
+            str(output),
+            *libraries,
+        ],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
     return output
 
 
@@ -27,6 +50,7 @@ def unpack(fmu: Path, directory: Path) -> tuple:
     with zipfile.ZipFile(fmu) as archive:
         archive.extractall(directory)
     from fmpy import read_model_description
+
     return directory, read_model_description(str(directory / "modelDescription.xml")).guid
 
 
@@ -43,7 +67,7 @@ class Script:
         self.models = {}  # instance -> model name
         self.instance = None
 
-    def add(self, *words, expect: str = None):
+    def add(self, *words, expect: str | None = None):
         self.lines.append(" ".join((["expect", expect] if expect else []) + [str(w) for w in words]))
         return self
 
@@ -61,7 +85,7 @@ class Script:
     def vr(self, variable: str) -> int:
         return reference(self.models[self.instance], variable)
 
-    def set(self, expect: str = None, **values):
+    def set(self, expect: str | None = None, **values):
         for name, value in values.items():
             variable = MODELS[self.models[self.instance]].variables[self.vr(name)]
             if variable.type == "Integer":
@@ -70,7 +94,7 @@ class Script:
                 self.add("set", self.vr(name), repr(float(value)), expect=expect)
         return self
 
-    def initialize(self, start: float = 0.0, stop: float = None, **parameters):
+    def initialize(self, start: float = 0.0, stop: float | None = None, **parameters):
         self.add("setup", repr(start), *([repr(stop)] if stop is not None else []))
         self.add("enter")
         self.set(**parameters)
@@ -89,15 +113,21 @@ class Script:
         return "\n".join(self.lines) + "\n"
 
 
-def run(host, script: Script, environment: dict = None, prefix=()) -> subprocess.CompletedProcess:
+def run(host, script: Script, environment: dict | None = None, prefix=()) -> subprocess.CompletedProcess:
     """Run a script; the host's exit status must be 0 (it fails loudly on any unexpected status)."""
-    result = subprocess.run([*prefix, str(host)], input=script.text(), capture_output=True, text=True,
-                            env=dict(os.environ, **(environment or {})), timeout=600)
+    result = subprocess.run(
+        [*prefix, str(host)],
+        input=script.text(),
+        capture_output=True,
+        text=True,
+        env=dict(os.environ, **(environment or {})),
+        timeout=600,
+    )
     assert result.returncode == 0, f"host failed ({result.returncode}):\n{result.stderr[-4000:]}"
     return result
 
 
-def values(result: subprocess.CompletedProcess, instance: str = None) -> list:
+def values(result: subprocess.CompletedProcess, instance: str | None = None) -> list:
     """The rows printed by "get", as lists of floats (of one instance, or all)."""
     rows = []
     for line in result.stdout.splitlines():

@@ -1,4 +1,5 @@
 """Fitting: the Burckhardt roads, Magic Formula coefficients fitted back, SSV through the System, bad input."""
+
 from pathlib import Path
 
 import numpy as np
@@ -6,9 +7,9 @@ import pytest
 
 from tirefriction.cli import main
 from tirefriction.cosim.ssp import write_ssp
-from tirefriction.cosim.systems import one_wheel_braking
 from tirefriction.cosim.ssv import read_ssv
 from tirefriction.cosim.system import System
+from tirefriction.cosim.systems import one_wheel_braking
 from tirefriction.fmi.interface import FRICTION_MODELS
 from tirefriction.tools.fit import RMS_WARNING, FitError, bcde_data, csv_data, fit, road_data, write_fit_ssv
 from tirefriction.tools.roads import ROADS
@@ -40,7 +41,7 @@ def test_a_joint_fit_over_speeds_is_the_least_squares_optimum_over_all_of_them()
     joint, single = fit("LuGreDistributed", data), fit("LuGreDistributed", road_data("wet-asphalt"))
     assert len(joint.residuals) == 3 * 41 and set(np.unique(data.speeds)) == {10.0, 20.0, 30.0}
     single_everywhere = single.curve(data.v, data.omega) - data.mu
-    assert joint.rms <= np.sqrt(np.mean(single_everywhere ** 2))
+    assert joint.rms <= np.sqrt(np.mean(single_everywhere**2))
 
 
 def test_a_fitted_set_through_ssv_and_the_system_gives_the_fitted_curve(dist, tmp_path):
@@ -55,9 +56,13 @@ def test_a_fitted_set_through_ssv_and_the_system_gives_the_fitted_curve(dist, tm
     assert read_ssv(ssv) == written
     declaration = one_wheel_braking("LuGreDistributed")
     system_values = ("snow", read_ssv(ssv))
-    ssp = write_ssp(tmp_path / "bound.ssp", type(declaration)(declaration.name, declaration.components,
-                                                               declaration.connections, parameter_sets={"tire": system_values}),
-                    {p.stem: p for p in (dist / "native").glob("*.fmu")})
+    ssp = write_ssp(
+        tmp_path / "bound.ssp",
+        type(declaration)(
+            declaration.name, declaration.components, declaration.connections, parameter_sets={"tire": system_values}
+        ),
+        {p.stem: p for p in (dist / "native").glob("*.fmu")},
+    )
     system = System.from_ssp(ssp)
     try:
         tire = system.components["tire"]
@@ -75,16 +80,21 @@ def test_a_fitted_set_through_ssv_and_the_system_gives_the_fitted_curve(dist, tm
         system.free()
 
 
-@pytest.mark.parametrize("rows, message", [
-    ("slip,mu\n-0.1,-0.5\n-0.2,nan\n", "data.csv:3: mu = nan must be finite"),
-    ("slip,mu\n-0.1,-0.5\n-1.5,-0.4\n", "data.csv:3: slip = -1.5 must be in [-1, 1]"),
-    ("slip,mu\n-0.1,-0.5\n-0.2\n", "data.csv:3: 1 columns, the header has 2"),
-    ("s,m\n-0.1,-0.5\n", "data.csv:1: the header must name the columns slip and mu"),
-    ("slip,mu,v\n-0.1,-0.5,0\n-0.2,-0.6,10\n", "data.csv:2: v = 0.0 must be > 0"),
-    ("slip,mu\n-0.1,0.5\n-0.2,0.6\n", "data.csv: mu has the opposite sign of slip in 2 of 2 rows"),
-    ("slip,mu\n0.1,0.5\n0.2,0.6\n", ("data.csv: every slip and mu is >= 0: braking data with positive slip and "
-                                     "mu? give --braking")),
-])
+@pytest.mark.parametrize(
+    "rows, message",
+    [
+        ("slip,mu\n-0.1,-0.5\n-0.2,nan\n", "data.csv:3: mu = nan must be finite"),
+        ("slip,mu\n-0.1,-0.5\n-1.5,-0.4\n", "data.csv:3: slip = -1.5 must be in [-1, 1]"),
+        ("slip,mu\n-0.1,-0.5\n-0.2\n", "data.csv:3: 1 columns, the header has 2"),
+        ("s,m\n-0.1,-0.5\n", "data.csv:1: the header must name the columns slip and mu"),
+        ("slip,mu,v\n-0.1,-0.5,0\n-0.2,-0.6,10\n", "data.csv:2: v = 0.0 must be > 0"),
+        ("slip,mu\n-0.1,0.5\n-0.2,0.6\n", "data.csv: mu has the opposite sign of slip in 2 of 2 rows"),
+        (
+            "slip,mu\n0.1,0.5\n0.2,0.6\n",
+            ("data.csv: every slip and mu is >= 0: braking data with positive slip and mu? give --braking"),
+        ),
+    ],
+)
 def test_bad_csv_is_a_one_line_error_with_exit_code_2(tmp_path, capsys, rows, message):
     path = tmp_path / "data.csv"
     path.write_text(rows)
@@ -111,12 +121,21 @@ def test_braking_data_with_positive_slip_and_mu_is_read_as_braking_with_the_brak
     np.testing.assert_array_equal(driving.slip, -truth.slip)
 
 
-@pytest.mark.parametrize("rows, flag, message", [
-    ("slip,mu\n0.1,0.5\n-0.2,0.6\n", "--braking", ("data.csv:3: slip = -0.2, mu = 0.6: with --braking slip and "
-                                                   "mu are the magnitudes (>= 0) of a braking curve")),
-    ("slip,mu\n0.1,0.5\n0.2,-0.6\n", "--braking", "data.csv:3: slip = 0.2, mu = -0.6: with --braking"),
-    ("slip,mu\n0.1,0.5\n-0.2,-0.6\n", "--driving", "data.csv:3: slip = -0.2: with --driving the slips are >= 0"),
-])
+@pytest.mark.parametrize(
+    "rows, flag, message",
+    [
+        (
+            "slip,mu\n0.1,0.5\n-0.2,0.6\n",
+            "--braking",
+            (
+                "data.csv:3: slip = -0.2, mu = 0.6: with --braking slip and "
+                "mu are the magnitudes (>= 0) of a braking curve"
+            ),
+        ),
+        ("slip,mu\n0.1,0.5\n0.2,-0.6\n", "--braking", "data.csv:3: slip = 0.2, mu = -0.6: with --braking"),
+        ("slip,mu\n0.1,0.5\n-0.2,-0.6\n", "--driving", "data.csv:3: slip = -0.2: with --driving the slips are >= 0"),
+    ],
+)
 def test_a_sign_flag_that_does_not_fit_the_file_is_refused(tmp_path, capsys, rows, flag, message):
     path = tmp_path / "data.csv"
     path.write_text(rows)
@@ -127,8 +146,10 @@ def test_a_sign_flag_that_does_not_fit_the_file_is_refused(tmp_path, capsys, row
 
 def test_the_sign_flags_apply_to_csv_only(capsys):
     assert main(["fit", "--model", "Dahl", "--road", "snow", "--braking"]) == 2
-    assert capsys.readouterr().err == "tirefriction: error: --braking applies to --csv (the other sources give " \
-                                      "signed slips)\n"
+    assert (
+        capsys.readouterr().err == "tirefriction: error: --braking applies to --csv (the other sources give "
+        "signed slips)\n"
+    )
 
 
 def test_a_fit_past_the_rms_threshold_warns(capsys):
@@ -140,8 +161,10 @@ def test_a_fit_past_the_rms_threshold_warns(capsys):
     rms = float(captured.out.split("RMS ")[1].split(",")[0])
     peak = float(np.max(np.abs(bcde_data(10.0, 1.9, 1.0, 0.97).mu)))  # D = 1 at the curve's peak
     assert rms > RMS_WARNING * peak and peak == pytest.approx(1.0, abs=1e-3)
-    assert captured.err == (f"tirefriction: warning: the Dahl fit's RMS {rms:.3g} of mu is above 5% of the data's "
-                            f"peak |mu| {peak:.3g} ({RMS_WARNING * peak:.3g}): the model does not follow this curve\n")
+    assert captured.err == (
+        f"tirefriction: warning: the Dahl fit's RMS {rms:.3g} of mu is above 5% of the data's "
+        f"peak |mu| {peak:.3g} ({RMS_WARNING * peak:.3g}): the model does not follow this curve\n"
+    )
     assert main(["fit", "--model", "LuGreDistributed", "--road", "wet-asphalt", "--quiet"]) == 0
     assert capsys.readouterr().err == ""
 
@@ -164,24 +187,30 @@ def test_the_fit_command_recovers_magic_formula_coefficients_and_holds_a_tirs_va
     for row in ("| PCX1 | 1.9 |", "| PDX1 | 1 |", "| PEX1 | 0.97 |", "| PKX1 | 19 |"):
         assert row in table
     from pathlib import Path
+
     example = Path(__file__).resolve().parents[2] / "examples" / "data" / "205_60R15.tir"
     tir = tmp_path / "other.tir"
     tir.write_text(example.read_text().replace("PDX2                     = -0.037", "PDX2 = -0.1"))
-    assert main(["fit", "--model", "MagicFormula", "--tir", str(tir), "--load", "3000", "--ssv",
-                 str(tmp_path / "mf.ssv")]) == 0
+    assert (
+        main(["fit", "--model", "MagicFormula", "--tir", str(tir), "--load", "3000", "--ssv", str(tmp_path / "mf.ssv")])
+        == 0
+    )
     assert "RMS 0," in capsys.readouterr().out.replace("RMS 0 ", "RMS 0,")
     values = read_ssv(tmp_path / "mf.ssv")
     assert values["PDX2"] == -0.1 and values["PDX1"] == pytest.approx(1.21, rel=1e-12) and "r" not in values
 
 
-@pytest.mark.parametrize("arguments, message", [
-    (["--bound", "mu_c=2:1"], "bound mu_c=2:1: the lower bound is above the upper"),
-    (["--bound", "L=0.1:0.3"], "a bound for L, which is not fitted"),
-    (["--fix", "mu_c=0.1", "--bound", "mu_c=0.05:0.2"], "mu_c is both held (fixed) and bounded"),
-    (["--bound", "mu_c=20:30"], "outside the FMU range"),
-    (["--fix", "nothing=1"], "nothing is not a parameter of LuGreDistributed"),
-    (["--fix", "mu_s=0.01", "--free", "sigma0"], "mu_s = 0.01 must be >= mu_c = 0.5"),
-])
+@pytest.mark.parametrize(
+    "arguments, message",
+    [
+        (["--bound", "mu_c=2:1"], "bound mu_c=2:1: the lower bound is above the upper"),
+        (["--bound", "L=0.1:0.3"], "a bound for L, which is not fitted"),
+        (["--fix", "mu_c=0.1", "--bound", "mu_c=0.05:0.2"], "mu_c is both held (fixed) and bounded"),
+        (["--bound", "mu_c=20:30"], "outside the FMU range"),
+        (["--fix", "nothing=1"], "nothing is not a parameter of LuGreDistributed"),
+        (["--fix", "mu_s=0.01", "--free", "sigma0"], "mu_s = 0.01 must be >= mu_c = 0.5"),
+    ],
+)
 def test_infeasible_bounds_and_unknown_names_exit_2(capsys, arguments, message):
     assert main(["fit", "--model", "LuGreDistributed", "--road", "snow", *arguments]) == 2
     error = capsys.readouterr().err
@@ -218,16 +247,23 @@ def test_a_tir_fit_defaults_to_the_files_nominal_load_and_its_slip_range(capsys)
     [KPUMIN, KPUMAX] = [-0.8, 0] (before: driving slips to kappa = 39)."""
     from tirefriction.tools.fit import tir_data
     from tirefriction.tools.tir import read_tir
+
     tire = read_tir(TIR / "335_65R22_5_G275MSA_60psi.tir")
     data = tir_data(tire, 21674.0)
     kappa = (data.r * data.omega - data.v) / np.abs(data.v)
     assert kappa.min() == pytest.approx(-0.8, rel=1e-12) and kappa.max() == pytest.approx(0.0, abs=1e-15)
     six = read_tir(TIR / "MagicFormula61_Parameters.tir")  # [-1, 1]: braking to lock, driving to kappa = 1
-    kappa = [(r * w - v) / v for r, w, v in zip([six.unloaded_radius] * 81, tir_data(six, 6752.0).omega,
-                                                 tir_data(six, 6752.0).v)]
+    kappa = [
+        (r * w - v) / v
+        for r, w, v in zip([six.unloaded_radius] * 81, tir_data(six, 6752.0).omega, tir_data(six, 6752.0).v)
+    ]
     assert min(kappa) == pytest.approx(-1.0, rel=1e-12) and max(kappa) == pytest.approx(1.0, rel=1e-12)
-    assert main(["fit", "--model", "Dahl", "--tir", str(TIR / "MagicFormula52_Parameters.tir"), "--quiet",
-                 "--starts", "1"]) == 0
+    assert (
+        main(
+            ["fit", "--model", "Dahl", "--tir", str(TIR / "MagicFormula52_Parameters.tir"), "--quiet", "--starts", "1"]
+        )
+        == 0
+    )
     assert "at Fz = 9416.6 N" in capsys.readouterr().out
 
 
@@ -235,8 +271,10 @@ def test_slips_outside_the_files_range_are_refused(capsys):
     path = TIR / "335_65R22_5_G275MSA_60psi.tir"
     assert main(["fit", "--model", "Dahl", "--tir", str(path), "--slips=-0.5:0.5:11", "--quiet"]) == 2
     error = capsys.readouterr().err
-    assert error.count("\n") == 1 and f"{path}: slip 0.1 is outside the file's slip range KPUMIN = -0.8, KPUMAX = 0" \
-        in error
+    assert (
+        error.count("\n") == 1
+        and f"{path}: slip 0.1 is outside the file's slip range KPUMIN = -0.8, KPUMAX = 0" in error
+    )
 
 
 def test_a_tir_that_the_fmu_refuses_is_named_with_its_coefficients_and_a_falling_curve_is_warned_of(capsys):
@@ -253,7 +291,22 @@ def test_a_tir_that_the_fmu_refuses_is_named_with_its_coefficients_and_a_falling
 
 def test_parameters_of_a_tir_fit_ending_at_their_bounds_are_warned_of(capsys):
     """The peak mux of MFeval's MF 6.1 tire is PDX1 = 1.16: bounded to [0.5, 0.6] it ends at 0.6."""
-    assert main(["fit", "--model", "MagicFormula", "--tir", str(TIR / "MagicFormula61_Parameters.tir"), "--bound",
-                 "PDX1=0.5:0.6", "--quiet", "--starts", "1"]) == 0
+    assert (
+        main(
+            [
+                "fit",
+                "--model",
+                "MagicFormula",
+                "--tir",
+                str(TIR / "MagicFormula61_Parameters.tir"),
+                "--bound",
+                "PDX1=0.5:0.6",
+                "--quiet",
+                "--starts",
+                "1",
+            ]
+        )
+        == 0
+    )
     error = capsys.readouterr().err
     assert "tirefriction: warning: the MagicFormula fit ended at the bound of PDX1 = 0.6" in error

@@ -1,5 +1,6 @@
 """Sweeps on a real dask.distributed LocalCluster (worker processes) against plain runs and the
 monolithic reference."""
+
 import math
 import re
 from concurrent.futures import ThreadPoolExecutor
@@ -21,8 +22,15 @@ from tirefriction.cosim.system import System
 from tirefriction.fmi.interface import LUGRE_LUMPED
 from tirefriction.models.vehicle import CORNERS
 from tirefriction.tools import sweep as sweep_module
-from tirefriction.tools.sweep import (RUN_NUMBERS, METADATA_SPEC, METADATA_SYSTEM, METADATA_VERSION, run_one, run_sweep,
-                                      write_results)
+from tirefriction.tools.sweep import (
+    METADATA_SPEC,
+    METADATA_SYSTEM,
+    METADATA_VERSION,
+    RUN_NUMBERS,
+    run_one,
+    run_sweep,
+    write_results,
+)
 from tirefriction.tools.sweep_spec import SweepSpecError, read_spec, run_parameters
 
 STOP = 2.0
@@ -77,8 +85,9 @@ def swept(cluster, dist, tmp_path_factory):
     if not path.exists():
         pytest.skip("no native FMUs: build_fmu.py could not build them here")
     spec = write_spec(tmp_path, path)
-    summary = run_sweep(spec, tmp_path / "out.parquet", scheduler=cluster, trajectories=tmp_path / "runs",
-                        progress=False)
+    summary = run_sweep(
+        spec, tmp_path / "out.parquet", scheduler=cluster, trajectories=tmp_path / "runs", progress=False
+    )
     return spec, tmp_path, summary, pq.read_table(tmp_path / "out.parquet")
 
 
@@ -89,8 +98,14 @@ def test_every_run_is_a_row_and_a_failing_one_does_not_stop_the_sweep(swept, sys
     _, _, summary, table = swept
     rows = table.to_pylist()
     assert [row["run"] for row in rows] == list(range(RUNS))
-    assert summary == {"runs": RUNS, "skipped": 0, "ok": 8, "failed": 4, "failure": summary["failure"],
-                       "dashboard": summary["dashboard"]}
+    assert summary == {
+        "runs": RUNS,
+        "skipped": 0,
+        "ok": 8,
+        "failed": 4,
+        "failure": summary["failure"],
+        "dashboard": summary["dashboard"],
+    }
     assert summary["failure"].startswith("run ") and "T_max" in summary["failure"]
     for row in rows:
         if row["brake.T_max"] < 0.0:
@@ -107,11 +122,18 @@ def test_the_stopping_distance_of_a_run_against_the_monolithic_reference(swept):
     """|x - x_ref| <= t_stop * max|v - v_ref| <= t_stop * 1e-3 * v0 (the implicit master's tested
     bound on v at 10 ms), over a distance of about v0*t_stop/2: relative 2e-3."""
     _, _, _, table = swept
-    row = next(r for r in table.to_pylist() if r["tire.theta"] == 1.0 and r["brake.T_max"] == 1200.0
-               and r["wheel.v0"] == 10.0)
+    row = next(
+        r for r in table.to_pylist() if r["tire.theta"] == 1.0 and r["brake.T_max"] == 1200.0 and r["wheel.v0"] == 10.0
+    )
     times = np.round(np.arange(0.0, STOP + 0.005, 0.01), 10)
-    reference = one_wheel_braking("LuGreLumped", STOP, times, {"theta": 1.0}, brake_parameters={"T_max": 1200.0},
-                                  wheel_parameters={"v0": 10.0, "slip0": row["wheel.slip0"]})
+    reference = one_wheel_braking(
+        "LuGreLumped",
+        STOP,
+        times,
+        {"theta": 1.0},
+        brake_parameters={"T_max": 1200.0},
+        wheel_parameters={"v0": 10.0, "slip0": row["wheel.slip0"]},
+    )
     result = np.zeros(times.size, dtype=[("time", float), ("wheel.v", float)])
     result["time"], result["wheel.v"] = times, reference["v"]
     expected = key_numbers(result)["stopping_distance"]
@@ -123,8 +145,7 @@ def test_trajectories_are_written_per_run(swept, system):
     _, tmp_path, _, table = swept
     row = table.to_pylist()[0]
     trajectory = pq.read_table(tmp_path / "runs" / "run-000000.parquet")
-    expected = plain_run(system, {name: row[name] for name in ("tire.theta", "brake.T_max", "wheel.v0",
-                                                               "wheel.slip0")})
+    expected = plain_run(system, {name: row[name] for name in ("tire.theta", "brake.T_max", "wheel.v0", "wheel.slip0")})
     assert trajectory.column_names == list(expected.dtype.names)
     np.testing.assert_array_equal(trajectory.column("wheel.v").to_numpy(), expected["wheel.v"])
     for row in table.to_pylist():  # none for the failed runs
@@ -140,8 +161,10 @@ def test_metadata_round_trip(swept):
 
 def rows_without_wall(table) -> list:
     """The rows, NaN written as a string so that equal rows compare equal."""
-    return [{k: "nan" if isinstance(v, float) and math.isnan(v) else v for k, v in row.items() if k != "wall"}
-            for row in table.to_pylist()]
+    return [
+        {k: "nan" if isinstance(v, float) and math.isnan(v) else v for k, v in row.items() if k != "wall"}
+        for row in table.to_pylist()
+    ]
 
 
 def test_resume_runs_only_what_is_missing(swept, cluster, tmp_path):
@@ -166,13 +189,16 @@ def test_resume_runs_only_what_is_missing(swept, cluster, tmp_path):
 
 def test_the_command_line_on_a_local_cluster(system, tmp_path, capsys):
     """Without --scheduler: a LocalCluster of --workers processes; parameter sets as varied values."""
-    write_ssv(tmp_path / "stiff.ssv", "stiff", {"sigma0": 181.54, "mu_s": 1.2},
-              {v.name: v for v in LUGRE_LUMPED.parameters})
+    write_ssv(
+        tmp_path / "stiff.ssv", "stiff", {"sigma0": 181.54, "mu_s": 1.2}, {v.name: v for v in LUGRE_LUMPED.parameters}
+    )
     spec = tmp_path / "spec.toml"
     # Jacobi at 0.1 ms: at 1 ms this stiff tire's wheel oscillates (35 to 64 % of omega0 off the
     # reference) and the master's coupling monitor stops the runs
-    spec.write_text(f'system = "{system.as_posix()}"\nmaster = "jacobi"\nstep = 0.0001\nstop = 0.2\n'
-                    f'[grid]\n"tire" = ["stiff.ssv"]\n"tire.theta" = [0.5, 1.0]\n')
+    spec.write_text(
+        f'system = "{system.as_posix()}"\nmaster = "jacobi"\nstep = 0.0001\nstop = 0.2\n'
+        f'[grid]\n"tire" = ["stiff.ssv"]\n"tire.theta" = [0.5, 1.0]\n'
+    )
     assert main(["sweep", str(spec), "--out", str(tmp_path / "r.parquet"), "--workers", "1", "--quiet"]) == 0
     assert "2 runs, 0 done before, 2 ok, 0 failed" in capsys.readouterr().out
     rows = pq.read_table(tmp_path / "r.parquet").to_pylist()
@@ -187,10 +213,12 @@ def test_the_command_line_on_a_local_cluster(system, tmp_path, capsys):
 
 def test_grid_list_and_sample_expand_as_specified(system, tmp_path):
     spec = tmp_path / "spec.toml"
-    spec.write_text(f'system = "{system.as_posix()}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n'
-                    '[grid]\n"brake.T_max" = {start = 10.0, stop = 1000.0, num = 3, log = true}\n'
-                    '[sample]\nmethod = "sobol"\nn = 8\nseed = 3\n[sample.parameters]\n'
-                    '"tire.sigma0" = {loguniform = [10.0, 1000.0]}\n"tire.mu_c" = {normal = [0.5, 0.05]}\n')
+    spec.write_text(
+        f'system = "{system.as_posix()}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n'
+        '[grid]\n"brake.T_max" = {start = 10.0, stop = 1000.0, num = 3, log = true}\n'
+        '[sample]\nmethod = "sobol"\nn = 8\nseed = 3\n[sample.parameters]\n'
+        '"tire.sigma0" = {loguniform = [10.0, 1000.0]}\n"tire.mu_c" = {normal = [0.5, 0.05]}\n'
+    )
     sweep = read_spec(spec)
     assert sweep.names == ("brake.T_max", "tire.sigma0", "tire.mu_c")
     assert len(sweep.runs) == 3 * 8
@@ -203,41 +231,83 @@ def test_grid_list_and_sample_expand_as_specified(system, tmp_path):
 
 def test_list_groups_vary_together_and_cross_each_other(system, tmp_path):
     spec = tmp_path / "spec.toml"
-    spec.write_text(f'system = "{system.as_posix()}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n'
-                    '[[list]]\n"wheel.v0" = [10.0, 20.0]\n"wheel.slip0" = [0.0, 0.2]\n'
-                    '[[list]]\n"tire.theta" = [1.0, 2.0, 3.0]\n"tire.sigma0" = [40.0, 80.0, 120.0]\n')
+    spec.write_text(
+        f'system = "{system.as_posix()}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n'
+        '[[list]]\n"wheel.v0" = [10.0, 20.0]\n"wheel.slip0" = [0.0, 0.2]\n'
+        '[[list]]\n"tire.theta" = [1.0, 2.0, 3.0]\n"tire.sigma0" = [40.0, 80.0, 120.0]\n'
+    )
     sweep = read_spec(spec)
     assert sweep.names == ("wheel.v0", "wheel.slip0", "tire.theta", "tire.sigma0")
-    assert sweep.runs == tuple((v, w, theta, sigma) for v, w in ((10.0, 0.0), (20.0, 0.2))
-                               for theta, sigma in ((1.0, 40.0), (2.0, 80.0), (3.0, 120.0)))
+    assert sweep.runs == tuple(
+        (v, w, theta, sigma)
+        for v, w in ((10.0, 0.0), (20.0, 0.2))
+        for theta, sigma in ((1.0, 40.0), (2.0, 80.0), (3.0, 120.0))
+    )
 
 
-@pytest.mark.parametrize("text, line, message", [
-    ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\nstep = 2\n', 5, "not TOML"),
-    ('system = "{system}"\nmaster = "newton"\nstep = 0.01\nstop = 1\n', 2, "master 'newton'"),
-    ('system = "{system}"\nmaster = "implicit"\nstep = -0.01\nstop = 1\n', 3, "step = -0.01"),
-    ('system = "nowhere.ssp"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n', 1, "no such file"),
-    ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\nwarp = 3\n', 5, "unknown key 'warp'"),
-    ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[list]\n"a.b" = [1.0]\n"a.c" = [1.0, 2.0]\n',
-     6, "one length"),
-    ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[grid]\n"a.b" = [1.0, "x"]\n', 6,
-     "finite number"),
-    ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[sample]\nn = 4\n[sample.parameters]\n'
-     '"a.b" = {{uniform = [2.0, 1.0]}}\n', 8, "low < high"),
-    ('system = "{system}"\nmaster = "implicit"\nstep = 0.03\nstop = 1\n', 4, "positive multiple of the step"),
-    ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[grid]\n"tire" = {{start = 1, stop = 2, num = 2}}\n',
-     6, "not a range"),
-    ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[grid]\n"a.b" = {{start = 1, stop = inf, num = 2}}\n',
-     6, "finite numbers"),
-    (('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[grid]\n"tire.theta" = [1.0]\n'
-      '"tire.thetaX" = [0.5, 1.0]\n'), 7, "tire.thetaX: tire (LuGreLumped) has no parameter or unconnected input 'thetaX'"),
-    ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[list]\n"car.mass" = [1.0]\n', 6,
-     "car.mass: no component 'car' in OneWheelBraking-LuGreLumped-native.ssp (components: brake, wheel, tire)"),
-    ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[grid]\n"tire.v" = [1.0]\n', 6,
-     "tire (LuGreLumped) has no parameter or unconnected input 'v'"),  # driven by wheel.v
-    (('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[sample]\nn = 4\n[sample.parameters]\n'
-      '"brake.nope" = {{uniform = [1.0, 2.0]}}\n'), 8, "brake (BrakeTorque) has no parameter or unconnected input"),
-])
+@pytest.mark.parametrize(
+    "text, line, message",
+    [
+        ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\nstep = 2\n', 5, "not TOML"),
+        ('system = "{system}"\nmaster = "newton"\nstep = 0.01\nstop = 1\n', 2, "master 'newton'"),
+        ('system = "{system}"\nmaster = "implicit"\nstep = -0.01\nstop = 1\n', 3, "step = -0.01"),
+        ('system = "nowhere.ssp"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n', 1, "no such file"),
+        ('system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\nwarp = 3\n', 5, "unknown key 'warp'"),
+        (
+            'system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[list]\n"a.b" = [1.0]\n"a.c" = [1.0, 2.0]\n',
+            6,
+            "one length",
+        ),
+        (
+            'system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[grid]\n"a.b" = [1.0, "x"]\n',
+            6,
+            "finite number",
+        ),
+        (
+            'system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[sample]\nn = 4\n[sample.parameters]\n'
+            '"a.b" = {{uniform = [2.0, 1.0]}}\n',
+            8,
+            "low < high",
+        ),
+        ('system = "{system}"\nmaster = "implicit"\nstep = 0.03\nstop = 1\n', 4, "positive multiple of the step"),
+        (
+            'system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[grid]\n"tire" = {{start = 1, stop = 2, num = 2}}\n',
+            6,
+            "not a range",
+        ),
+        (
+            'system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[grid]\n"a.b" = {{start = 1, stop = inf, num = 2}}\n',
+            6,
+            "finite numbers",
+        ),
+        (
+            (
+                'system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[grid]\n"tire.theta" = [1.0]\n'
+                '"tire.thetaX" = [0.5, 1.0]\n'
+            ),
+            7,
+            "tire.thetaX: tire (LuGreLumped) has no parameter or unconnected input 'thetaX'",
+        ),
+        (
+            'system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[list]\n"car.mass" = [1.0]\n',
+            6,
+            "car.mass: no component 'car' in OneWheelBraking-LuGreLumped-native.ssp (components: brake, wheel, tire)",
+        ),
+        (
+            'system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[grid]\n"tire.v" = [1.0]\n',
+            6,
+            "tire (LuGreLumped) has no parameter or unconnected input 'v'",
+        ),  # driven by wheel.v
+        (
+            (
+                'system = "{system}"\nmaster = "implicit"\nstep = 0.01\nstop = 1\n[sample]\nn = 4\n[sample.parameters]\n'
+                '"brake.nope" = {{uniform = [1.0, 2.0]}}\n'
+            ),
+            8,
+            "brake (BrakeTorque) has no parameter or unconnected input",
+        ),
+    ],
+)
 def test_a_bad_spec_is_one_line_naming_file_and_line(system, tmp_path, capsys, text, line, message):
     spec = tmp_path / "spec.toml"
     spec.write_text(text.format(system=system.as_posix()))
@@ -253,14 +323,20 @@ def test_an_unknown_name_lists_what_the_component_can_be_given(system, tmp_path)
     the system drives (the tire's inputs all are; the wheel's T_drive is not)."""
     from tirefriction.cosim.systems import one_wheel_braking as declaration_of
     from tirefriction.fmi.interface import MODELS
+
     declaration = declaration_of("LuGreLumped")
     connected = {end for _, end in declaration.connections}
     for component in ("tire", "wheel"):
         model = MODELS[declaration.components[component]]
-        expected = sorted([v.name for v in model.parameters]
-                          + [v.name for v in model.inputs if f"{component}.{v.name}" not in connected])
-        spec = write_spec(tmp_path, system, f'system = "{{system}}"\nmaster = "jacobi"\nstep = 0.01\nstop = 1\n'
-                                            f'[grid]\n"{component}.nope" = [1.0]\n')
+        expected = sorted(
+            [v.name for v in model.parameters]
+            + [v.name for v in model.inputs if f"{component}.{v.name}" not in connected]
+        )
+        spec = write_spec(
+            tmp_path,
+            system,
+            f'system = "{{system}}"\nmaster = "jacobi"\nstep = 0.01\nstop = 1\n[grid]\n"{component}.nope" = [1.0]\n',
+        )
         with pytest.raises(SweepSpecError) as error:
             read_spec(spec)
         assert str(error.value).endswith(f"(it has: {', '.join(expected)})")
@@ -277,13 +353,16 @@ def test_a_sweep_whose_every_run_failed_exits_1_and_one_with_failures_warns(syst
     captured = capsys.readouterr()
     assert "2 runs, 0 done before, 0 ok, 2 failed" in captured.out
     assert captured.err.count("\n") == 1 and captured.err.startswith(
-        "tirefriction: error: every one of the 2 runs failed (run ")
+        "tirefriction: error: every one of the 2 runs failed (run "
+    )
     assert "T_max" in captured.err and str(tmp_path / "r.parquet") in captured.err
     spec.write_text(text.format("[-5.0, 800.0, 900.0]"))
     assert main(["sweep", str(spec), "--out", str(tmp_path / "s.parquet"), "--scheduler", cluster, "--quiet"]) == 0
     captured = capsys.readouterr()
     assert "3 runs, 0 done before, 2 ok, 1 failed" in captured.out
-    assert captured.err.count("\n") == 1 and captured.err.startswith("tirefriction: warning: 1 of 3 runs failed (run 0: ")
+    assert captured.err.count("\n") == 1 and captured.err.startswith(
+        "tirefriction: warning: 1 of 3 runs failed (run 0: "
+    )
 
 
 @pytest.mark.slow  # 14 to 33 s measured: a LocalCluster started in a subprocess
@@ -292,13 +371,16 @@ def test_ctrl_c_ends_a_sweep_with_one_line_and_leaves_it_resumable(system, clust
     no traceback; the results file holds the runs done and a second call runs only the others."""
     runs = 60
     spec = tmp_path / "spec.toml"
-    spec.write_text(f'system = "{system.as_posix()}"\nmaster = "implicit"\nstep = 0.01\nstop = 0.2\n[grid]\n'
-                    f'"tire.theta" = {{start = 0.5, stop = 2.0, num = {runs}}}\n')
+    spec.write_text(
+        f'system = "{system.as_posix()}"\nmaster = "implicit"\nstep = 0.01\nstop = 0.2\n[grid]\n'
+        f'"tire.theta" = {{start = 0.5, stop = 2.0, num = {runs}}}\n'
+    )
     out = tmp_path / "r.parquet"
     code, stderr = interrupted(["sweep", spec, "--out", out, "--workers", "1"], rf"\| [1-9]\d*/{runs} ", tmp_path)
     assert code == 130, stderr
-    assert [line for line in stderr.splitlines() if line.strip() and not line.startswith("sweep:")] == \
-        ["tirefriction: interrupted"]  # and the progress bar's lines (split at its carriage returns)
+    assert [line for line in stderr.splitlines() if line.strip() and not line.startswith("sweep:")] == [
+        "tirefriction: interrupted"
+    ]  # and the progress bar's lines (split at its carriage returns)
     rows = pq.read_table(out).to_pylist()
     assert 1 <= len(rows) < runs and all(row["status"] == "ok" for row in rows)
     summary = run_sweep(spec, out, scheduler=cluster, progress=False)
@@ -308,13 +390,19 @@ def test_ctrl_c_ends_a_sweep_with_one_line_and_leaves_it_resumable(system, clust
 
 def test_a_varied_number_wins_over_a_parameter_set_that_holds_it(system, tmp_path):
     """As --set wins over --parameters in cosim: the set first, then the run's numbers."""
-    write_ssv(tmp_path / "set.ssv", "set", {"theta": 1.0, "sigma0": 181.54}, {v.name: v for v in LUGRE_LUMPED.parameters})
+    write_ssv(
+        tmp_path / "set.ssv", "set", {"theta": 1.0, "sigma0": 181.54}, {v.name: v for v in LUGRE_LUMPED.parameters}
+    )
     spec = tmp_path / "spec.toml"
-    spec.write_text(f'system = "{system.as_posix()}"\nmaster = "jacobi"\nstep = 0.001\nstop = 0.1\n'
-                    '[grid]\n"tire" = ["set.ssv"]\n"tire.theta" = [0.5, 2.0]\n')
+    spec.write_text(
+        f'system = "{system.as_posix()}"\nmaster = "jacobi"\nstep = 0.001\nstop = 0.1\n'
+        '[grid]\n"tire" = ["set.ssv"]\n"tire.theta" = [0.5, 2.0]\n'
+    )
     sweep = read_spec(spec)
     assert [run_parameters(sweep, values, tmp_path) for values in sweep.runs] == [
-        {"tire.theta": 0.5, "tire.sigma0": 181.54}, {"tire.theta": 2.0, "tire.sigma0": 181.54}]
+        {"tire.theta": 0.5, "tire.sigma0": 181.54},
+        {"tire.theta": 2.0, "tire.sigma0": 181.54},
+    ]
 
 
 def test_runs_in_threads_of_one_worker_do_not_share_fmus(system):
@@ -348,8 +436,10 @@ def test_a_swept_system_v0_starts_the_whole_car_rolling_freely(dist, tmp_path):
     if not path.exists():
         pytest.skip("no native FMUs: build_fmu.py could not build them here")
     spec = tmp_path / "spec.toml"
-    spec.write_text(f'system = "{path.as_posix()}"\nmaster = "jacobi"\nstep = 0.01\nstop = 0.1\n'
-                    '[list]\n"system.v0" = [15.0, 20.0, 15.0]\n')
+    spec.write_text(
+        f'system = "{path.as_posix()}"\nmaster = "jacobi"\nstep = 0.01\nstop = 0.1\n'
+        '[list]\n"system.v0" = [15.0, 20.0, 15.0]\n'
+    )
     sweep = read_spec(spec)
     try:
         for values in sweep.runs:

@@ -3,6 +3,7 @@ sources and licences in its README): each read, and the MagicFormula FMU's pure-
 compared with two separate transcriptions of the MF 6.1 equations (Pacejka 2012, 4.E9-4.E18):
 MFeval's (its Julia port's read_tir, parse_inputs, calc_basic_vars and calc_Fx0, with its range
 clamps) and teasit's (+magicformula/+v61/Fx0.m)."""
+
 import math
 from pathlib import Path
 
@@ -16,12 +17,47 @@ DATA = Path(__file__).resolve().parents[1] / "data" / "tir"
 FILES = sorted(path.name for path in DATA.glob("*.tir"))
 
 # MFeval's defaults (TireParams via _build_tireparams) of the keys its Fx0 uses
-MFEVAL_DEFAULTS = dict(FITTYP=None, LONGVL=16.7, UNLOADED_RADIUS=0.3135, INFLPRES=220000.0, NOMPRES=220000.0,
-                       FNOMIN=4000.0, PRESMIN=10000.0, PRESMAX=1000000.0, FZMIN=100.0, FZMAX=10000.0,
-                       KPUMIN=-1.5, KPUMAX=1.5, LFZO=1.0, LCX=1.0, LMUX=1.0, LEX=1.0, LKX=1.0, LHX=1.0, LVX=1.0,
-                       PCX1=1.65, PDX1=1.3, PDX2=-0.15, PDX3=0.0, PEX1=0.0, PEX2=0.0, PEX3=0.0, PEX4=0.0,
-                       PKX1=20.0, PKX2=0.0, PKX3=0.0, PHX1=0.0, PHX2=0.0, PVX1=0.0, PVX2=0.0, PPX1=0.0, PPX2=0.0,
-                       PPX3=0.0, PPX4=0.0, VXLOW=1.0)
+MFEVAL_DEFAULTS = {
+    "FITTYP": None,
+    "LONGVL": 16.7,
+    "UNLOADED_RADIUS": 0.3135,
+    "INFLPRES": 220000.0,
+    "NOMPRES": 220000.0,
+    "FNOMIN": 4000.0,
+    "PRESMIN": 10000.0,
+    "PRESMAX": 1000000.0,
+    "FZMIN": 100.0,
+    "FZMAX": 10000.0,
+    "KPUMIN": -1.5,
+    "KPUMAX": 1.5,
+    "LFZO": 1.0,
+    "LCX": 1.0,
+    "LMUX": 1.0,
+    "LEX": 1.0,
+    "LKX": 1.0,
+    "LHX": 1.0,
+    "LVX": 1.0,
+    "PCX1": 1.65,
+    "PDX1": 1.3,
+    "PDX2": -0.15,
+    "PDX3": 0.0,
+    "PEX1": 0.0,
+    "PEX2": 0.0,
+    "PEX3": 0.0,
+    "PEX4": 0.0,
+    "PKX1": 20.0,
+    "PKX2": 0.0,
+    "PKX3": 0.0,
+    "PHX1": 0.0,
+    "PHX2": 0.0,
+    "PVX1": 0.0,
+    "PVX2": 0.0,
+    "PPX1": 0.0,
+    "PPX2": 0.0,
+    "PPX3": 0.0,
+    "PPX4": 0.0,
+    "VXLOW": 1.0,
+}
 
 
 def mfeval_read(path: Path) -> dict:
@@ -35,7 +71,7 @@ def mfeval_read(path: Path) -> dict:
         if line.startswith("["):
             skip = line == "[SHAPE]"
             continue
-        if line.startswith("$") or line.startswith("!") or skip or "=" not in line:
+        if line.startswith(("$", "!")) or skip or "=" not in line:
             continue
         key, value = line.split("=", 1)
         key, value = key.strip(), value.split("$", 1)[0].strip()
@@ -62,18 +98,26 @@ def mfeval_fx0(p: dict, kappa: float, Fz: float, pressure: float, epsilonx: floa
     Amu = 1.0
     LMUX_prime = Amu * LMUX_star / (1.0 + (Amu - 1.0) * LMUX_star)
     Cx = p["PCX1"] * p["LCX"]
-    mux = (p["PDX1"] + p["PDX2"] * dfz) * (1.0 + p["PPX3"] * dpi + p["PPX4"] * dpi ** 2) * (1.0 - 0.0) * LMUX_star
+    mux = (p["PDX1"] + p["PDX2"] * dfz) * (1.0 + p["PPX3"] * dpi + p["PPX4"] * dpi**2) * (1.0 - 0.0) * LMUX_star
     mux = 0.0 if Fz == 0.0 else mux
     Dx = mux * Fz
-    Kxk = Fz * (p["PKX1"] + p["PKX2"] * dfz) * math.exp(p["PKX3"] * dfz) * (
-        1.0 + p["PPX1"] * dpi + p["PPX2"] * dpi ** 2) * p["LKX"]
+    Kxk = (
+        Fz
+        * (p["PKX1"] + p["PKX2"] * dfz)
+        * math.exp(p["PKX3"] * dfz)
+        * (1.0 + p["PPX1"] * dpi + p["PPX2"] * dpi**2)
+        * p["LKX"]
+    )
     signDx = 1.0 if Dx >= 0.0 else -1.0
     Bx = Kxk / (Cx * Dx + epsilonx * signDx)
     SHx = (p["PHX1"] + p["PHX2"] * dfz) * p["LHX"]
     SVx = Fz * (p["PVX1"] + p["PVX2"] * dfz) * p["LVX"] * LMUX_prime
     kappax = kappa + SHx
-    Ex = (p["PEX1"] + p["PEX2"] * dfz + p["PEX3"] * dfz ** 2) * (1.0 - p["PEX4"] * (1.0 if kappax >= 0.0 else -1.0)) \
+    Ex = (
+        (p["PEX1"] + p["PEX2"] * dfz + p["PEX3"] * dfz**2)
+        * (1.0 - p["PEX4"] * (1.0 if kappax >= 0.0 else -1.0))
         * p["LEX"]
+    )
     Ex = min(Ex, 1.0)
     return Dx * math.sin(Cx * math.atan(Bx * kappax - Ex * (Bx * kappax - math.atan(Bx * kappax)))) + SVx
 
@@ -84,16 +128,21 @@ def teasit_fx0(p: dict, longslip: float, Fz: float, pressure: float) -> tuple[fl
     dfz = (Fz - Fz0_) / Fz0_
     dpi = (pressure - p["NOMPRES"]) / p["NOMPRES"]
     Cx = p["PCX1"] * p["LCX"]
-    mux = p["LMUX"] * (p["PDX1"] + p["PDX2"] * dfz) * (1 + p["PPX3"] * dpi + p["PPX4"] * dpi ** 2)
+    mux = p["LMUX"] * (p["PDX1"] + p["PDX2"] * dfz) * (1 + p["PPX3"] * dpi + p["PPX4"] * dpi**2)
     Dx = mux * Fz
     SHx = p["LHX"] * (p["PHX1"] + p["PHX2"] * dfz)
     AMU = 10
     LMUX_ = AMU * p["LMUX"] / (1 + (AMU - 1) * p["LMUX"])
     SVx = LMUX_ * p["LVX"] * Fz * (p["PVX1"] + p["PVX2"] * dfz)
     kappax = longslip + SHx
-    Ex = p["LEX"] * (p["PEX1"] + p["PEX2"] * dfz + p["PEX3"] * dfz ** 2) * (1 - p["PEX4"] * np.sign(kappax))
-    Kxk = p["LKX"] * Fz * (p["PKX1"] + p["PKX2"] * dfz) * math.exp(p["PKX3"] * dfz) * (
-        1 + p["PPX1"] * dpi + p["PPX2"] * dpi ** 2)
+    Ex = p["LEX"] * (p["PEX1"] + p["PEX2"] * dfz + p["PEX3"] * dfz**2) * (1 - p["PEX4"] * np.sign(kappax))
+    Kxk = (
+        p["LKX"]
+        * Fz
+        * (p["PKX1"] + p["PKX2"] * dfz)
+        * math.exp(p["PKX3"] * dfz)
+        * (1 + p["PPX1"] * dpi + p["PPX2"] * dpi**2)
+    )
     Bx = Kxk / (Cx * Dx + np.spacing(Kxk))
     return Dx * math.sin(Cx * math.atan(Bx * kappax - Ex * (Bx * kappax - math.atan(Bx * kappax)))) + SVx, Ex
 
@@ -113,8 +162,11 @@ def reference_pressure(name: str) -> float:
     takes its default 220000 Pa there, a user would pass the pressure)."""
     p = mfeval_read(DATA / name)
     text = (DATA / name).read_text(encoding="latin-1")
-    given = any(line.split("=")[0].strip() == "INFLPRES" and line.split("=", 1)[1].split("$")[0].strip()
-                for line in text.splitlines() if "=" in line)
+    given = any(
+        line.split("=")[0].strip() == "INFLPRES" and line.split("=", 1)[1].split("$")[0].strip()
+        for line in text.splitlines()
+        if "=" in line
+    )
     return p["INFLPRES"] if given else p["NOMPRES"]
 
 

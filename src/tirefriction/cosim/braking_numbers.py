@@ -1,5 +1,6 @@
 """The key numbers of a braking run from its trajectories (co-simulation results and references alike):
 the stopping point, the first lock, the peak friction and the braking bound."""
+
 import math
 
 import numpy as np
@@ -26,12 +27,16 @@ def first_lock(time: np.ndarray, omega: np.ndarray) -> float:
     return float(time[locked[0]]) if locked.size else math.nan
 
 
-def peak_friction(model, parameters: dict, speeds, loads=(4000.0,), slips=np.linspace(0.0, 1.0, 401)) -> float:
+BRAKING_SLIPS = tuple(np.linspace(0.0, 1.0, 401))  # the slips peak_friction searches by default
+
+
+def peak_friction(model, parameters: dict, speeds, loads=(4000.0,), slips=BRAKING_SLIPS) -> float:
     """The largest steady braking |F/Fn| of a friction model over the given speeds [m/s], loads [N]
     and braking slips: model.steady_state at v and omega = (1 - slip)*v/r."""
     p = dict(model.default_parameters(), **parameters)
-    return max(abs(model.steady_state(v, (1.0 - slip) * v / p["r"], Fn, p))
-               for v in speeds for Fn in loads for slip in slips)
+    return max(
+        abs(model.steady_state(v, (1.0 - slip) * v / p["r"], Fn, p)) for v in speeds for Fn in loads for slip in slips
+    )
 
 
 def braking_bound(v0: float, mu_peak: float, g: float = 9.81) -> float:
@@ -61,8 +66,11 @@ def key_numbers(result: np.ndarray) -> dict:
     locks = [first_lock(t, result[n]) for n in names if n.endswith(".omega")]
     slips = [n for n in names if n.endswith(".slip")]
     mus = [n for n in names if n.endswith(".mu")]
-    return {"stopping_distance": distance, "stopping_time": time,
-            "first_lock": min((lock for lock in locks if not math.isnan(lock)), default=math.nan),
-            "max_slip": float(max(np.max(np.abs(result[n])) for n in slips)) if slips else math.nan,
-            "peak_mu": float(max(np.max(np.abs(result[n])) for n in mus)) if mus else math.nan,
-            "mean_deceleration": (float(v[0]) - end_speed) / duration if duration > 0.0 else math.nan}
+    return {
+        "stopping_distance": distance,
+        "stopping_time": time,
+        "first_lock": min((lock for lock in locks if not math.isnan(lock)), default=math.nan),
+        "max_slip": float(max(np.max(np.abs(result[n])) for n in slips)) if slips else math.nan,
+        "peak_mu": float(max(np.max(np.abs(result[n])) for n in mus)) if mus else math.nan,
+        "mean_deceleration": (float(v[0]) - end_speed) / duration if duration > 0.0 else math.nan,
+    }

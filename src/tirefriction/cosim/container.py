@@ -6,6 +6,7 @@ fmpy 0.3.32 writes the type of FMI 2.0 connections as "Real" where its container
 resources/container.json; fmpy's installed files are not touched.  fmpy also ships the container
 binary for every platform it has: only those of the platforms that every inner FMU has are kept.
 """
+
 import json
 import tempfile
 import zipfile
@@ -36,8 +37,9 @@ def write_container_fmu(ssp: Path, out: Path, step: float) -> Path:
             system = read_system(ssp)
             with zipfile.ZipFile(ssp) as archive:
                 archive.extractall(work / "ssp")
-                experiment = etree.fromstring(archive.read("SystemStructure.ssd")).find("ssd:DefaultExperiment",
-                                                                                         NAMESPACES)
+                experiment = etree.fromstring(archive.read("SystemStructure.ssd")).find(
+                    "ssd:DefaultExperiment", NAMESPACES
+                )
         except CosimulationFileError as error:  # it names the file and line
             raise CosimulationError(str(error)) from None
         components, variables = {}, {}
@@ -48,8 +50,10 @@ def write_container_fmu(ssp: Path, out: Path, step: float) -> Path:
             variables[name] = {v.name: v for v in description.modelVariables}
         platforms = set.intersection(*(_platforms(c.filename) for c in components.values())) & CONTAINER_PLATFORMS
         if not platforms:
-            raise CosimulationError(f"{ssp}: its FMUs have no platform in common that fmpy's container has a "
-                                    f"binary for ({', '.join(sorted(CONTAINER_PLATFORMS))})")
+            raise CosimulationError(
+                f"{ssp}: its FMUs have no platform in common that fmpy's container has a "
+                f"binary for ({', '.join(sorted(CONTAINER_PLATFORMS))})"
+            )
         connected = {end for _, end in system.connections}
         mappings, exposed = {}, {}  # {container variable: [(component, its variable)]}, {(component, name): variable}
         for name, component_variables in variables.items():
@@ -63,26 +67,43 @@ def write_container_fmu(ssp: Path, out: Path, step: float) -> Path:
         units = {u.name: u for c in components.values() for u in c.modelDescription.unitDefinitions}
         # an output feeds through from the inputs of its own component that its FMU declares (all
         # of them where it declares none); the other components see it one step later
-        outputs = [Unknown(variable=exposed[name, unknown.variable.name],
-                           dependencies=[exposed[name, v.name] for v in component.modelDescription.modelVariables
-                                         if v.causality == "input" and (name, v.name) in exposed
-                                         and (unknown.dependencies is None or v in unknown.dependencies)])
-                   for name, component in components.items() for unknown in component.modelDescription.outputs]
+        outputs = [
+            Unknown(
+                variable=exposed[name, unknown.variable.name],
+                dependencies=[
+                    exposed[name, v.name]
+                    for v in component.modelDescription.modelVariables
+                    if v.causality == "input"
+                    and (name, v.name) in exposed
+                    and (unknown.dependencies is None or v in unknown.dependencies)
+                ],
+            )
+            for name, component in components.items()
+            for unknown in component.modelDescription.outputs
+        ]
         description = ModelDescription(
-            fmiVersion="2.0", modelName=system.name, instantiationToken="",
+            fmiVersion="2.0",
+            modelName=system.name,
+            instantiationToken="",
             defaultExperiment=_default_experiment(experiment, step),
             coSimulation=CoSimulation(fixedInternalStepSize=step),
             unitDefinitions=[units[u] for u in sorted(units)],
-            modelVariables=[ModelVariable(type="Real", variability="continuous", causality="independent",
-                                          name="time")] + list(mappings))
+            modelVariables=[ModelVariable(type="Real", variability="continuous", causality="independent", name="time")]
+            + list(mappings),
+        )
         description.outputs = outputs
         description.initialUnknowns = [Unknown(variable=unknown.variable) for unknown in outputs]
-        connections = [Connection(components[start], [variables[start][output]],
-                                  components[end], [variables[end][input_]])
-                       for (start, output), (end, input_) in system.connections]
-        configuration = Configuration(parallelDoStep=False, modelDescription=description,
-                                      components=list(components.values()), connections=connections,
-                                      variableMappings=mappings)
+        connections = [
+            Connection(components[start], [variables[start][output]], components[end], [variables[end][input_]])
+            for (start, output), (end, input_) in system.connections
+        ]
+        configuration = Configuration(
+            parallelDoStep=False,
+            modelDescription=description,
+            components=list(components.values()),
+            connections=connections,
+            variableMappings=mappings,
+        )
         build = work / "container"
         build.mkdir()
         create_container_fmu(configuration, build, work / "container.fmu")
@@ -97,9 +118,13 @@ def _exposed(component: str, variable: ModelVariable, bound) -> ModelVariable:
     parameter's start is the SSP's bound value if it binds one, else the component's start."""
     if variable.causality not in ("output", "input", "parameter"):
         return None
-    exposed = ModelVariable(type=variable.type, variability=variable.variability, causality=variable.causality,
-                            initial={"output": "calculated", "parameter": "exact"}.get(variable.causality),
-                            name=f"{component}.{variable.name}")
+    exposed = ModelVariable(
+        type=variable.type,
+        variability=variable.variability,
+        causality=variable.causality,
+        initial={"output": "calculated", "parameter": "exact"}.get(variable.causality),
+        name=f"{component}.{variable.name}",
+    )
     exposed.description = variable.description
     for attribute in ("unit", "min", "max", "nominal"):
         setattr(exposed, attribute, getattr(variable, attribute))
@@ -140,7 +165,8 @@ def _fix_container(source: Path, destination: Path, platforms: set):
             if name == "resources/container.json":
                 configuration = json.loads(data)
                 for connection in configuration["connections"]:
-                    connection["variableType"] = _FMI3_TYPE_NAMES.get(connection["variableType"],
-                                                                      connection["variableType"])
+                    connection["variableType"] = _FMI3_TYPE_NAMES.get(
+                        connection["variableType"], connection["variableType"]
+                    )
                 data = json.dumps(configuration, indent=4).encode()
             fixed.writestr(item, data)

@@ -18,10 +18,11 @@ Overhead: the outputs are read and the inputs set with one call per FMU (system.
 components without connected inputs (the brake torque sources) step once per step, not once per
 iteration.
 """
+
 import math
 import warnings
+from collections.abc import Callable
 from functools import partial
-from typing import Callable
 
 import numpy as np
 from numpy.lib.recfunctions import unstructured_to_structured
@@ -81,9 +82,16 @@ class CouplingMonitor:
     saturates.  bench/cosim_masters.py and bench/vehicle_braking.py measure the defaults against
     the true errors."""
 
-    def __init__(self, tolerance: float = COUPLING_TOLERANCE, limit: float = COUPLING_LIMIT,
-                 window: int = COUPLING_WINDOW, growth: float = 10.0, growth_steps: int = 5,
-                 warn: Callable[[str], None] = None, stop: bool = True):
+    def __init__(
+        self,
+        tolerance: float = COUPLING_TOLERANCE,
+        limit: float = COUPLING_LIMIT,
+        window: int = COUPLING_WINDOW,
+        growth: float = 10.0,
+        growth_steps: int = 5,
+        warn: Callable[[str], None] | None = None,
+        stop: bool = True,
+    ):
         if not (0 < growth_steps < window):
             raise ValueError(f"growth_steps = {growth_steps!r} must be within [1, window - 1 = {window - 1}]")
         self.tolerance, self.limit, self.window, self.warn = tolerance, limit, window, warn or _warn
@@ -117,8 +125,11 @@ class CouplingMonitor:
         slot = self.steps % self.window
         size_before_window = self.sizes_before[slot].copy()  # the largest |y| up to window steps ago
         self.largest_size = np.maximum(self.largest_size, np.maximum(np.abs(before), np.abs(after)))
-        self.errors[slot], self.sizes[slot], self.sizes_before[slot] = held[self.watched] - mean, np.abs(mean), \
-            self.largest_size
+        self.errors[slot], self.sizes[slot], self.sizes_before[slot] = (
+            held[self.watched] - mean,
+            np.abs(mean),
+            self.largest_size,
+        )
         self.steps += 1
         size = np.maximum(size_before_window, self.sizes.sum(axis=0) / min(self.steps, self.window))
         estimates = np.abs(self.errors).sum(axis=0) / (self.window * np.where(size > 0.0, size, 1.0))
@@ -130,16 +141,23 @@ class CouplingMonitor:
             grown = np.flatnonzero(self._grown() & (estimates > self.tolerance))
             if estimate > self.limit or grown.size:
                 which = worst if estimate > self.limit else int(grown[np.argmax(estimates[grown])])
-                how = (f"above the limit {self.limit:g}" if estimate > self.limit else
-                       f"its exchange error grown {self.growth:g} times in {self.growth_steps} steps, "
-                       "changing sign every step")
-                self.diverged = (f"diverged at t = {t:g}: {self.names[which]} coupling error estimate "
-                                 f"{estimates[which]:.3g} of its size, {how}")
+                how = (
+                    f"above the limit {self.limit:g}"
+                    if estimate > self.limit
+                    else f"its exchange error grown {self.growth:g} times in {self.growth_steps} steps, "
+                    "changing sign every step"
+                )
+                self.diverged = (
+                    f"diverged at t = {t:g}: {self.names[which]} coupling error estimate "
+                    f"{estimates[which]:.3g} of its size, {how}"
+                )
                 if self.stop:
                     raise CosimulationError(self.diverged)
         if estimate > self.tolerance and self.warning is None:
-            self.warning = (f"coupling error estimate {estimate:.3g} of its size at t = {t:g} on "
-                            f"{self.names[worst]}, above the tolerance {self.tolerance:g}")
+            self.warning = (
+                f"coupling error estimate {estimate:.3g} of its size at t = {t:g} on "
+                f"{self.names[worst]}, above the tolerance {self.tolerance:g}"
+            )
             self.warn(self.warning)
         return estimate
 
@@ -150,8 +168,11 @@ class CouplingMonitor:
             return np.zeros(self.watched.size, dtype=bool)
         last = self.errors[[(self.steps - 1 - k) % self.window for k in range(self.growth_steps, -1, -1)]]
         magnitude = np.abs(last)
-        return (np.all(magnitude[1:] > magnitude[:-1], axis=0) & (magnitude[-1] >= self.growth * magnitude[0])
-                & np.all(last[1:] * last[:-1] < 0.0, axis=0))
+        return (
+            np.all(magnitude[1:] > magnitude[:-1], axis=0)
+            & (magnitude[-1] >= self.growth * magnitude[0])
+            & np.all(last[1:] * last[:-1] < 0.0, axis=0)
+        )
 
 
 class CouplingWarning(UserWarning):
@@ -165,8 +186,14 @@ def _warn(message: str):
 class ImplicitMaster:
     """Iterative implicit coupling with rollback (see the module docstring)."""
 
-    def __init__(self, system: System, rtol: float = 1e-4, tolerance: float = 1e-10,
-                 max_iterations: int = 12, max_halvings: int = 8):
+    def __init__(
+        self,
+        system: System,
+        rtol: float = 1e-4,
+        tolerance: float = 1e-10,
+        max_iterations: int = 12,
+        max_halvings: int = 8,
+    ):
         self.system = system
         self.rtol = rtol  # local error per macro step, relative to each interface output's scale
         self.tolerance = tolerance  # convergence of the interface iteration
@@ -185,7 +212,9 @@ class ImplicitMaster:
         self.halvings = 0  # macro-step halvings so far (diagnostics)
         targets = {c.target[0] for c in system.connections}
         self.driven = [name for name in system.components if name in targets]  # with connected inputs
-        self.stepped = None  # the state from which every component has taken this step (then only the driven step again)
+        self.stepped = (
+            None  # the state from which every component has taken this step (then only the driven step again)
+        )
 
     def step(self, t: float, h: float, halvings: int = 0):
         """Advance from t to t + h within the local error tolerance."""
@@ -196,11 +225,13 @@ class ImplicitMaster:
                     return
             except _NotConverged as failure:
                 if halvings >= self.max_halvings:
-                    raise CosimulationError(f"implicit master: no convergence at t = {t:g} with step "
-                                            f"{h:g} ({failure})") from None
+                    raise CosimulationError(
+                        f"implicit master: no convergence at t = {t:g} with step {h:g} ({failure})"
+                    ) from None
             if halvings >= self.max_halvings:
-                raise CosimulationError(f"implicit master: local error above rtol = {self.rtol:g} at "
-                                        f"t = {t:g} even with step {h:g}")
+                raise CosimulationError(
+                    f"implicit master: local error above rtol = {self.rtol:g} at t = {t:g} even with step {h:g}"
+                )
             self.halvings += 1
             self.system.set_state(start)
             self.step(t, h / 2, halvings + 1)
@@ -226,8 +257,9 @@ class ImplicitMaster:
         scale = np.maximum(np.maximum(np.abs(initial), np.abs(fine)), 1.0)
         return float(np.max(np.abs(coarse - fine) / (3.0 * self.rtol * scale), initial=0.0))
 
-    def _evaluate(self, state, start: np.ndarray, U: np.ndarray, t: float, h: float,
-                  restore: bool = True) -> np.ndarray:
+    def _evaluate(
+        self, state, start: np.ndarray, U: np.ndarray, t: float, h: float, restore: bool = True
+    ) -> np.ndarray:
         """Roll back (unless the FMUs are at `state` already), step the components with the held
         inputs U, return G(U); start holds the sources' values at t.  The components without
         connected inputs take the same step whatever U is: once stepped from `state`, they stay."""
@@ -325,15 +357,25 @@ def step_count(start_time: float, stop_time: float, step: float) -> int:
         raise CosimulationError(f"more than {MAX_STEPS:.0e} steps: use a larger step")
     steps = round((stop_time - start_time) / step)
     if steps < 1 or abs(start_time + steps * step - stop_time) > 1e-9 * max(1.0, abs(stop_time)):
-        raise CosimulationError(f"stop time {stop_time!r} is not start time {start_time!r} plus a "
-                                f"positive multiple of the step {step!r}")
+        raise CosimulationError(
+            f"stop time {stop_time!r} is not start time {start_time!r} plus a positive multiple of the step {step!r}"
+        )
     return steps
 
 
-def simulate(system: System, master: str, step: float, stop_time: float, start_time: float = 0.0,
-             progress: bool = False, rtol: float = 1e-4, coupling_tolerance: float = COUPLING_TOLERANCE,
-             coupling_limit: float = COUPLING_LIMIT, monitor=True,
-             on_warning: Callable[[str], None] = None) -> np.ndarray:
+def simulate(
+    system: System,
+    master: str,
+    step: float,
+    stop_time: float,
+    start_time: float = 0.0,
+    progress: bool = False,
+    rtol: float = 1e-4,
+    coupling_tolerance: float = COUPLING_TOLERANCE,
+    coupling_limit: float = COUPLING_LIMIT,
+    monitor=True,
+    on_warning: Callable[[str], None] | None = None,
+) -> np.ndarray:
     """Run a master with a fixed macro step; returns every output at every communication point
     as a structured array with fields "time" and "<component>.<output>".  Jacobi and Gauss-Seidel
     watch their coupling error (CouplingMonitor: a CouplingWarning above coupling_tolerance,
@@ -385,8 +427,14 @@ def _remedy(system: System, step: float) -> str:
 
 def write_csv(result: np.ndarray, path) -> None:
     """CSV with a header of the field names and full double precision."""
-    np.savetxt(path, np.column_stack([result[n] for n in result.dtype.names]), delimiter=",",
-               header=",".join(result.dtype.names), comments="", fmt="%.17g")
+    np.savetxt(
+        path,
+        np.column_stack([result[n] for n in result.dtype.names]),
+        delimiter=",",
+        header=",".join(result.dtype.names),
+        comments="",
+        fmt="%.17g",
+    )
 
 
 class _NotConverged(TirefrictionError):

@@ -1,13 +1,18 @@
 """What the FMUs of a process share: the fmpy callbacks that route every log message to its
 instance (one set for the whole process) and the exit without library destructors (pythonfmu)."""
+
 import ctypes
 import itertools
 import os
 import sys
 
 from fmpy import calloc, free
-from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                       fmi2CallbackLoggerTYPE)
+from fmpy.fmi2 import (
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
 from fmpy.logging import addLoggerProxy
 
 STATUS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
@@ -17,7 +22,8 @@ _NAMES = itertools.count(1)
 
 def _route_log_message(component, instance_name, status, category, message):
     _LOGS.setdefault((instance_name or b"").decode(), []).append(
-        (STATUS[status], (category or b"").decode(), (message or b"").decode()))
+        (STATUS[status], (category or b"").decode(), (message or b"").decode())
+    )
 
 
 # fmpy's logger proxy keeps one Python logger for the whole process, so there is one set of

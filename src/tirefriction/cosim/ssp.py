@@ -6,6 +6,7 @@ ecos and OMSimulator look elements up by their prefixed names, so any other pref
 valid XML, is refused by them.  System and element names are identifiers (letters, digits,
 underscores), which OMSimulator requires.
 """
+
 import dataclasses
 import zipfile
 from pathlib import Path
@@ -33,10 +34,12 @@ def _oms_annotation(parent: etree._Element, step: float) -> etree._Element:
     oms:SimulationInformation with a FixedStepMaster (Jacobi at the step [s]) on the root system."""
     annotations = etree.SubElement(parent, _ssd("Annotations"))
     annotation = etree.SubElement(annotations, f"{{{SSC}}}Annotation", type="org.openmodelica")
-    information = etree.SubElement(etree.SubElement(annotation, f"{{{OMS}}}Annotations", nsmap={"oms": OMS}),
-                                   f"{{{OMS}}}SimulationInformation")
-    etree.SubElement(information, f"{{{OMS}}}FixedStepMaster", description="oms-ma", stepSize=repr(step),
-                     relativeTolerance="0.0001")
+    information = etree.SubElement(
+        etree.SubElement(annotation, f"{{{OMS}}}Annotations", nsmap={"oms": OMS}), f"{{{OMS}}}SimulationInformation"
+    )
+    etree.SubElement(
+        information, f"{{{OMS}}}FixedStepMaster", description="oms-ma", stepSize=repr(step), relativeTolerance="0.0001"
+    )
     return information
 
 
@@ -58,23 +61,30 @@ def system_structure(system: SystemDeclaration, fmus: dict) -> etree._Element:
     if system.system_parameters:
         connectors = etree.SubElement(structure, _ssd("Connectors"))
         for name in system.system_parameters:
-            etree.SubElement(etree.SubElement(connectors, _ssd("Connector"), name=name, kind="parameter"),
-                             f"{{{SSC}}}Real")
-        etree.SubElement(etree.SubElement(structure, _ssd("ParameterBindings")), _ssd("ParameterBinding"),
-                         source=system.start_file())
+            etree.SubElement(
+                etree.SubElement(connectors, _ssd("Connector"), name=name, kind="parameter"), f"{{{SSC}}}Real"
+            )
+        etree.SubElement(
+            etree.SubElement(structure, _ssd("ParameterBindings")), _ssd("ParameterBinding"), source=system.start_file()
+        )
     elements = etree.SubElement(structure, _ssd("Elements"))
     for component, model in system.components.items():
         fmu = Path(fmus[model])
-        element = etree.SubElement(elements, _ssd("Component"), name=component,
-                                   type="application/x-fmu-sharedlibrary", source=f"resources/{fmu.name}")
+        element = etree.SubElement(
+            elements,
+            _ssd("Component"),
+            name=component,
+            type="application/x-fmu-sharedlibrary",
+            source=f"resources/{fmu.name}",
+        )
         connectors = etree.SubElement(element, _ssd("Connectors"))
         for variable in read_model_description(str(fmu)).modelVariables:
             if variable.causality == "output" or f"{component}.{variable.name}" in connected:
-                connector = etree.SubElement(connectors, _ssd("Connector"), name=variable.name,
-                                             kind=variable.causality)
+                connector = etree.SubElement(connectors, _ssd("Connector"), name=variable.name, kind=variable.causality)
                 etree.SubElement(connector, f"{{{SSC}}}{variable.type}")
-        sources = ([system.start_file()] if component in starting else []) + \
-            ([system.parameter_file(component)] if component in system.parameter_sets else [])
+        sources = ([system.start_file()] if component in starting else []) + (
+            [system.parameter_file(component)] if component in system.parameter_sets else []
+        )
         if sources:
             bindings = etree.SubElement(element, _ssd("ParameterBindings"))
             for source in sources:
@@ -82,8 +92,14 @@ def system_structure(system: SystemDeclaration, fmus: dict) -> etree._Element:
     links = etree.SubElement(structure, _ssd("Connections"))
     for start, end in system.connections:
         (start_element, start_connector), (end_element, end_connector) = start.split(".", 1), end.split(".", 1)
-        etree.SubElement(links, _ssd("Connection"), startElement=start_element, startConnector=start_connector,
-                         endElement=end_element, endConnector=end_connector)
+        etree.SubElement(
+            links,
+            _ssd("Connection"),
+            startElement=start_element,
+            startConnector=start_connector,
+            endElement=end_element,
+            endConnector=end_connector,
+        )
     _oms_annotation(structure, system.step)
     experiment = etree.SubElement(root, _ssd("DefaultExperiment"), startTime="0.0", stopTime=repr(system.stop_time))
     _oms_annotation(experiment, system.step)
@@ -93,8 +109,7 @@ def system_structure(system: SystemDeclaration, fmus: dict) -> etree._Element:
 def write_ssp(path: Path, system: SystemDeclaration, fmus: dict) -> Path:
     """path (an .ssp) with the system's SystemStructure.ssd and its FMUs {model name: path}
     under resources/."""
-    ssd = etree.tostring(system_structure(system, fmus), xml_declaration=True, encoding="UTF-8",
-                         pretty_print=True)
+    ssd = etree.tostring(system_structure(system, fmus), xml_declaration=True, encoding="UTF-8", pretty_print=True)
     path.parent.mkdir(parents=True, exist_ok=True)
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as archive:
         archive.writestr("SystemStructure.ssd", ssd)
@@ -102,22 +117,26 @@ def write_ssp(path: Path, system: SystemDeclaration, fmus: dict) -> Path:
             archive.write(fmu, f"resources/{fmu.name}")
         if system.system_parameters:
             variables = {name: system.system_parameter(name) for name in system.system_parameters}
-            archive.writestr(system.start_file(), ssv_bytes(system.start_set, {n: v.start for n, v in variables.items()},
-                                                            variables))
+            archive.writestr(
+                system.start_file(), ssv_bytes(system.start_set, {n: v.start for n, v in variables.items()}, variables)
+            )
         for component, (name, values) in system.parameter_sets.items():
             variables = {v.name: v for v in MODELS[system.components[component]].parameters}
             archive.writestr(system.parameter_file(component), ssv_bytes(name, values, variables))
     return path
 
 
-def write_one_wheel_braking(out: Path, fmus: dict, friction: str, variant: str = "", road: tuple = None) -> Path:
+def write_one_wheel_braking(out: Path, fmus: dict, friction: str, variant: str = "", road: tuple | None = None) -> Path:
     """out/OneWheelBraking-<friction>[-<road>][-<variant>].ssp (system OneWheelBraking_<friction>[_<road>][_<variant>])
     from the built FMUs {model name: path}; road = (name, {parameter: value}) binds a parameter set to the tire."""
     system = one_wheel_braking(friction)
     road_name = road[0] if road else ""
     suffix = "_".join(filter(None, (road_name.replace("-", "_"), variant)))
-    system = dataclasses.replace(system, name="_".join(filter(None, (system.name, suffix))),
-                                 parameter_sets={"tire": (f"{road_name}-{friction}", road[1])} if road else {})
+    system = dataclasses.replace(
+        system,
+        name="_".join(filter(None, (system.name, suffix))),
+        parameter_sets={"tire": (f"{road_name}-{friction}", road[1])} if road else {},
+    )
     stem = "-".join(filter(None, ("OneWheelBraking", friction, road_name, variant)))
     return write_ssp(out / f"{stem}.ssp", system, fmus)
 

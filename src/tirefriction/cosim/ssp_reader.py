@@ -1,5 +1,6 @@
 """SSP files read back: the system of an SSP (read_system: its elements, connections and resolved
 parameter bindings) and its components' variables, without loading the FMUs."""
+
 import io
 import posixpath
 import zipfile
@@ -22,6 +23,7 @@ class SystemFile(NamedTuple):
     connector of the system, as "system.<name>") and the system parameters {name: [(element,
     parameter), ...]}: the parameters of that name of the components that bind the file that
     gives the system its value."""
+
     name: str
     elements: list
     connections: list
@@ -38,8 +40,9 @@ def _binding_source(archive: zipfile.ZipFile, ssp: Path, source: str, line: int)
     beside = ssp.parent / source
     if beside.is_file():
         return str(beside), beside.read_bytes()
-    raise CosimulationFileError(f"{ssp}: SystemStructure.ssd:{line}: parameter binding source {source!r} is neither "
-                                f"in the SSP nor beside it")
+    raise CosimulationFileError(
+        f"{ssp}: SystemStructure.ssd:{line}: parameter binding source {source!r} is neither in the SSP nor beside it"
+    )
 
 
 class CosimulationFileError(TirefrictionError, ValueError):
@@ -53,14 +56,23 @@ def _bound_values(archive: zipfile.ZipFile, ssp: Path, element: etree._Element, 
     values = {}
     for binding in element.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NAMESPACES):
         prefix = binding.get("prefix") or ""
-        unsupported = [what for what, found in (("sourceBase=\"component\"", binding.get("sourceBase") == "component"),
-                                                ("a ParameterMapping", binding.find("ssd:ParameterMapping", NAMESPACES)
-                                                 is not None)) if found]
+        unsupported = [
+            what
+            for what, found in (
+                ('sourceBase="component"', binding.get("sourceBase") == "component"),
+                ("a ParameterMapping", binding.find("ssd:ParameterMapping", NAMESPACES) is not None),
+            )
+            if found
+        ]
         if unsupported:
-            raise CosimulationFileError(f"{ssp}: SystemStructure.ssd:{binding.sourceline}: parameter binding with "
-                                        f"{unsupported[0]}: not supported")
-        sets = [(f"{ssp}: SystemStructure.ssd", s)
-                for s in binding.iterfind(f"ssd:ParameterValues/{{{SSV}}}ParameterSet", NAMESPACES)]
+            raise CosimulationFileError(
+                f"{ssp}: SystemStructure.ssd:{binding.sourceline}: parameter binding with "
+                f"{unsupported[0]}: not supported"
+            )
+        sets = [
+            (f"{ssp}: SystemStructure.ssd", s)
+            for s in binding.iterfind(f"ssd:ParameterValues/{{{SSV}}}ParameterSet", NAMESPACES)
+        ]
         if binding.get("source"):
             where, data = _binding_source(archive, ssp, binding.get("source"), binding.sourceline)
             sets.insert(0, (where, etree.fromstring(data)))
@@ -77,6 +89,7 @@ def read_system(path: Path) -> SystemFile:
     the SSP or beside it, and inline ssv:ParameterSets; within a level later bindings win, and the
     system's win over its components'); CosimulationFileError if malformed."""
     from fmpy.ssp.ssd import validate_tree
+
     path = Path(path)
     try:
         with zipfile.ZipFile(path) as archive:
@@ -86,29 +99,54 @@ def read_system(path: Path) -> SystemFile:
             components = system.findall("ssd:Elements/ssd:Component", NAMESPACES)
             elements = [(c.get("name"), c.get("source")) for c in components]
             bound = {c.get("name"): {} for c in components}  # component: {source: {names}}
-            parameters = {f"{c.get('name')}.{name}": value for c in components
-                          for name, value in _bound_values(archive, path, c, bound[c.get("name")]).items()}
-            own = [c.get("name") for c in system.iterfind("ssd:Connectors/ssd:Connector[@kind='parameter']",
-                                                          NAMESPACES)]
+            parameters = {
+                f"{c.get('name')}.{name}": value
+                for c in components
+                for name, value in _bound_values(archive, path, c, bound[c.get("name")]).items()
+            }
+            own = [
+                c.get("name") for c in system.iterfind("ssd:Connectors/ssd:Connector[@kind='parameter']", NAMESPACES)
+            ]
             system_sources = {}
             # a system's bindings take precedence (SSP 1.0); its own parameters' values as "system.<name>"
-            parameters.update({f"{SYSTEM}.{k}" if k in own else k: v
-                               for k, v in _bound_values(archive, path, system, system_sources).items()})
-            system_parameters = {name: [(component, name) for component, sources in bound.items()
-                                        if any(name in names and name in system_sources.get(source, ())
-                                               for source, names in sources.items())]
-                                 for name in own}
+            parameters.update(
+                {
+                    f"{SYSTEM}.{k}" if k in own else k: v
+                    for k, v in _bound_values(archive, path, system, system_sources).items()
+                }
+            )
+            system_parameters = {
+                name: [
+                    (component, name)
+                    for component, sources in bound.items()
+                    if any(
+                        name in names and name in system_sources.get(source, ()) for source, names in sources.items()
+                    )
+                ]
+                for name in own
+            }
             if system_parameters and SYSTEM in bound:
-                raise CosimulationFileError(f"{path}: a component named {SYSTEM!r} beside system parameters "
-                                            f"(addressed as {SYSTEM}.<name>): rename the component")
-            connections = [((c.get("startElement"), c.get("startConnector")),
-                            (c.get("endElement"), c.get("endConnector")))
-                           for c in system.iterfind("ssd:Connections/ssd:Connection", NAMESPACES)]
-            outside = next((c for c in system.iterfind("ssd:Connections/ssd:Connection", NAMESPACES)
-                            if c.get("startElement") is None or c.get("endElement") is None), None)
+                raise CosimulationFileError(
+                    f"{path}: a component named {SYSTEM!r} beside system parameters "
+                    f"(addressed as {SYSTEM}.<name>): rename the component"
+                )
+            connections = [
+                ((c.get("startElement"), c.get("startConnector")), (c.get("endElement"), c.get("endConnector")))
+                for c in system.iterfind("ssd:Connections/ssd:Connection", NAMESPACES)
+            ]
+            outside = next(
+                (
+                    c
+                    for c in system.iterfind("ssd:Connections/ssd:Connection", NAMESPACES)
+                    if c.get("startElement") is None or c.get("endElement") is None
+                ),
+                None,
+            )
             if outside is not None:
-                raise CosimulationFileError(f"{path}: SystemStructure.ssd:{outside.sourceline}: a connection to the "
-                                            "system's own connectors: not supported")
+                raise CosimulationFileError(
+                    f"{path}: SystemStructure.ssd:{outside.sourceline}: a connection to the "
+                    "system's own connectors: not supported"
+                )
     except (CosimulationFileError, ParameterSetError) as error:  # they name the file and line
         raise CosimulationFileError(str(error)) from None
     except Exception as error:  # zip, XML and schema errors (fmpy's check raises Exception with the schema's messages)
@@ -130,9 +168,13 @@ def component_variables(ssp) -> dict:
             if member not in archive.namelist():
                 raise CosimulationFileError(f"{path}: component {name}: FMU {source} is missing from the SSP")
             description = read_model_description(io.BytesIO(archive.read(member)))
-            components[name] = (description.modelName, {
-                v.name: "connected input" if (name, v.name) in connected else v.causality
-                for v in description.modelVariables})
+            components[name] = (
+                description.modelName,
+                {
+                    v.name: "connected input" if (name, v.name) in connected else v.causality
+                    for v in description.modelVariables
+                },
+            )
     return components
 
 
@@ -140,8 +182,10 @@ def settable_variables(ssp) -> dict:
     """{component: (model name, sorted names of its parameters and unconnected inputs)}: what a
     --set, a parameter set or a sweep may give a value (System._initialize accepts the same), and
     the system's own parameters as the component SYSTEM."""
-    settable = {name: (model, sorted(v for v, causality in variables.items() if causality in ("parameter", "input")))
-                for name, (model, variables) in component_variables(ssp).items()}
+    settable = {
+        name: (model, sorted(v for v, causality in variables.items() if causality in ("parameter", "input")))
+        for name, (model, variables) in component_variables(ssp).items()
+    }
     system_parameters = read_system(Path(ssp)).system_parameters
     if system_parameters:
         settable[SYSTEM] = ("the system", sorted(system_parameters))
@@ -150,30 +194,36 @@ def settable_variables(ssp) -> dict:
 
 def component_parameters(ssp) -> dict:
     """{component: (model name, names of its parameters)} of an SSP's components."""
-    return {name: (model, {v for v, causality in variables.items() if causality == "parameter"})
-            for name, (model, variables) in component_variables(ssp).items()}
+    return {
+        name: (model, {v for v, causality in variables.items() if causality == "parameter"})
+        for name, (model, variables) in component_variables(ssp).items()
+    }
 
 
-def component_of(ssp, parameters: dict, where: str, component: str = None) -> str:
+def component_of(ssp, parameters: dict, where: str, component: str | None = None) -> str:
     """The component a parameter set applies to: the one named (checked to have every parameter
     of the set), or else the one component of the SSP that has them all."""
     components = component_parameters(ssp)
     listing = ", ".join(f"{name} ({model})" for name, (model, _) in components.items())
     if component is not None:
         if component not in components:
-            raise CosimulationFileError(f"{where}: no component {component!r} in {Path(ssp).name} "
-                                        f"(components: {listing})")
+            raise CosimulationFileError(
+                f"{where}: no component {component!r} in {Path(ssp).name} (components: {listing})"
+            )
         model, names = components[component]
         unknown = sorted(set(parameters) - names)
         if unknown:
             verb = "is not a parameter" if len(unknown) == 1 else "are not parameters"
-            raise CosimulationFileError(f"{where}: {', '.join(unknown)} {verb} of {component} ({model}): "
-                                        "a set for another model?")
+            raise CosimulationFileError(
+                f"{where}: {', '.join(unknown)} {verb} of {component} ({model}): a set for another model?"
+            )
         return component
     matching = [name for name, (_, names) in components.items() if set(parameters) <= names]
     if len(matching) != 1:
         which = "no component" if not matching else "the components " + ", ".join(matching)
-        raise CosimulationFileError(f"{where}: {which} of {Path(ssp).name} {'has' if not matching else 'have'} every "
-                                    f"parameter of the set (components: {listing}); name one with --parameters "
-                                    "COMPONENT=FILE if the set is for its model")
+        raise CosimulationFileError(
+            f"{where}: {which} of {Path(ssp).name} {'has' if not matching else 'have'} every "
+            f"parameter of the set (components: {listing}); name one with --parameters "
+            "COMPONENT=FILE if the set is for its model"
+        )
     return matching[0]

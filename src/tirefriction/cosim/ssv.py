@@ -2,6 +2,7 @@
 {name: value} with the units of the FMU declarations (values read in another unit of the file's
 Units block are converted to SI, the FMUs' units; the dimension is not checked).  A file that is
 not a parameter set raises ParameterSetError: one line naming the file and the line."""
+
 import math
 from pathlib import Path
 
@@ -40,8 +41,9 @@ def parameter_set(name: str, values: dict, variables: dict, description: str = "
     if units:
         block = etree.SubElement(root, f"{{{SSV}}}Units")
         for unit in sorted(units):
-            etree.SubElement(etree.SubElement(block, f"{{{SSC}}}Unit", name=unit), f"{{{SSC}}}BaseUnit",
-                             UNIT_BASES[unit])
+            etree.SubElement(
+                etree.SubElement(block, f"{{{SSC}}}Unit", name=unit), f"{{{SSC}}}BaseUnit", UNIT_BASES[unit]
+            )
     return root
 
 
@@ -54,17 +56,21 @@ def write_ssv(path: Path, name: str, values: dict, variables: dict, description:
 
 
 def ssv_bytes(name: str, values: dict, variables: dict, description: str = "") -> bytes:
-    return etree.tostring(parameter_set(name, values, variables, description), xml_declaration=True,
-                          encoding="UTF-8", pretty_print=True)
+    return etree.tostring(
+        parameter_set(name, values, variables, description), xml_declaration=True, encoding="UTF-8", pretty_print=True
+    )
 
 
 def parameters_of(root: etree._Element, where: str) -> dict:
     """{name: value} of an <ssv:ParameterSet> element (Real as float, Integer as int)."""
     if root.tag != f"{{{SSV}}}ParameterSet":
-        raise ParameterSetError(f"{where}:{root.sourceline}: <{etree.QName(root).localname}> is not an "
-                                "ssv:ParameterSet (SSP 1.0)")
-    units = {unit.get("name"): unit.find("ssc:BaseUnit", NAMESPACES) for unit in root.iterfind("ssv:Units/ssc:Unit",
-                                                                                                 NAMESPACES)}
+        raise ParameterSetError(
+            f"{where}:{root.sourceline}: <{etree.QName(root).localname}> is not an ssv:ParameterSet (SSP 1.0)"
+        )
+    units = {
+        unit.get("name"): unit.find("ssc:BaseUnit", NAMESPACES)
+        for unit in root.iterfind("ssv:Units/ssc:Unit", NAMESPACES)
+    }
     values = {}
     for parameter in root.iterfind("ssv:Parameters/ssv:Parameter", NAMESPACES):
         name, line = parameter.get("name"), parameter.sourceline
@@ -101,7 +107,7 @@ def _in_si(value: float, unit: str, units: dict, where: str) -> float:
         raise ParameterSetError(f"{where}: unit {unit!r} has a factor or offset that is not a number") from None
 
 
-def read_ssv(path, data: bytes = None) -> dict:
+def read_ssv(path, data: bytes | None = None) -> dict:
     """{name: value} of a .ssv file (or of its bytes, with path naming them in messages)."""
     try:
         root = etree.fromstring(data if data is not None else Path(path).read_bytes())

@@ -3,6 +3,7 @@
 The masters (tirefriction.cosim.masters) drive a System; it owns everything FMI-specific: instantiation with
 parameters, consistent initialization, value access by name and FMU state save/restore.
 """
+
 import math
 import shutil
 import tempfile
@@ -10,11 +11,10 @@ import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2Real, fmi2ValueReference
-
-import numpy as np
 
 from ..errors import TirefrictionError
 from .process import CALLBACKS, unique_instance_name
@@ -60,8 +60,9 @@ class Component:
         if reals:
             self.slave.setReal([self.variables[n].valueReference for n in reals], [float(v) for v in reals.values()])
         if integers:
-            self.slave.setInteger([self.variables[n].valueReference for n in integers],
-                                  [int(v) for v in integers.values()])
+            self.slave.setInteger(
+                [self.variables[n].valueReference for n in integers], [int(v) for v in integers.values()]
+            )
 
 
 @dataclass(frozen=True)
@@ -88,11 +89,18 @@ class Exchange:
         self._reads, start = [], 0
         for c in system.components.values():
             if c.outputs:
-                self._reads.append((c.slave, *_buffers([c.variables[o].valueReference for o in c.outputs]),
-                                    slice(start, start + len(c.outputs))))
+                self._reads.append(
+                    (
+                        c.slave,
+                        *_buffers([c.variables[o].valueReference for o in c.outputs]),
+                        slice(start, start + len(c.outputs)),
+                    )
+                )
             start += len(c.outputs)
-        self.targets_of = {name: np.array([i for i, k in enumerate(system.connections) if k.target[0] == name],
-                                          dtype=int) for name in system.components}
+        self.targets_of = {
+            name: np.array([i for i, k in enumerate(system.connections) if k.target[0] == name], dtype=int)
+            for name in system.components
+        }
         self._writes, self.not_real = {}, {}
         for c in system.components.values():
             real = [i for i in self.targets_of[c.name] if c.variables[system.connections[i].target[1]].type == "Real"]
@@ -111,7 +119,7 @@ class Exchange:
             values[where] = view
         return values
 
-    def write(self, connection_values: np.ndarray, component: str = None):
+    def write(self, connection_values: np.ndarray, component: str | None = None):
         """Each connected input (of one component, or of all) set to its connection's value (in
         the order of the connections); Real inputs with one fmi2SetReal per component."""
         for name, (slave, references, size, buffer, view, which) in self._writes.items():
@@ -132,6 +140,7 @@ def _buffers(references: list) -> tuple:
 @dataclass
 class System:
     """Components in the order of the SSP, and the connections between them."""
+
     name: str
     components: dict = field(default_factory=dict)
     connections: list = field(default_factory=list)
@@ -140,8 +149,9 @@ class System:
     system_parameters: dict = field(default_factory=dict)  # {"system.<name>": ["component.parameter", ...]}
 
     @classmethod
-    def from_ssp(cls, path, parameters: dict = None, start_time: float = 0.0,
-                 stop_time: float = None) -> "System":
+    def from_ssp(
+        cls, path, parameters: dict | None = None, start_time: float = 0.0, stop_time: float | None = None
+    ) -> "System":
         """Read an SSP, instantiate every FMU with its parameter bindings and then parameters
         {"component.variable": value} (which win; "system.<name>", a parameter of the system,
         sets that parameter of each component bound to the system's value) and initialize the
@@ -162,8 +172,9 @@ class System:
             for source, target in ssd.connections:
                 system._connect(source, target)
             for name, targets in ssd.system_parameters.items():
-                system.system_parameters[f"{SYSTEM}.{name}"] = [".".join(system.variable(".".join(t), "parameter"))
-                                                                for t in targets]
+                system.system_parameters[f"{SYSTEM}.{name}"] = [
+                    ".".join(system.variable(".".join(t), "parameter")) for t in targets
+                ]
             system.bound = dict(ssd.parameters)
             system._initialize(system.resolved(parameters), start_time, stop_time)
         except BaseException:
@@ -178,17 +189,25 @@ class System:
             description = read_model_description(str(fmu))
             directory = extract(str(fmu))
             instance_name, log = unique_instance_name(name)
-            slave = FMU2Slave(guid=description.guid, unzipDirectory=directory,
-                              modelIdentifier=description.coSimulation.modelIdentifier,
-                              instanceName=instance_name)
+            slave = FMU2Slave(
+                guid=description.guid,
+                unzipDirectory=directory,
+                modelIdentifier=description.coSimulation.modelIdentifier,
+                instanceName=instance_name,
+            )
         except Exception as error:  # not a zip, no binary for this platform, bad XML, ...
             raise CosimulationError(f"component {name}: cannot load {fmu.name} ({error})") from error
         variables = {v.name: v for v in description.modelVariables}
         self.components[name] = Component(
-            name, slave, variables,
+            name,
+            slave,
+            variables,
             [v.name for v in description.modelVariables if v.causality == "input"],
-            [v.name for v in description.modelVariables if v.causality == "output"], directory,
-            bool(description.coSimulation.canGetAndSetFMUstate), log=log)
+            [v.name for v in description.modelVariables if v.causality == "output"],
+            directory,
+            bool(description.coSimulation.canGetAndSetFMUstate),
+            log=log,
+        )
 
     def _connect(self, source: tuple, target: tuple):
         for (component, variable), causality in ((source, "output"), (target, "input")):
@@ -205,8 +224,10 @@ class System:
     def _spread(self, values: dict, where: str) -> dict:
         unknown = [k for k in values if k.partition(".")[0] == SYSTEM and k not in self.system_parameters]
         if unknown:
-            raise CosimulationError(f"unknown system parameter {unknown[0]!r} (system parameters: "
-                                    f"{', '.join(self.system_parameters) or 'none'})")
+            raise CosimulationError(
+                f"unknown system parameter {unknown[0]!r} (system parameters: "
+                f"{', '.join(self.system_parameters) or 'none'})"
+            )
         values = dict(values)
         for name, targets in self.system_parameters.items():
             given = [(k, values.pop(k)) for k in (name, *targets) if k in values]
@@ -215,22 +236,27 @@ class System:
             (first, value), *rest = given
             other = next(((k, v) for k, v in rest if v != value), None)
             if other:
-                raise CosimulationError(f"{where}: {first} = {value!r} but {other[0]} = {other[1]!r}: both are "
-                                        f"the system's one parameter {name} ({', '.join(targets)}); give one value")
+                raise CosimulationError(
+                    f"{where}: {first} = {value!r} but {other[0]} = {other[1]!r}: both are "
+                    f"the system's one parameter {name} ({', '.join(targets)}); give one value"
+                )
             values.update(dict.fromkeys(targets, value))
         return values
 
-    def variable(self, path: str, causality: str = None):
+    def variable(self, path: str, causality: str | None = None):
         """(component, variable name) of "component.variable", checked."""
         component, _, name = path.partition(".")
         if component not in self.components:
-            raise CosimulationError(f"unknown component {component!r} in {path!r} "
-                               f"(components: {', '.join(self.components)})")
+            raise CosimulationError(
+                f"unknown component {component!r} in {path!r} (components: {', '.join(self.components)})"
+            )
         variables = self.components[component].variables
         if name not in variables:
             kinds = f"{causality}s" if causality else "parameters and unconnected inputs"
-            raise CosimulationError(f"unknown variable {name!r} of component {component!r} ({kinds}: "
-                                    f"{', '.join(self.names_of(component, causality)) or 'none'})")
+            raise CosimulationError(
+                f"unknown variable {name!r} of component {component!r} ({kinds}: "
+                f"{', '.join(self.names_of(component, causality)) or 'none'})"
+            )
         if causality is not None and variables[name].causality != causality:
             raise CosimulationError(f"{path} is not an {causality}")
         return component, name
@@ -239,11 +265,17 @@ class System:
         """The sorted names of a component's variables of a causality, or (None) those that can be
         given a value: its parameters and the inputs no connection drives."""
         connected = {c.target for c in self.connections}
-        return sorted(n for n, v in self.components[component].variables.items()
-                      if (v.causality == causality if causality else
-                          v.causality == "parameter" or (v.causality == "input" and (component, n) not in connected)))
+        return sorted(
+            n
+            for n, v in self.components[component].variables.items()
+            if (
+                v.causality == causality
+                if causality
+                else v.causality == "parameter" or (v.causality == "input" and (component, n) not in connected)
+            )
+        )
 
-    def reset(self, parameters: dict = None, start_time: float = 0.0, stop_time: float = None):
+    def reset(self, parameters: dict | None = None, start_time: float = 0.0, stop_time: float | None = None):
         """Back to the start (fmi2Reset of every FMU, loaded and instantiated once) and initialized
         again with the SSP's bindings and then parameters, as from_ssp does."""
         for component in self.components.values():
@@ -266,7 +298,7 @@ class System:
                 raise CosimulationError(f"{path} is connected to {'.'.join(connected[component, name])}")
             if not math.isfinite(value):
                 raise CosimulationError(f"{path} = {value!r} must be finite")
-            if variable.type == "Integer" and not (value == int(value) and -2**31 <= value < 2**31):
+            if variable.type == "Integer" and not (value == int(value) and -(2**31) <= value < 2**31):
                 raise CosimulationError(f"{path} = {value!r} must be a 32-bit integer")
             grouped.setdefault(component, {})[name] = value
         for component in self.components.values():
@@ -302,17 +334,18 @@ class System:
             values.update(zip(((component.name, o) for o in component.outputs), component.get(component.outputs)))
         return values
 
-    def feed_inputs(self, output_values: dict, component: str = None):
+    def feed_inputs(self, output_values: dict, component: str | None = None):
         """Set the connected inputs of one component (or of all) from the values of their source
         outputs, {(component, output): value}."""
-        for name in ([component] if component else self.components):
-            self.components[name].set({c.target[1]: output_values[c.source] for c in self.connections
-                                       if c.target[0] == name})
+        for name in [component] if component else self.components:
+            self.components[name].set(
+                {c.target[1]: output_values[c.source] for c in self.connections if c.target[0] == name}
+            )
 
-    def do_step(self, t: float, h: float, component: str = None, names=None):
+    def do_step(self, t: float, h: float, component: str | None = None, names=None):
         """Step one component (or those named, or all); StepRefused on fmi2Discard,
         CosimulationError if worse."""
-        for name in ([component] if component else names if names is not None else self.components):
+        for name in [component] if component else names if names is not None else self.components:
             c = self.components[name]
             logged = len(c.log)
             try:
@@ -320,8 +353,7 @@ class System:
             except FMICallException as error:
                 c.usable = error.status < 4
                 kind = StepRefused if error.status == 2 else CosimulationError
-                raise kind(f"component {name} refused the step at t = {t:g}: "
-                           f"{c.errors(logged) or error}") from None
+                raise kind(f"component {name} refused the step at t = {t:g}: {c.errors(logged) or error}") from None
 
     def _call(self, name: str, function, *arguments):
         """An FMI call on a component; a failure marks a fatally failed instance unusable."""

@@ -4,21 +4,34 @@ Every friction FMU has the inputs v, omega, Fn and the outputs F, F_mean, mu, vr
 declares its parameters and gives its equations (tirefriction.models).  Defaults are those of
 Canudas de Wit & Tsiotras (CDC 1999, Table 1); the Magic Formula's those of Pacejka (2006), Table 4.2.
 """
+
 import math
-from typing import Callable, Optional
+from collections.abc import Callable
 
 from ..models.dahl import dahl_friction, dahl_steady_state, dahl_step
-from ..models.distributed import (MAX_LENGTH, distributed_lugre_friction, distributed_lugre_steady_state,
-                                  distributed_lugre_step, patch_at_rest, patch_state_from_json,
-                                  patch_state_to_json, patch_state_valid)
+from ..models.distributed import (
+    MAX_LENGTH,
+    distributed_lugre_friction,
+    distributed_lugre_steady_state,
+    distributed_lugre_step,
+    patch_at_rest,
+    patch_state_from_json,
+    patch_state_to_json,
+    patch_state_valid,
+)
 from ..models.kinematics import at_rest, relative_velocity, slip_ratio
 from ..models.lumped import lumped_lugre_friction, lumped_lugre_steady_state, lumped_lugre_step
-from ..models.magic_formula import (magic_formula_friction, magic_formula_steady_state, magic_formula_step,
-                                    pressure_change, pressure_factors, steady_slip)
+from ..models.magic_formula import (
+    magic_formula_friction,
+    magic_formula_steady_state,
+    magic_formula_step,
+    pressure_change,
+    pressure_factors,
+    steady_slip,
+)
 from . import checks
 from .variables import FMUModel, Variable, finite_state, parameter
-from .wheel_variables import LOAD, R, SPEED, WHEEL_SPEED
-
+from .wheel_variables import LOAD, SPEED, WHEEL_SPEED, R
 
 INPUTS = (SPEED, WHEEL_SPEED, LOAD)
 
@@ -41,11 +54,16 @@ STRIBECK_PARAMETERS = (
     parameter("v_s", "m/s", "Stribeck relative velocity", 12.5, 1e-3, 1e4),
     parameter("alpha", "1", "Stribeck exponent", 0.5, 1e-2, 10.0),
     parameter("theta", "1", "Road condition factor (1: dry reference road)", 1.0, 1e-3, 1e3),
-    Variable("v_d", "parameter", "m/s", "Stribeck-like velocity of the bristle damping: sigma1*exp(-(vr/v_d)^2); "
-             "0: constant sigma1 (the seed's model)", 0.0, min=0.0, max=1e4),
+    Variable(
+        "v_d",
+        "parameter",
+        "m/s",
+        "Stribeck-like velocity of the bristle damping: sigma1*exp(-(vr/v_d)^2); 0: constant sigma1 (the seed's model)",
+        0.0,
+        min=0.0,
+        max=1e4,
+    ),
 )
-
-
 
 
 def _stribeck_order(parameters: dict) -> list:
@@ -54,20 +72,31 @@ def _stribeck_order(parameters: dict) -> list:
     return []
 
 
-def _lifted_wheel(inputs: dict, parameters: dict) -> Optional[str]:
+def _lifted_wheel(inputs: dict, parameters: dict) -> str | None:
     if inputs["Fn"] < 0.0:
         return f"Fn = {inputs['Fn']!r} < 0: wheel off the ground, F = 0"
     return None
 
 
-def friction_model(*, name: str, description: str, parameters: tuple, step: Callable,
-                   friction: Callable, steady_state: Callable, initial_force_dependencies: tuple,
-                   initial_state: Callable = lambda parameters: 0.0,
-                   state_to_json: Callable = float, state_from_json: Callable = float,
-                   state_is_valid: Callable = finite_state, load_dependent: bool = False,
-                   cross_checks: Callable = _stribeck_order, input_warning: Callable = _lifted_wheel,
-                   deflection: str = "Mean bristle deflection over the contact patch",
-                   reports_work: bool = False) -> FMUModel:
+def friction_model(
+    *,
+    name: str,
+    description: str,
+    parameters: tuple,
+    step: Callable,
+    friction: Callable,
+    steady_state: Callable,
+    initial_force_dependencies: tuple,
+    initial_state: Callable = lambda parameters: 0.0,
+    state_to_json: Callable = float,
+    state_from_json: Callable = float,
+    state_is_valid: Callable = finite_state,
+    load_dependent: bool = False,
+    cross_checks: Callable = _stribeck_order,
+    input_warning: Callable = _lifted_wheel,
+    deflection: str = "Mean bristle deflection over the contact patch",
+    reports_work: bool = False,
+) -> FMUModel:
     """The FMU model of a normalized friction law.
 
     step(state, v, omega, h, **parameters) -> (state, mean F/Fn over the step),
@@ -101,8 +130,14 @@ def friction_model(*, name: str, description: str, parameters: tuple, step: Call
     def evaluate(state, inputs, t, p):
         v, omega, load = inputs["v"], inputs["omega"], max(inputs["Fn"], 0.0)
         z, mu = friction(state, v, omega, **keywords(inputs, p))
-        return {"F": load * mu, "F_mean": load * mu, "mu": mu if load > 0.0 else 0.0,
-                "vr": relative_velocity(v, omega, p["r"]), "slip": slip_ratio(v, omega, p["r"]), "z": z}
+        return {
+            "F": load * mu,
+            "F_mean": load * mu,
+            "mu": mu if load > 0.0 else 0.0,
+            "vr": relative_velocity(v, omega, p["r"]),
+            "slip": slip_ratio(v, omega, p["r"]),
+            "z": z,
+        }
 
     def step_held(state, inputs, t, h, p):
         state, mu_mean = step(state, inputs["v"], inputs["omega"], h, **keywords(inputs, p))
@@ -114,57 +149,136 @@ def friction_model(*, name: str, description: str, parameters: tuple, step: Call
         return steady_state(v, omega, **keywords({"Fn": Fn}, model.own_parameters(p)))
 
     kinematic = ("v", "omega", "r")
-    dependencies = {"F": initial_force_dependencies, "F_mean": initial_force_dependencies,
-                    "mu": initial_force_dependencies, "vr": kinematic, "slip": kinematic, "z": ()}
+    dependencies = {
+        "F": initial_force_dependencies,
+        "F_mean": initial_force_dependencies,
+        "mu": initial_force_dependencies,
+        "vr": kinematic,
+        "slip": kinematic,
+        "z": (),
+    }
     outputs = OUTPUTS[:-1] + (Variable("z", "output", "m", deflection),)
     model = FMUModel(
-        name=name, description=description, inputs=INPUTS, outputs=outputs, parameters=parameters,
-        step=step_held, evaluate=evaluate, initial_state=initial_state, state_to_json=state_to_json,
-        state_from_json=state_from_json, cross_checks=cross_checks, input_warning=input_warning,
-        initial_dependencies=dependencies, state_is_valid=state_is_valid, steady_state=steady,
+        name=name,
+        description=description,
+        inputs=INPUTS,
+        outputs=outputs,
+        parameters=parameters,
+        step=step_held,
+        evaluate=evaluate,
+        initial_state=initial_state,
+        state_to_json=state_to_json,
+        state_from_json=state_from_json,
+        cross_checks=cross_checks,
+        input_warning=input_warning,
+        initial_dependencies=dependencies,
+        state_is_valid=state_is_valid,
+        steady_state=steady,
         law_checks=cross_checks is not _stribeck_order or input_warning is not _lifted_wheel,
-        law=dict(parameters=parameters, step=step, friction=friction, keywords=keywords,
-                 initial_force_dependencies=initial_force_dependencies, initial_state=initial_state,
-                 state_to_json=state_to_json, state_from_json=state_from_json, state_is_valid=state_is_valid))
+        law={
+            "parameters": parameters,
+            "step": step,
+            "friction": friction,
+            "keywords": keywords,
+            "initial_force_dependencies": initial_force_dependencies,
+            "initial_state": initial_state,
+            "state_to_json": state_to_json,
+            "state_from_json": state_from_json,
+            "state_is_valid": state_is_valid,
+        },
+    )
     return model
 
 
 DAHL = friction_model(
-    name="Dahl", description="Dahl friction model (normalized by the normal load)",
-    parameters=(SIGMA0, MU_C, parameter("beta", "1", "Shape exponent of the stress-strain curve", 1.0, 1e-2, 10.0),
-                R),
-    step=dahl_step, friction=dahl_friction, steady_state=dahl_steady_state,
-    initial_force_dependencies=())  # F = Fn*sigma0*z = 0 at rest
+    name="Dahl",
+    description="Dahl friction model (normalized by the normal load)",
+    parameters=(SIGMA0, MU_C, parameter("beta", "1", "Shape exponent of the stress-strain curve", 1.0, 1e-2, 10.0), R),
+    step=dahl_step,
+    friction=dahl_friction,
+    steady_state=dahl_steady_state,
+    initial_force_dependencies=(),
+)  # F = Fn*sigma0*z = 0 at rest
 
 LUGRE_LUMPED = friction_model(
-    name="LuGreLumped", description="Lumped LuGre tire friction model with Stribeck effect",
-    parameters=(SIGMA0,) + STRIBECK_PARAMETERS + (
-        Variable("kappa", "parameter", "1/m", "Average-lumped patch term (adds kappa*abs(r*omega)*z to the decay)", 0.0,
-                 min=0.0, max=1e4),
-        R),
-    step=lumped_lugre_step, friction=lumped_lugre_friction, steady_state=lumped_lugre_steady_state,
+    name="LuGreLumped",
+    description="Lumped LuGre tire friction model with Stribeck effect",
+    parameters=(SIGMA0,)
+    + STRIBECK_PARAMETERS
+    + (
+        Variable(
+            "kappa",
+            "parameter",
+            "1/m",
+            "Average-lumped patch term (adds kappa*abs(r*omega)*z to the decay)",
+            0.0,
+            min=0.0,
+            max=1e4,
+        ),
+        R,
+    ),
+    step=lumped_lugre_step,
+    friction=lumped_lugre_friction,
+    steady_state=lumped_lugre_steady_state,
     # at rest dz/dt = vr: F = Fn*(sigma1(vr) + sigma2)*vr
-    initial_force_dependencies=("v", "omega", "Fn", "sigma1", "v_d", "sigma2", "r"))
+    initial_force_dependencies=("v", "omega", "Fn", "sigma1", "v_d", "sigma2", "r"),
+)
 
 LUGRE_DISTRIBUTED = friction_model(
-    name="LuGreDistributed", description="Distributed LuGre tire friction model over the contact patch",
-    parameters=(SIGMA0,) + STRIBECK_PARAMETERS + (
+    name="LuGreDistributed",
+    description="Distributed LuGre tire friction model over the contact patch",
+    parameters=(SIGMA0,)
+    + STRIBECK_PARAMETERS
+    + (
         parameter("L", "m", "Contact patch length", 0.25, 1e-3, MAX_LENGTH),
-        Variable("N", "parameter", "1", "Resolution: the material of steps shorter than L/N is merged up to L/N",
-                 100, min=1, max=100000, type="Integer", tunable=False),
-        Variable("pressure", "parameter", "1", "Normal pressure over the patch: 0 uniform, 1 parabolic, "
-                 "2 trapezoidal, 3 exponentially decreasing", 0, min=0, max=3, type="Integer", tunable=False),
-        Variable("flat", "parameter", "1", "Flat fraction of the trapezoidal pressure (pressure = 2)", 0.5,
-                 min=0.0, max=1.0),
-        Variable("pressure_rate", "parameter", "1", "Rate beta of the exponential pressure exp(-beta*zeta/L) "
-                 "(pressure = 3)", 2.0, min=0.0, max=50.0),
-        R),
-    step=distributed_lugre_step, friction=distributed_lugre_friction, steady_state=distributed_lugre_steady_state,
+        Variable(
+            "N",
+            "parameter",
+            "1",
+            "Resolution: the material of steps shorter than L/N is merged up to L/N",
+            100,
+            min=1,
+            max=100000,
+            type="Integer",
+            tunable=False,
+        ),
+        Variable(
+            "pressure",
+            "parameter",
+            "1",
+            "Normal pressure over the patch: 0 uniform, 1 parabolic, 2 trapezoidal, 3 exponentially decreasing",
+            0,
+            min=0,
+            max=3,
+            type="Integer",
+            tunable=False,
+        ),
+        Variable(
+            "flat", "parameter", "1", "Flat fraction of the trapezoidal pressure (pressure = 2)", 0.5, min=0.0, max=1.0
+        ),
+        Variable(
+            "pressure_rate",
+            "parameter",
+            "1",
+            "Rate beta of the exponential pressure exp(-beta*zeta/L) (pressure = 3)",
+            2.0,
+            min=0.0,
+            max=50.0,
+        ),
+        R,
+    ),
+    step=distributed_lugre_step,
+    friction=distributed_lugre_friction,
+    steady_state=distributed_lugre_steady_state,
     # at rest z = 0 and dz/dt = vr: F = Fn*(sigma1(vr) + sigma2)*vr
     initial_force_dependencies=("v", "omega", "Fn", "sigma1", "v_d", "sigma2", "r"),
     initial_state=lambda parameters: patch_at_rest(parameters["L"]),
-    state_to_json=patch_state_to_json, state_from_json=patch_state_from_json,
-    state_is_valid=patch_state_valid, reports_work=True)
+    state_to_json=patch_state_to_json,
+    state_from_json=patch_state_from_json,
+    state_is_valid=patch_state_valid,
+    reports_work=True,
+)
+
 
 def _coefficient(name, description, start, low, high, unit="1"):
     return Variable(name, "parameter", unit, description, start, min=low, max=high)
@@ -193,21 +307,34 @@ MAGIC_FORMULA_COEFFICIENTS = (
     _coefficient("PPX3", "Variation of mux with the inflation pressure (MF 6.1; 0 for MF 5.x)", 0.0, -1e3, 1e3),
     _coefficient("PPX4", "Variation of mux with the pressure squared", 0.0, -1e3, 1e3),
     _coefficient("INFLPRES", "Inflation pressure p (clamped to [PRESMIN, PRESMAX])", 220000.0, 0.0, 1e8, "Pa"),
-    _coefficient("NOMPRES", "Nominal inflation pressure of the data: dpi = (p - NOMPRES)/NOMPRES", 220000.0,
-                 1e3, 1e8, "Pa"),
+    _coefficient(
+        "NOMPRES", "Nominal inflation pressure of the data: dpi = (p - NOMPRES)/NOMPRES", 220000.0, 1e3, 1e8, "Pa"
+    ),
     _coefficient("PRESMIN", "Smallest pressure of the data's range", 10000.0, 0.0, 1e8, "Pa"),
     _coefficient("PRESMAX", "Largest pressure of the data's range", 1e6, 0.0, 1e8, "Pa"),
 )
 MAGIC_FORMULA_PARAMETERS = MAGIC_FORMULA_COEFFICIENTS + (
-    _coefficient("FZMIN", "Smallest load of the data's range (below it: a warning, the formula extrapolates)",
-                 100.0, 0.0, 1e7, "N"),
-    _coefficient("FZMAX", "Largest load of the data's range (above it: the force at FZMAX, a warning)", 10000.0, 10.0,
-                 1e7, "N"),
-    _coefficient("KPUMIN", "Smallest slip of the data's range: kappa' is clamped to [KPUMIN, KPUMAX]", -1.5,
-                 -1e3, 0.0),
+    _coefficient(
+        "FZMIN",
+        "Smallest load of the data's range (below it: a warning, the formula extrapolates)",
+        100.0,
+        0.0,
+        1e7,
+        "N",
+    ),
+    _coefficient(
+        "FZMAX", "Largest load of the data's range (above it: the force at FZMAX, a warning)", 10000.0, 10.0, 1e7, "N"
+    ),
+    _coefficient("KPUMIN", "Smallest slip of the data's range: kappa' is clamped to [KPUMIN, KPUMAX]", -1.5, -1e3, 0.0),
     _coefficient("KPUMAX", "Largest slip of the data's range", 1.5, 0.0, 1e3),
-    parameter("relaxation_length", "m", "Longitudinal relaxation length sigma (kappa' lags kappa by sigma/|v|)",
-               0.125, 1e-3, 10.0),
+    parameter(
+        "relaxation_length",
+        "m",
+        "Longitudinal relaxation length sigma (kappa' lags kappa by sigma/|v|)",
+        0.125,
+        1e-3,
+        10.0,
+    ),
 )
 
 
@@ -218,9 +345,11 @@ def _load_changes(p: dict) -> tuple:
 
 def _range_problems(p: dict) -> list:
     """Each range of the data must be a range: FZMIN < FZMAX, KPUMIN < KPUMAX, PRESMIN < PRESMAX."""
-    return [checks.DATA_RANGE % (low, repr(p[low]), high, repr(p[high]))
-            for low, high in (("FZMIN", "FZMAX"), ("KPUMIN", "KPUMAX"), ("PRESMIN", "PRESMAX"))
-            if not p[low] < p[high]]
+    return [
+        checks.DATA_RANGE % (low, repr(p[low]), high, repr(p[high]))
+        for low, high in (("FZMIN", "FZMAX"), ("KPUMIN", "KPUMAX"), ("PRESMIN", "PRESMAX"))
+        if not p[low] < p[high]
+    ]
 
 
 def _magic_formula_checks(p: dict) -> list:
@@ -258,7 +387,7 @@ def _magic_formula_checks(p: dict) -> list:
     return problems
 
 
-def _magic_formula_warning(inputs: dict, parameters: dict) -> Optional[str]:
+def _magic_formula_warning(inputs: dict, parameters: dict) -> str | None:
     """The first of: the load above FZMAX (the force at FZMAX) or below FZMIN (extrapolated),
     the wheel lifted, the pressure outside [PRESMIN, PRESMAX] (clamped), off rest the slip
     kappa = vr/|v| outside [KPUMIN, KPUMAX] (clamped; where omega is an input: not in the corner
@@ -272,28 +401,38 @@ def _magic_formula_warning(inputs: dict, parameters: dict) -> Optional[str]:
     if lifted:
         return lifted
     if not p["PRESMIN"] <= p["INFLPRES"] <= p["PRESMAX"]:
-        return (f"INFLPRES = {p['INFLPRES']!r} Pa is outside [PRESMIN, PRESMAX] = [{p['PRESMIN']!r}, "
-                f"{p['PRESMAX']!r}]: the pressure is clamped to it")
+        return (
+            f"INFLPRES = {p['INFLPRES']!r} Pa is outside [PRESMIN, PRESMAX] = [{p['PRESMIN']!r}, "
+            f"{p['PRESMAX']!r}]: the pressure is clamped to it"
+        )
     v = inputs["v"]
     if "omega" not in inputs or at_rest(v, inputs["omega"]):  # at rest F = 0
         return None
     kappa = steady_slip(v, inputs["omega"], p["r"])
     for limit, outside in (("KPUMIN", kappa < p["KPUMIN"]), ("KPUMAX", kappa > p["KPUMAX"])):
         if outside:
-            return (f"the slip kappa = vr/|v| = {kappa!r} is outside [KPUMIN, KPUMAX] = [{p['KPUMIN']!r}, "
-                    f"{p['KPUMAX']!r}]: the force is that at {limit} = {p[limit]!r}")
+            return (
+                f"the slip kappa = vr/|v| = {kappa!r} is outside [KPUMIN, KPUMAX] = [{p['KPUMIN']!r}, "
+                f"{p['KPUMAX']!r}]: the force is that at {limit} = {p[limit]!r}"
+            )
     return None
 
 
 MAGIC_FORMULA = friction_model(
-    name="MagicFormula", description="Magic Formula longitudinal pure-slip force with a relaxation-length transient",
+    name="MagicFormula",
+    description="Magic Formula longitudinal pure-slip force with a relaxation-length transient",
     parameters=MAGIC_FORMULA_PARAMETERS + (R,),
-    step=magic_formula_step, friction=magic_formula_friction, steady_state=magic_formula_steady_state,
+    step=magic_formula_step,
+    friction=magic_formula_friction,
+    steady_state=magic_formula_steady_state,
     # at u = 0 the force is Fx(0, Fn), 0 at rest (kinematics.at_rest): the load, v, omega and every
     # coefficient with the pressure (not the relaxation length; kappa' = 0 is inside [KPUMIN, KPUMAX])
     initial_force_dependencies=("v", "omega", "Fn") + tuple(v.name for v in MAGIC_FORMULA_COEFFICIENTS),
-    load_dependent=True, cross_checks=_magic_formula_checks, input_warning=_magic_formula_warning,
+    load_dependent=True,
+    cross_checks=_magic_formula_checks,
+    input_warning=_magic_formula_warning,
     deflection="Longitudinal deflection u of the contact point (transient slip kappa' = u/relaxation_length)",
-    reports_work=True)
+    reports_work=True,
+)
 
 FRICTION_MODELS = {model.name: model for model in (DAHL, LUGRE_LUMPED, LUGRE_DISTRIBUTED, MAGIC_FORMULA)}

@@ -8,27 +8,103 @@ every modelDescription.xml are generated from these declarations.  A new model: 
 its family's module and in MODELS below, its equations in tirefriction.models, its C model in
 tirefriction/fmu_src/native/<Name>/model.c.
 """
+
 from ..scenarios import OMEGA0_VEHICLE, STIFF_TIRE, V0_ONE_WHEEL, V0_VEHICLE, WHEEL_RADIUS
 from .corners import CORNER_MODELS, CORNER_RTOL, corner_model
-from .friction_laws import (DAHL, FRICTION_MODELS, INPUTS, LUGRE_DISTRIBUTED, LUGRE_LUMPED, MAGIC_FORMULA,
-                            MAGIC_FORMULA_COEFFICIENTS, MAGIC_FORMULA_PARAMETERS, MU_C, OUTPUTS, SIGMA0,
-                            STRIBECK_PARAMETERS, friction_model)
+from .friction_laws import (
+    DAHL,
+    FRICTION_MODELS,
+    INPUTS,
+    LUGRE_DISTRIBUTED,
+    LUGRE_LUMPED,
+    MAGIC_FORMULA,
+    MAGIC_FORMULA_COEFFICIENTS,
+    MAGIC_FORMULA_PARAMETERS,
+    MU_C,
+    OUTPUTS,
+    SIGMA0,
+    STRIBECK_PARAMETERS,
+    friction_model,
+)
 from .variables import FMUModel, Variable, finite_state, parameter
-from .wheel_variables import (G, INITIAL_SLIP, INITIAL_SPEED, INITIAL_WHEEL_SPEED, R, TIRE_FORCE, WHEEL_INERTIA,
-                              WHEEL_START, WHEEL_TORQUES)
-from .wheel_vehicle import (ABS, ABS_PARAMETERS, ABS_WHEELS, BRAKE_TORQUE, CORNER_FORCES, CORNER_LOADS, ONE_WHEEL,
-                            VEHICLE, VEHICLE_PARAMETERS, WHEEL, WHEEL_SPEEDS)
+from .wheel_variables import (
+    INITIAL_SLIP,
+    INITIAL_SPEED,
+    INITIAL_WHEEL_SPEED,
+    TIRE_FORCE,
+    WHEEL_INERTIA,
+    WHEEL_START,
+    WHEEL_TORQUES,
+    G,
+    R,
+)
+from .wheel_vehicle import (
+    ABS,
+    ABS_PARAMETERS,
+    ABS_WHEELS,
+    BRAKE_TORQUE,
+    CORNER_FORCES,
+    CORNER_LOADS,
+    ONE_WHEEL,
+    VEHICLE,
+    VEHICLE_PARAMETERS,
+    WHEEL,
+    WHEEL_SPEEDS,
+)
 
-MODELS = {model.name: model for model in (*FRICTION_MODELS.values(), ONE_WHEEL, BRAKE_TORQUE, VEHICLE, WHEEL, ABS,
-                                          *CORNER_MODELS.values())}
+MODELS = {
+    model.name: model
+    for model in (*FRICTION_MODELS.values(), ONE_WHEEL, BRAKE_TORQUE, VEHICLE, WHEEL, ABS, *CORNER_MODELS.values())
+}
 
-__all__ = ["MODELS", "FMUModel", "Variable", "finite_state", "parameter", "friction_model", "corner_model",
-           "FRICTION_MODELS", "CORNER_MODELS", "DAHL", "LUGRE_LUMPED", "LUGRE_DISTRIBUTED", "MAGIC_FORMULA",
-           "ONE_WHEEL", "BRAKE_TORQUE", "VEHICLE", "WHEEL", "ABS", "INPUTS", "OUTPUTS", "SIGMA0", "MU_C", "R", "G",
-           "STRIBECK_PARAMETERS", "MAGIC_FORMULA_COEFFICIENTS", "MAGIC_FORMULA_PARAMETERS", "WHEEL_INERTIA",
-           "INITIAL_SPEED", "INITIAL_SLIP", "INITIAL_WHEEL_SPEED", "WHEEL_START", "TIRE_FORCE", "WHEEL_TORQUES",
-           "CORNER_RTOL", "CORNER_FORCES", "CORNER_LOADS", "WHEEL_SPEEDS", "VEHICLE_PARAMETERS", "ABS_PARAMETERS",
-           "ABS_WHEELS", "STIFF_TIRE", "V0_VEHICLE", "OMEGA0_VEHICLE", "WHEEL_RADIUS", "V0_ONE_WHEEL"]
+__all__ = [
+    "ABS",
+    "ABS_PARAMETERS",
+    "ABS_WHEELS",
+    "BRAKE_TORQUE",
+    "CORNER_FORCES",
+    "CORNER_LOADS",
+    "CORNER_MODELS",
+    "CORNER_RTOL",
+    "DAHL",
+    "FRICTION_MODELS",
+    "INITIAL_SLIP",
+    "INITIAL_SPEED",
+    "INITIAL_WHEEL_SPEED",
+    "INPUTS",
+    "LUGRE_DISTRIBUTED",
+    "LUGRE_LUMPED",
+    "MAGIC_FORMULA",
+    "MAGIC_FORMULA_COEFFICIENTS",
+    "MAGIC_FORMULA_PARAMETERS",
+    "MODELS",
+    "MU_C",
+    "OMEGA0_VEHICLE",
+    "ONE_WHEEL",
+    "OUTPUTS",
+    "SIGMA0",
+    "STIFF_TIRE",
+    "STRIBECK_PARAMETERS",
+    "TIRE_FORCE",
+    "V0_ONE_WHEEL",
+    "V0_VEHICLE",
+    "VEHICLE",
+    "VEHICLE_PARAMETERS",
+    "WHEEL",
+    "WHEEL_INERTIA",
+    "WHEEL_RADIUS",
+    "WHEEL_SPEEDS",
+    "WHEEL_START",
+    "WHEEL_TORQUES",
+    "FMUModel",
+    "G",
+    "R",
+    "Variable",
+    "corner_model",
+    "finite_state",
+    "friction_model",
+    "parameter",
+]
 
 _TABLES = ("interface_table_markdown", "initial_dependencies_markdown", "corner_table_markdown")
 
@@ -37,5 +113,6 @@ def __getattr__(name: str):
     """The table generators of tirefriction.fmi.tables, also under this module's name (they read MODELS)."""
     if name in _TABLES:
         from . import tables
+
         return getattr(tables, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,4 +1,5 @@
 """modelDescription.xml (FMI 2.0 Co-Simulation) generated from the interface declarations."""
+
 import uuid
 from datetime import datetime, timezone
 from xml.etree.ElementTree import Element, SubElement
@@ -40,27 +41,44 @@ def _xml_number(value) -> str:
     return repr(value) if isinstance(value, float) else str(value)
 
 
-def model_description(model: FMUModel, generation_tool: str, source_files: tuple = (),
-                      **cosimulation) -> Element:
+def model_description(model: FMUModel, generation_tool: str, source_files: tuple = (), **cosimulation) -> Element:
     """The <fmiModelDescription> element.
 
     source_files: the C sources of a native FMU (<SourceFiles>, relative to sources/);
     cosimulation: extra <CoSimulation> attributes.
     """
     variables = model.variables
-    guid = uuid.uuid5(uuid.NAMESPACE_URL, f"tirefriction/{__version__}/{model.name}/{generation_tool}/"
-                      + repr([(v.name, v.causality, v.start, v.min, v.max) for v in variables]))
-    root = Element("fmiModelDescription", {
-        "fmiVersion": "2.0", "modelName": model.name, "guid": "{%s}" % guid,
-        "description": model.description, "version": __version__,
-        "generationTool": generation_tool,
-        "generationDateAndTime": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-        "variableNamingConvention": "structured", "numberOfEventIndicators": "0"})
-    capabilities = SubElement(root, "CoSimulation", {
-        "modelIdentifier": model.name,
-        "canHandleVariableCommunicationStepSize": "true",
-        "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true",
-        "canNotUseMemoryManagementFunctions": "true", **cosimulation})
+    guid = uuid.uuid5(
+        uuid.NAMESPACE_URL,
+        f"tirefriction/{__version__}/{model.name}/{generation_tool}/"
+        + repr([(v.name, v.causality, v.start, v.min, v.max) for v in variables]),
+    )
+    root = Element(
+        "fmiModelDescription",
+        {
+            "fmiVersion": "2.0",
+            "modelName": model.name,
+            "guid": f"{{{guid}}}",
+            "description": model.description,
+            "version": __version__,
+            "generationTool": generation_tool,
+            "generationDateAndTime": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+            "variableNamingConvention": "structured",
+            "numberOfEventIndicators": "0",
+        },
+    )
+    capabilities = SubElement(
+        root,
+        "CoSimulation",
+        {
+            "modelIdentifier": model.name,
+            "canHandleVariableCommunicationStepSize": "true",
+            "canGetAndSetFMUstate": "true",
+            "canSerializeFMUstate": "true",
+            "canNotUseMemoryManagementFunctions": "true",
+            **cosimulation,
+        },
+    )
     if source_files:
         files = SubElement(capabilities, "SourceFiles")
         for name in source_files:
@@ -78,8 +96,13 @@ def model_description(model: FMUModel, generation_tool: str, source_files: tuple
 
     scalars = SubElement(root, "ModelVariables")
     for reference, v in enumerate(variables):
-        attributes = {"name": v.name, "valueReference": str(reference), "description": v.description,
-                      "causality": v.causality, "variability": v.variability}
+        attributes = {
+            "name": v.name,
+            "valueReference": str(reference),
+            "description": v.description,
+            "causality": v.causality,
+            "variability": v.variability,
+        }
         if v.causality == "parameter":
             attributes["initial"] = "exact"
         elif v.causality == "output":
@@ -107,4 +130,3 @@ def model_description(model: FMUModel, generation_tool: str, source_files: tuple
         knowns = sorted(model.initial_dependencies[v.name], key=lambda name: int(index[name]))
         SubElement(initial, "Unknown", index=index[v.name], dependencies=" ".join(index[k] for k in knowns))
     return root
-

@@ -1,5 +1,6 @@
 """Markdown tables of the FMU interfaces, generated from the declarations (the README's and the
 docs' tables; `python -m tirefriction.fmi.tables` prints them)."""
+
 from .corners import CORNER_MODELS
 from .friction_laws import DAHL, FRICTION_MODELS, LUGRE_DISTRIBUTED, LUGRE_LUMPED, MAGIC_FORMULA
 from .interface import MODELS
@@ -9,8 +10,7 @@ from .wheel_vehicle import ABS, BRAKE_TORQUE, ONE_WHEEL, VEHICLE, WHEEL
 def interface_table_markdown(models=(DAHL, LUGRE_LUMPED, LUGRE_DISTRIBUTED), leave_out=()) -> str:
     """A README interface table of the given FMUs, generated from the declarations (without the
     variables in leave_out)."""
-    rows = ["| variable | causality | unit | default | range | FMUs | description |",
-            "|---|---|---|---|---|---|---|"]
+    rows = ["| variable | causality | unit | default | range | FMUs | description |", "|---|---|---|---|---|---|---|"]
     seen = {}
     for model in models:
         for variable in model.variables:
@@ -22,21 +22,26 @@ def interface_table_markdown(models=(DAHL, LUGRE_LUMPED, LUGRE_DISTRIBUTED), lea
         kind = variable.causality if variable.tunable else "parameter (fixed)"
         default = "" if variable.causality == "output" else f"{variable.start:g}"
         where = "all" if len(names) == len(models) else ", ".join(names)
-        rows.append(f"| `{variable.name}` | {kind} | {variable.unit} | {default} | "
-                    f"{low + ', ' + high if low else ''} | {where} | {variable.description} |")
+        rows.append(
+            f"| `{variable.name}` | {kind} | {variable.unit} | {default} | "
+            f"{low + ', ' + high if low else ''} | {where} | {variable.description} |"
+        )
     return "\n".join(rows)
 
 
-def initial_dependencies_markdown(models=tuple(MODELS.values())) -> str:
+def initial_dependencies_markdown(models: tuple | None = None) -> str:
     """A README table of what each output depends on in initialization mode (InitialUnknowns)."""
+    models = tuple(MODELS.values()) if models is None else models
     rows = ["| FMU | outputs | depend in initialization mode on |", "|---|---|---|"]
     for model in models:
         grouped = {}  # outputs with the same knowns share a row
         for output in model.outputs:
             grouped.setdefault(tuple(model.initial_dependencies[output.name]), []).append(output.name)
         for knowns, outputs in grouped.items():
-            rows.append(f"| {model.name} | {', '.join(f'`{o}`' for o in outputs)} | "
-                        f"{', '.join(f'`{k}`' for k in knowns) if knowns else 'no input or parameter'} |")
+            rows.append(
+                f"| {model.name} | {', '.join(f'`{o}`' for o in outputs)} | "
+                f"{', '.join(f'`{k}`' for k in knowns) if knowns else 'no input or parameter'} |"
+            )
     return "\n".join(rows)
 
 

@@ -2,22 +2,25 @@
 
 The FMU adapters of both backends, the parameter checks and every modelDescription.xml are
 generated from declarations of these types (tirefriction.fmi.interface collects them)."""
+
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import KW_ONLY, dataclass, field
-from typing import Callable, Optional
+from typing import Optional
 
 
 @dataclass(frozen=True)
 class Variable:
     """One FMI scalar variable; its bounds are inclusive."""
+
     name: str
     causality: str  # "input", "output" or "parameter"
     unit: str  # "1" for dimensionless
     description: str
     start: float = 0.0
-    min: Optional[float] = None
-    max: Optional[float] = None
+    min: float | None = None
+    max: float | None = None
     type: str = "Real"  # "Real" or "Integer"
     tunable: bool = True
 
@@ -27,7 +30,7 @@ class Variable:
             return "tunable" if self.tunable else "fixed"
         return "continuous" if self.type == "Real" else "discrete"
 
-    def bound_violation(self, value: float) -> Optional[str]:
+    def bound_violation(self, value: float) -> str | None:
         """A message naming the variable and the bound it breaks, or None."""
         if self.type == "Integer" and value != int(value):
             return f"{self.name} = {value!r} must be an integer"
@@ -39,7 +42,7 @@ class Variable:
             return f"{self.name} = {value!r} must be <= {self.max:g}"
         return None
 
-    def of_model(self, start: float, description: Optional[str] = None) -> "Variable":
+    def of_model(self, start: float, description: str | None = None) -> "Variable":
         """The same variable (name, unit, bounds) with a model's own default and, if given, its own
         description."""
         return dataclasses.replace(self, start=start, description=description or self.description)
@@ -60,7 +63,7 @@ def _no_checks(parameters: dict) -> list:
     return []
 
 
-def _no_warning(inputs: dict, parameters: dict) -> Optional[str]:
+def _no_warning(inputs: dict, parameters: dict) -> str | None:
     return None
 
 
@@ -73,7 +76,7 @@ def state_numbers(data) -> list:
     return [data]
 
 
-def finite_state(data, parameters: dict = None) -> bool:
+def finite_state(data, parameters: dict | None = None) -> bool:
     """Whether every number of a model state (its JSON form) is finite."""
     return all(isinstance(x, (int, float)) and math.isfinite(x) for x in state_numbers(data))
 
@@ -95,6 +98,7 @@ class FMUModel:
     law: a friction model's law, what its corner module is built from (tirefriction.fmi.friction_laws);
     tire: a corner module's friction model (tirefriction.fmi.corners).
     """
+
     name: str
     description: str
     inputs: tuple
@@ -110,16 +114,18 @@ class FMUModel:
     input_warning: Callable = _no_warning
     initial_dependencies: dict = field(default_factory=dict)
     state_is_valid: Callable = finite_state
-    steady_state: Optional[Callable] = None
+    steady_state: Callable | None = None
     law_checks: bool = False  # a friction law with constraints and warnings of its own
-    law: Optional[dict] = None
+    law: dict | None = None
     tire: Optional["FMUModel"] = None
 
     def __post_init__(self):
         knowns = {v.name for v in self.inputs + self.parameters}
         if set(self.initial_dependencies) != {v.name for v in self.outputs}:
-            raise ValueError(f"{self.name}: initial dependencies declared for {sorted(self.initial_dependencies)}, "
-                             f"not for the outputs {[v.name for v in self.outputs]}")
+            raise ValueError(
+                f"{self.name}: initial dependencies declared for {sorted(self.initial_dependencies)}, "
+                f"not for the outputs {[v.name for v in self.outputs]}"
+            )
         for output in self.outputs:
             unknown = set(self.initial_dependencies[output.name]) - knowns
             if unknown:

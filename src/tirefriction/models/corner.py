@@ -16,8 +16,10 @@ The work of a step is bounded: the law steps report theirs (numerics.StepWork), 
 would take the step's sum past MAX_STEP_WORK (judged by the work of the law step before it) refuses
 the step before it is taken.
 """
+
 import math
-from typing import Callable, NamedTuple
+from collections.abc import Callable
+from typing import NamedTuple
 
 from .numerics import StepNotTaken, StepWork
 
@@ -39,9 +41,11 @@ class CornerState(NamedTuple):
     substep: float  # the next substep the control proposes [s] (0: the whole first step)
 
 
-def _midpoint_substep(advance: Callable, law, omega0: float, delta: float, load: float, T_drive: float,
-                    T_brake: float, J: float, r: float) -> tuple:
+def _midpoint_substep(
+    advance: Callable, law, omega0: float, delta: float, load: float, T_drive: float, T_brake: float, J: float, r: float
+) -> tuple:
     """(omega1, law state, mean F [N]) of one implicit midpoint substep delta [s]."""
+
     def residual(omega):  # the wheel equation without the brake
         state, mu = advance(law, 0.5 * (omega0 + omega), delta)
         force = load * mu
@@ -84,8 +88,19 @@ def _midpoint_substep(advance: Callable, law, omega0: float, delta: float, load:
     raise CornerError("the wheel equation did not converge")
 
 
-def corner_step(advance: Callable, state: CornerState, v: float, load: float, T_drive: float, T_brake: float,
-                h: float, *, J: float, r: float, rtol: float) -> tuple[CornerState, float]:
+def corner_step(
+    advance: Callable,
+    state: CornerState,
+    v: float,
+    load: float,
+    T_drive: float,
+    T_brake: float,
+    h: float,
+    *,
+    J: float,
+    r: float,
+    rtol: float,
+) -> tuple[CornerState, float]:
     """(state at t + h, mean force over the step [N]) with v [m/s], the load [N] >= 0 and the
     torques [N*m] held; advance(law state, omega, delta, work) -> (law state, mean F/Fn) is the
     friction law's exact step at held v, omega, adding its work to the StepWork `work`."""
@@ -94,8 +109,10 @@ def corner_step(advance: Callable, state: CornerState, v: float, load: float, T_
     def metered(law_state, omega, delta):
         nonlocal latest
         if work.done + latest > MAX_STEP_WORK:
-            raise CornerError(f"the step of {h!r} s needs more than {MAX_STEP_WORK:g} units of the friction law's "
-                              "work: a shorter communication step is needed")
+            raise CornerError(
+                f"the step of {h!r} s needs more than {MAX_STEP_WORK:g} units of the friction law's "
+                "work: a shorter communication step is needed"
+            )
         before = work.done
         result = advance(law_state, omega, delta, work)
         latest = work.done - before
@@ -110,10 +127,12 @@ def corner_step(advance: Callable, state: CornerState, v: float, load: float, T_
         if last:
             delta = h - t
         coarse_omega = _midpoint_substep(metered, law, omega, delta, load, T_drive, T_brake, J, r)[0]
-        half_omega, half_law, half_force = _midpoint_substep(metered, law, omega, delta / 2, load, T_drive,
-                                                           T_brake, J, r)
-        fine_omega, fine_law, fine_force = _midpoint_substep(metered, half_law, half_omega, delta / 2, load,
-                                                           T_drive, T_brake, J, r)
+        half_omega, half_law, half_force = _midpoint_substep(
+            metered, law, omega, delta / 2, load, T_drive, T_brake, J, r
+        )
+        fine_omega, fine_law, fine_force = _midpoint_substep(
+            metered, half_law, half_omega, delta / 2, load, T_drive, T_brake, J, r
+        )
         fine_impulse = 0.5 * delta * (half_force + fine_force)
         error = r * abs(coarse_omega - fine_omega) / (rtol * max(abs(v), abs(r * fine_omega), 1.0))
         if not math.isfinite(error):
@@ -124,6 +143,7 @@ def corner_step(advance: Callable, state: CornerState, v: float, load: float, T_
             raise CornerError(f"the substep control needs steps below {SMALLEST_SUBSTEP:g} s for rtol = {rtol!r}")
         delta *= min(4.0, max(0.1, 0.9 / max(error, 1e-16) ** (1.0 / 3.0)))
     if t < h:
-        raise CornerError(f"more than {MAX_SUBSTEPS} substeps in a step of {h!r} s: a shorter communication step "
-                          "is needed")
+        raise CornerError(
+            f"more than {MAX_SUBSTEPS} substeps in a step of {h!r} s: a shorter communication step is needed"
+        )
     return CornerState(law, omega, min(delta, h)), impulse / h

@@ -12,6 +12,7 @@ with w = 1 - u*sgn(vr) and k = sigma0*|vr|/mu_c [1/s], dw/dt = -k*|w|**beta*sgn(
 (for beta < 1, w reaches 0 in finite time and stays there).  dahl_step uses it, so it is
 exact (to rounding) for any step size and any stiffness; no implicit scheme is needed.
 """
+
 import math
 
 import numpy as np
@@ -57,8 +58,9 @@ def _mean_decay_deficit(y: float, beta: float) -> float:
     return 1.0 - math.expm1(exponent * math.log1p(c)) / (exponent * c)
 
 
-def dahl_step(z: float, v: float, omega: float, h: float, *,
-              sigma0: float, mu_c: float, beta: float, r: float) -> tuple[float, float]:
+def dahl_step(
+    z: float, v: float, omega: float, h: float, *, sigma0: float, mu_c: float, beta: float, r: float
+) -> tuple[float, float]:
     """Advance the bristle deflection z [m] over a step h [s] with v, omega held.
 
     Returns (z at the end of the step, mean of F/Fn over the step).
@@ -76,16 +78,16 @@ def dahl_step(z: float, v: float, omega: float, h: float, *,
     return z_end, sigma0 * z_mean
 
 
-def dahl_rate(z: float, v: float, omega: float, *,
-              sigma0: float, mu_c: float, beta: float, r: float) -> float:
+def dahl_rate(z: float, v: float, omega: float, *, sigma0: float, mu_c: float, beta: float, r: float) -> float:
     """dz/dt = vr*|w|**beta*sgn(w), w = 1 - sigma0*z*sgn(vr)/mu_c [m/s]."""
     vr = relative_velocity(v, omega, r)
     w = 1.0 - sigma0 * z * math.copysign(1.0, vr) / mu_c
     return vr * math.copysign(abs(w) ** beta, w)
 
 
-def dahl_friction(z: float, v: float, omega: float, *,
-                  sigma0: float, mu_c: float, beta: float, r: float) -> tuple[float, float]:
+def dahl_friction(
+    z: float, v: float, omega: float, *, sigma0: float, mu_c: float, beta: float, r: float
+) -> tuple[float, float]:
     """(mean bristle deflection z [m], F/Fn = sigma0*z) at a state z."""
     return z, sigma0 * z
 

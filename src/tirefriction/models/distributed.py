@@ -34,14 +34,24 @@ patch lets the material beyond it leave.
 The leading edge is zeta = 0 for either sign of omega: the seed's |r*omega| formulation, where the
 belt speed is a magnitude (a reversal of omega does not bring the trailing bristles back).
 """
+
 import bisect
 import itertools
 import math
-from typing import NamedTuple, Optional
+from typing import NamedTuple
 
 from .kinematics import bristle_damping, bristle_decay_rate, relative_velocity, stribeck
-from .numerics import (GAUSS_LEGENDRE_12, StepWork, exponential_cell_weight, graded_cuts, phi1, phi2, power_moments,
-                       relaxation_integrals, simplex_integrals)
+from .numerics import (
+    GAUSS_LEGENDRE_12,
+    StepWork,
+    exponential_cell_weight,
+    graded_cuts,
+    phi1,
+    phi2,
+    power_moments,
+    relaxation_integrals,
+    simplex_integrals,
+)
 from .pressure import UNIFORM, pressure_laplace, pressure_pieces
 
 
@@ -53,6 +63,7 @@ class PatchState(NamedTuple):
     z_lead + (z_trail - z_lead)*weight.  A step first lengthens a patch whose segments fall short
     of L (_lengthened).
     """
+
     z_lead: tuple
     z_trail: tuple
     length: tuple
@@ -86,15 +97,20 @@ def patch_state_valid(data, parameters: dict) -> bool:
     except (TypeError, ValueError, IndexError, OverflowError):
         return False
     count = len(state.length)
-    if len(data) != 5 or any(len(values) != count for values in state) \
-            or not 1 <= count <= segment_capacity(parameters["N"]):
+    if (
+        len(data) != 5
+        or any(len(values) != count for values in state)
+        or not 1 <= count <= segment_capacity(parameters["N"])
+    ):
         return False
     if not all(math.isfinite(x) for values in state for x in values):
         return False
     if not (all(length > 0.0 for length in state.length) and all(k >= 0.0 for k in state.exponent)):
         return False
-    return all(abs(w - _segment_weight(k, length)) <= 1e-12 * w
-               for w, k, length in zip(state.weight, state.exponent, state.length))
+    return all(
+        abs(w - _segment_weight(k, length)) <= 1e-12 * w
+        for w, k, length in zip(state.weight, state.exponent, state.length)
+    )
 
 
 MAX_LENGTH = 10.0  # [m] the upper bound of L: no segment is longer, so kappa*length stays finite
@@ -107,8 +123,18 @@ class _Rates(NamedTuple):
     exponent: float  # a/c [1/m] of new material, 0 where c = 0
 
 
-def _rates(v: float, omega: float, sigma0: float, mu_c: float, mu_s: float, v_s: float,
-           alpha: float, theta: float, r: float, **unused) -> _Rates:
+def _rates(
+    v: float,
+    omega: float,
+    sigma0: float,
+    mu_c: float,
+    mu_s: float,
+    v_s: float,
+    alpha: float,
+    theta: float,
+    r: float,
+    **unused,
+) -> _Rates:
     vr = relative_velocity(v, omega, r)
     a = bristle_decay_rate(vr, sigma0, mu_c, mu_s, v_s, alpha, theta)
     c = abs(r * omega)
@@ -136,7 +162,9 @@ def _piece_integral(z_lead: float, slope: float, exponent: float, y: float) -> f
 def _segment_integrals(state: PatchState, count: int) -> list:
     """The integrals of the first `count` segments [m^2]."""
     z_lead, z_trail, length, _, weight = state
-    return [l * (a + (b - a) * w) for a, b, l, w in zip(z_lead[:count], z_trail[:count], length[:count], weight[:count])]
+    return [
+        l * (a + (b - a) * w) for a, b, l, w in zip(z_lead[:count], z_trail[:count], length[:count], weight[:count])
+    ]
 
 
 def _ends(state: PatchState) -> list:
@@ -170,14 +198,21 @@ def _weighted_integral(state: PatchState, ends: list, L: float, pieces: tuple) -
         if start >= L:
             break
         end = L if j == last else min(end, L)
-        z_lead, z_trail, length, exponent, weight = (state.z_lead[j], state.z_trail[j], state.length[j],
-                                                     state.exponent[j], state.weight[j])
+        z_lead, z_trail, length, exponent, weight = (
+            state.z_lead[j],
+            state.z_trail[j],
+            state.length[j],
+            state.exponent[j],
+            state.weight[j],
+        )
         for piece in pieces:
             left, right = max(start, piece.start), min(end, piece.end)
             if right <= left:
                 continue
             if piece.rate == 0.0 and piece.a1 == 0.0 and piece.a2 == 0.0 and left == start and right - left == length:
-                total += piece.a0 * (length * (z_lead + (z_trail - z_lead) * weight))  # a whole segment, constant weight
+                total += piece.a0 * (
+                    length * (z_lead + (z_trail - z_lead) * weight)
+                )  # a whole segment, constant weight
                 continue
             slope = _slope(z_lead, z_trail, length, exponent)
             y1, Y = left - start, right - left
@@ -195,8 +230,9 @@ def _weighted_integral(state: PatchState, ends: list, L: float, pieces: tuple) -
     return total
 
 
-def _friction(state: PatchState, rates: _Rates, L: float, pieces: tuple, sigma0: float, sigma1: float,
-              sigma2: float) -> tuple[float, float]:
+def _friction(
+    state: PatchState, rates: _Rates, L: float, pieces: tuple, sigma0: float, sigma1: float, sigma2: float
+) -> tuple[float, float]:
     """(Z = integral of q*z [m], F/Fn = sigma0*Z + sigma1*(vr - a*Z - c*(q(L)*z(L) - integral of q'*z)) + sigma2*vr)."""
     vr, a, c, _ = rates
     ends = _ends(state)
@@ -215,8 +251,9 @@ def patch_profile(state: PatchState, zeta) -> list:
     return [_value_at(state, ends, x) for x in zeta]
 
 
-def _step_means(state: PatchState, ends: list, rates: _Rates, h: float, L: float, weights: tuple,
-                weights_entered: tuple) -> tuple[float, float]:
+def _step_means(
+    state: PatchState, ends: list, rates: _Rates, h: float, L: float, weights: tuple, weights_entered: tuple
+) -> tuple[float, float]:
     """(mean over the step of the patch integral of z [m^2], mean over the step of the outflow
     c*z(L, t) [m^2/s]) for the inputs held over h from `state` (ends: _ends(state); weights:
     relaxation_integrals(a, h), weights_entered: of a and T = min(h, L/c), the age of the oldest
@@ -261,8 +298,7 @@ def _step_means(state: PatchState, ends: list, rates: _Rates, h: float, L: float
     return mean, flux
 
 
-def _leaving_piece(z1: float, slope1: float, exponent: float, Y: float, rest: float,
-                   lam: float) -> tuple[float, float]:
+def _leaving_piece(z1: float, slope1: float, exponent: float, Y: float, rest: float, lam: float) -> tuple[float, float]:
     """A piece of material [0, Y] (profile z1 + slope1*y*phi1(kappa*y)) whose far end is `rest` from
     the trailing edge (its leading end s1 = rest + Y), so that y leaves after (s1 - y)/c.  Returns,
     per length Y (so that nothing underflows for the shortest pieces), (c * its integral of z over
@@ -327,8 +363,9 @@ def _lengthened(state: PatchState, L: float, N: int) -> PatchState:
     return _merged_front(state) if len(state.length) > segment_capacity(N) else state
 
 
-def _advanced(state: PatchState, ends: list, rates: _Rates, h: float, L: float, weights: tuple,
-              weights_entered: tuple) -> PatchState:
+def _advanced(
+    state: PatchState, ends: list, rates: _Rates, h: float, L: float, weights: tuple, weights_entered: tuple
+) -> PatchState:
     """The patch after h with the inputs held, every bristle exactly (weights: relaxation_integrals
     of a and h; weights_entered: of a and min(h, L/c)); the material of the step as one new segment."""
     vr, a, c, lam = rates
@@ -354,15 +391,16 @@ def _held_weights(rates: _Rates, h: float, L: float) -> tuple:
     return weights, weights if T == h else relaxation_integrals(rates.a, T)
 
 
-def _quadrature_mean(state: PatchState, ends: list, rates: _Rates, h: float, L: float, pieces: tuple,
-                     sigmas: tuple) -> tuple[float, int]:
+def _quadrature_mean(
+    state: PatchState, ends: list, rates: _Rates, h: float, L: float, pieces: tuple, sigmas: tuple
+) -> tuple[float, int]:
     """Mean of F/Fn over the step for a non-uniform pressure: 12-point Gauss-Legendre in time on the
     exact F(t), between the moments a segment end crosses a kink of q or leaves the patch (where F
     has a kink in time).  There F is a polynomial of degree <= 3 in t times exponentials of rate at
     most R = a + c*(rate + kappa_max) that fall away from either end of the interval, so each
     interval is cut into pieces that grow from 1/R by doubling from both ends toward its middle.
     Returns (the mean, the number of pieces)."""
-    vr, a, c, _ = rates
+    _vr, a, c, _ = rates
     kinks = {0.0, h}
     if c > 0.0:
         breaks = [piece.end for piece in pieces]
@@ -372,10 +410,10 @@ def _quadrature_mean(state: PatchState, ends: list, rates: _Rates, h: float, L: 
     scale = a + c * (max(piece.rate for piece in pieces) + steepest)
     times = sorted(kinks)
     total, count = 0.0, 0
-    for t0, t1 in zip(times[:-1], times[1:]):
+    for t0, t1 in itertools.pairwise(times):
         cuts = graded_cuts(t0, t1, 1.0 / scale if scale > 0.0 else math.inf)
         count += len(cuts) - 1
-        for left, right in zip(cuts[:-1], cuts[1:]):
+        for left, right in itertools.pairwise(cuts):
             for node, weight in zip(*GAUSS_LEGENDRE_12):
                 tau = left + node * (right - left)
                 inside = _advanced(state, ends, rates, tau, L, *_held_weights(rates, tau, L))
@@ -387,12 +425,29 @@ def _pieces(p: dict) -> tuple:
     return pressure_pieces(int(p.get("pressure", UNIFORM)), p["L"], p.get("flat", 0.5), p.get("pressure_rate", 0.0))
 
 
-def distributed_lugre_step(state: PatchState, v: float, omega: float, h: float, *, N: int,
-                           sigma0: float, sigma1: float, sigma2: float, mu_c: float,
-                           mu_s: float, v_s: float, alpha: float, theta: float, L: float,
-                           r: float, pressure: int = UNIFORM, flat: float = 0.5,
-                           pressure_rate: float = 2.0, v_d: float = 0.0,
-                           work: Optional[StepWork] = None) -> tuple[PatchState, float]:
+def distributed_lugre_step(
+    state: PatchState,
+    v: float,
+    omega: float,
+    h: float,
+    *,
+    N: int,
+    sigma0: float,
+    sigma1: float,
+    sigma2: float,
+    mu_c: float,
+    mu_s: float,
+    v_s: float,
+    alpha: float,
+    theta: float,
+    L: float,
+    r: float,
+    pressure: int = UNIFORM,
+    flat: float = 0.5,
+    pressure_rate: float = 2.0,
+    v_d: float = 0.0,
+    work: StepWork | None = None,
+) -> tuple[PatchState, float]:
     """Advance the patch exactly over a step h [s] with v, omega held.
 
     Returns (state at the end of the step, mean of F/Fn over the step): in closed form for the
@@ -403,7 +458,7 @@ def distributed_lugre_step(state: PatchState, v: float, omega: float, h: float, 
     """
     state = _lengthened(state, L, N)
     rates = _rates(v, omega, sigma0, mu_c, mu_s, v_s, alpha, theta, r)
-    vr, a, c, lam = rates
+    vr, a, c, _lam = rates
     ends = _ends(state)
     weights, weights_entered = _held_weights(rates, h, L)
     sigma1 = bristle_damping(vr, sigma1, v_d)  # a constant over the held step
@@ -419,8 +474,11 @@ def distributed_lugre_step(state: PatchState, v: float, omega: float, h: float, 
     if work is not None:
         work.done += len(ends) * visits
     moved = _advanced(state, ends, rates, h, L, weights, weights_entered)
-    if len(moved.length) > 1 and c * h > 0.0 and (moved.length[0] + moved.length[1] <= L / N
-                                                  or len(moved.length) > segment_capacity(N)):
+    if (
+        len(moved.length) > 1
+        and c * h > 0.0
+        and (moved.length[0] + moved.length[1] <= L / N or len(moved.length) > segment_capacity(N))
+    ):
         moved = _merged_front(moved)
     return moved, mu_mean
 
@@ -434,10 +492,24 @@ def distributed_lugre_friction(state: PatchState, v: float, omega: float, **para
     return _friction(state, rates, p["L"], _pieces(p), p["sigma0"], sigma1, p["sigma2"])
 
 
-def distributed_lugre_steady_state(v: float, omega: float, *, sigma0: float, sigma2: float,
-                                   mu_c: float, mu_s: float, v_s: float, alpha: float,
-                                   theta: float, L: float, r: float, pressure: int = UNIFORM,
-                                   flat: float = 0.5, pressure_rate: float = 2.0, **unused) -> float:
+def distributed_lugre_steady_state(
+    v: float,
+    omega: float,
+    *,
+    sigma0: float,
+    sigma2: float,
+    mu_c: float,
+    mu_s: float,
+    v_s: float,
+    alpha: float,
+    theta: float,
+    L: float,
+    r: float,
+    pressure: int = UNIFORM,
+    flat: float = 0.5,
+    pressure_rate: float = 2.0,
+    **unused,
+) -> float:
     """Closed-form steady F/Fn of the continuous patch (the seed's relation with the Magic Formula):
 
     sgn(vr)*(g/theta)*(1 - Q(L/Z)) + sigma2*vr,  Z = |r*omega|*g/(theta*sigma0*|vr|), with Q the
@@ -452,10 +524,24 @@ def distributed_lugre_steady_state(v: float, omega: float, *, sigma0: float, sig
     return math.copysign(g / theta, vr) * (1.0 - pressure_laplace(pressure, x, flat, pressure_rate)) + sigma2 * vr
 
 
-def distributed_lugre_response_from_rest(t: float, v: float, omega: float, *, sigma0: float,
-                                         sigma1: float, sigma2: float, mu_c: float, mu_s: float,
-                                         v_s: float, alpha: float, theta: float, L: float,
-                                         r: float, v_d: float = 0.0, **unused) -> tuple[float, float]:
+def distributed_lugre_response_from_rest(
+    t: float,
+    v: float,
+    omega: float,
+    *,
+    sigma0: float,
+    sigma1: float,
+    sigma2: float,
+    mu_c: float,
+    mu_s: float,
+    v_s: float,
+    alpha: float,
+    theta: float,
+    L: float,
+    r: float,
+    v_d: float = 0.0,
+    **unused,
+) -> tuple[float, float]:
     """Exact (z_mean [m], F/Fn) of the continuous patch at time t [s] after inputs are applied to z = 0.
 
     unused: the other model parameters (N), which the continuous patch does not have.

@@ -1,4 +1,5 @@
 """Contact kinematics shared by all friction models."""
+
 import math
 
 # [m/s, and rad/s for a wheel: 3 um/s at the tread of a 0.3 m wheel] speeds up to it count as at rest:
@@ -39,11 +40,12 @@ def slip_ratio(v: float, omega: float, r: float) -> float:
 
 def stribeck(vr: float, mu_c: float, mu_s: float, v_s: float, alpha: float) -> float:
     """Stribeck sliding friction g(vr) = mu_c + (mu_s - mu_c)*exp(-|vr/v_s|**alpha) [1]."""
-    return mu_c + (mu_s - mu_c) * math.exp(-abs(vr / v_s) ** alpha)
+    return mu_c + (mu_s - mu_c) * math.exp(-(abs(vr / v_s) ** alpha))
 
 
-def bristle_decay_rate(vr: float, sigma0: float, mu_c: float, mu_s: float, v_s: float,
-                       alpha: float, theta: float) -> float:
+def bristle_decay_rate(
+    vr: float, sigma0: float, mu_c: float, mu_s: float, v_s: float, alpha: float, theta: float
+) -> float:
     """LuGre relaxation rate of the bristle deflection, theta*sigma0*|vr|/g(vr) [1/s]."""
     return theta * sigma0 * abs(vr) / stribeck(vr, mu_c, mu_s, v_s, alpha)
 

@@ -6,30 +6,57 @@ With vr = r*omega - v [m/s] and g(vr) the Stribeck function:
 (v_d = 0: the constant sigma1).  For inputs held over a step, a and sigma1(vr) are constant and
 the equation is linear, so lumped_lugre_step solves it exactly: z(h) = z0*exp(-a*h) + vr*h*phi1(a*h).
 """
+
 import math
 
 from .kinematics import bristle_damping, bristle_decay_rate, relative_velocity
 from .numerics import phi1, relaxation_integrals
 
 
-def lumped_decay_rate(v: float, omega: float, *, sigma0: float, mu_c: float, mu_s: float,
-                      v_s: float, alpha: float, theta: float, kappa: float, r: float) -> float:
+def lumped_decay_rate(
+    v: float,
+    omega: float,
+    *,
+    sigma0: float,
+    mu_c: float,
+    mu_s: float,
+    v_s: float,
+    alpha: float,
+    theta: float,
+    kappa: float,
+    r: float,
+) -> float:
     """a = theta*sigma0*|vr|/g(vr) + kappa*|r*omega| [1/s]."""
     vr = relative_velocity(v, omega, r)
     return bristle_decay_rate(vr, sigma0, mu_c, mu_s, v_s, alpha, theta) + kappa * abs(r * omega)
 
 
-def lumped_lugre_step(z: float, v: float, omega: float, h: float, *, sigma0: float,
-                      sigma1: float, sigma2: float, mu_c: float, mu_s: float, v_s: float,
-                      alpha: float, theta: float, kappa: float, r: float,
-                      v_d: float = 0.0) -> tuple[float, float]:
+def lumped_lugre_step(
+    z: float,
+    v: float,
+    omega: float,
+    h: float,
+    *,
+    sigma0: float,
+    sigma1: float,
+    sigma2: float,
+    mu_c: float,
+    mu_s: float,
+    v_s: float,
+    alpha: float,
+    theta: float,
+    kappa: float,
+    r: float,
+    v_d: float = 0.0,
+) -> tuple[float, float]:
     """Advance z [m] exactly over a step h [s] with v, omega held.
 
     Returns (z at the end of the step, mean of F/Fn over the step).
     """
     vr = relative_velocity(v, omega, r)
-    a = lumped_decay_rate(v, omega, sigma0=sigma0, mu_c=mu_c, mu_s=mu_s, v_s=v_s,
-                          alpha=alpha, theta=theta, kappa=kappa, r=r)
+    a = lumped_decay_rate(
+        v, omega, sigma0=sigma0, mu_c=mu_c, mu_s=mu_s, v_s=v_s, alpha=alpha, theta=theta, kappa=kappa, r=r
+    )
     end_weight, mean_weight, _ = relaxation_integrals(a, h)
     z_end = z * math.exp(-a * h) + vr * end_weight
     z_mean = z * phi1(a * h) + vr * mean_weight
@@ -37,13 +64,27 @@ def lumped_lugre_step(z: float, v: float, omega: float, h: float, *, sigma0: flo
     return z_end, sigma0 * z_mean + bristle_damping(vr, sigma1, v_d) * (vr - a * z_mean) + sigma2 * vr
 
 
-def lumped_lugre_rate(z: float, v: float, omega: float, *, sigma0: float, sigma1: float,
-                      sigma2: float, mu_c: float, mu_s: float, v_s: float, alpha: float,
-                      theta: float, kappa: float, r: float, v_d: float = 0.0) -> float:
+def lumped_lugre_rate(
+    z: float,
+    v: float,
+    omega: float,
+    *,
+    sigma0: float,
+    sigma1: float,
+    sigma2: float,
+    mu_c: float,
+    mu_s: float,
+    v_s: float,
+    alpha: float,
+    theta: float,
+    kappa: float,
+    r: float,
+    v_d: float = 0.0,
+) -> float:
     """dz/dt = vr - a*z [m/s]."""
     return relative_velocity(v, omega, r) - z * lumped_decay_rate(
-        v, omega, sigma0=sigma0, mu_c=mu_c, mu_s=mu_s, v_s=v_s, alpha=alpha, theta=theta,
-        kappa=kappa, r=r)
+        v, omega, sigma0=sigma0, mu_c=mu_c, mu_s=mu_s, v_s=v_s, alpha=alpha, theta=theta, kappa=kappa, r=r
+    )
 
 
 def lumped_lugre_friction(z: float, v: float, omega: float, **parameters) -> tuple[float, float]:
@@ -54,14 +95,27 @@ def lumped_lugre_friction(z: float, v: float, omega: float, **parameters) -> tup
     return z, p["sigma0"] * z + sigma1 * lumped_lugre_rate(z, v, omega, **p) + p["sigma2"] * vr
 
 
-def lumped_lugre_steady_state(v: float, omega: float, *, sigma0: float, sigma1: float,
-                              sigma2: float, mu_c: float, mu_s: float, v_s: float,
-                              alpha: float, theta: float, kappa: float, r: float,
-                              v_d: float = 0.0) -> float:
+def lumped_lugre_steady_state(
+    v: float,
+    omega: float,
+    *,
+    sigma0: float,
+    sigma1: float,
+    sigma2: float,
+    mu_c: float,
+    mu_s: float,
+    v_s: float,
+    alpha: float,
+    theta: float,
+    kappa: float,
+    r: float,
+    v_d: float = 0.0,
+) -> float:
     """Steady F/Fn = sigma0*z_ss + sigma2*vr with z_ss = vr/a (0 where a = 0); the damping term
     (sigma1, v_d) vanishes with dz/dt = 0."""
     vr = relative_velocity(v, omega, r)
-    a = lumped_decay_rate(v, omega, sigma0=sigma0, mu_c=mu_c, mu_s=mu_s, v_s=v_s,
-                          alpha=alpha, theta=theta, kappa=kappa, r=r)
+    a = lumped_decay_rate(
+        v, omega, sigma0=sigma0, mu_c=mu_c, mu_s=mu_s, v_s=v_s, alpha=alpha, theta=theta, kappa=kappa, r=r
+    )
     z_ss = vr / a if a > 0.0 else 0.0
     return sigma0 * z_ss + sigma2 * vr

@@ -19,17 +19,34 @@ linear in u and is solved exactly, u(h) = u0*exp(-a*h) + vr*h*phi1(a*h); the ste
 Gauss-Legendre quadrature in time of the exact F(t).  The functions return F/Fn = (Fx/Fz)*load_share,
 load_share = FZMAX/Fn above FZMAX (1 below).
 """
+
+import itertools
 import math
 import sys
-from typing import NamedTuple, Optional
+from typing import NamedTuple
 
 from .kinematics import relative_velocity
 from .numerics import GAUSS_LEGENDRE_12, StepWork, graded_cuts, relaxation_integrals
 
 # The pure-slip coefficients of a .tir that the force uses, in the order of the .tir's
 # [LONGITUDINAL_COEFFICIENTS] section (FNOMIN from [VERTICAL])
-COEFFICIENTS = ("FNOMIN", "PCX1", "PDX1", "PDX2", "PEX1", "PEX2", "PEX3", "PEX4", "PKX1", "PKX2", "PKX3",
-                "PHX1", "PHX2", "PVX1", "PVX2")
+COEFFICIENTS = (
+    "FNOMIN",
+    "PCX1",
+    "PDX1",
+    "PDX2",
+    "PEX1",
+    "PEX2",
+    "PEX3",
+    "PEX4",
+    "PKX1",
+    "PKX2",
+    "PKX3",
+    "PHX1",
+    "PHX2",
+    "PVX1",
+    "PVX2",
+)
 _XI_LIMIT = math.asinh(sys.float_info.max)  # sinh of it is finite
 _XI_PIECE = 0.5  # quadrature pieces span at most this much of asinh(Bx*kx): Bernstein ellipse rho > 7
 
@@ -56,8 +73,9 @@ def _pressure_factors(coefficients: dict) -> tuple[float, float]:
     return pressure_factors(dpi, *(coefficients[k] for k in ("PPX1", "PPX2", "PPX3", "PPX4")))
 
 
-def shape_factors(Fz: float, *, FNOMIN: float, PCX1: float, PDX1: float, PDX2: float, PKX1: float,
-                  PKX2: float, PKX3: float, **others) -> tuple[float, float, float]:
+def shape_factors(
+    Fz: float, *, FNOMIN: float, PCX1: float, PDX1: float, PDX2: float, PKX1: float, PKX2: float, PKX3: float, **others
+) -> tuple[float, float, float]:
     """(Bx, Cx, mux) at the load Fz [N]: Bx = Kx/(Cx*Dx) does not depend on the scale of Fz."""
     dfz = _load_change(Fz, FNOMIN)
     stiffness, friction = _pressure_factors(others)
@@ -67,6 +85,7 @@ def shape_factors(Fz: float, *, FNOMIN: float, PCX1: float, PDX1: float, PDX2: f
 
 class _Curve(NamedTuple):
     """The load-dependent factors of the formula at one load (kept as the formula groups them)."""
+
     B: float
     C: float
     mux: float
@@ -80,12 +99,25 @@ class _Curve(NamedTuple):
     KPUMAX: float
 
 
-def _curve(Fz: float, PEX1: float, PEX2: float, PEX3: float, PEX4: float, PHX1: float, PHX2: float,
-           PVX1: float, PVX2: float, KPUMIN: float = -math.inf, KPUMAX: float = math.inf, **coefficients) -> _Curve:
+def _curve(
+    Fz: float,
+    PEX1: float,
+    PEX2: float,
+    PEX3: float,
+    PEX4: float,
+    PHX1: float,
+    PHX2: float,
+    PVX1: float,
+    PVX2: float,
+    KPUMIN: float = -math.inf,
+    KPUMAX: float = math.inf,
+    **coefficients,
+) -> _Curve:
     dfz = _load_change(Fz, coefficients["FNOMIN"])
     B, C, mux = shape_factors(Fz, **coefficients)
-    return _Curve(B, C, mux, PHX1, PHX2 * dfz, PEX1 + PEX2 * dfz + PEX3 * dfz * dfz, PEX4, PVX1, PVX2 * dfz,
-                  KPUMIN, KPUMAX)
+    return _Curve(
+        B, C, mux, PHX1, PHX2 * dfz, PEX1 + PEX2 * dfz + PEX3 * dfz * dfz, PEX4, PVX1, PVX2 * dfz, KPUMIN, KPUMAX
+    )
 
 
 def _mu_on(curve: _Curve, kappa: float) -> float:
@@ -124,11 +156,13 @@ def _crossing_time(target: float, u0: float, vr: float, a: float) -> float:
     return -math.log(ratio) / a if 0.0 < ratio < 1.0 else -1.0
 
 
-def magic_formula_friction(u: float, v: float, omega: float, *, Fn: float, relaxation_length: float,
-                           FZMAX: float, r: float, **coefficients) -> tuple[float, float]:
+def magic_formula_friction(
+    u: float, v: float, omega: float, *, Fn: float, relaxation_length: float, FZMAX: float, r: float, **coefficients
+) -> tuple[float, float]:
     """(the contact deflection u [m], F/Fn = Fx(u/sigma, Fz)/Fz*load_share) at a state u."""
     return u, magic_formula_mu(u / relaxation_length, coefficient_load(Fn, FZMAX), **coefficients) * load_share(
-        Fn, FZMAX)
+        Fn, FZMAX
+    )
 
 
 def _slip_path(u0: float, vr: float, a: float, sigma: float):
@@ -145,15 +179,28 @@ def _slip_times(u0: float, vr: float, a: float, h: float, sigma: float, curve: _
     path, shift = _slip_path(u0, vr, a, sigma), curve.PHX1 + curve.shift
     ends = [math.asinh(curve.B * (path(t) + shift)) for t in (0.0, h)]
     first, last = sorted(min(max(xi, -_XI_LIMIT), _XI_LIMIT) if xi == xi else 0.0 for xi in ends)
-    targets = [(math.sinh(k * _XI_PIECE) / curve.B - shift) * sigma  # the deflection u at that slip
-               for k in range(math.floor(first / _XI_PIECE) + 1, math.ceil(last / _XI_PIECE))]
+    targets = [
+        (math.sinh(k * _XI_PIECE) / curve.B - shift) * sigma  # the deflection u at that slip
+        for k in range(math.floor(first / _XI_PIECE) + 1, math.ceil(last / _XI_PIECE))
+    ]
     targets += [limit * sigma for limit in (curve.KPUMIN, curve.KPUMAX) if math.isfinite(limit)]
     times = (_crossing_time(target, u0, vr, a) for target in targets)
     return [t for t in times if 0.0 < t < h]
 
 
-def magic_formula_step(u: float, v: float, omega: float, h: float, *, Fn: float, relaxation_length: float,
-                       FZMAX: float, r: float, work: Optional[StepWork] = None, **coefficients) -> tuple[float, float]:
+def magic_formula_step(
+    u: float,
+    v: float,
+    omega: float,
+    h: float,
+    *,
+    Fn: float,
+    relaxation_length: float,
+    FZMAX: float,
+    r: float,
+    work: StepWork | None = None,
+    **coefficients,
+) -> tuple[float, float]:
     """Advance the deflection u [m] exactly over a step h [s] with v, omega, Fn held.
 
     Returns (u at the end of the step, mean of F/Fn over the step).  The mean is 12-point
@@ -174,7 +221,7 @@ def magic_formula_step(u: float, v: float, omega: float, h: float, *, Fn: float,
     if work is not None:
         work.done += 12 * (len(times) - 1)
     mean = 0.0
-    for left, right in zip(times[:-1], times[1:]):
+    for left, right in itertools.pairwise(times):
         share = (right - left) / h  # of the step (a sum of shares does not overflow)
         for node, weight in zip(*GAUSS_LEGENDRE_12):
             mean += weight * share * _mu_on(curve, path(left + node * (right - left)))
@@ -187,8 +234,9 @@ def steady_slip(v: float, omega: float, r: float) -> float:
     return vr / abs(v) if v != 0.0 else math.copysign(math.inf, vr) if vr != 0.0 else 0.0
 
 
-def magic_formula_steady_state(v: float, omega: float, *, Fn: float, FZMAX: float, r: float,
-                               relaxation_length: float = 1.0, **coefficients) -> float:
+def magic_formula_steady_state(
+    v: float, omega: float, *, Fn: float, FZMAX: float, r: float, relaxation_length: float = 1.0, **coefficients
+) -> float:
     """Steady F/Fn = Fx(kappa, Fz)/Fz at kappa = steady_slip(v, omega, r)."""
     kappa = steady_slip(v, omega, r)
     return magic_formula_mu(kappa, coefficient_load(Fn, FZMAX), **coefficients) * load_share(Fn, FZMAX)

@@ -7,6 +7,7 @@ z0*phi1(a*h) + b*h*phi2(a*h).  The divided differences of exp generalize them (p
 one at 0 (k times) and -x); they are the integrals of exponentials over simplices that the
 distributed patch's step means reduce to.  All are computed without cancellation, to a few ulp.
 """
+
 import math
 
 import numpy as np
@@ -16,8 +17,8 @@ from ..errors import TirefrictionError
 # Taylor coefficients (-1)**k / (k+2)! of phi2; 18 terms: truncation < 1e-17 for x < 1
 _PHI2_SERIES = tuple((-1) ** k / math.factorial(k + 2) for k in range(18))
 _PHI3_SERIES = tuple((-1) ** k / math.factorial(k + 3) for k in range(18))
-_PHI2_HORNER = {terms: _PHI2_SERIES[terms - 1::-1] for terms in (7, 10, 18)}  # highest power first
-_PHI3_HORNER = {terms: _PHI3_SERIES[terms - 1::-1] for terms in (7, 10, 18)}
+_PHI2_HORNER = {terms: _PHI2_SERIES[terms - 1 :: -1] for terms in (7, 10, 18)}  # highest power first
+_PHI3_HORNER = {terms: _PHI3_SERIES[terms - 1 :: -1] for terms in (7, 10, 18)}
 _DD_TERMS = 17
 _INVERSE_FACTORIALS = tuple(1.0 / math.factorial(k) for k in range(_DD_TERMS + 6))
 

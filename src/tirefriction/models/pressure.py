@@ -12,6 +12,7 @@ the Laplace transform of the pressure: Q = phi1(x) (uniform), 6*(phi2(x) - 2*phi
 (rho*(phi1 - phi2)(x*rho) + (1 - 2*rho)*exp(-x*rho)*phi1(x*(1 - 2*rho)) + rho*exp(-x*(1 - rho))*phi2(x*rho))/(1 - rho)
 with rho = (1 - flat)/2 (trapezoidal), phi1(beta + x)/phi1(beta) (exponential).
 """
+
 import math
 from typing import NamedTuple
 
@@ -23,6 +24,7 @@ UNIFORM, PARABOLIC, TRAPEZOIDAL, EXPONENTIAL = 0, 1, 2, 3
 class Piece(NamedTuple):
     """q on [start, end] [m]: (a0 + a1*u + a2*u^2) * exp(-rate*u), u = zeta - start (rate > 0 only
     with a1 = a2 = 0); local, so that a ramp ends at its end value whatever its width."""
+
     start: float
     end: float
     a0: float

@@ -21,6 +21,7 @@ For held tire forces each piece is solved exactly: v and x in closed form (a Ric
 heave and pitch by the matrix exponential of their linear equations (split where the car stops).
 Sums run left to right, as in the C port (fmu_src/native/Vehicle), so that both round alike.
 """
+
 import math
 from typing import NamedTuple
 
@@ -59,10 +60,14 @@ def body_matrix(p: dict) -> list:
 
     def four_units(s):  # the heave/pitch stiffness (or damping) matrix of the four units
         return ((4 * s, 2 * s * (b - a)), (2 * s * (b - a), 2 * s * (a * a + b * b)))
+
     K, D = four_units(k), four_units(d)
-    return [[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0],
-            [-K[0][0] / m, -K[0][1] / m, -D[0][0] / m, -D[0][1] / m],
-            [-K[1][0] / I, -K[1][1] / I, -D[1][0] / I, -D[1][1] / I]]
+    return [
+        [0.0, 0.0, 1.0, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+        [-K[0][0] / m, -K[0][1] / m, -D[0][0] / m, -D[0][1] / m],
+        [-K[1][0] / I, -K[1][1] / I, -D[1][0] / I, -D[1][1] / I],
+    ]
 
 
 def _multiply(A: list, B: list) -> list:
@@ -105,8 +110,10 @@ def body_propagators(p: dict, h: float) -> tuple[list, list]:
     """(exp(A*h), integral_0^h exp(A*s) ds) from the exponential of [[A*h, I*h], [0, 0]]:
     y(h) = E*y0 + G*forcing for a held forcing."""
     A = body_matrix(p)
-    augmented = [[A[i][j] * h for j in range(4)] + [h if i == j else 0.0 for j in range(4)] if i < 4 else [0.0] * 8
-                 for i in range(8)]
+    augmented = [
+        [A[i][j] * h for j in range(4)] + [h if i == j else 0.0 for j in range(4)] if i < 4 else [0.0] * 8
+        for i in range(8)
+    ]
     exponential = matrix_exponential(augmented)
     return [row[:4] for row in exponential[:4]], [row[4:] for row in exponential[:4]]
 
@@ -125,8 +132,9 @@ def _riccati(v: float, B: float, c: float, t: float) -> tuple[float, float]:
         T = math.tanh(kt)
         if kt > 20.0:  # log(cosh(kt) + v/s*sinh(kt)) without overflow
             ratio = v / s
-            return s * (v + s * T) / (s + v * T), (kt + math.log(0.5 * (1.0 + ratio))
-                                                   + math.log1p(math.exp(-2.0 * kt) * (1.0 - ratio) / (1.0 + ratio))) / c
+            return s * (v + s * T) / (s + v * T), (
+                kt + math.log(0.5 * (1.0 + ratio)) + math.log1p(math.exp(-2.0 * kt) * (1.0 - ratio) / (1.0 + ratio))
+            ) / c
         half = math.sinh(0.5 * kt)
         return s * (v + s * T) / (s + v * T), math.log1p(2.0 * half * half + v / s * math.sinh(kt)) / c
     T, half = math.tan(kt), math.sin(0.5 * kt)
@@ -151,8 +159,9 @@ def held_at_rest(v: float, F_tires: float, locked: bool, rolling: float) -> bool
     return v == 0.0 and (locked or abs(F_tires) <= rolling)
 
 
-def longitudinal_motion(v: float, F_tires: float, h: float, *, m: float, g: float, f_roll: float,
-                        c_air: float, locked: bool = False) -> list:
+def longitudinal_motion(
+    v: float, F_tires: float, h: float, *, m: float, g: float, f_roll: float, c_air: float, locked: bool = False
+) -> list:
     """Pieces [(duration, v at its end, distance, road force sum F_i - rolling resistance)] of the
     longitudinal motion over h with the tire force sum F_tires held: the car stops where v reaches
     0 and stays stopped if every wheel is locked (locked) or while |F_tires| <= f_roll*m*g (else it
@@ -182,16 +191,17 @@ def longitudinal_motion(v: float, F_tires: float, h: float, *, m: float, g: floa
     return pieces
 
 
-def vehicle_step(state: VehicleState, forces: tuple, h: float, propagators=None, *, locked: bool = False,
-                 **p) -> VehicleState:
+def vehicle_step(
+    state: VehicleState, forces: tuple, h: float, propagators=None, *, locked: bool = False, **p
+) -> VehicleState:
     """The state after h [s] with the tire forces (FL, FR, RL, RR) [N] held, locked: every wheel
     locked over the step; propagators: body_propagators(p, h), reused by the caller for repeated
     steps of one size."""
     y = list(state[2:])
     x, v = state.x, state.v
     for duration, v_end, distance, road in longitudinal_motion(
-            state.v, sum_in_order(forces), h, m=p["m"], g=p["g"], f_roll=p["f_roll"], c_air=p["c_air"],
-            locked=locked):
+        state.v, sum_in_order(forces), h, m=p["m"], g=p["g"], f_roll=p["f_roll"], c_air=p["c_air"], locked=locked
+    ):
         E, G = propagators if propagators is not None and duration == h else body_propagators(p, duration)
         pitching = -p["h_cg"] * road / p["I_pitch"]
         y = [sum_in_order(E[i][j] * y[j] for j in range(4)) + G[i][3] * pitching for i in range(4)]
@@ -199,8 +209,9 @@ def vehicle_step(state: VehicleState, forces: tuple, h: float, propagators=None,
     return VehicleState(x, v, *y)
 
 
-def vehicle_acceleration(state: VehicleState, forces: tuple, *, m: float, g: float, f_roll: float,
-                         c_air: float, locked: bool = False, **_) -> float:
+def vehicle_acceleration(
+    state: VehicleState, forces: tuple, *, m: float, g: float, f_roll: float, c_air: float, locked: bool = False, **_
+) -> float:
     """dv/dt [m/s^2] at a state with the tire forces applied (0 for a car held at rest)."""
     total = sum_in_order(forces)
     if held_at_rest(state.v, total, locked, f_roll * m * g):

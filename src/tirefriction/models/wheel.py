@@ -7,6 +7,7 @@ The brake is a Coulomb torque: it opposes rotation and holds a stopped wheel whi
 |T_drive - r*F| <= T_brake.  For inputs held over a step the motion is piecewise linear, so
 one_wheel_step is exact, including locking and unlocking within the step (no chatter).
 """
+
 import math
 
 
@@ -33,8 +34,9 @@ def wheel_step(omega: float, F: float, T_drive: float, T_brake: float, h: float,
     return excess / J * h_stopped
 
 
-def one_wheel_step(v: float, omega: float, F: float, T_drive: float, T_brake: float, h: float, *,
-                   m: float, J: float, r: float) -> tuple[float, float]:
+def one_wheel_step(
+    v: float, omega: float, F: float, T_drive: float, T_brake: float, h: float, *, m: float, J: float, r: float
+) -> tuple[float, float]:
     """(v [m/s], omega [rad/s]) at the end of a step h [s] with F, T_drive, T_brake held.  A quarter
     car at rest, or reaching v = 0 within the step, on a wheel locked at the end of the step is held
     at v = 0 (a set-valued stop, as the Vehicle's): the force held over the step was the sliding

@@ -13,7 +13,9 @@ model's on sigma0 and L only through sigma0*L, and on theta only with the mu's. 
 their values (change them with fixed=).  The Stribeck function is a function of vr = -s*v, so a
 fit at one speed determines v_s for that speed: fit several speeds jointly where the data has them.
 """
+
 import csv
+import itertools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -54,6 +56,7 @@ class FitError(TirefrictionError, ValueError):
 @dataclass
 class Data:
     """Steady friction points: speeds (v, omega), mu = F/Fn at the load Fn [N], r [m] of the slips."""
+
     label: str
     v: np.ndarray
     omega: np.ndarray
@@ -88,8 +91,14 @@ def magic_formula_data(parameters: dict, Fz: float, speeds=(20.0,), slips=TIRE_S
     """The MagicFormula model's steady curve (parameters of the MagicFormula FMU) at the load Fz [N]."""
     p = dict(FRICTION_MODELS["MagicFormula"].default_parameters(), **parameters)
     model = FRICTION_MODELS["MagicFormula"]
-    return _curve(label or f"Magic Formula at Fz = {Fz:g} N", lambda v, w, s: model.steady_state(v, w, Fz, p),
-                  slips, speeds, p["r"], Fz)
+    return _curve(
+        label or f"Magic Formula at Fz = {Fz:g} N",
+        lambda v, w, s: model.steady_state(v, w, Fz, p),
+        slips,
+        speeds,
+        p["r"],
+        Fz,
+    )
 
 
 def tir_slips(tire: TireData, count: int = 81) -> np.ndarray:
@@ -113,10 +122,17 @@ def tir_data(tire: TireData, Fz: float, speeds=None, slips=None) -> Data:
     low, high = tire_slip_bounds(tire)
     outside = slips[(slips < low) | (slips > high)]
     if outside.size:
-        raise FitError(f"{tire.path}: slip {outside[0]:g} is outside the file's slip range KPUMIN = "
-                       f"{tire.slip_range[0]:g}, KPUMAX = {tire.slip_range[1]:g} (slips s in [{low:g}, {high:.4g}])")
-    return magic_formula_data(tire.fmu_parameters(), Fz, speeds or (tire.measurement_speed,), slips,
-                              f"{Path(tire.path).name} at Fz = {Fz:g} N")
+        raise FitError(
+            f"{tire.path}: slip {outside[0]:g} is outside the file's slip range KPUMIN = "
+            f"{tire.slip_range[0]:g}, KPUMAX = {tire.slip_range[1]:g} (slips s in [{low:g}, {high:.4g}])"
+        )
+    return magic_formula_data(
+        tire.fmu_parameters(),
+        Fz,
+        speeds or (tire.measurement_speed,),
+        slips,
+        f"{Path(tire.path).name} at Fz = {Fz:g} N",
+    )
 
 
 def tire_slip_bounds(tire: TireData) -> tuple:
@@ -125,16 +141,27 @@ def tire_slip_bounds(tire: TireData) -> tuple:
     return slips[0] - 1e-12, slips[1] + 1e-12
 
 
-def bcde_data(B: float, C: float, D: float, E: float, speeds=(20.0,), slips=TIRE_SLIPS, r: float = 0.3,
-              Fz: float = 4000.0) -> Data:
+def bcde_data(
+    B: float, C: float, D: float, E: float, speeds=(20.0,), slips=TIRE_SLIPS, r: float = 0.3, Fz: float = 4000.0
+) -> Data:
     """mu = D*sin(C*atan(B*k - E*(B*k - atan(B*k)))) at the longitudinal slip k = vr/|v|: the
     MagicFormula model at FNOMIN = Fz [N] with PCX1 = C, PDX1 = D, PEX1 = E, PKX1 = B*C*D, no shifts,
     the slip range +-PURE_SLIP_RANGE."""
     if not (B > 0.0 and C > 0.0 and D > 0.0 and E <= 1.0):
         raise FitError(f"Magic Formula B, C, D, E = {B!r}, {C!r}, {D!r}, {E!r}: need B, C, D > 0 and E <= 1")
     zero = dict.fromkeys(("PDX2", "PEX2", "PEX3", "PEX4", "PKX2", "PKX3", "PHX1", "PHX2", "PVX1", "PVX2"), 0.0)
-    parameters = dict(zero, FNOMIN=Fz, FZMAX=max(Fz, 10000.0), PCX1=C, PDX1=D, PEX1=E, PKX1=B * C * D, r=r,
-                      KPUMIN=-PURE_SLIP_RANGE, KPUMAX=PURE_SLIP_RANGE)
+    parameters = dict(
+        zero,
+        FNOMIN=Fz,
+        FZMAX=max(Fz, 10000.0),
+        PCX1=C,
+        PDX1=D,
+        PEX1=E,
+        PKX1=B * C * D,
+        r=r,
+        KPUMIN=-PURE_SLIP_RANGE,
+        KPUMAX=PURE_SLIP_RANGE,
+    )
     return magic_formula_data(parameters, Fz, speeds, slips, f"Magic Formula B={B:g} C={C:g} D={D:g} E={E:g}")
 
 
@@ -143,8 +170,9 @@ def road_data(road: str, speeds=(20.0,), slips=DEFAULT_SLIPS, r: float = 0.3, Fn
     if road not in ROADS:
         raise FitError(f"unknown road {road!r} (presets: {', '.join(ROADS)})")
     curve = ROADS[road]
-    return _curve(f"{road} (Burckhardt)", lambda v, w, s: math.copysign(curve.mu(abs(s)), s) if s else 0.0,
-                  slips, speeds, r, Fn)
+    return _curve(
+        f"{road} (Burckhardt)", lambda v, w, s: math.copysign(curve.mu(abs(s)), s) if s else 0.0, slips, speeds, r, Fn
+    )
 
 
 def csv_data(path, speed: float = 20.0, r: float = 0.3, Fn: float = 4000.0, braking: bool | None = None) -> Data:
@@ -182,23 +210,29 @@ def csv_data(path, speed: float = 20.0, r: float = 0.3, Fn: float = 4000.0, brak
         if values.get("v", speed) <= 0.0:
             raise FitError(f"{path}:{number}: v = {values['v']!r} must be > 0")
         if braking and min(values["slip"], values["mu"]) < 0.0:
-            raise FitError(f"{path}:{number}: slip = {values['slip']!r}, mu = {values['mu']!r}: with --braking "
-                           "slip and mu are the magnitudes (>= 0) of a braking curve")
+            raise FitError(
+                f"{path}:{number}: slip = {values['slip']!r}, mu = {values['mu']!r}: with --braking "
+                "slip and mu are the magnitudes (>= 0) of a braking curve"
+            )
         if braking is False and values["slip"] < 0.0:
             raise FitError(f"{path}:{number}: slip = {values['slip']!r}: with --driving the slips are >= 0")
         slips.append(values["slip"]), mus.append(values["mu"]), speeds.append(values.get("v", speed))
     if len(slips) < 2:
         raise FitError(f"{path}: fewer than two data rows")
     if braking is None and min(slips) >= 0.0 and min(mus) >= 0.0:
-        raise FitError(f"{path}: every slip and mu is >= 0: braking data with positive slip and mu? give --braking "
-                       "(slip and mu are then read as magnitudes of braking), or --driving for driving data "
-                       "(the signed convention: slip < 0 and mu < 0 braking)")
+        raise FitError(
+            f"{path}: every slip and mu is >= 0: braking data with positive slip and mu? give --braking "
+            "(slip and mu are then read as magnitudes of braking), or --driving for driving data "
+            "(the signed convention: slip < 0 and mu < 0 braking)"
+        )
     if braking:
         slips, mus = [-s for s in slips], [-m for m in mus]
     opposite = sum(1 for s, m in zip(slips, mus) if s * m < 0.0)
     if opposite > len(slips) // 2:
-        raise FitError(f"{path}: mu has the opposite sign of slip in {opposite} of {len(slips)} rows: slip < 0 is "
-                       "braking and mu = F/Fn has the sign of the force (negative when braking)")
+        raise FitError(
+            f"{path}: mu has the opposite sign of slip in {opposite} of {len(slips)} rows: slip < 0 is "
+            "braking and mu = F/Fn has the sign of the force (negative when braking)"
+        )
     v, omega = slip_speeds(slips, speeds, r)
     return Data(path.name, v, omega, np.array(mus), np.array(slips), Fn=Fn, r=r)
 
@@ -221,8 +255,10 @@ class FitResult:
         peak = float(np.max(np.abs(self.data.mu)))
         if not self.rms > RMS_WARNING * peak:
             return ""
-        return (f"warning: the {self.model} fit's RMS {self.rms:.3g} of mu is above {RMS_WARNING:.0%} of the data's "
-                f"peak |mu| {peak:.3g} ({RMS_WARNING * peak:.3g}): the model does not follow this curve")
+        return (
+            f"warning: the {self.model} fit's RMS {self.rms:.3g} of mu is above {RMS_WARNING:.0%} of the data's "
+            f"peak |mu| {peak:.3g} ({RMS_WARNING * peak:.3g}): the model does not follow this curve"
+        )
 
     def at_bounds(self) -> dict:
         """{free parameter: the bound it ended at} (within 1e-9 of it)."""
@@ -239,23 +275,33 @@ class FitResult:
         ends = self.at_bounds()
         if not ends:
             return ""
-        return (f"warning: the {self.model} fit ended at the bound of {', '.join(f'{k} = {v:g}' for k, v in ends.items())}"
-                ": the best fit may lie beyond (widen with --bound, or hold with --fix)")
+        return (
+            f"warning: the {self.model} fit ended at the bound of {', '.join(f'{k} = {v:g}' for k, v in ends.items())}"
+            ": the best fit may lie beyond (widen with --bound, or hold with --fix)"
+        )
 
     def curve(self, v, omega) -> np.ndarray:
         model = FRICTION_MODELS[self.model]
         return np.array([model.steady_state(a, b, self.data.Fn, self.parameters) for a, b in zip(v, omega)])
 
     def table(self) -> str:
-        lines = [f"{self.model} fitted to {self.data.label}: {len(self.residuals)} points, "
-                 f"RMS {self.rms:.4g}, max {self.max_error:.4g} (of mu)",
-                 "| parameter | value | standard error |", "|---|---|---|"]
+        lines = [
+            f"{self.model} fitted to {self.data.label}: {len(self.residuals)} points, "
+            f"RMS {self.rms:.4g}, max {self.max_error:.4g} (of mu)",
+            "| parameter | value | standard error |",
+            "|---|---|---|",
+        ]
         ends = self.at_bounds()
         for name in self.free:
             error, value = self.standard_errors[name], self.parameters[name]
             bound = ends.get(name)
-            note = (f"at its bound {bound:g}" if bound is not None else
-                    f"{error:.2g}" if math.isfinite(error) else "not determined by the data")
+            note = (
+                f"at its bound {bound:g}"
+                if bound is not None
+                else f"{error:.2g}"
+                if math.isfinite(error)
+                else "not determined by the data"
+            )
             lines.append(f"| {name} | {value:.6g} | {note} |")
         lines.append("held: " + ", ".join(f"{k} = {v:g}" for k, v in self.held.items()))
         return "\n".join(lines)
@@ -273,8 +319,9 @@ def parameter_bounds(model: FMUModel, free: tuple, bounds: dict) -> tuple:
             if not user_low <= user_high:
                 raise FitError(f"bound {name}={user_low:g}:{user_high:g}: the lower bound is above the upper")
             if user_high < v.min or user_low > v.max:
-                raise FitError(f"bound {name}={user_low:g}:{user_high:g} is outside the FMU range "
-                               f"[{v.min:g}, {v.max:g}] of {name}")
+                raise FitError(
+                    f"bound {name}={user_low:g}:{user_high:g} is outside the FMU range [{v.min:g}, {v.max:g}] of {name}"
+                )
             low, high = max(user_low, v.min), min(user_high, v.max)
         if not low <= high:
             raise FitError(f"{name}: no value in [{low:g}, {high:g}]")
@@ -333,8 +380,9 @@ def _coupled_bounds(free: tuple, base: dict, lower: np.ndarray, upper: np.ndarra
         upper[i] = min(upper[i], base["mu_s"])
     if np.any(lower > upper):
         name = free[int(np.argmax(lower > upper))]
-        raise FitError(f"{name}: no value in [{lower[free.index(name)]:g}, {upper[free.index(name)]:g}] "
-                       "with mu_s >= mu_c")
+        raise FitError(
+            f"{name}: no value in [{lower[free.index(name)]:g}, {upper[free.index(name)]:g}] with mu_s >= mu_c"
+        )
 
 
 def _starts(coordinates: "_Coordinates", base: dict, count: int, seed: int) -> list:
@@ -354,8 +402,17 @@ def _starts(coordinates: "_Coordinates", base: dict, count: int, seed: int) -> l
     return starts
 
 
-def fit(model_name: str, data: Data, free: tuple = None, fixed: dict = None, bounds: dict = None,
-        starts: int = 8, seed: int = 0, defaults: dict = None, progress: bool = False) -> FitResult:
+def fit(
+    model_name: str,
+    data: Data,
+    free: tuple | None = None,
+    fixed: dict | None = None,
+    bounds: dict | None = None,
+    starts: int = 8,
+    seed: int = 0,
+    defaults: dict | None = None,
+    progress: bool = False,
+) -> FitResult:
     """Least-squares fit of the steady F/Fn of a friction model to data, from the default
     parameters (the model's, updated by defaults) and `starts` Latin-hypercube starts (a progress
     bar over them on stderr if progress); the parameters that are not free are held at those
@@ -410,10 +467,20 @@ def fit(model_name: str, data: Data, free: tuple = None, fixed: dict = None, bou
         coordinates = _Coordinates(free, lower, upper)
         box = coordinates.box()
         best = None
-        for x0 in tqdm(_starts(coordinates, base, starts, seed), disable=not progress, unit="start",
-                       desc=f"fit {model_name}"):
-            solution = least_squares(lambda x: residuals_at(coordinates.physical(x)), x0, bounds=box, method="trf",
-                                     x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=2000)
+        for x0 in tqdm(
+            _starts(coordinates, base, starts, seed), disable=not progress, unit="start", desc=f"fit {model_name}"
+        ):
+            solution = least_squares(
+                lambda x: residuals_at(coordinates.physical(x)),
+                x0,
+                bounds=box,
+                method="trf",
+                x_scale="jac",
+                xtol=1e-15,
+                ftol=1e-15,
+                gtol=1e-15,
+                max_nfev=2000,
+            )
             if np.all(np.isfinite(solution.fun)) and (best is None or solution.cost < best.cost):
                 best = solution
         if best is None:
@@ -424,10 +491,18 @@ def fit(model_name: str, data: Data, free: tuple = None, fixed: dict = None, bou
     if problems:
         raise FitError(f"{model_name}: the fitted and held parameters do not meet {'; '.join(problems)}")
     r = residuals_at(p)
-    return FitResult(model_name, fitted, free, _standard_errors(residuals_at, valid, p, r, free),
-                     float(np.sqrt(np.mean(r * r))), float(np.max(np.abs(r))), r, data,
-                     {k: v for k, v in fitted.items() if k not in free},
-                     {name: (float(lo), float(hi)) for name, lo, hi in zip(free, lower, upper)})
+    return FitResult(
+        model_name,
+        fitted,
+        free,
+        _standard_errors(residuals_at, valid, p, r, free),
+        float(np.sqrt(np.mean(r * r))),
+        float(np.max(np.abs(r))),
+        r,
+        data,
+        {k: v for k, v in fitted.items() if k not in free},
+        {name: (float(lo), float(hi)) for name, lo, hi in zip(free, lower, upper)},
+    )
 
 
 def _standard_errors(residuals_at, valid, p: np.ndarray, r: np.ndarray, free: tuple) -> dict:
@@ -457,8 +532,10 @@ def _standard_errors(residuals_at, valid, p: np.ndarray, r: np.ndarray, free: tu
     kept = singular > 1e-10 * singular[0] if singular[0] > 0.0 else np.zeros(singular.size, bool)
     variance = (vt[kept] ** 2).T @ (s2 / singular[kept] ** 2)
     undetermined = np.sum(vt[~kept] ** 2, axis=0) > 1e-6
-    return {name: (math.inf if bad else float(scale[i] * np.sqrt(variance[i])))
-            for i, (name, bad) in enumerate(zip(free, undetermined))}
+    return {
+        name: (math.inf if bad else float(scale[i] * np.sqrt(variance[i])))
+        for i, (name, bad) in enumerate(zip(free, undetermined))
+    }
 
 
 def write_fit_ssv(result: FitResult, path) -> Path:
@@ -466,11 +543,16 @@ def write_fit_ssv(result: FitResult, path) -> Path:
     wheel's radius, which belongs to the system the set is used in (the steady state depends on the
     slip and the speed, not on r)."""
     from ..cosim.ssv import write_ssv
+
     model = FRICTION_MODELS[result.model]
     values = {k: v for k, v in model.own_parameters(result.parameters).items() if k != "r"}
-    return write_ssv(path, f"{result.model} fitted to {result.data.label}", values,
-                     {v.name: v for v in model.parameters},
-                     description=f"tirefriction fit: RMS {result.rms:.3g}, max {result.max_error:.3g} of mu")
+    return write_ssv(
+        path,
+        f"{result.model} fitted to {result.data.label}",
+        values,
+        {v.name: v for v in model.parameters},
+        description=f"tirefriction fit: RMS {result.rms:.3g}, max {result.max_error:.3g} of mu",
+    )
 
 
 def speed_groups(speeds: np.ndarray, most: int = 4) -> list:
@@ -481,7 +563,7 @@ def speed_groups(speeds: np.ndarray, most: int = 4) -> list:
         return [(float(s), np.isclose(speeds, s, rtol=1e-6, atol=0.0)) for s in distinct]
     edges = np.quantile(speeds, np.linspace(0.0, 1.0, most + 1))
     groups = []
-    for k, (low, high) in enumerate(zip(edges[:-1], edges[1:])):
+    for k, (low, high) in enumerate(itertools.pairwise(edges)):
         mask = (speeds >= low) & ((speeds < high) if k < most - 1 else (speeds <= high))
         if np.any(mask):
             groups.append((float(np.median(speeds[mask])), mask))
@@ -497,23 +579,40 @@ def plot_fits(results: list, path) -> Path:
         raise FitError("a PNG needs matplotlib: pip install tirefriction[examples]") from None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     data = results[0].data
     figure, (top, bottom) = plt.subplots(2, 1, figsize=(8, 7), sharex=True, gridspec_kw={"height_ratios": [3, 1]})
     groups, styles, markers = speed_groups(data.speeds), ("-", "--", ":", "-."), ("o", "s", "^", "v")
     for k, (speed, at) in enumerate(groups):
         style, marker, at_speed = styles[k % len(styles)], markers[k % len(markers)], f" at {speed:.3g} m/s"
-        top.plot(data.slip[at], data.mu[at], marker, color="0.2", markersize=3, alpha=0.7, linestyle="none", zorder=3,
-                 label=f"data{at_speed}")
+        top.plot(
+            data.slip[at],
+            data.mu[at],
+            marker,
+            color="0.2",
+            markersize=3,
+            alpha=0.7,
+            linestyle="none",
+            zorder=3,
+            label=f"data{at_speed}",
+        )
         fine = np.linspace(data.slip[at].min(), data.slip[at].max(), 201)
         v, omega = slip_speeds(fine, speed, data.r)
         for j, result in enumerate(results):
             # each model drawn narrower than the one before, so that curves that agree stay visible
             color, wider = f"C{j}", len(results) - 1 - j
             rms = float(np.sqrt(np.mean(result.residuals[at] ** 2)))
-            top.plot(fine, result.curve(v, omega), style, color=color, linewidth=1.2 + wider,
-                     label=f"{result.model}{at_speed} (RMS {rms:.3f})")
-            bottom.plot(data.slip[at], result.residuals[at], marker, color=color, markersize=3 + 1.5 * wider,
-                        linestyle="none")
+            top.plot(
+                fine,
+                result.curve(v, omega),
+                style,
+                color=color,
+                linewidth=1.2 + wider,
+                label=f"{result.model}{at_speed} (RMS {rms:.3f})",
+            )
+            bottom.plot(
+                data.slip[at], result.residuals[at], marker, color=color, markersize=3 + 1.5 * wider, linestyle="none"
+            )
     top.set_ylabel("F / Fn")
     top.set_title(f"Steady state fitted to {data.label}")
     top.grid(True)

@@ -4,6 +4,7 @@ Source: M. Burckhardt, Fahrwerktechnik: Radschlupf-Regelsysteme, Vogel, Wuerzbur
 tabulated by U. Kiencke and L. Nielsen, Automotive Control Systems, Springer 2000 (2nd ed. 2005),
 Table 7.1.  The curves do not depend on the speed.
 """
+
 import math
 from typing import NamedTuple
 

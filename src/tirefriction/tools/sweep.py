@@ -24,6 +24,7 @@ any run.  Each run is one Dask task; a worker process keeps each system loaded a
 between runs (fmi2Reset).  A run that fails becomes a row with its status (refused: an FMU
 refused a step; failed: any other error of the co-simulation) and message.
 """
+
 import atexit
 import logging
 import math
@@ -46,8 +47,11 @@ METADATA_VERSION = b"tirefriction.version"
 # The workers of the LocalCluster a sweep starts: Dask's statistical profiler samples every task's
 # stack every 10 ms, which costs a co-simulation (many short Python calls) about 15 % of its time,
 # and the event loop's 20 ms ticks a few % more (bench/sweep_throughput.py)
-LOCAL_WORKER_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
-                       "distributed.admin.system-monitor.interval": "5s"}
+LOCAL_WORKER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+}
 
 _LOADED = threading.local()  # per worker thread: {(path, mtime, size): System}, loaded once, reset between runs
 
@@ -99,8 +103,16 @@ def _drop(path: Path):
         systems.pop(key).free()
 
 
-def run_one(system: Path, master: str, step: float, stop: float, rtol: float, run: int, parameters: dict,
-            trajectory: str = None) -> dict:
+def run_one(
+    system: Path,
+    master: str,
+    step: float,
+    stop: float,
+    rtol: float,
+    run: int,
+    parameters: dict,
+    trajectory: str | None = None,
+) -> dict:
     """One run: its row (status, message, wall time [s] and the key numbers); the trajectory as a
     Parquet file when a path is given.  Failures are rows, not exceptions."""
     start = time.perf_counter()
@@ -116,6 +128,7 @@ def run_one(system: Path, master: str, step: float, stop: float, rtol: float, ru
         if trajectory is not None:
             import pyarrow as pa
             import pyarrow.parquet as pq
+
             pq.write_table(pa.table({name: result[name] for name in result.dtype.names}), trajectory)
     except Exception as error:
         return _failed(row, error, start)
@@ -134,6 +147,7 @@ def _failed(row: dict, error: Exception, start: float) -> dict:
 def _read_done(out: Path, sweep: Sweep) -> list:
     """The rows of an earlier run of the same spec in out (resume), [] if there is none."""
     import pyarrow.parquet as pq
+
     if not out.exists():
         return []
     try:
@@ -141,13 +155,15 @@ def _read_done(out: Path, sweep: Sweep) -> list:
     except Exception as error:
         raise SweepSpecError(f"{out}: not a results file of a sweep ({error})") from None
     metadata = table.schema.metadata or {}
-    if metadata.get(METADATA_SPEC, b"").decode() != sweep.text or \
-            metadata.get(METADATA_SYSTEM, b"").decode() != str(sweep.system):
+    if metadata.get(METADATA_SPEC, b"").decode() != sweep.text or metadata.get(METADATA_SYSTEM, b"").decode() != str(
+        sweep.system
+    ):
         raise SweepSpecError(f"{out}: written by another spec or system; give another --out or remove it")
     written = metadata.get(METADATA_VERSION, b"").decode()
     if written != __version__:
-        raise SweepSpecError(f"{out}: written by tirefriction {written}, this is {__version__}; give another --out "
-                             "or remove it")
+        raise SweepSpecError(
+            f"{out}: written by tirefriction {written}, this is {__version__}; give another --out or remove it"
+        )
     return table.to_pylist()
 
 
@@ -156,13 +172,19 @@ def write_results(out: Path, rows: list, sweep: Sweep) -> None:
     (written to a temporary file and moved, so that an interruption leaves the last complete file)."""
     import pyarrow as pa
     import pyarrow.parquet as pq
+
     columns = {"run": pa.int64()}
     columns.update({name: pa.float64() if "." in name else pa.string() for name in sweep.names})
     columns.update({"status": pa.string(), "message": pa.string(), "wall": pa.float64()})
     columns.update({name: pa.float64() for name in RUN_NUMBERS})
-    schema = pa.schema(list(columns.items()), metadata={METADATA_SPEC: sweep.text.encode(),
-                                                        METADATA_SYSTEM: str(sweep.system).encode(),
-                                                        METADATA_VERSION: __version__.encode()})
+    schema = pa.schema(
+        list(columns.items()),
+        metadata={
+            METADATA_SPEC: sweep.text.encode(),
+            METADATA_SYSTEM: str(sweep.system).encode(),
+            METADATA_VERSION: __version__.encode(),
+        },
+    )
     ordered = sorted(rows, key=lambda row: row["run"])
     table = pa.Table.from_pylist([{name: row.get(name) for name in columns} for row in ordered], schema=schema)
     temporary = out.with_name(out.name + ".part")
@@ -170,8 +192,16 @@ def write_results(out: Path, rows: list, sweep: Sweep) -> None:
     os.replace(temporary, out)
 
 
-def run_sweep(spec, out, scheduler: str = None, workers: int = None, trajectories=None, progress: bool = True,
-              flush_seconds: float = 10.0, system=None) -> dict:
+def run_sweep(
+    spec,
+    out,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    trajectories=None,
+    progress: bool = True,
+    flush_seconds: float = 10.0,
+    system=None,
+) -> dict:
     """Every run of the spec (on system, if given, instead of the spec's system) not yet in out,
     as Dask tasks on the cluster at the scheduler address, or on a LocalCluster of `workers`
     processes (default: one per core this process may use); out is rewritten every flush_seconds
@@ -179,6 +209,7 @@ def run_sweep(spec, out, scheduler: str = None, workers: int = None, trajectorie
     workers: a shared file system on a remote cluster.  Returns {"runs", "skipped", "ok",
     "failed", "failure" (the first failed run's message, "" if none), "dashboard"}."""
     from dask.distributed import Client
+
     spec, out = Path(spec), Path(out)
     if scheduler and workers is not None:
         raise CosimulationError("--workers applies to the LocalCluster started without --scheduler")
@@ -190,8 +221,9 @@ def run_sweep(spec, out, scheduler: str = None, workers: int = None, trajectorie
     if trajectories is not None:
         Path(trajectories).mkdir(parents=True, exist_ok=True)
     sets = {}
-    tasks = [(k, run_parameters(sweep, sweep.runs[k], spec.parent, sets)) for k in range(len(sweep.runs))
-             if k not in done]
+    tasks = [
+        (k, run_parameters(sweep, sweep.runs[k], spec.parent, sets)) for k in range(len(sweep.runs)) if k not in done
+    ]
     summary = {"runs": len(sweep.runs), "skipped": len(done), "ok": 0, "failed": 0, "failure": "", "dashboard": None}
     write_results(out, rows, sweep)  # the file is writable before any work is done
     if not tasks:
@@ -216,23 +248,39 @@ def _local_cluster(workers: int):
     under a running task logs a warning about the cancelled task; a failed run is a row anyway)."""
     import dask
     from dask.distributed import LocalCluster
+
     in_main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if in_main_thread else None
     try:
         with dask.config.set(LOCAL_WORKER_CONFIG):
-            return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
-                                silence_logs=logging.ERROR)
+            return LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=":0",
+                silence_logs=logging.ERROR,
+            )
     finally:
         if in_main_thread:
             signal.signal(signal.SIGINT, previous)
 
 
-def _run_tasks(client, sweep: Sweep, tasks: list, trajectories, rows: list, summary: dict, progress: bool,
-               flush_seconds: float, out: Path):
+def _run_tasks(
+    client,
+    sweep: Sweep,
+    tasks: list,
+    trajectories,
+    rows: list,
+    summary: dict,
+    progress: bool,
+    flush_seconds: float,
+    out: Path,
+):
     """Submit the tasks and collect their rows as they complete (a task that did not come back,
     e.g. its worker died, is a failed row too)."""
     from dask.distributed import as_completed
     from tqdm import tqdm
+
     if "dashboard" in client.scheduler_info().get("services", {}):
         summary["dashboard"] = client.dashboard_link
         if progress:
@@ -240,8 +288,18 @@ def _run_tasks(client, sweep: Sweep, tasks: list, trajectories, rows: list, summ
     runs = {}
     for k, parameters in tasks:
         trajectory = None if trajectories is None else str(Path(trajectories).resolve() / f"run-{k:06d}.parquet")
-        future = client.submit(run_one, sweep.system, sweep.master, sweep.step, sweep.stop, sweep.rtol, k,
-                               parameters, trajectory, pure=False)
+        future = client.submit(
+            run_one,
+            sweep.system,
+            sweep.master,
+            sweep.step,
+            sweep.stop,
+            sweep.rtol,
+            k,
+            parameters,
+            trajectory,
+            pure=False,
+        )
         runs[future] = k
     flushed = time.monotonic()
     with tqdm(total=len(tasks), disable=not progress, unit="run", desc="sweep") as bar:
@@ -249,8 +307,9 @@ def _run_tasks(client, sweep: Sweep, tasks: list, trajectories, rows: list, summ
             try:
                 row = future.result()
             except Exception as error:
-                row = dict(_failed({"run": runs[future], **dict.fromkeys(RUN_NUMBERS, math.nan)}, error, 0.0),
-                           wall=math.nan)
+                row = dict(
+                    _failed({"run": runs[future], **dict.fromkeys(RUN_NUMBERS, math.nan)}, error, 0.0), wall=math.nan
+                )
             row.update(zip(sweep.names, sweep.runs[row["run"]]))
             rows.append(row)
             summary["ok" if row["status"] == "ok" else "failed"] += 1

@@ -23,6 +23,7 @@ The runs are grid x list (x each further [[list]] group) x sample; every varied 
 against the system's SSP (a component, or one of its parameters and unconnected inputs) before
 any run.
 """
+
 import itertools
 import math
 import re
@@ -36,11 +37,11 @@ try:
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
-from ..errors import TirefrictionError
 from ..cosim.masters import MASTERS, step_count
 from ..cosim.ssp_reader import CosimulationFileError, component_of, settable_variables
 from ..cosim.ssv import read_ssv
 from ..cosim.system import CosimulationError
+from ..errors import TirefrictionError
 
 SPEC_KEYS = {"system", "master", "step", "stop", "rtol", "grid", "list", "sample"}
 SAMPLE_KEYS = {"method", "n", "seed", "parameters"}
@@ -117,16 +118,20 @@ def read_spec(path, system=None) -> Sweep:
     except CosimulationError as error:
         raise where.error("stop", f"stop = {numbers['stop']!r}, step = {numbers['step']!r}: {error}") from None
     groups = spec.get("list", {})
-    blocks = [_grid(spec.get("grid", {}), path, where),
-              *(_list(group, path, where) for group in (groups if isinstance(groups, list) else [groups])),
-              _sample(spec.get("sample"), where)]
+    blocks = [
+        _grid(spec.get("grid", {}), path, where),
+        *(_list(group, path, where) for group in (groups if isinstance(groups, list) else [groups])),
+        _sample(spec.get("sample"), where),
+    ]
     names = tuple(name for block_names, _ in blocks for name in block_names)
     if len(set(names)) < len(names):
         twice = next(n for n in names if names.count(n) > 1)
         raise where.error(twice, f"{twice!r} is varied twice")
     _check_names(system, names, where)
-    runs = tuple(tuple(v for part in combination for v in part)
-                 for combination in itertools.product(*(rows for _, rows in blocks)))
+    runs = tuple(
+        tuple(v for part in combination for v in part)
+        for combination in itertools.product(*(rows for _, rows in blocks))
+    )
     return Sweep(system, spec["master"], numbers["step"], numbers["stop"], numbers["rtol"], names, runs, text)
 
 
@@ -141,12 +146,16 @@ def _check_names(system: Path, names: tuple, where: _Where) -> None:
     for name in names:
         component, dot, variable = name.partition(".")
         if component not in settable:
-            raise where.error(name, f"{name}: no component {component!r} in {system.name} "
-                                    f"(components: {', '.join(settable)})")
+            raise where.error(
+                name, f"{name}: no component {component!r} in {system.name} (components: {', '.join(settable)})"
+            )
         model, valid = settable[component]
         if dot and variable not in valid:
-            raise where.error(name, f"{name}: {component} ({model}) has no parameter or unconnected input "
-                                    f"{variable!r} (it has: {', '.join(valid)})")
+            raise where.error(
+                name,
+                f"{name}: {component} ({model}) has no parameter or unconnected input "
+                f"{variable!r} (it has: {', '.join(valid)})",
+            )
 
 
 def _values(name: str, value, spec_path: Path, where: _Where) -> list:
@@ -198,14 +207,18 @@ def _list(table: dict, path: Path, where: _Where) -> tuple:
     names = tuple(table)
     columns = [_values(n, table[n], path, where) for n in names]
     if len({len(c) for c in columns}) > 1:
-        raise where.error(names[0], "the values under [list] vary together and must all be of one length "
-                                    f"(lengths {', '.join(str(len(c)) for c in columns)})")
+        raise where.error(
+            names[0],
+            "the values under [list] vary together and must all be of one length "
+            f"(lengths {', '.join(str(len(c)) for c in columns)})",
+        )
     return names, list(zip(*columns)) if names else [()]
 
 
 def _sample(table, where: _Where) -> tuple:
     """n points of a Sobol, Latin hypercube or plain random sample, mapped to each distribution."""
     from scipy.stats import norm, qmc
+
     if table is None:
         return (), [()]
     if not isinstance(table, dict) or set(table) - SAMPLE_KEYS:
@@ -222,28 +235,42 @@ def _sample(table, where: _Where) -> tuple:
     columns = []
     for name in names:
         law = distributions[name]
-        if "." not in name or not isinstance(law, dict) or len(law) != 1 or \
-                next(iter(law)) not in ("uniform", "normal", "loguniform"):
+        if (
+            "." not in name
+            or not isinstance(law, dict)
+            or len(law) != 1
+            or next(iter(law)) not in ("uniform", "normal", "loguniform")
+        ):
             raise where.error(name, f"{name}: give component.variable = {{uniform | normal | loguniform = [a, b]}}")
         kind, bounds = next(iter(law.items()))
         if not (isinstance(bounds, list) and len(bounds) == 2 and all(_is_number(v) for v in bounds)):
             raise where.error(name, f"{name}: {kind} needs a list of two numbers")
         a, b = bounds
         if not (b > a if kind != "normal" else b > 0) or (kind == "loguniform" and a <= 0):
-            raise where.error(name, f"{name}: uniform and loguniform need [low, high] with low < high (low > 0 "
-                                    "for loguniform), normal [mean, sd] with sd > 0")
+            raise where.error(
+                name,
+                f"{name}: uniform and loguniform need [low, high] with low < high (low > 0 "
+                "for loguniform), normal [mean, sd] with sd > 0",
+            )
         columns.append((kind, float(a), float(b)))
-    engine = {"sobol": lambda: qmc.Sobol(len(names), seed=seed), "lhs": lambda: qmc.LatinHypercube(len(names), seed=seed),
-              "random": lambda: None}[method]()
+    engine = {
+        "sobol": lambda: qmc.Sobol(len(names), seed=seed),
+        "lhs": lambda: qmc.LatinHypercube(len(names), seed=seed),
+        "random": lambda: None,
+    }[method]()
     unit = engine.random(n) if engine is not None else np.random.default_rng(seed).random((n, len(names)))
-    mapped = [a + (b - a) * unit[:, i] if kind == "uniform"
-              else np.exp(math.log(a) + (math.log(b) - math.log(a)) * unit[:, i]) if kind == "loguniform"
-              else norm.ppf(unit[:, i], loc=a, scale=b)
-              for i, (kind, a, b) in enumerate(columns)]
+    mapped = [
+        a + (b - a) * unit[:, i]
+        if kind == "uniform"
+        else np.exp(math.log(a) + (math.log(b) - math.log(a)) * unit[:, i])
+        if kind == "loguniform"
+        else norm.ppf(unit[:, i], loc=a, scale=b)
+        for i, (kind, a, b) in enumerate(columns)
+    ]
     return names, [tuple(float(column[k]) for column in mapped) for k in range(n)]
 
 
-def run_parameters(sweep: Sweep, values: tuple, spec_dir: Path, sets: dict = None) -> dict:
+def run_parameters(sweep: Sweep, values: tuple, spec_dir: Path, sets: dict | None = None) -> dict:
     """{"component.variable": value} of one run: the sets of its SSV files, then its numbers, which
     win (as --set wins over --parameters in cosim); sets: a cache {(component, file): values}."""
     parameters, numbers = {}, {}

@@ -25,6 +25,7 @@ file's pressure: Besselink, Schmeitz, Pacejka, Vehicle System Dynamics 48 (2010)
 calculateRelax computes it).  A malformed file raises TirError: one line naming the file and the
 line; TireData.warnings lists what was dropped or defaulted, one line each.
 """
+
 import math
 import re
 from dataclasses import dataclass, field
@@ -35,19 +36,64 @@ from ..models.magic_formula import COEFFICIENTS
 
 # the units of the [UNITS] block, in SI
 UNITS = {
-    "LENGTH": {"meter": 1.0, "m": 1.0, "millimeter": 1e-3, "mm": 1e-3, "centimeter": 1e-2, "cm": 1e-2,
-               "kilometer": 1e3, "km": 1e3, "inch": 0.0254, "in": 0.0254, "foot": 0.3048, "ft": 0.3048},
-    "FORCE": {"newton": 1.0, "n": 1.0, "kilonewton": 1e3, "kn": 1e3, "pound_force": 4.4482216152605,
-              "lbf": 4.4482216152605, "kilogram_force": 9.80665, "kgf": 9.80665},
+    "LENGTH": {
+        "meter": 1.0,
+        "m": 1.0,
+        "millimeter": 1e-3,
+        "mm": 1e-3,
+        "centimeter": 1e-2,
+        "cm": 1e-2,
+        "kilometer": 1e3,
+        "km": 1e3,
+        "inch": 0.0254,
+        "in": 0.0254,
+        "foot": 0.3048,
+        "ft": 0.3048,
+    },
+    "FORCE": {
+        "newton": 1.0,
+        "n": 1.0,
+        "kilonewton": 1e3,
+        "kn": 1e3,
+        "pound_force": 4.4482216152605,
+        "lbf": 4.4482216152605,
+        "kilogram_force": 9.80665,
+        "kgf": 9.80665,
+    },
     "TIME": {"second": 1.0, "s": 1.0, "sec": 1.0, "millisecond": 1e-3, "ms": 1e-3, "minute": 60.0, "hour": 3600.0},
-    "ANGLE": {"radian": 1.0, "radians": 1.0, "rad": 1.0, "degree": math.pi / 180, "degrees": math.pi / 180,
-              "deg": math.pi / 180},
-    "MASS": {"kg": 1.0, "kilogram": 1.0, "gram": 1e-3, "g": 1e-3, "pound_mass": 0.45359237, "lbm": 0.45359237,
-             "tonne": 1e3},
+    "ANGLE": {
+        "radian": 1.0,
+        "radians": 1.0,
+        "rad": 1.0,
+        "degree": math.pi / 180,
+        "degrees": math.pi / 180,
+        "deg": math.pi / 180,
+    },
+    "MASS": {
+        "kg": 1.0,
+        "kilogram": 1.0,
+        "gram": 1e-3,
+        "g": 1e-3,
+        "pound_mass": 0.45359237,
+        "lbm": 0.45359237,
+        "tonne": 1e3,
+    },
 }
-SCALING = {"FNOMIN": ("LFZO",), "PCX1": ("LCX",), "PDX1": ("LMUX",), "PDX2": ("LMUX",), "PEX1": ("LEX",),
-           "PEX2": ("LEX",), "PEX3": ("LEX",), "PKX1": ("LKX",), "PKX2": ("LKX",), "PHX1": ("LHX",),
-           "PHX2": ("LHX",), "PVX1": ("LVX", "LMUX"), "PVX2": ("LVX", "LMUX")}
+SCALING = {
+    "FNOMIN": ("LFZO",),
+    "PCX1": ("LCX",),
+    "PDX1": ("LMUX",),
+    "PDX2": ("LMUX",),
+    "PEX1": ("LEX",),
+    "PEX2": ("LEX",),
+    "PEX3": ("LEX",),
+    "PKX1": ("LKX",),
+    "PKX2": ("LKX",),
+    "PHX1": ("LHX",),
+    "PHX2": ("LHX",),
+    "PVX1": ("LVX", "LMUX"),
+    "PVX2": ("LVX", "LMUX"),
+}
 _SECTION = re.compile(r"\[([A-Za-z0-9_]+)\]\Z")
 _ENTRY = re.compile(r"([A-Za-z][A-Za-z0-9_]*)\s*=\s*(.*)\Z")
 _NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eEdD][-+]?\d+)?\Z")
@@ -71,12 +117,14 @@ PRESSURE_RANGE = (1e4, 1e6)  # [Pa]
 @dataclass(frozen=True)
 class _Unreadable:
     """An unquoted word where a number belongs (`MASS = kg`): an error where it is used."""
+
     text: str
 
 
 @dataclass(frozen=True)
 class TireData:
     """The longitudinal pure-slip data of a .tir, in SI, scaling folded in."""
+
     path: str
     coefficients: dict  # the COEFFICIENTS of tirefriction.models.magic_formula
     unloaded_radius: float  # [m]
@@ -91,8 +139,15 @@ class TireData:
 
     def fmu_parameters(self) -> dict:
         """The parameters of the MagicFormula FMU for this tire (r = the unloaded radius)."""
-        parameters = dict(self.coefficients, **self.pressure, FZMIN=self.min_load, FZMAX=self.max_load,
-                          KPUMIN=self.slip_range[0], KPUMAX=self.slip_range[1], r=self.unloaded_radius)
+        parameters = dict(
+            self.coefficients,
+            **self.pressure,
+            FZMIN=self.min_load,
+            FZMAX=self.max_load,
+            KPUMIN=self.slip_range[0],
+            KPUMAX=self.slip_range[1],
+            r=self.unloaded_radius,
+        )
         if self.relaxation_length is not None:
             parameters["relaxation_length"] = self.relaxation_length
         return parameters
@@ -179,13 +234,17 @@ def _version(sections: dict, path: Path) -> int:
         if isinstance(name, str) and name.strip().upper() in FORMATS:
             return FORMATS[name.strip().upper()]
         where = f"{path}:{line}" if line else str(path)
-        raise TirError(f"{where}: no FITTYP in [MODEL] and PROPERTY_FILE_FORMAT = {name!r} names no Magic Formula "
-                       f"version (FITTYP {', '.join(map(str, VERSIONS))}; formats {', '.join(FORMATS)})")
+        raise TirError(
+            f"{where}: no FITTYP in [MODEL] and PROPERTY_FILE_FORMAT = {name!r} names no Magic Formula "
+            f"version (FITTYP {', '.join(map(str, VERSIONS))}; formats {', '.join(FORMATS)})"
+        )
     if isinstance(value, str) and _NUMBER.match(value.strip()):  # FITTYP = '61'
         value = float(value)
     if value not in VERSIONS:
-        raise TirError(f"{path}:{line}: FITTYP = {getattr(value, 'text', value)!r} is not a Magic Formula version "
-                       f"({', '.join(f'{k}: {v}' for k, v in VERSIONS.items())})")
+        raise TirError(
+            f"{path}:{line}: FITTYP = {getattr(value, 'text', value)!r} is not a Magic Formula version "
+            f"({', '.join(f'{k}: {v}' for k, v in VERSIONS.items())})"
+        )
     return int(value)
 
 
@@ -211,8 +270,9 @@ def read_tir(path) -> TireData:
                 raise TirError(f"{path}: no {key} in [{section}] (needed for the longitudinal force)")
             if why:
                 line = sections.get(section, {}).get(key, (None, 0))[1]
-                warnings.append(f"{path}:{line}: {key} is empty: {why}" if line else f"{path}: no {key} in "
-                                f"[{section}]: {why}")
+                warnings.append(
+                    f"{path}:{line}: {key} is empty: {why}" if line else f"{path}: no {key} in [{section}]: {why}"
+                )
             return default
         value, line = found
         if isinstance(value, _Unreadable):
@@ -229,8 +289,9 @@ def read_tir(path) -> TireData:
 
     raw = {key: number("LONGITUDINAL_COEFFICIENTS", key) for key in COEFFICIENTS if key != "FNOMIN"}
     raw["FNOMIN"] = positive("VERTICAL", "FNOMIN", force)
-    scaling = {key: number("SCALING_COEFFICIENTS", key, 1.0) for key in ("LFZO", "LCX", "LMUX", "LEX", "LKX",
-                                                                           "LHX", "LVX")}
+    scaling = {
+        key: number("SCALING_COEFFICIENTS", key, 1.0) for key in ("LFZO", "LCX", "LMUX", "LEX", "LKX", "LHX", "LVX")
+    }
     coefficients = {key: raw[key] * math.prod(scaling[s] for s in SCALING.get(key, ())) for key in COEFFICIENTS}
     if fittyp >= 60:  # MF 6.x: SVx scales with the degressive LMUX' (Aμ = 10)
         degressive = 10.0 * scaling["LMUX"] / (1.0 + 9.0 * scaling["LMUX"])
@@ -243,17 +304,23 @@ def read_tir(path) -> TireData:
             nominal = positive("OPERATING_CONDITIONS", "NOMPRES", 1.0)
         else:
             nominal = positive("OPERATING_CONDITIONS", "NOMPRES", 1.0, 220000.0)
-        inflation = number("OPERATING_CONDITIONS", "INFLPRES", nominal, f"the nominal pressure NOMPRES = {nominal:g} "
-                           "Pa is used")
-        pressure_range = tuple(number("INFLATION_PRESSURE_RANGE", key, default, f"MFeval's default {default:g} Pa")
-                               for key, default in zip(("PRESMIN", "PRESMAX"), PRESSURE_RANGE))
-        pressure = dict(terms, INFLPRES=inflation, NOMPRES=nominal, PRESMIN=pressure_range[0],
-                        PRESMAX=pressure_range[1])
+        inflation = number(
+            "OPERATING_CONDITIONS", "INFLPRES", nominal, f"the nominal pressure NOMPRES = {nominal:g} Pa is used"
+        )
+        pressure_range = tuple(
+            number("INFLATION_PRESSURE_RANGE", key, default, f"MFeval's default {default:g} Pa")
+            for key, default in zip(("PRESMIN", "PRESMAX"), PRESSURE_RANGE)
+        )
+        pressure = dict(
+            terms, INFLPRES=inflation, NOMPRES=nominal, PRESMIN=pressure_range[0], PRESMAX=pressure_range[1]
+        )
         dpi = (min(max(inflation, pressure_range[0]), pressure_range[1]) - nominal) / nominal
     elif any(terms.values()):
         line = min(sections["LONGITUDINAL_COEFFICIENTS"][key][1] for key, value in terms.items() if value)
-        warnings.append(f"{path}:{line}: FITTYP {fittyp} ({VERSIONS[fittyp]}) has no inflation-pressure terms: "
-                        "PPX1..PPX4 are not used")
+        warnings.append(
+            f"{path}:{line}: FITTYP {fittyp} ({VERSIONS[fittyp]}) has no inflation-pressure terms: "
+            "PPX1..PPX4 are not used"
+        )
     radius = positive("DIMENSION", "UNLOADED_RADIUS", length)
     nominal_load = coefficients["FNOMIN"]
     ptx1 = number("LONGITUDINAL_COEFFICIENTS", "PTX1", 0.0)
@@ -263,24 +330,46 @@ def read_tir(path) -> TireData:
         stiffness = number("STRUCTURAL", "LONGITUDINAL_STIFFNESS", math.nan)
         if math.isnan(stiffness):
             relaxation = None
-            warnings.append(f"{path}: neither PTX1 nor LONGITUDINAL_STIFFNESS: the relaxation length is the FMU's "
-                            "default")
+            warnings.append(
+                f"{path}: neither PTX1 nor LONGITUDINAL_STIFFNESS: the relaxation length is the FMU's default"
+            )
         else:
-            slip_stiffness = nominal_load * coefficients["PKX1"] * (
-                1.0 + terms["PPX1"] * dpi + terms["PPX2"] * dpi * dpi if pressure else 1.0)
+            slip_stiffness = (
+                nominal_load
+                * coefficients["PKX1"]
+                * (1.0 + terms["PPX1"] * dpi + terms["PPX2"] * dpi * dpi if pressure else 1.0)
+            )
             overall = stiffness * force / length * (1.0 + number("STRUCTURAL", "PCFX3", 0.0) * dpi)
             relaxation = abs(slip_stiffness / overall)
-    max_load = positive("VERTICAL_FORCE_RANGE", "FZMAX", force, 4.0 * raw["FNOMIN"] / force,
-                        f"FZMAX = 4*FNOMIN = {4.0 * raw['FNOMIN']:g} N")
+    max_load = positive(
+        "VERTICAL_FORCE_RANGE",
+        "FZMAX",
+        force,
+        4.0 * raw["FNOMIN"] / force,
+        f"FZMAX = 4*FNOMIN = {4.0 * raw['FNOMIN']:g} N",
+    )
     min_load = number("VERTICAL_FORCE_RANGE", "FZMIN", 0.0, "FZMIN = 0") * force
-    slip_range = tuple(number("LONG_SLIP_RANGE", key, default, f"MFeval's default {default:g}")
-                       for key, default in zip(("KPUMIN", "KPUMAX"), SLIP_RANGE))
+    slip_range = tuple(
+        number("LONG_SLIP_RANGE", key, default, f"MFeval's default {default:g}")
+        for key, default in zip(("KPUMIN", "KPUMAX"), SLIP_RANGE)
+    )
     for section, entries in sections.items():
         for key, (value, line) in entries.items():
             if isinstance(value, _Unreadable) and (section, key) not in used:
-                warnings.append(f"{path}:{line}: {key} = {value.text} is neither a number nor a quoted string: "
-                                "dropped (the longitudinal force does not use it)")
+                warnings.append(
+                    f"{path}:{line}: {key} = {value.text} is neither a number nor a quoted string: "
+                    "dropped (the longitudinal force does not use it)"
+                )
     return TireData(
-        str(path), coefficients, radius, measurement_speed=positive("MODEL", "LONGVL", length / time),
-        max_load=max_load, fittyp=fittyp, min_load=min_load, slip_range=slip_range, pressure=pressure,
-        relaxation_length=relaxation, warnings=tuple(warnings))
+        str(path),
+        coefficients,
+        radius,
+        measurement_speed=positive("MODEL", "LONGVL", length / time),
+        max_load=max_load,
+        fittyp=fittyp,
+        min_load=min_load,
+        slip_range=slip_range,
+        pressure=pressure,
+        relaxation_length=relaxation,
+        warnings=tuple(warnings),
+    )

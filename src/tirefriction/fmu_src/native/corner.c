@@ -17,7 +17,7 @@
 #include "numerics.h"
 
 #define P(name) values[VR_##name]
-#define LAW 2  /* state: omega, substep, then the law's state */
+#define LAW 2 /* state: omega, substep, then the law's state */
 
 size_t model_state_size(const double *values) { return LAW + law_state_size(values); }
 
@@ -25,9 +25,7 @@ size_t model_state_size(const double *values) { return LAW + law_state_size(valu
  * state so far */
 size_t model_work_size(const double *values) { return law_work_size(values) + 5 * law_state_size(values); }
 
-size_t model_state_used(const double *values, const double *state) {
-    return LAW + law_state_used(values, state + LAW);
-}
+size_t model_state_used(const double *values, const double *state) { return LAW + law_state_used(values, state + LAW); }
 
 void model_initial_state(const double *values, double *state) {
     memset(state, 0, model_state_size(values) * sizeof(double));
@@ -45,12 +43,12 @@ int model_state_valid(const double *values, const double *state) {
 }
 
 typedef struct {
-    double done, latest;  /* the law work of the step so far, and of the last law step */
-    int over;  /* a law step was refused: it would have passed MAX_STEP_WORK */
+    double done, latest; /* the law work of the step so far, and of the last law step */
+    int over; /* a law step was refused: it would have passed MAX_STEP_WORK */
 } StepWork;
 
 typedef struct {
-    const double *law;  /* the law state at the start of the substep */
+    const double *law; /* the law state at the start of the substep */
     double omega0, delta, load;
     double *work, *scratch;
     StepWork *spent;
@@ -89,7 +87,7 @@ static double midpoint_substep(double *values, const Substep *s, double *out, do
         return 0.0;
     }
     direction = q0 < -T_brake ? 1.0 : -1.0;
-    offset = direction * T_brake;  /* f(omega) = q(omega) + offset has its root on the side of direction */
+    offset = direction * T_brake; /* f(omega) = q(omega) + offset has its root on the side of direction */
     a = 0.0;
     fa = q0 + offset;
     b = s->omega0 * direction > 0.0 ? s->omega0 : direction * 1e-3;
@@ -102,7 +100,7 @@ static double midpoint_substep(double *values, const Substep *s, double *out, do
         fb = residual(values, s, b, state_b, &force_b) + offset;
     }
     if (i == MAX_ITERATIONS) return NAN;
-    for (i = 0; i < MAX_ITERATIONS; i++) {  /* Illinois; b is the newest point */
+    for (i = 0; i < MAX_ITERATIONS; i++) { /* Illinois; b is the newest point */
         double c, fc, *swap;
         if (fb == 0.0 || fabs(b - a) <= 4e-16 * fmax(fabs(a), fabs(b))) break;
         c = (a * fb - b * fa) / (fb - fa);
@@ -151,14 +149,14 @@ const char *model_step(double *values, double *state, double *work, double t, do
     double load = fmax(P(Fn), 0.0), v = P(v);
     StepWork spent = {0.0, 0.0, 0};
     long tried;
-    copy_law(values, current, state + LAW);  /* the state changes only when the step succeeds */
+    copy_law(values, current, state + LAW); /* the state changes only when the step succeeds */
     for (tried = 0; tried < MAX_SUBSTEPS && elapsed < h; tried++) {
         int last = delta >= (h - elapsed) * (1.0 - 1e-9);
         Substep s = {current, omega, 0.0, load, law_work, scratch, &spent};
         double coarse_omega, half_omega, fine_omega, half_force, fine_force, coarse_force, error;
         if (last) delta = h - elapsed;
         s.delta = delta;
-        coarse_omega = midpoint_substep(values, &s, fine, &coarse_force);  /* fine: scratch here */
+        coarse_omega = midpoint_substep(values, &s, fine, &coarse_force); /* fine: scratch here */
         s.delta = delta / 2;
         half_omega = midpoint_substep(values, &s, half, &half_force);
         s.law = half;
@@ -181,7 +179,8 @@ const char *model_step(double *values, double *state, double *work, double t, do
         }
         delta *= fmin(4.0, fmax(0.1, 0.9 / pow(fmax(error, 1e-16), 1.0 / 3.0)));
     }
-    if (elapsed < h) return "more than " MAX_SUBSTEPS_TEXT " substeps in the step: a shorter communication step is needed";
+    if (elapsed < h)
+        return "more than " MAX_SUBSTEPS_TEXT " substeps in the step: a shorter communication step is needed";
     if (!all_finite(current, law_state_used(values, current))) return "the tire's state would not be finite";
     copy_law(values, state + LAW, current);
     state[0] = omega;

@@ -33,7 +33,7 @@ typedef enum {
     PHASE_INITIALIZATION = 1 << 1,
     PHASE_STEP_COMPLETE = 1 << 2,
     PHASE_TERMINATED = 1 << 3,
-    PHASE_STEP_FAILED = 1 << 4,  /* after fmi2Discard: only reads, state functions, terminate, reset */
+    PHASE_STEP_FAILED = 1 << 4, /* after fmi2Discard: only reads, state functions, terminate, reset */
 } Phase;
 
 #define INITIALIZED (PHASE_STEP_COMPLETE | PHASE_STEP_FAILED | PHASE_TERMINATED)
@@ -52,11 +52,11 @@ typedef struct {
 /* A saved FMU state, in one flat block (also the serialized form). */
 typedef struct {
     char token[sizeof(INSTANTIATION_TOKEN)];
-    size_t size;  /* bytes of this block */
-    uint32_t checksum;  /* CRC-32 of the block with this field 0: bytes changed on the way are refused */
+    size_t size; /* bytes of this block */
+    uint32_t checksum; /* CRC-32 of the block with this field 0: bytes changed on the way are refused */
     Progress run;
     size_t state_size;
-    double state[];  /* the model state */
+    double state[]; /* the model state */
 } Snapshot;
 
 typedef struct {
@@ -67,13 +67,13 @@ typedef struct {
     int categories[N_LOG_CATEGORIES];
     Progress run;
     double *state, *work;
-    double *backup;     /* the state before the step in progress, to take back a step with non-finite outputs */
-    size_t state_size;  /* doubles in state and backup (work is scratch: its size is only needed to allocate it) */
+    double *backup; /* the state before the step in progress, to take back a step with non-finite outputs */
+    size_t state_size; /* doubles in state and backup (work is scratch: its size is only needed to allocate it) */
 } Instance;
 
 static void log_message(Instance *instance, fmi2Status status, const char *format, ...) {
-    static const int by_status[] = {LOG_logAll, LOG_logStatusWarning, LOG_logStatusDiscard, LOG_logStatusError,
-                                    LOG_logStatusFatal, LOG_logAll};
+    static const int by_status[] = {LOG_logAll,         LOG_logStatusWarning, LOG_logStatusDiscard,
+                                    LOG_logStatusError, LOG_logStatusFatal,   LOG_logAll};
     int category = by_status[status];
     char message[1024];
     va_list arguments;
@@ -89,11 +89,16 @@ static void log_message(Instance *instance, fmi2Status status, const char *forma
 
 static const char *phase_name(Phase phase) {
     switch (phase) {
-    case PHASE_INSTANTIATED: return "instantiated";
-    case PHASE_INITIALIZATION: return "in initialization mode";
-    case PHASE_STEP_COMPLETE: return "initialized";
-    case PHASE_STEP_FAILED: return "stopped by a refused step: restore a saved state or reset";
-    default: return "terminated";
+        case PHASE_INSTANTIATED:
+            return "instantiated";
+        case PHASE_INITIALIZATION:
+            return "in initialization mode";
+        case PHASE_STEP_COMPLETE:
+            return "initialized";
+        case PHASE_STEP_FAILED:
+            return "stopped by a refused step: restore a saved state or reset";
+        default:
+            return "terminated";
     }
 }
 
@@ -105,16 +110,14 @@ static int illegal_call(Instance *instance, const char *function, int phases) {
     return 1;
 }
 
-#define BEGIN(function, phases)                                  \
-    Instance *instance = (Instance *)c;                          \
-    if (!instance) return fmi2Error;                             \
+#define BEGIN(function, phases)                                                                                        \
+    Instance *instance = (Instance *)c;                                                                                \
+    if (!instance) return fmi2Error;                                                                                   \
     if (illegal_call(instance, function, phases)) return fmi2Error
 
 /* Whether a value is finite and within the bounds of its variable (false for NaN and infinities:
  * every bound is finite). */
-static int within_bounds(const Variable *v, double value) {
-    return value >= v->lowest && value <= v->highest;
-}
+static int within_bounds(const Variable *v, double value) { return value >= v->lowest && value <= v->highest; }
 
 /* A message naming the variable and the bound its value breaks, or 0 when it is within them. */
 static int bound_violation(int reference, double value, char *message, size_t size) {
@@ -122,9 +125,12 @@ static int bound_violation(int reference, double value, char *message, size_t si
     const char *bound;
     char text[32];
     if (within_bounds(v, value)) return 0;
-    if (!isfinite(value)) bound = "finite";
-    else if (!(value >= v->lowest)) bound = ">=";
-    else bound = "<=";
+    if (!isfinite(value))
+        bound = "finite";
+    else if (!(value >= v->lowest))
+        bound = ">=";
+    else
+        bound = "<=";
     snprintf(message, size, "%s%s = %s must be %s", v->causality == CAUSALITY_INPUT ? "input " : "", v->name,
              format_number(value, text), bound);
     if (strcmp(bound, "finite"))
@@ -145,7 +151,8 @@ static void non_finite_outputs(Instance *instance, char *message, size_t size) {
         if (!isfinite(instance->run.values[reference]))
             snprintf(message + strlen(message), size - strlen(message), " %s = %s", VARIABLES[reference].name,
                      format_number(instance->run.values[reference], text));
-    snprintf(message + strlen(message), size - strlen(message), " are not finite (the parameters or the "
+    snprintf(message + strlen(message), size - strlen(message),
+             " are not finite (the parameters or the "
              "step size are beyond what the arithmetic of this model can represent)");
 }
 
@@ -179,9 +186,9 @@ static int describe_problems(Instance *instance, int end, int cross_checks, char
 static int value_problems(Instance *instance, int parameters_too, char *message, size_t size) {
     const int end = parameters_too ? N_VARIABLES : N_INPUTS;
     int all_within = 1;
-    for (int reference = 0; reference < end; reference++)  /* the fast path of every step */
-        all_within &= VARIABLES[reference].causality == CAUSALITY_OUTPUT
-                      || within_bounds(&VARIABLES[reference], instance->run.values[reference]);
+    for (int reference = 0; reference < end; reference++) /* the fast path of every step */
+        all_within &= VARIABLES[reference].causality == CAUSALITY_OUTPUT ||
+                      within_bounds(&VARIABLES[reference], instance->run.values[reference]);
     if (all_within && !(parameters_too && MODEL_CROSS_CHECKS)) return 0;
     return describe_problems(instance, end, parameters_too, message, size);
 }
@@ -247,7 +254,8 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nC
     }
     for (size_t i = 0; i < nCategories; i++) {
         int known = 0;
-        for (int k = 0; k < N_LOG_CATEGORIES; k++) known |= categories[i] && !strcmp(categories[i], LOG_CATEGORY_NAMES[k]);
+        for (int k = 0; k < N_LOG_CATEGORIES; k++)
+            known |= categories[i] && !strcmp(categories[i], LOG_CATEGORY_NAMES[k]);
         if (!known) {
             log_message(instance, fmi2Error, "fmi2SetDebugLogging: unknown log category '%s'",
                         categories[i] ? categories[i] : "(null)");
@@ -272,13 +280,16 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     fmi2ComponentEnvironment environment = functions ? functions->componentEnvironment : NULL;
     const char *problem = NULL;
     (void)fmuResourceLocation, (void)visible;
-    if (!instanceName || !instanceName[0]) problem = "instanceName is missing";
-    else if (fmuType != fmi2CoSimulation) problem = "this FMU supports Co-Simulation only";
+    if (!instanceName || !instanceName[0])
+        problem = "instanceName is missing";
+    else if (fmuType != fmi2CoSimulation)
+        problem = "this FMU supports Co-Simulation only";
     else if (!fmuGUID || strcmp(fmuGUID, INSTANTIATION_TOKEN))
         problem = "fmuGUID does not match the GUID of this FMU's modelDescription.xml";
     if (problem) {
-        if (logger) logger(environment, instanceName ? instanceName : "?", fmi2Error, "logStatusError",
-                           "fmi2Instantiate: %s", problem);
+        if (logger)
+            logger(environment, instanceName ? instanceName : "?", fmi2Error, "logStatusError", "fmi2Instantiate: %s",
+                   problem);
         return NULL;
     }
     instance = calloc(1, sizeof(Instance));
@@ -304,15 +315,16 @@ void fmi2FreeInstance(fmi2Component c) {
     free(instance);
 }
 
-fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
-                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance, fmi2Real startTime,
+                               fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
     BEGIN("fmi2SetupExperiment", PHASE_INSTANTIATED);
-    (void)toleranceDefined, (void)tolerance;  /* every step is exact: there is no tolerance */
+    (void)toleranceDefined, (void)tolerance; /* every step is exact: there is no tolerance */
     if (!isfinite(startTime) || (stopTimeDefined && !(stopTime >= startTime && isfinite(stopTime)))) {
         char start[32], stop[32];
-        log_message(instance, fmi2Error, "fmi2SetupExperiment: startTime = %s must be finite and "
-                    "stopTime = %s finite and >= startTime", format_number(startTime, start),
-                    format_number(stopTime, stop));
+        log_message(instance, fmi2Error,
+                    "fmi2SetupExperiment: startTime = %s must be finite and "
+                    "stopTime = %s finite and >= startTime",
+                    format_number(startTime, start), format_number(stopTime, stop));
         return fmi2Error;
     }
     instance->run.time = startTime;
@@ -367,8 +379,8 @@ fmi2Status fmi2Reset(fmi2Component c) {
 /* ---------------------------------------------------------------- values */
 
 /* fmi2Error unless every value reference is one of this FMU's variables of the given type. */
-static inline int bad_references(Instance *instance, const char *function, const fmi2ValueReference vr[],
-                          size_t nvr, const void *values, VariableType type) {
+static inline int bad_references(Instance *instance, const char *function, const fmi2ValueReference vr[], size_t nvr,
+                                 const void *values, VariableType type) {
     if (nvr > 0 && (!vr || !values)) {
         log_message(instance, fmi2Error, "%s: NULL array with nvr = %zu", function, nvr);
         return 1;
@@ -382,15 +394,16 @@ static inline int bad_references(Instance *instance, const char *function, const
     return 0;
 }
 
-static fmi2Status get_values(fmi2Component c, const char *function, const fmi2ValueReference vr[],
-                             size_t nvr, void *out, VariableType type) {
+static fmi2Status get_values(fmi2Component c, const char *function, const fmi2ValueReference vr[], size_t nvr,
+                             void *out, VariableType type) {
     char unused[1024];
     BEGIN(function, PHASE_INITIALIZATION | INITIALIZED);
     if (bad_references(instance, function, vr, nvr, out, type)) return fmi2Error;
     /* initialization mode: the outputs at the initial state of the values set so far (start
      * values of the outputs while some value is out of its bounds, or where they are not finite) */
     if (instance->run.phase == PHASE_INITIALIZATION) {
-        if (!value_problems(instance, 1, unused, sizeof(unused)) && allocate_model_data(instance, instance->run.values)) {
+        if (!value_problems(instance, 1, unused, sizeof(unused)) &&
+            allocate_model_data(instance, instance->run.values)) {
             model_initial_state(instance->run.values, instance->state);
             model_outputs(instance->run.values, instance->state, instance->work, instance->run.time);
             if (!all_finite(&instance->run.values[N_INPUTS], N_OUTPUTS)) output_start_values(instance);
@@ -399,8 +412,10 @@ static fmi2Status get_values(fmi2Component c, const char *function, const fmi2Va
         }
     }
     for (size_t i = 0; i < nvr; i++) {
-        if (type == TYPE_REAL) ((fmi2Real *)out)[i] = instance->run.values[vr[i]];
-        else ((fmi2Integer *)out)[i] = (fmi2Integer)instance->run.values[vr[i]];
+        if (type == TYPE_REAL)
+            ((fmi2Real *)out)[i] = instance->run.values[vr[i]];
+        else
+            ((fmi2Integer *)out)[i] = (fmi2Integer)instance->run.values[vr[i]];
     }
     return fmi2OK;
 }
@@ -414,8 +429,8 @@ static int cannot_set(Instance *instance, const char *function, fmi2ValueReferen
         log_message(instance, fmi2Error, "%s: %s is an output and cannot be set", function, v->name);
         return 1;
     }
-    if (v->causality == CAUSALITY_PARAMETER && !v->tunable && (instance->run.phase & INITIALIZED)
-        && value != instance->run.values[reference]) {
+    if (v->causality == CAUSALITY_PARAMETER && !v->tunable && (instance->run.phase & INITIALIZED) &&
+        value != instance->run.values[reference]) {
         char text[32], now[32];
         log_message(instance, fmi2Error, "%s: %s = %s is fixed: it cannot change after initialization (is %s)",
                     function, v->name, format_number(value, text), format_number(instance->run.values[reference], now));
@@ -424,15 +439,15 @@ static int cannot_set(Instance *instance, const char *function, fmi2ValueReferen
     return 0;
 }
 
-static fmi2Status set_values(fmi2Component c, const char *function, const fmi2ValueReference vr[],
-                             size_t nvr, const void *in, VariableType type) {
+static fmi2Status set_values(fmi2Component c, const char *function, const fmi2ValueReference vr[], size_t nvr,
+                             const void *in, VariableType type) {
     int parameters = 0;
     BEGIN(function, PHASE_INSTANTIATED | PHASE_INITIALIZATION | PHASE_STEP_COMPLETE);
     if (bad_references(instance, function, vr, nvr, in, type)) return fmi2Error;
-    for (size_t i = 0; i < nvr; i++) {  /* every value first: all of them are set, or none */
+    for (size_t i = 0; i < nvr; i++) { /* every value first: all of them are set, or none */
         if (VARIABLES[vr[i]].causality == CAUSALITY_INPUT) continue;
-        if (cannot_set(instance, function, vr[i], type == TYPE_REAL ? ((const fmi2Real *)in)[i]
-                                                                     : ((const fmi2Integer *)in)[i]))
+        if (cannot_set(instance, function, vr[i],
+                       type == TYPE_REAL ? ((const fmi2Real *)in)[i] : ((const fmi2Integer *)in)[i]))
             return fmi2Error;
         parameters = 1;
     }
@@ -496,9 +511,9 @@ static size_t snapshot_bytes(size_t state_size) { return sizeof(Snapshot) + stat
  * it detects every change of up to 32 consecutive bits, so every single corrupted byte.  Four bits
  * at a time from a constant table: no state, safe in any thread. */
 static uint32_t snapshot_checksum(const Snapshot *snapshot, size_t bytes) {
-    static const uint32_t table[16] = {
-        0x00000000u, 0x1DB71064u, 0x3B6E20C8u, 0x26D930ACu, 0x76DC4190u, 0x6B6B51F4u, 0x4DB26158u, 0x5005713Cu,
-        0xEDB88320u, 0xF00F9344u, 0xD6D6A3E8u, 0xCB61B38Cu, 0x9B64C2B0u, 0x86D3D2D4u, 0xA00AE278u, 0xBDBDF21Cu};
+    static const uint32_t table[16] = {0x00000000u, 0x1DB71064u, 0x3B6E20C8u, 0x26D930ACu, 0x76DC4190u, 0x6B6B51F4u,
+                                       0x4DB26158u, 0x5005713Cu, 0xEDB88320u, 0xF00F9344u, 0xD6D6A3E8u, 0xCB61B38Cu,
+                                       0x9B64C2B0u, 0x86D3D2D4u, 0xA00AE278u, 0xBDBDF21Cu};
     const unsigned char *data = (const unsigned char *)snapshot;
     const size_t field = offsetof(Snapshot, checksum);
     uint32_t crc = 0xFFFFFFFFu;
@@ -521,12 +536,12 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     /* before initialization ends the model state is only scratch of the initialization-mode
      * outputs; after it, the part in use */
     state_size = (instance->run.phase & INITIALIZED) ? model_state_used(instance->run.values, instance->state) : 0;
-    snapshot = realloc(*FMUstate, snapshot_bytes(state_size));  /* reuses a given state */
+    snapshot = realloc(*FMUstate, snapshot_bytes(state_size)); /* reuses a given state */
     if (!snapshot) {
         log_message(instance, fmi2Error, "fmi2GetFMUstate: out of memory");
         return fmi2Error;
     }
-    memset(snapshot, 0, snapshot_bytes(state_size));  /* no stale bytes in the padding */
+    memset(snapshot, 0, snapshot_bytes(state_size)); /* no stale bytes in the padding */
     memcpy(snapshot->token, INSTANTIATION_TOKEN, sizeof(INSTANTIATION_TOKEN));
     snapshot->size = snapshot_bytes(state_size);
     snapshot->run = instance->run;
@@ -542,37 +557,44 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
  * model state of the size they give, finite outputs and a finite model state; else what is
  * wrong.  Inputs and tunable parameters are checked at the next step, as when a host sets them. */
 static const char *snapshot_problem(const Snapshot *snapshot, size_t bytes) {
-    if (bytes < sizeof(Snapshot) || memcmp(snapshot->token, INSTANTIATION_TOKEN, sizeof(INSTANTIATION_TOKEN))
-        || snapshot->size != bytes || snapshot->state_size > (bytes - sizeof(Snapshot)) / sizeof(double)
-        || snapshot_bytes(snapshot->state_size) != bytes)
+    if (bytes < sizeof(Snapshot) || memcmp(snapshot->token, INSTANTIATION_TOKEN, sizeof(INSTANTIATION_TOKEN)) ||
+        snapshot->size != bytes || snapshot->state_size > (bytes - sizeof(Snapshot)) / sizeof(double) ||
+        snapshot_bytes(snapshot->state_size) != bytes)
         return "not a state of this FMU (another FMU, version or platform)";
     if (snapshot->checksum != snapshot_checksum(snapshot, bytes)) return "its bytes were changed (checksum)";
     switch (snapshot->run.phase) {
-    case PHASE_INSTANTIATED: case PHASE_INITIALIZATION: case PHASE_STEP_COMPLETE: case PHASE_STEP_FAILED:
-    case PHASE_TERMINATED: break;
-    default: return "not a state of this FMU (no such phase)";
+        case PHASE_INSTANTIATED:
+        case PHASE_INITIALIZATION:
+        case PHASE_STEP_COMPLETE:
+        case PHASE_STEP_FAILED:
+        case PHASE_TERMINATED:
+            break;
+        default:
+            return "not a state of this FMU (no such phase)";
     }
     if (!isfinite(snapshot->run.time) || (snapshot->run.stop_time_defined && !isfinite(snapshot->run.stop_time)))
         return "its time or stop time is not finite";
     if (!all_finite(&snapshot->run.values[N_INPUTS], N_OUTPUTS)) return "an output is not finite";
     for (int reference = 0; reference < N_VARIABLES; reference++) {
         double value = snapshot->run.values[reference];
-        if (VARIABLES[reference].type == TYPE_INTEGER && !(value == floor(value) && value >= INT_MIN && value <= INT_MAX))
+        if (VARIABLES[reference].type == TYPE_INTEGER &&
+            !(value == floor(value) && value >= INT_MIN && value <= INT_MAX))
             return "an Integer variable is not a 32-bit integer";
     }
     if (!(snapshot->run.phase & INITIALIZED))
         return snapshot->state_size == 0 ? NULL : "not a state of this FMU (a model state before initialization)";
     for (int reference = 0; reference < N_VARIABLES; reference++)
-        if (VARIABLES[reference].causality == CAUSALITY_PARAMETER && !VARIABLES[reference].tunable
-            && !within_bounds(&VARIABLES[reference], snapshot->run.values[reference]))
+        if (VARIABLES[reference].causality == CAUSALITY_PARAMETER && !VARIABLES[reference].tunable &&
+            !within_bounds(&VARIABLES[reference], snapshot->run.values[reference]))
             return "a fixed parameter is out of its bounds";
-    if (snapshot->state_size > model_state_size(snapshot->run.values)
-        || (snapshot->state_size ? model_state_used(snapshot->run.values, snapshot->state)
-                                 : model_state_size(snapshot->run.values)) != snapshot->state_size)
+    if (snapshot->state_size > model_state_size(snapshot->run.values) ||
+        (snapshot->state_size ? model_state_used(snapshot->run.values, snapshot->state)
+                              : model_state_size(snapshot->run.values)) != snapshot->state_size)
         return "not a state of this FMU (model state of another size)";
 #if MODEL_STATE_CHECK
-    return model_state_valid(snapshot->run.values, snapshot->state) ? NULL : "its model state is not one of this "
-                                                                             "model (not finite or out of range)";
+    return model_state_valid(snapshot->run.values, snapshot->state) ? NULL
+                                                                    : "its model state is not one of this "
+                                                                      "model (not finite or out of range)";
 #else
     return all_finite(snapshot->state, snapshot->state_size) ? NULL : "its model state is not finite";
 #endif
@@ -601,7 +623,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
         free_model_data(instance);
     }
     instance->run = snapshot->run;
-    instance->run.parameters_changed = 1;  /* checked again at the next step: bytes may come from a file */
+    instance->run.parameters_changed = 1; /* checked again at the next step: bytes may come from a file */
     return fmi2OK;
 }
 
@@ -640,7 +662,8 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
     const char *problem;
     BEGIN("fmi2DeSerializeFMUstate", ANY_PHASE);
     if (!serializedState || !FMUstate || size < sizeof(Snapshot)) {
-        log_message(instance, fmi2Error, "fmi2DeSerializeFMUstate: NULL argument, or not a state of this FMU (too few bytes)");
+        log_message(instance, fmi2Error,
+                    "fmi2DeSerializeFMUstate: NULL argument, or not a state of this FMU (too few bytes)");
         return fmi2Error;
     }
     snapshot = malloc(size);
@@ -648,7 +671,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
         log_message(instance, fmi2Error, "fmi2DeSerializeFMUstate: out of memory");
         return fmi2Error;
     }
-    memcpy(snapshot, serializedState, size);  /* copied first: serializedState may be unaligned */
+    memcpy(snapshot, serializedState, size); /* copied first: serializedState may be unaligned */
     if ((problem = snapshot_problem(snapshot, size))) {
         free(snapshot);
         log_message(instance, fmi2Error, "fmi2DeSerializeFMUstate: %s", problem);
@@ -675,9 +698,11 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
         return fmi2Error;
     }
     time_scale = fabs(instance->run.time) > 1.0 ? fabs(instance->run.time) : 1.0;
-    if (!(fabs(t - instance->run.time) <= 64 * DBL_EPSILON * time_scale)) {  /* a few rounding errors */
-        log_message(instance, fmi2Error, "fmi2DoStep: currentCommunicationPoint = %s is not the time of "
-                    "the FMU, %s", format_number(t, text[0]), format_number(instance->run.time, text[1]));
+    if (!(fabs(t - instance->run.time) <= 64 * DBL_EPSILON * time_scale)) { /* a few rounding errors */
+        log_message(instance, fmi2Error,
+                    "fmi2DoStep: currentCommunicationPoint = %s is not the time of "
+                    "the FMU, %s",
+                    format_number(t, text[0]), format_number(instance->run.time, text[1]));
         return fmi2Error;
     }
     if (!isfinite(t + h)) {
@@ -688,13 +713,15 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     /* a few rounding errors of a host's running time past the stop time are accepted, for any sign */
     stop = instance->run.stop_time;
     if (instance->run.stop_time_defined && t + h > stop + STOP_TIME_TOLERANCE * (fabs(stop) > 1.0 ? fabs(stop) : 1.0)) {
-        log_message(instance, fmi2Error, "fmi2DoStep: t = %s would pass the stop time %s given to "
-                    "fmi2SetupExperiment", format_number(t + h, text[0]), format_number(stop, text[1]));
+        log_message(instance, fmi2Error,
+                    "fmi2DoStep: t = %s would pass the stop time %s given to "
+                    "fmi2SetupExperiment",
+                    format_number(t + h, text[0]), format_number(stop, text[1]));
         return fmi2Error;
     }
     if (value_problems(instance, instance->run.parameters_changed, message, sizeof(message))) {
-        log_message(instance, fmi2Discard, "step refused at t = %s, state unchanged: %s",
-                    format_number(t, text[0]), message);
+        log_message(instance, fmi2Discard, "step refused at t = %s, state unchanged: %s", format_number(t, text[0]),
+                    message);
         instance->run.phase = PHASE_STEP_FAILED;
         return fmi2Discard;
     }
@@ -703,9 +730,11 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     used = model_state_used(instance->run.values, instance->state);
     memcpy(instance->backup, instance->state, used * sizeof(double));
     refusal = model_step(instance->run.values, instance->state, instance->work, t, h);
-    if (refusal || !all_finite(&instance->run.values[N_INPUTS], N_OUTPUTS)) {  /* the last line of defence */
-        if (refusal) snprintf(message, sizeof(message), "%s", refusal);
-        else non_finite_outputs(instance, message, sizeof(message));
+    if (refusal || !all_finite(&instance->run.values[N_INPUTS], N_OUTPUTS)) { /* the last line of defence */
+        if (refusal)
+            snprintf(message, sizeof(message), "%s", refusal);
+        else
+            non_finite_outputs(instance, message, sizeof(message));
         memcpy(&instance->run.values[N_INPUTS], outputs, sizeof(outputs));
         memcpy(instance->state, instance->backup, used * sizeof(double));
         log_message(instance, fmi2Discard, "step refused at t = %s with h = %s, state unchanged: %s",
@@ -774,8 +803,8 @@ static fmi2Status unsupported(fmi2Component c, const char *function) {
 }
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,
-                                        const fmi2ValueReference vKnown_ref[], size_t nKnown,
-                                        const fmi2Real dvKnown[], fmi2Real dvUnknown[]) {
+                                        const fmi2ValueReference vKnown_ref[], size_t nKnown, const fmi2Real dvKnown[],
+                                        fmi2Real dvUnknown[]) {
     (void)vUnknown_ref, (void)nUnknown, (void)vKnown_ref, (void)nKnown, (void)dvKnown, (void)dvUnknown;
     return unsupported(c, "fmi2GetDirectionalDerivative");
 }

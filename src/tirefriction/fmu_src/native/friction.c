@@ -37,7 +37,7 @@ void model_outputs(double *values, const double *state, double *work, double t) 
 }
 
 const char *model_step(double *values, double *state, double *work, double t, double h) {
-    double cost = 0.0, mu_mean = contact_step(values, state, work, h, &cost);  /* bounded in the corner modules */
+    double cost = 0.0, mu_mean = contact_step(values, state, work, h, &cost); /* bounded in the corner modules */
     model_outputs(values, state, work, t + h);
     values[VR_F_mean] = fmax(values[VR_Fn], 0.0) * mu_mean;
     return NULL;

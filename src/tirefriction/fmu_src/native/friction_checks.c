@@ -34,8 +34,7 @@ int model_input_warning(const double *values, char *message, size_t size) {
     if (law_input_warning(values, message, size)) return 1;
 #endif
     if (!(values[VR_Fn] < 0.0)) return 0;
-    snprintf(message, size, "Fn = %s < 0: wheel off the ground, F = 0",
-             format_number(values[VR_Fn], Fn));
+    snprintf(message, size, "Fn = %s < 0: wheel off the ground, F = 0", format_number(values[VR_Fn], Fn));
     return 1;
 }
 

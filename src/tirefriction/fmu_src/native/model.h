@@ -18,9 +18,9 @@ typedef struct {
     const char *name;
     Causality causality;
     VariableType type;
-    int tunable;        /* parameters: may change after initialization */
+    int tunable; /* parameters: may change after initialization */
     double start;
-    double lowest, highest;  /* the (inclusive) bounds; -DBL_MAX and DBL_MAX where there is none */
+    double lowest, highest; /* the (inclusive) bounds; -DBL_MAX and DBL_MAX where there is none */
 } Variable;
 
 /* Sizes (in doubles) of the model state and scratch for these parameter values. */

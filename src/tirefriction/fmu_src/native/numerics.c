@@ -7,29 +7,53 @@
 #include "numerics.h"
 
 /* 12-point Gauss-Legendre rule on [0, 1] */
-const double GAUSS_LEGENDRE_12_NODES[12] = {
-    0.009219682876640378, 0.0479413718147626, 0.11504866290284765, 0.20634102285669126,
-    0.31608425050090994, 0.43738329574426554, 0.5626167042557344, 0.6839157494990901,
-    0.7936589771433087, 0.8849513370971523, 0.9520586281852375, 0.9907803171233596};
-const double GAUSS_LEGENDRE_12_WEIGHTS[12] = {
-    0.023587668193255706, 0.05346966299765953, 0.08003916427167321, 0.10158371336153287,
-    0.1167462682691773, 0.12457352290670134, 0.12457352290670134, 0.1167462682691773,
-    0.10158371336153287, 0.08003916427167321, 0.05346966299765953, 0.023587668193255706};
+const double GAUSS_LEGENDRE_12_NODES[12] = {0.009219682876640378, 0.0479413718147626,  0.11504866290284765,
+                                            0.20634102285669126,  0.31608425050090994, 0.43738329574426554,
+                                            0.5626167042557344,   0.6839157494990901,  0.7936589771433087,
+                                            0.8849513370971523,   0.9520586281852375,  0.9907803171233596};
+const double GAUSS_LEGENDRE_12_WEIGHTS[12] = {0.023587668193255706, 0.05346966299765953, 0.08003916427167321,
+                                              0.10158371336153287,  0.1167462682691773,  0.12457352290670134,
+                                              0.12457352290670134,  0.1167462682691773,  0.10158371336153287,
+                                              0.08003916427167321,  0.05346966299765953, 0.023587668193255706};
 
 /* (-1)^k/(k+2)!, k = 0..17: truncation < 1e-17 for x < 1 */
-static const double PHI2_SERIES[18] = {
-    1.0 / 2.0, -1.0 / 6.0, 1.0 / 24.0, -1.0 / 120.0, 1.0 / 720.0, -1.0 / 5040.0,
-    1.0 / 40320.0, -1.0 / 362880.0, 1.0 / 3628800.0, -1.0 / 39916800.0, 1.0 / 479001600.0,
-    -1.0 / 6227020800.0, 1.0 / 87178291200.0, -1.0 / 1307674368000.0,
-    1.0 / 20922789888000.0, -1.0 / 355687428096000.0, 1.0 / 6402373705728000.0,
-    -1.0 / 121645100408832000.0};
+static const double PHI2_SERIES[18] = {1.0 / 2.0,
+                                       -1.0 / 6.0,
+                                       1.0 / 24.0,
+                                       -1.0 / 120.0,
+                                       1.0 / 720.0,
+                                       -1.0 / 5040.0,
+                                       1.0 / 40320.0,
+                                       -1.0 / 362880.0,
+                                       1.0 / 3628800.0,
+                                       -1.0 / 39916800.0,
+                                       1.0 / 479001600.0,
+                                       -1.0 / 6227020800.0,
+                                       1.0 / 87178291200.0,
+                                       -1.0 / 1307674368000.0,
+                                       1.0 / 20922789888000.0,
+                                       -1.0 / 355687428096000.0,
+                                       1.0 / 6402373705728000.0,
+                                       -1.0 / 121645100408832000.0};
 /* (-1)^k/(k+3)!, k = 0..17 */
-static const double PHI3_SERIES[18] = {
-    1.0 / 6.0, -1.0 / 24.0, 1.0 / 120.0, -1.0 / 720.0, 1.0 / 5040.0, -1.0 / 40320.0,
-    1.0 / 362880.0, -1.0 / 3628800.0, 1.0 / 39916800.0, -1.0 / 479001600.0, 1.0 / 6227020800.0,
-    -1.0 / 87178291200.0, 1.0 / 1307674368000.0, -1.0 / 20922789888000.0,
-    1.0 / 355687428096000.0, -1.0 / 6402373705728000.0, 1.0 / 121645100408832000.0,
-    -1.0 / 2432902008176640000.0};
+static const double PHI3_SERIES[18] = {1.0 / 6.0,
+                                       -1.0 / 24.0,
+                                       1.0 / 120.0,
+                                       -1.0 / 720.0,
+                                       1.0 / 5040.0,
+                                       -1.0 / 40320.0,
+                                       1.0 / 362880.0,
+                                       -1.0 / 3628800.0,
+                                       1.0 / 39916800.0,
+                                       -1.0 / 479001600.0,
+                                       1.0 / 6227020800.0,
+                                       -1.0 / 87178291200.0,
+                                       1.0 / 1307674368000.0,
+                                       -1.0 / 20922789888000.0,
+                                       1.0 / 355687428096000.0,
+                                       -1.0 / 6402373705728000.0,
+                                       1.0 / 121645100408832000.0,
+                                       -1.0 / 2432902008176640000.0};
 
 double phi1(double x) {
     if (x == 0.0) return 1.0;
@@ -51,18 +75,35 @@ double phi2(double x) {
 
 double phi3(double x) {
     if (x < 1.0) return series(PHI3_SERIES, x);
-    return (0.5 - phi2(x)) / x;  /* cancellation at most a factor 4 (phi2(1) = 0.37) */
+    return (0.5 - phi2(x)) / x; /* cancellation at most a factor 4 (phi2(1) = 0.37) */
 }
 
 #define DD_TERMS 17
 
 /* 1/k!, k = 0..22 */
-static const double INVERSE_FACTORIALS[DD_TERMS + 6] = {
-    1.0, 1.0, 1.0 / 2.0, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0, 1.0 / 720.0, 1.0 / 5040.0,
-    1.0 / 40320.0, 1.0 / 362880.0, 1.0 / 3628800.0, 1.0 / 39916800.0, 1.0 / 479001600.0,
-    1.0 / 6227020800.0, 1.0 / 87178291200.0, 1.0 / 1307674368000.0, 1.0 / 20922789888000.0,
-    1.0 / 355687428096000.0, 1.0 / 6402373705728000.0, 1.0 / 121645100408832000.0,
-    1.0 / 2432902008176640000.0, 1.0 / 51090942171709440000.0, 1.0 / 1124000727777607680000.0};
+static const double INVERSE_FACTORIALS[DD_TERMS + 6] = {1.0,
+                                                        1.0,
+                                                        1.0 / 2.0,
+                                                        1.0 / 6.0,
+                                                        1.0 / 24.0,
+                                                        1.0 / 120.0,
+                                                        1.0 / 720.0,
+                                                        1.0 / 5040.0,
+                                                        1.0 / 40320.0,
+                                                        1.0 / 362880.0,
+                                                        1.0 / 3628800.0,
+                                                        1.0 / 39916800.0,
+                                                        1.0 / 479001600.0,
+                                                        1.0 / 6227020800.0,
+                                                        1.0 / 87178291200.0,
+                                                        1.0 / 1307674368000.0,
+                                                        1.0 / 20922789888000.0,
+                                                        1.0 / 355687428096000.0,
+                                                        1.0 / 6402373705728000.0,
+                                                        1.0 / 121645100408832000.0,
+                                                        1.0 / 2432902008176640000.0,
+                                                        1.0 / 51090942171709440000.0,
+                                                        1.0 / 1124000727777607680000.0};
 
 /* terms of the midpoint Taylor series whose first omitted one is below 1e-17 (margin 8) */
 static int taylor_terms(double half_spread) {
@@ -81,8 +122,8 @@ static double sorted_divided_difference(const double *points, int count) {
     int terms;
     if (count == 1) return exp(low);
     if (high - low > 1.0)
-        return (sorted_divided_difference(points + 1, count - 1)
-                - sorted_divided_difference(points, count - 1)) / (high - low);
+        return (sorted_divided_difference(points + 1, count - 1) - sorted_divided_difference(points, count - 1)) /
+               (high - low);
     middle = 0.5 * (low + high);
     terms = taylor_terms(0.5 * (high - low));
     h[0] = 1.0;
@@ -95,7 +136,7 @@ static double sorted_divided_difference(const double *points, int count) {
 
 double exp_divided_difference(const double *points, int count) {
     double sorted[4];
-    for (int i = 0; i < count; i++) {  /* insertion sort */
+    for (int i = 0; i < count; i++) { /* insertion sort */
         int j = i;
         while (j > 0 && sorted[j - 1] > points[i]) {
             sorted[j] = sorted[j - 1];
@@ -128,7 +169,7 @@ void simplex_integrals(double x, double q, double *triangle, double *tetrahedron
 }
 
 void power_moments(double x, double moments[3]) {
-    if (x < 1.0) {  /* terms (-x)^i/i! up to the first below 1e-18 (M_3 >= 0.09 here) */
+    if (x < 1.0) { /* terms (-x)^i/i! up to the first below 1e-18 (M_3 >= 0.09 here) */
         double term = 1.0;
         moments[0] = 0.5, moments[1] = 1.0 / 3.0, moments[2] = 0.25;
         for (int i = 1, n = x < 0.01 ? 8 : x < 0.1 ? 12 : 20; i < n; i++) {
@@ -174,8 +215,7 @@ double stribeck(double vr, double mu_c, double mu_s, double v_s, double alpha) {
     return mu_c + (mu_s - mu_c) * exp(-pow(fabs(vr / v_s), alpha));
 }
 
-double bristle_decay_rate(double vr, double sigma0, double mu_c, double mu_s, double v_s,
-                          double alpha, double theta) {
+double bristle_decay_rate(double vr, double sigma0, double mu_c, double mu_s, double v_s, double alpha, double theta) {
     return theta * sigma0 * fabs(vr) / stribeck(vr, mu_c, mu_s, v_s, alpha);
 }
 
@@ -189,12 +229,12 @@ double bristle_damping(double vr, double sigma1, double v_d) {
 double initial_wheel_speed(double v0, double slip0, double r) { return v0 * (1.0 - slip0) / r; }
 
 double wheel_rotation_step(double omega, double F, double T_drive, double T_brake, double h, double J, double r) {
-    double free_torque = T_drive - r * F, h_stopped = h;  /* the torque without the brake [N*m] */
+    double free_torque = T_drive - r * F, h_stopped = h; /* the torque without the brake [N*m] */
     if (omega != 0.0) {
         double alpha = (free_torque - copysign(T_brake, omega)) / J;
         double omega_end = omega + alpha * h;
-        if (omega_end != 0.0 && (omega_end > 0.0) == (omega > 0.0)) return omega_end;  /* no sign change */
-        h_stopped = h + omega / alpha;  /* the wheel reaches omega = 0 at h + omega/alpha > 0 */
+        if (omega_end != 0.0 && (omega_end > 0.0) == (omega > 0.0)) return omega_end; /* no sign change */
+        h_stopped = h + omega / alpha; /* the wheel reaches omega = 0 at h + omega/alpha > 0 */
     }
     /* stopped: the brake holds the wheel while it can, else it turns with the excess torque */
     return copysign(fmax(fabs(free_torque) - T_brake, 0.0), free_torque) / J * h_stopped;
@@ -216,7 +256,7 @@ void matrix_exponential(const double *A, int n, double *E) {
     double scaled[MATRIX_MAX * MATRIX_MAX], term[MATRIX_MAX * MATRIX_MAX], next[MATRIX_MAX * MATRIX_MAX];
     double norm = 0.0, scale = 1.0;
     int squarings = 0;
-    for (int i = 0; i < n; i++) {  /* the infinity norm */
+    for (int i = 0; i < n; i++) { /* the infinity norm */
         double row = 0.0;
         for (int j = 0; j < n; j++) row += fabs(A[i * n + j]);
         norm = fmax(norm, row);
@@ -229,7 +269,7 @@ void matrix_exponential(const double *A, int n, double *E) {
         scaled[i] = A[i] * scale;
         term[i] = E[i] = (i % (n + 1) == 0) ? 1.0 : 0.0;
     }
-    for (int k = 1; k <= TAYLOR_TERMS; k++) {  /* term = scaled^k/k! */
+    for (int k = 1; k <= TAYLOR_TERMS; k++) { /* term = scaled^k/k! */
         multiply(term, scaled, n, next);
         for (int i = 0; i < n * n; i++) {
             term[i] = next[i] / k;

@@ -20,8 +20,7 @@ double slip_ratio(double v, double omega, double r);
 /* g(vr) = mu_c + (mu_s - mu_c)*exp(-|vr/v_s|^alpha) */
 double stribeck(double vr, double mu_c, double mu_s, double v_s, double alpha);
 /* theta*sigma0*|vr|/g(vr) [1/s] */
-double bristle_decay_rate(double vr, double sigma0, double mu_c, double mu_s, double v_s,
-                          double alpha, double theta);
+double bristle_decay_rate(double vr, double sigma0, double mu_c, double mu_s, double v_s, double alpha, double theta);
 /* sigma1*exp(-(vr/v_d)^2) [s/m]; v_d <= 0: sigma1 */
 double bristle_damping(double vr, double sigma1, double v_d);
 /* (1/2 - phi2(x))/x for x >= 0, phi3(0) = 1/6. */

@@ -20,6 +20,6 @@ const char *format_number(double x, char buffer[32]) {
         snprintf(buffer, 32, "%.*g", digits, x);
         if (strtod(buffer, NULL) == x) break;
     }
-    if (isfinite(x) && !strpbrk(buffer, ".e")) strcat(buffer, ".0");  /* like Python's repr */
+    if (isfinite(x) && !strpbrk(buffer, ".e")) strcat(buffer, ".0"); /* like Python's repr */
     return buffer;
 }

@@ -12,33 +12,40 @@
 
 /* Gauss-Legendre rule on [0, 1]: numpy.polynomial.legendre.leggauss(20) mapped to [0, 1] */
 static const double GL_NODES[20] = {
-    0.003435700407452502, 0.018014036361043095, 0.04388278587433703, 0.08044151408889061,
-    0.1268340467699246, 0.1819731596367425, 0.24456649902458644, 0.3131469556422902,
-    0.38610707442917747, 0.46173673943325133, 0.5382632605667487, 0.6138929255708225,
-    0.6868530443577098, 0.7554335009754136, 0.8180268403632576, 0.8731659532300754,
-    0.9195584859111094, 0.956117214125663, 0.981985963638957, 0.9965642995925474};
+    0.003435700407452502, 0.018014036361043095, 0.04388278587433703, 0.08044151408889061, 0.1268340467699246,
+    0.1819731596367425,   0.24456649902458644,  0.3131469556422902,  0.38610707442917747, 0.46173673943325133,
+    0.5382632605667487,   0.6138929255708225,   0.6868530443577098,  0.7554335009754136,  0.8180268403632576,
+    0.8731659532300754,   0.9195584859111094,   0.956117214125663,   0.981985963638957,   0.9965642995925474};
 static const double GL_WEIGHTS[20] = {
-    0.008807003569575447, 0.020300714900193223, 0.031336024167054395, 0.04163837078835236,
-    0.05096505990862035, 0.0590972659807593, 0.06584431922458844, 0.0710480546591912,
-    0.07458649323630212, 0.07637669356536314, 0.07637669356536314, 0.07458649323630212,
-    0.0710480546591912, 0.06584431922458844, 0.0590972659807593, 0.05096505990862035,
-    0.04163837078835236, 0.031336024167054395, 0.020300714900193223, 0.008807003569575447};
+    0.008807003569575447, 0.020300714900193223, 0.031336024167054395, 0.04163837078835236,  0.05096505990862035,
+    0.0590972659807593,   0.06584431922458844,  0.0710480546591912,   0.07458649323630212,  0.07637669356536314,
+    0.07637669356536314,  0.07458649323630212,  0.0710480546591912,   0.06584431922458844,  0.0590972659807593,
+    0.05096505990862035,  0.04163837078835236,  0.031336024167054395, 0.020300714900193223, 0.008807003569575447};
 
-size_t law_state_size(const double *values) { (void)values; return 1; }
+size_t law_state_size(const double *values) {
+    (void)values;
+    return 1;
+}
 
-size_t law_work_size(const double *values) { (void)values; return 0; }
+size_t law_work_size(const double *values) {
+    (void)values;
+    return 0;
+}
 
-size_t law_state_used(const double *values, const double *state) { (void)values, (void)state; return 1; }
+size_t law_state_used(const double *values, const double *state) {
+    (void)values, (void)state;
+    return 1;
+}
 
-void law_initial_state(const double *values, double *state) { (void)values, (void)state; }  /* z = 0 */
+void law_initial_state(const double *values, double *state) { (void)values, (void)state; } /* z = 0 */
 
 /* 1 - D(1), where D(tau) = w(tau*h)/w0 and y = k*h*|w0|^(beta-1) */
 static double decay_deficit(double y, double beta) {
     double c;
-    if (isinf(y)) return 1.0;  /* a step long beyond overflow: w has reached 0 */
+    if (isinf(y)) return 1.0; /* a step long beyond overflow: w has reached 0 */
     if (beta == 1.0) return -expm1(-y);
     c = (beta - 1.0) * y;
-    if (c <= -1.0) return 1.0;  /* beta < 1: w reached 0 within the step */
+    if (c <= -1.0) return 1.0; /* beta < 1: w reached 0 within the step */
     return -expm1(-log1p(c) / (beta - 1.0));
 }
 
@@ -56,7 +63,7 @@ static double mean_decay_deficit(double y, double beta) {
     }
     exponent = (beta - 2.0) / (beta - 1.0);
     if (c <= -1.0) return 1.0 - 1.0 / (fabs(c) * exponent);
-    if (exponent == 0.0) return 1.0 - log1p(c) / c;  /* beta = 2 */
+    if (exponent == 0.0) return 1.0 - log1p(c) / c; /* beta = 2 */
     return 1.0 - expm1(exponent * log1p(c)) / (exponent * c);
 }
 
@@ -64,7 +71,7 @@ double law_step(const double *values, double *state, double *work, double h, dou
     double vr = relative_velocity(P(v), P(omega), P(r)), z = state[0], z_ss, w0, y;
     (void)work, (void)cost;
     if (vr == 0.0) return P(sigma0) * z;
-    z_ss = copysign(P(mu_c) / P(sigma0), vr);  /* steady deflection for this sign of vr */
+    z_ss = copysign(P(mu_c) / P(sigma0), vr); /* steady deflection for this sign of vr */
     w0 = 1.0 - z / z_ss;
     if (w0 == 0.0) return P(sigma0) * z;
     y = P(sigma0) * fabs(vr) / P(mu_c) * h * pow(fabs(w0), P(beta) - 1.0);

@@ -20,11 +20,13 @@
 #define CAPACITY(values) (2 * (size_t)(values)[VR_N] + 3)
 #define COUNT(state) ((size_t)(state)[0])
 static const Variable DECLARED[] = VARIABLE_TABLE;
-#define MAX_LENGTH (DECLARED[VR_L].highest)  /* [m] no segment is longer: kappa*length stays finite */
+#define MAX_LENGTH (DECLARED[VR_L].highest) /* [m] no segment is longer: kappa*length stays finite */
 
 enum { Z_LEAD, Z_TRAIL, LENGTH, EXPONENT, WEIGHT, FIELDS };
 
-typedef struct { double vr, a, c, exponent; } Rates;
+typedef struct {
+    double vr, a, c, exponent;
+} Rates;
 
 /* one segment more than the capacity: a step adds one before it merges */
 size_t law_state_size(const double *values) { return 1 + FIELDS * (CAPACITY(values) + 1); }
@@ -33,7 +35,7 @@ size_t law_state_size(const double *values) { return 1 + FIELDS * (CAPACITY(valu
 size_t law_work_size(const double *values) { return law_state_size(values); }
 
 size_t law_state_used(const double *values, const double *state) {
-    if (!(state[0] >= 1.0 && state[0] <= (double)CAPACITY(values))) return 0;  /* not a count: no size */
+    if (!(state[0] >= 1.0 && state[0] <= (double)CAPACITY(values))) return 0; /* not a count: no size */
     return 1 + FIELDS * COUNT(state);
 }
 
@@ -44,7 +46,7 @@ static double segment_weight(double exponent, double length) { return exponentia
 
 void law_initial_state(const double *values, double *state) {
     double *s = segment(state, 0);
-    state[0] = 1.0;  /* bristles at rest: one segment over the patch, z = 0 */
+    state[0] = 1.0; /* bristles at rest: one segment over the patch, z = 0 */
     s[Z_LEAD] = s[Z_TRAIL] = s[EXPONENT] = 0.0;
     s[LENGTH] = P(L);
     s[WEIGHT] = 0.5;
@@ -54,15 +56,15 @@ void law_initial_state(const double *values, double *state) {
  * exponents >= 0 and the cell weights of their shapes. */
 int law_state_valid(const double *values, const double *state) {
     size_t count;
-    if (!all_finite(state, 1) || !(state[0] >= 1.0 && state[0] <= (double)CAPACITY(values))
-        || state[0] != floor(state[0]))
+    if (!all_finite(state, 1) || !(state[0] >= 1.0 && state[0] <= (double)CAPACITY(values)) ||
+        state[0] != floor(state[0]))
         return 0;
     count = COUNT(state);
     if (!all_finite(state, 1 + FIELDS * count)) return 0;
     for (size_t j = 0; j < count; j++) {
         const double *s = segment_of(state, j);
-        if (!(s[LENGTH] > 0.0) || !(s[EXPONENT] >= 0.0)
-            || !(fabs(s[WEIGHT] - segment_weight(s[EXPONENT], s[LENGTH])) <= 1e-12 * s[WEIGHT]))
+        if (!(s[LENGTH] > 0.0) || !(s[EXPONENT] >= 0.0) ||
+            !(fabs(s[WEIGHT] - segment_weight(s[EXPONENT], s[LENGTH])) <= 1e-12 * s[WEIGHT]))
             return 0;
     }
     return 1;
@@ -74,7 +76,7 @@ static Rates rates_of(const double *values) {
     rates.a = bristle_decay_rate(rates.vr, P(sigma0), P(mu_c), P(mu_s), P(v_s), P(alpha), P(theta));
     rates.c = fabs(P(r) * P(omega));
     rates.exponent = rates.c > 0.0 ? rates.a / rates.c : 0.0;
-    if (!isfinite(rates.exponent * MAX_LENGTH)) rates.c = rates.exponent = 0.0;  /* c ~ 1e-300: the belt stands */
+    if (!isfinite(rates.exponent * MAX_LENGTH)) rates.c = rates.exponent = 0.0; /* c ~ 1e-300: the belt stands */
     return rates;
 }
 
@@ -114,8 +116,8 @@ static size_t exit_segment(const double *state, double L, double *start) {
 /* A piece [0, Y] of leaving material (tirefriction.models.distributed._leaving_piece): adds share times
  * c times its integral of z over its time in the patch, per length Y, to *mean, and share times
  * its outflow integral per length Y to *flux. */
-static void leaving_piece(double z1, double slope1, double exponent, double Y, double rest, double lam,
-                          double share, double *mean, double *flux) {
+static void leaving_piece(double z1, double slope1, double exponent, double Y, double rest, double lam, double share,
+                          double *mean, double *flux) {
     double e = exp(-lam * rest), before = rest * phi1(lam * rest);
     double x = exponent * Y, q = lam * Y, triangle, tetrahedron, flat, shaped;
     simplex_integrals(x, q, &triangle, &tetrahedron);
@@ -126,7 +128,9 @@ static void leaving_piece(double z1, double slope1, double exponent, double Y, d
 }
 
 /* A compensated sum (Neumaier): the Python model sums these with math.fsum. */
-typedef struct { double sum, compensation; } Sum;
+typedef struct {
+    double sum, compensation;
+} Sum;
 
 static void add(Sum *total, double x) {
     double t = total->sum + x;
@@ -147,26 +151,26 @@ static void step_means(const double *state, Rates rates, double h, double L, dou
         if (j < last && start + s[LENGTH] <= stay_end) {
             add(&staying, segment_integral(s));
         } else {
-            rest = j == last ? 0.0 : L - (start + s[LENGTH]);  /* from its trailing end to the edge */
-            leaving = fmin(fmax(travel - rest, 0.0), end);   /* its part within c*h of the edge */
+            rest = j == last ? 0.0 : L - (start + s[LENGTH]); /* from its trailing end to the edge */
+            leaving = fmin(fmax(travel - rest, 0.0), end); /* its part within c*h of the edge */
             y_stay = end - leaving;
             slope = slope_of(s);
             add(&staying, piece_integral(s[Z_LEAD], slope, s[EXPONENT], y_stay));
             if (leaving > 0.0) {
                 double z1, slope1;
                 shifted(s, slope, y_stay, &z1, &slope1);
-                leaving_piece(z1, slope1, s[EXPONENT], leaving, rest, rates.exponent, leaving / travel,
-                              &leaving_mean, &leaving_flux);
+                leaving_piece(z1, slope1, s[EXPONENT], leaving, rest, rates.exponent, leaving / travel, &leaving_mean,
+                              &leaving_flux);
             }
         }
         start += s[LENGTH];
     }
     relaxation_integrals(rates.a, h, weights);
     /* summed with compensation: near steady state the sigma1 term cancels to 1e-3 of its parts */
-    *mean = phi1(rates.a * h) * (staying.sum + staying.compensation) + rates.vr * fmax(stay_end, 0.0) * weights[1]
-            + leaving_mean;
+    *mean = phi1(rates.a * h) * (staying.sum + staying.compensation) + rates.vr * fmax(stay_end, 0.0) * weights[1] +
+            leaving_mean;
     *flux = rates.c * leaving_flux;
-    if (travel > 0.0) {  /* bristles that leave and enter; outflow of entered ones for h > L/c */
+    if (travel > 0.0) { /* bristles that leave and enter; outflow of entered ones for h > L/c */
         double T = fmin(h, L / rates.c), share = T / h, entered = fmin(travel, L);
         relaxation_integrals(rates.a, T, weights);
         *mean += entered * rates.vr * (2.0 * share * weights[2] + (1.0 - share) * weights[1]);
@@ -188,7 +192,7 @@ static double shape_exponent(double target, double length) {
         x = fmax(x - step, 0.5 * x);
         if (fabs(step) <= 1e-15 * x) break;
     }
-    return fmin(x / length, 1e300 / MAX_LENGTH);  /* material shorter than 1e-290 m: kappa*length finite */
+    return fmin(x / length, 1e300 / MAX_LENGTH); /* material shorter than 1e-290 m: kappa*length finite */
 }
 
 /* The two leading segments as one, with the exponent that keeps their integral (their common
@@ -198,7 +202,7 @@ static void merge_front(double *state) {
     double length = first[LENGTH] + second[LENGTH], z_lead = first[Z_LEAD], z_trail = second[Z_TRAIL];
     double mean = (segment_integral(first) + segment_integral(second)) / length, exponent = first[EXPONENT];
     size_t count = COUNT(state);
-    if (first[EXPONENT] != second[EXPONENT])  /* else held inputs: one shape across both */
+    if (first[EXPONENT] != second[EXPONENT]) /* else held inputs: one shape across both */
         exponent = shape_exponent(z_trail != z_lead ? (mean - z_lead) / (z_trail - z_lead) : 0.5, length);
     first[Z_TRAIL] = z_trail;
     first[LENGTH] = length;
@@ -216,7 +220,7 @@ static void lengthen(const double *values, double *state) {
     size_t count = COUNT(state);
     for (size_t j = 0; j < count; j++) end += segment_of(state, j)[LENGTH];
     if (!(end < L * (1.0 - 1e-12))) return;
-    rest = segment(state, count);  /* the state has room for one segment beyond the capacity */
+    rest = segment(state, count); /* the state has room for one segment beyond the capacity */
     rest[Z_LEAD] = rest[Z_TRAIL] = rest[EXPONENT] = 0.0;
     rest[LENGTH] = L - end;
     rest[WEIGHT] = segment_weight(0.0, L - end);
@@ -226,7 +230,9 @@ static void lengthen(const double *values, double *state) {
 
 /* The normal pressure q over the patch (tirefriction.models.pressure): pieces of
  * (a0 + a1*u + a2*u^2)*exp(-rate*u), u = zeta - start, on [start, end]. */
-typedef struct { double start, end, a0, a1, a2, rate; } Piece;
+typedef struct {
+    double start, end, a0, a1, a2, rate;
+} Piece;
 enum { UNIFORM, PARABOLIC, TRAPEZOIDAL, EXPONENTIAL, MAX_PIECES = 3 };
 
 static Piece piece(double start, double end, double a0, double a1, double a2, double rate) {
@@ -246,7 +252,7 @@ static int pressure_pieces(const double *values, Piece pieces[MAX_PIECES]) {
         double ramp = 0.5 * (1.0 - flat) * L, height = 1.0 / (L - ramp);
         pieces[count++] = piece(0.0, ramp, 0.0, height / ramp, 0.0, 0.0);
         if (L - 2.0 * ramp > 0.0) pieces[count++] = piece(ramp, L - ramp, height, 0.0, 0.0, 0.0);
-        pieces[count++] = piece(L - ramp, L, height, -height / (L - (L - ramp)), 0.0, 0.0);  /* q(L) = 0 */
+        pieces[count++] = piece(L - ramp, L, height, -height / (L - (L - ramp)), 0.0, 0.0); /* q(L) = 0 */
         return count;
     }
     if (kind == EXPONENTIAL && rate > 0.0) {
@@ -287,7 +293,7 @@ static double weighted_integral(const double *state, double L, const Piece *piec
             double left = fmax(start, q->start), right = fmin(end, q->end), slope, y1, Y, z1, slope1, x;
             if (!(right > left)) continue;
             if (q->rate == 0.0 && q->a1 == 0.0 && q->a2 == 0.0 && left == start && right - left == s[LENGTH]) {
-                total += q->a0 * segment_integral(s);  /* a whole segment, constant weight */
+                total += q->a0 * segment_integral(s); /* a whole segment, constant weight */
                 continue;
             }
             slope = slope_of(s);
@@ -324,11 +330,11 @@ static void friction_of(const double *values, Rates rates, const double *state, 
             Piece d = piece_derivative(&pieces[i]);
             if (d.a0 != 0.0 || d.a1 != 0.0 || d.a2 != 0.0) derivative[used++] = d;
         }
-        outflow = rates.c * (piece_at(&pieces[count - 1], L) * exit_value(state, L)
-                             - weighted_integral(state, L, derivative, used));
+        outflow = rates.c * (piece_at(&pieces[count - 1], L) * exit_value(state, L) -
+                             weighted_integral(state, L, derivative, used));
     }
-    *mu = P(sigma0) * *z + bristle_damping(rates.vr, P(sigma1), P(v_d)) * (rates.vr - rates.a * *z - outflow)
-          + P(sigma2) * rates.vr;
+    *mu = P(sigma0) * *z + bristle_damping(rates.vr, P(sigma1), P(v_d)) * (rates.vr - rates.a * *z - outflow) +
+          P(sigma2) * rates.vr;
 }
 
 /* The patch after h with the inputs held, every bristle exactly, the material of the step as one
@@ -342,12 +348,12 @@ static void advance(const double *values, Rates rates, double *state, double h) 
         double *s = segment(state, j);
         s[Z_LEAD] = s[Z_LEAD] * decay + gain;
         s[Z_TRAIL] = s[Z_TRAIL] * decay + gain;
-        if (start < L - travel) kept = j + 1;  /* the leading end is still in the patch */
+        if (start < L - travel) kept = j + 1; /* the leading end is still in the patch */
         start += s[LENGTH];
     }
     if (travel > 0.0) {
         double length = fmin(travel, L), *s = segment(state, 0);
-        relaxation_integrals(rates.a, fmin(h, L / rates.c), weights);  /* the age of the oldest new bristle */
+        relaxation_integrals(rates.a, fmin(h, L / rates.c), weights); /* the age of the oldest new bristle */
         memmove(segment(state, 1), s, FIELDS * kept * sizeof(double));
         s[Z_LEAD] = 0.0;
         s[Z_TRAIL] = rates.vr * weights[0];
@@ -392,7 +398,7 @@ static double gauss_piece(const double *values, Rates rates, const double *state
 static double quadrature_mean(const double *values, Rates rates, const double *state, double *work, double h,
                               const Piece *pieces, int count, double *used) {
     double total = 0.0, t0 = 0.0, steepest = 0.0, rate = 0.0, scale, width, start = 0.0;
-    for (size_t j = 0; j < COUNT(state); j++) {  /* the steepest shape in the patch */
+    for (size_t j = 0; j < COUNT(state); j++) { /* the steepest shape in the patch */
         if (start < P(L)) steepest = fmax(steepest, segment_of(state, j)[EXPONENT]);
         start += segment_of(state, j)[LENGTH];
     }
@@ -401,12 +407,13 @@ static double quadrature_mean(const double *values, Rates rates, const double *s
     width = scale > 0.0 ? 1.0 / scale : INFINITY;
     while (t0 < h) {
         double t1 = next_kink(state, rates, pieces, count, t0, h), middle = 0.5 * (t0 + t1), offsets[1100];
-        int n = 0;  /* offsets width*(2^i - 1), i >= 1, below the middle: < 1100 for any finite doubles */
-        for (double offset = width; t0 + offset < middle && n < 1100; offset = 2.0 * offset + width) offsets[n++] = offset;
+        int n = 0; /* offsets width*(2^i - 1), i >= 1, below the middle: < 1100 for any finite doubles */
+        for (double offset = width; t0 + offset < middle && n < 1100; offset = 2.0 * offset + width)
+            offsets[n++] = offset;
         *used += n == 0 ? 1.0 : 2.0 * n + 2.0;
         if (n == 0) {
             total += gauss_piece(values, rates, state, work, t0, t1, pieces, count);
-        } else {  /* left to right, as the Python model sums them */
+        } else { /* left to right, as the Python model sums them */
             total += gauss_piece(values, rates, state, work, t0, t0 + offsets[0], pieces, count);
             for (int i = 1; i < n; i++)
                 total += gauss_piece(values, rates, state, work, t0 + offsets[i - 1], t0 + offsets[i], pieces, count);
@@ -431,16 +438,17 @@ double law_step(const double *values, double *state, double *work, double h, dou
         double integral, flux, z_mean;
         step_means(state, rates, h, L, &integral, &flux);
         z_mean = integral / L;
-        mu_mean = P(sigma0) * z_mean + bristle_damping(rates.vr, P(sigma1), P(v_d)) * (rates.vr - rates.a * z_mean - flux / L)
-                  + P(sigma2) * rates.vr;
+        mu_mean = P(sigma0) * z_mean +
+                  bristle_damping(rates.vr, P(sigma1), P(v_d)) * (rates.vr - rates.a * z_mean - flux / L) +
+                  P(sigma2) * rates.vr;
     } else {
         mu_mean = quadrature_mean(values, rates, state, work, h, pieces, count, &quadrature_pieces);
     }
     /* the segments visited: once, and at each quadrature node to advance them and in two weighted integrals */
     *cost += (double)COUNT(state) * (1.0 + 12.0 * quadrature_pieces * (1.0 + 2.0 * count));
     advance(values, rates, state, h);
-    if (rates.c * h > 0.0 && COUNT(state) > 1
-        && (segment(state, 0)[LENGTH] + segment(state, 1)[LENGTH] <= L / P(N) || COUNT(state) > CAPACITY(values)))
+    if (rates.c * h > 0.0 && COUNT(state) > 1 &&
+        (segment(state, 0)[LENGTH] + segment(state, 1)[LENGTH] <= L / P(N) || COUNT(state) > CAPACITY(values)))
         merge_front(state);
     return mu_mean;
 }

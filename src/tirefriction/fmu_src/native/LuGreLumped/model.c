@@ -11,17 +11,26 @@
 
 #define P(name) values[VR_##name]
 
-size_t law_state_size(const double *values) { (void)values; return 1; }
+size_t law_state_size(const double *values) {
+    (void)values;
+    return 1;
+}
 
-size_t law_work_size(const double *values) { (void)values; return 0; }
+size_t law_work_size(const double *values) {
+    (void)values;
+    return 0;
+}
 
-size_t law_state_used(const double *values, const double *state) { (void)values, (void)state; return 1; }
+size_t law_state_used(const double *values, const double *state) {
+    (void)values, (void)state;
+    return 1;
+}
 
-void law_initial_state(const double *values, double *state) { (void)values, (void)state; }  /* z = 0 */
+void law_initial_state(const double *values, double *state) { (void)values, (void)state; } /* z = 0 */
 
 static double decay_rate(const double *values, double vr) {
-    return bristle_decay_rate(vr, P(sigma0), P(mu_c), P(mu_s), P(v_s), P(alpha), P(theta))
-           + P(kappa) * fabs(P(r) * P(omega));
+    return bristle_decay_rate(vr, P(sigma0), P(mu_c), P(mu_s), P(v_s), P(alpha), P(theta)) +
+           P(kappa) * fabs(P(r) * P(omega));
 }
 
 double law_step(const double *values, double *state, double *work, double h, double *cost) {

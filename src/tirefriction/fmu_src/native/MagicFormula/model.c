@@ -19,18 +19,27 @@
 
 #define P(name) values[VR_##name]
 #define XI_PIECE 0.5
-#define MAX_OFFSETS 1100  /* graded offsets width*(2^i - 1) below h/2: < 1100 for any finite doubles */
+#define MAX_OFFSETS 1100 /* graded offsets width*(2^i - 1) below h/2: < 1100 for any finite doubles */
 /* 0, the graded cuts (2*MAX_OFFSETS + 1), the slip cuts (<= 2*asinh(DBL_MAX)/XI_PIECE + 1 = 2843),
  * the two slip limits and h */
 #define MAX_CUTS (2 * MAX_OFFSETS + 2852)
 
-size_t law_state_size(const double *values) { (void)values; return 1; }
+size_t law_state_size(const double *values) {
+    (void)values;
+    return 1;
+}
 
-size_t law_work_size(const double *values) { (void)values; return MAX_CUTS; }
+size_t law_work_size(const double *values) {
+    (void)values;
+    return MAX_CUTS;
+}
 
-size_t law_state_used(const double *values, const double *state) { (void)values, (void)state; return 1; }
+size_t law_state_used(const double *values, const double *state) {
+    (void)values, (void)state;
+    return 1;
+}
 
-void law_initial_state(const double *values, double *state) { (void)values, (void)state; }  /* u = 0 */
+void law_initial_state(const double *values, double *state) { (void)values, (void)state; } /* u = 0 */
 
 static double load_change(const double *values, double Fz) { return Fz / P(FNOMIN) - 1.0; }
 
@@ -83,7 +92,7 @@ static double crossing_time(double target, double u0, double vr, double a) {
     double ratio;
     if (a == 0.0) return vr != 0.0 ? (target - u0) / vr : -1.0;
     if (u0 == vr / a) return -1.0;
-    ratio = (target - vr / a) / (u0 - vr / a);  /* exp(-a*t), in (0, 1) but for rounding */
+    ratio = (target - vr / a) / (u0 - vr / a); /* exp(-a*t), in (0, 1) but for rounding */
     return ratio > 0.0 && ratio < 1.0 ? -log(ratio) / a : -1.0;
 }
 
@@ -97,9 +106,9 @@ double law_step(const double *values, double *state, double *work, double h, dou
     double vr = relative_velocity(P(v), P(omega), P(r)), a = fabs(P(v)) / sigma, weights[3], mux, B, mean = 0.0;
     size_t n = 0;
     relaxation_integrals(a, h, weights);
-    B = shape_B(values, Fz, &mux);  /* within [B_RANGE_LOW, B_RANGE_HIGH]: law_cross_check */
+    B = shape_B(values, Fz, &mux); /* within [B_RANGE_LOW, B_RANGE_HIGH]: law_cross_check */
     work[n++] = 0.0;
-    if (a > 0.0) {  /* numerics.graded_cuts(0, h, 1/a) without its end h */
+    if (a > 0.0) { /* numerics.graded_cuts(0, h, 1/a) without its end h */
         double width = 1.0 / a, middle = 0.5 * h, offsets[MAX_OFFSETS];
         size_t count = 0;
         for (double offset = width; offset < middle && count < MAX_OFFSETS; offset = 2.0 * offset + width)
@@ -120,7 +129,8 @@ double law_step(const double *values, double *state, double *work, double h, dou
         }
         for (double k = floor(fmin(ends[0], ends[1]) / XI_PIECE) + 1.0;
              k < ceil(fmax(ends[0], ends[1]) / XI_PIECE) && n < MAX_CUTS - 3; k += 1.0) {
-            double t = crossing_time((sinh(k * XI_PIECE) / B - shift) * sigma, u, vr, a);  /* the deflection at that slip */
+            double t =
+                crossing_time((sinh(k * XI_PIECE) / B - shift) * sigma, u, vr, a); /* the deflection at that slip */
             if (t > 0.0 && t < h) work[n++] = t;
         }
         for (int i = 0; i < 2; i++) {
@@ -131,12 +141,13 @@ double law_step(const double *values, double *state, double *work, double h, dou
     qsort(work, n, sizeof(double), ascending);
     work[n++] = h;
     for (size_t i = 0; i + 1 < n; i++) {
-        double left = work[i], right = work[i + 1], share = (right - left) / h;  /* a sum of shares does not overflow */
-        if (right == left) continue;  /* a cut listed twice (the Python set holds it once) */
-        *cost += 12.0;  /* the formula's evaluations */
+        double left = work[i], right = work[i + 1], share = (right - left) / h; /* a sum of shares does not overflow */
+        if (right == left) continue; /* a cut listed twice (the Python set holds it once) */
+        *cost += 12.0; /* the formula's evaluations */
         for (int k = 0; k < 12; k++) {
             double t = left + GAUSS_LEGENDRE_12_NODES[k] * (right - left);
-            mean += GAUSS_LEGENDRE_12_WEIGHTS[k] * share * magic_formula_mu(values, deflection_at(u, vr, a, t) / sigma, Fz);
+            mean +=
+                GAUSS_LEGENDRE_12_WEIGHTS[k] * share * magic_formula_mu(values, deflection_at(u, vr, a, t) / sigma, Fz);
         }
     }
     state[0] = u * exp(-a * h) + vr * weights[0];
@@ -156,8 +167,8 @@ static int range_check(const double *values, char *message, size_t size) {
     char low[32], high[32];
     for (int i = 0; i < 3; i++) {
         if (!(ranges[i][0] < ranges[i][1])) {
-            snprintf(message, size, CHECK_DATA_RANGE, names[i][0], format_number(ranges[i][0], low),
-                     names[i][1], format_number(ranges[i][1], high));
+            snprintf(message, size, CHECK_DATA_RANGE, names[i][0], format_number(ranges[i][0], low), names[i][1],
+                     format_number(ranges[i][1], high));
             return 1;
         }
     }
@@ -198,8 +209,10 @@ int law_cross_check(const double *values, char *message, size_t size) {
         }
     }
     for (int i = 0; i < 2; i++) stiffness[i] *= pressure[0], friction[i] *= pressure[1];
-    highest = fmax(stiffness[0], stiffness[1]) * exp(fmax(growth[0], growth[1])) / (P(PCX1) * fmin(friction[0], friction[1]));
-    lowest = fmin(stiffness[0], stiffness[1]) * exp(fmin(growth[0], growth[1])) / (P(PCX1) * fmax(friction[0], friction[1]));
+    highest =
+        fmax(stiffness[0], stiffness[1]) * exp(fmax(growth[0], growth[1])) / (P(PCX1) * fmin(friction[0], friction[1]));
+    lowest =
+        fmin(stiffness[0], stiffness[1]) * exp(fmin(growth[0], growth[1])) / (P(PCX1) * fmax(friction[0], friction[1]));
     if (!(lowest >= B_RANGE_LOW && highest <= B_RANGE_HIGH)) {
         snprintf(message, size, CHECK_SHAPE_RANGE, format_number(lowest, number), format_number(highest, other));
         return 1;
@@ -225,9 +238,9 @@ int law_input_warning(const double *values, char *message, size_t size) {
     }
     if (P(Fn) < 0.0) return 0;
     if (!(P(INFLPRES) >= P(PRESMIN) && P(INFLPRES) <= P(PRESMAX))) {
-        snprintf(message, size, "INFLPRES = %s Pa is outside [PRESMIN, PRESMAX] = [%s, %s]: the pressure is clamped to it",
-                 format_number(P(INFLPRES), first), format_number(P(PRESMIN), second),
-                 format_number(P(PRESMAX), third));
+        snprintf(
+            message, size, "INFLPRES = %s Pa is outside [PRESMIN, PRESMAX] = [%s, %s]: the pressure is clamped to it",
+            format_number(P(INFLPRES), first), format_number(P(PRESMIN), second), format_number(P(PRESMAX), third));
         return 1;
     }
     /* the corner module's omega is its state, not an input: no slip warning there; at rest F = 0 */
@@ -237,10 +250,11 @@ int law_input_warning(const double *values, char *message, size_t size) {
     if (kappa < P(KPUMIN) || kappa > P(KPUMAX)) {
         int low = kappa < P(KPUMIN);
         char limit[32];
-        snprintf(message, size, "the slip kappa = vr/|v| = %s is outside [KPUMIN, KPUMAX] = [%s, %s]: "
-                 "the force is that at %s = %s", format_number(kappa, first), format_number(P(KPUMIN), second),
-                 format_number(P(KPUMAX), third), low ? "KPUMIN" : "KPUMAX",
-                 format_number(low ? P(KPUMIN) : P(KPUMAX), limit));
+        snprintf(message, size,
+                 "the slip kappa = vr/|v| = %s is outside [KPUMIN, KPUMAX] = [%s, %s]: "
+                 "the force is that at %s = %s",
+                 format_number(kappa, first), format_number(P(KPUMIN), second), format_number(P(KPUMAX), third),
+                 low ? "KPUMIN" : "KPUMAX", format_number(low ? P(KPUMIN) : P(KPUMAX), limit));
         return 1;
     }
     return 0;

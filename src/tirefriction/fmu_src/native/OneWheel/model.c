@@ -9,11 +9,20 @@
 
 #define P(name) values[VR_##name]
 
-size_t model_state_size(const double *values) { (void)values; return 2; }
+size_t model_state_size(const double *values) {
+    (void)values;
+    return 2;
+}
 
-size_t model_work_size(const double *values) { (void)values; return 0; }
+size_t model_work_size(const double *values) {
+    (void)values;
+    return 0;
+}
 
-size_t model_state_used(const double *values, const double *state) { (void)values, (void)state; return 2; }
+size_t model_state_used(const double *values, const double *state) {
+    (void)values, (void)state;
+    return 2;
+}
 
 void model_initial_state(const double *values, double *state) {
     state[0] = P(v0);

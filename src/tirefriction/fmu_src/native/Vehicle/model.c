@@ -16,15 +16,24 @@
 #include "numerics.h"
 
 #define P(name) values[VR_##name]
-#define KEYS 7  /* h and the parameters the propagators depend on */
+#define KEYS 7 /* h and the parameters the propagators depend on */
 
 enum { X, V, HEAVE, PITCH, HEAVE_RATE, PITCH_RATE, STATES };
 
-size_t model_state_size(const double *values) { (void)values; return STATES; }
+size_t model_state_size(const double *values) {
+    (void)values;
+    return STATES;
+}
 
-size_t model_work_size(const double *values) { (void)values; return KEYS + 32; }
+size_t model_work_size(const double *values) {
+    (void)values;
+    return KEYS + 32;
+}
 
-size_t model_state_used(const double *values, const double *state) { (void)values, (void)state; return STATES; }
+size_t model_state_used(const double *values, const double *state) {
+    (void)values, (void)state;
+    return STATES;
+}
 
 void model_initial_state(const double *values, double *state) {
     memset(state, 0, STATES * sizeof(double));
@@ -44,8 +53,8 @@ static double force_sum(const double *values) { return ((P(F_FL) + P(F_FR)) + P(
 /* a car at v = 0 is held: every wheel locked (|omega_i| <= REST_SPEED), or the tire forces within the
  * rolling resistance (tirefriction.models.vehicle.held_at_rest) */
 static int held_at_rest(const double *values, double v, double total) {
-    int locked = fabs(P(omega_FL)) <= REST_SPEED && fabs(P(omega_FR)) <= REST_SPEED && fabs(P(omega_RL)) <= REST_SPEED
-                 && fabs(P(omega_RR)) <= REST_SPEED;
+    int locked = fabs(P(omega_FL)) <= REST_SPEED && fabs(P(omega_FR)) <= REST_SPEED &&
+                 fabs(P(omega_RL)) <= REST_SPEED && fabs(P(omega_RR)) <= REST_SPEED;
     return v == 0.0 && (locked || fabs(total) <= P(f_roll) * P(m) * P(g));
 }
 
@@ -54,9 +63,8 @@ static void body_matrix(const double *values, double A[16]) {
     double m = P(m), I = P(I_pitch), k = P(k), d = P(d), a = P(a), b = P(wheelbase) - P(a);
     double K[4] = {4 * k, 2 * k * (b - a), 2 * k * (b - a), 2 * k * (a * a + b * b)};
     double D[4] = {4 * d, 2 * d * (b - a), 2 * d * (b - a), 2 * d * (a * a + b * b)};
-    double rows[16] = {0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
-                       -K[0] / m, -K[1] / m, -D[0] / m, -D[1] / m,
-                       -K[2] / I, -K[3] / I, -D[2] / I, -D[3] / I};
+    double rows[16] = {0.0,       0.0,       1.0,       0.0,       0.0,       0.0,       0.0,       1.0,
+                       -K[0] / m, -K[1] / m, -D[0] / m, -D[1] / m, -K[2] / I, -K[3] / I, -D[2] / I, -D[3] / I};
     memcpy(A, rows, sizeof rows);
 }
 
@@ -106,7 +114,7 @@ static void riccati(double v, double B, double c, double t, double *v_end, doubl
     if (B > 0.0) {
         T = tanh(kt);
         *v_end = s * (v + s * T) / (s + v * T);
-        if (kt > 20.0) {  /* log(cosh(kt) + v/s*sinh(kt)) without overflow */
+        if (kt > 20.0) { /* log(cosh(kt) + v/s*sinh(kt)) without overflow */
             double ratio = v / s;
             *distance = (kt + log(0.5 * (1.0 + ratio)) + log1p(exp(-2.0 * kt) * (1.0 - ratio) / (1.0 + ratio))) / c;
         } else {
@@ -142,7 +150,7 @@ const char *model_step(double *values, double *state, double *work, double t, do
         double direction, road, B, speed = fabs(state[V]), duration = left, v_end, distance, *E, *G, e[16], g[16];
         int stopped = 0;
         if (state[V] == 0.0) {
-            if (held_at_rest(values, 0.0, total)) {  /* held: the body moves alone */
+            if (held_at_rest(values, 0.0, total)) { /* held: the body moves alone */
                 duration = left;
                 road = 0.0;
                 v_end = distance = 0.0;
@@ -177,13 +185,13 @@ const char *model_step(double *values, double *state, double *work, double t, do
         state[V] = v_end;
         left = (duration == left) ? 0.0 : left - duration;
     }
-    if (h >= 1e-9) {  /* the step mean; below 1 ns the difference quotient loses its digits */
+    if (h >= 1e-9) { /* the step mean; below 1 ns the difference quotient loses its digits */
         model_outputs(values, state, work, t + h);
         values[VR_a_x] = (state[V] - v_start) / h;
     } else {
         double a_start, end[STATES];
         memcpy(end, state, sizeof end);
-        state[V] = v_start;  /* the acceleration at the start of the step */
+        state[V] = v_start; /* the acceleration at the start of the step */
         model_outputs(values, state, work, t);
         a_start = values[VR_a_x];
         memcpy(state, end, sizeof end);
@@ -195,10 +203,10 @@ const char *model_step(double *values, double *state, double *work, double t, do
 
 void model_outputs(double *values, const double *state, double *work, double t) {
     double m = P(m), g = P(g), l = P(wheelbase), a = P(a), b = l - a, total = force_sum(values);
-    double front = m * g * b / (2.0 * l) + P(k) * (-state[HEAVE] + a * state[PITCH])
-                   + P(d) * (-state[HEAVE_RATE] + a * state[PITCH_RATE]);
-    double rear = m * g * a / (2.0 * l) + P(k) * (-state[HEAVE] - b * state[PITCH])
-                  + P(d) * (-state[HEAVE_RATE] - b * state[PITCH_RATE]);
+    double front = m * g * b / (2.0 * l) + P(k) * (-state[HEAVE] + a * state[PITCH]) +
+                   P(d) * (-state[HEAVE_RATE] + a * state[PITCH_RATE]);
+    double rear = m * g * a / (2.0 * l) + P(k) * (-state[HEAVE] - b * state[PITCH]) +
+                  P(d) * (-state[HEAVE_RATE] - b * state[PITCH_RATE]);
     (void)work, (void)t;
     values[VR_x] = state[X];
     values[VR_v] = state[V];

@@ -7,15 +7,22 @@
 
 #define P(name) values[VR_##name]
 
-size_t model_state_size(const double *values) { (void)values; return 1; }
-
-size_t model_work_size(const double *values) { (void)values; return 0; }
-
-size_t model_state_used(const double *values, const double *state) { (void)values, (void)state; return 1; }
-
-void model_initial_state(const double *values, double *state) {
-    state[0] = initial_wheel_speed(P(v0), P(slip0), P(r));
+size_t model_state_size(const double *values) {
+    (void)values;
+    return 1;
 }
+
+size_t model_work_size(const double *values) {
+    (void)values;
+    return 0;
+}
+
+size_t model_state_used(const double *values, const double *state) {
+    (void)values, (void)state;
+    return 1;
+}
+
+void model_initial_state(const double *values, double *state) { state[0] = initial_wheel_speed(P(v0), P(slip0), P(r)); }
 
 void model_outputs(double *values, const double *state, double *work, double t) {
     (void)work, (void)t;
