@@ -29,6 +29,8 @@ MAX_ITERATIONS = 200
 # the law work one step may take (numerics.StepWork units: 1 per law step, plus the segments visited
 # of the distributed patch and the evaluations of the Magic Formula); beyond, the step fails
 MAX_STEP_WORK = 2_000_000
+# a substep within this fraction of the rest of the step ends the step (no sliver substep after it)
+LAST_SUBSTEP_SLACK = 1e-9
 
 
 class CornerError(StepNotTaken):
@@ -123,7 +125,7 @@ def corner_step(
     for _ in range(MAX_SUBSTEPS):
         if t >= h:
             break
-        last = delta >= (h - t) * (1.0 - 1e-9)
+        last = delta >= (h - t) * (1.0 - LAST_SUBSTEP_SLACK)
         if last:
             delta = h - t
         coarse_omega = _midpoint_substep(metered, law, omega, delta, load, T_drive, T_brake, J, r)[0]

@@ -151,7 +151,7 @@ const char *model_step(double *values, double *state, double *work, double t, do
     long tried;
     copy_law(values, current, state + LAW); /* the state changes only when the step succeeds */
     for (tried = 0; tried < MAX_SUBSTEPS && elapsed < h; tried++) {
-        int last = delta >= (h - elapsed) * (1.0 - 1e-9);
+        int last = delta >= (h - elapsed) * (1.0 - LAST_SUBSTEP_SLACK);
         Substep s = {current, omega, 0.0, load, law_work, scratch, &spent};
         double coarse_omega, half_omega, fine_omega, half_force, fine_force, coarse_force, error;
         if (last) delta = h - elapsed;
