@@ -1,4 +1,4 @@
-"""Co-simulation masters on OneWheelBraking against the monolithic reference (issue 3 targets).
+"""Co-simulation masters on OneWheelBraking against the monolithic reference.
 
 For each friction model and parameter set: max |v - v_ref| (as % of v0) and max |omega - omega_ref|
 (as % of omega0) over 2 s, for Jacobi and Gauss-Seidel at 0.1 .. 10 ms and the implicit master at

@@ -1,4 +1,4 @@
-"""The targets of the fitting tool (issue 11), printed as tables.
+"""The targets of the fitting tool, printed as tables.
 
 1. Every Burckhardt road fitted by the distributed model at 20 m/s with mu_c >= 0.05 (target RMS
    <= 0.02 of mu over slip 0..1), the lumped model and Dahl beside it, and the fitted values.

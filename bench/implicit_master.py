@@ -1,4 +1,4 @@
-"""The implicit master's speed against the monolithic reference (issue 13 targets), same run.
+"""The implicit master's speed against the monolithic reference, same run.
 
 OneWheelBraking (2 s) with native FMUs, implicit master at 10 ms, beside the monolithic solve_ivp
 reference (Radau, rtol 1e-10, on the 1 ms grid, as in bench/native_fmus.py): wall time per

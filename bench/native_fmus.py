@@ -1,4 +1,4 @@
-"""Native FMUs against their floor, fmpy and pythonfmu (issue 4), all in the same run.
+"""Native FMUs against their floor, fmpy and pythonfmu, all in the same run.
 
 1. ns per step of each native friction FMU from a C host (fmi2SetReal of v, omega, Fn,
    fmi2DoStep, fmi2GetReal of F) beside the floor: the same model code called directly, no FMI

@@ -1,4 +1,4 @@
-"""Sweep throughput on Dask (issue 13 targets): 2 workers against 1, and Dask against a plain loop.
+"""Sweep throughput on Dask: 2 workers against 1, and Dask against a plain loop.
 
 A 200-run sweep of OneWheelBraking-LuGreLumped-native (implicit master at 10 ms, 1 s each; a
 theta x T_max x sigma0 grid).

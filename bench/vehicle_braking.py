@@ -1,4 +1,4 @@
-"""The vehicle braking systems against the monolithic reference of the car (issue 12 targets).
+"""The vehicle braking systems against the monolithic reference of the car.
 
 For each tire, with and without ABS: the stopping distance's relative error, max |v - v_ref| (%
 of v0) and max |omega - omega_ref| (% of omega0, front and rear) of the separate-FMU system

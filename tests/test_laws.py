@@ -378,6 +378,10 @@ def test_bad_inputs_and_times_are_refused_by_name():
         law.steady_mu_at(20.0, 60.0, math.nan)
     with pytest.raises(FrictionLawError, match=r"^LuGreLumped: the step h = 0.0 must be > 0 and finite$"):
         law.step(0.0, 20.0, 60.0, 4000.0, 0.0)
+    with pytest.raises(FrictionLawError, match=r"^LuGreLumped: v must be a number here \(one state, one step\)"):
+        law.force(0.0, np.array([20.0, 21.0]), 60.0, 4000.0)
+    with pytest.raises(FrictionLawError, match=r"^LuGreLumped: h must be a number here"):
+        law.step(0.0, 20.0, 60.0, 4000.0, np.array([1e-3, 2e-3]))
     with pytest.raises(FrictionLawError, match=r"^LuGreLumped: input v = 2000.0 must be <= 1000$"):
         law.simulate([0.0, 0.1], [20.0, 2000.0], 60.0, 4000.0)
     with pytest.raises(

@@ -129,7 +129,7 @@ def parser() -> argparse.ArgumentParser:
         default="implicit",
         help="implicit (default): converged tire/wheel coupling with error control; jacobi and "
         "gauss-seidel: explicit, one pass per step (they go wrong at large steps for stiff "
-        "tires, see the README)",
+        "tires, see docs/cosimulation.md)",
     )
     cosim.add_argument("--step", type=_positive, required=True, help="communication step [s]")
     cosim.add_argument("--stop", type=_positive, required=True, help="stop time [s]")

@@ -1,7 +1,7 @@
 """The friction laws as Python objects: the models without FMUs.
 
 Each class stands for one friction FMU.  Its keyword parameters are the FMU's, with the defaults,
-bounds and checks of the one declaration in tirefriction.fmi.interface, and its numbers are the
+bounds and checks of the one declaration in tirefriction.fmi.friction_laws, and its numbers are the
 FMU's: the steady state, the exact step for held inputs and the force come from the same
 functions (tirefriction.models).  Forces are in N, speeds in m/s and rad/s, times in s.
 
@@ -52,7 +52,7 @@ class FrictionLaw:
     MagicFormula.  `F = max(Fn, 0)*mu`, mu = F/Fn the law's normalized force; at rest
     (|v|, |omega| <= 1e-5) F = 0 and a step releases the state, as in the FMUs."""
 
-    declaration: ClassVar[Any]  # the FMU declaration (tirefriction.fmi.interface.FMUModel)
+    declaration: ClassVar[Any]  # the FMU declaration (tirefriction.fmi.variables.FMUModel)
 
     def __init_subclass__(cls, **kwargs) -> None:
         super().__init_subclass__(**kwargs)
@@ -178,6 +178,15 @@ class FrictionLaw:
     def _force(self, state: Any, v: float, omega: float, Fn: float) -> float:
         return self.declaration.evaluate(state, {"v": v, "omega": omega, "Fn": Fn}, 0.0, self._parameters)["F"]
 
+    def _checked_numbers(self, **inputs: Any) -> None:
+        """Refuse arrays where one state takes one value of each input (step, force)."""
+        for name, value in inputs.items():
+            if np.ndim(value) != 0:
+                raise FrictionLawError(
+                    f"{type(self).__name__}: {name} must be a number here (one state, one step); "
+                    "simulate() and the steady_* methods take arrays"
+                )
+
     def _checked_state(self, state: Any) -> None:
         """Refuse a state the law cannot have (as an FMU refuses it in fmi2SetFMUstate)."""
         try:
@@ -194,6 +203,7 @@ class FrictionLaw:
         """(the state after h [s], the mean force F_mean [N] over the step) with v [m/s], omega
         [rad/s] and Fn [N] held: the FMU's step, exact for held inputs at any h (e.g. lumped LuGre
         `z(h) = z0*exp(-a*h) + vr*h*phi1(a*h)`)."""
+        self._checked_numbers(v=v, omega=omega, Fn=Fn, h=h)
         self._checked_inputs(v=v, omega=omega, Fn=Fn)
         self._checked_state(state)
         if not (h > 0.0 and np.isfinite(h)):
@@ -202,6 +212,7 @@ class FrictionLaw:
 
     def force(self, state: Any, v: float, omega: float, Fn: float) -> float:
         """`F = max(Fn, 0)*mu` [N] at a state and the inputs v [m/s], omega [rad/s], Fn [N]."""
+        self._checked_numbers(v=v, omega=omega, Fn=Fn)
         self._checked_inputs(v=v, omega=omega, Fn=Fn)
         self._checked_state(state)
         return self._force(state, float(v), float(omega), float(Fn))

@@ -1,5 +1,5 @@
 """The container FMU of an SSP system (write_container_fmu, fmpy's container_fmu): its variables
-against the system's declaration (fmi/interface.py, cosim/ssp.py), and its results with a
+against the system's declaration (fmi/, cosim/systems.py), and its results with a
 parameter and an input set against the project's Jacobi master at the container's step."""
 
 import zipfile

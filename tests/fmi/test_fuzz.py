@@ -5,6 +5,7 @@ Seeded and reproducible: TIREFRICTION_FUZZ_SEQUENCES (default 20000 per FMU) and
 TIREFRICTION_FUZZ_SEED (default 20261215) choose the run; a broken invariant fails the test with
 the minimized call sequence, which `fmi_fuzz SEED SEQUENCES K` replays with every message.
 """
+
 import os
 import re
 import shutil
@@ -19,8 +20,9 @@ import host  # noqa: E402
 
 from tirefriction.fmi.interface import CORNER_MODELS, MODELS  # noqa: E402
 
-pytestmark = pytest.mark.skipif(not (shutil.which("gcc") and sys.platform.startswith("linux")),
-                                reason="the fuzzer is built with gcc on Linux")
+pytestmark = pytest.mark.skipif(
+    not (shutil.which("gcc") and sys.platform.startswith("linux")), reason="the fuzzer is built with gcc on Linux"
+)
 
 FUZZER = Path(__file__).resolve().parents[1] / "native_host" / "fmi_fuzz.c"
 SEQUENCES = int(os.environ.get("TIREFRICTION_FUZZ_SEQUENCES", "20000"))
@@ -30,8 +32,25 @@ SEED = int(os.environ.get("TIREFRICTION_FUZZ_SEED", "20261215"))
 def build_fuzzer(sources: Path, program: Path, flags=()) -> Path:
     """The fuzzer with the FMU's sources; it includes the FMI layer itself (fmi2_layer.c)."""
     model_sources = sorted(str(p) for p in sources.glob("*.c") if p.name != "fmi2_layer.c")
-    subprocess.run(["gcc", "-std=c99", "-O1", *host.WARNINGS, *flags, "-I", str(sources), *model_sources,
-                    str(FUZZER), "-o", str(program), "-lm"], check=True, capture_output=True, text=True)
+    subprocess.run(
+        [
+            "gcc",
+            "-std=c99",
+            "-O1",
+            *host.WARNINGS,
+            *flags,
+            "-I",
+            str(sources),
+            *model_sources,
+            str(FUZZER),
+            "-o",
+            str(program),
+            "-lm",
+        ],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
     return program
 
 
@@ -41,8 +60,14 @@ def fuzzers(dist, tmp_path_factory) -> dict:
     if not (dist / "native").is_dir():
         pytest.skip("no native FMUs: build_fmu.py could not build them here")
     root = tmp_path_factory.mktemp("fuzz")
-    return {name: build_fuzzer(host.unpack(dist / "native" / f"{name}.fmu", root / name)[0] / "sources",
-                               root / f"fmi_fuzz_{name}", host.SANITIZERS) for name in MODELS}
+    return {
+        name: build_fuzzer(
+            host.unpack(dist / "native" / f"{name}.fmu", root / name)[0] / "sources",
+            root / f"fmi_fuzz_{name}",
+            host.SANITIZERS,
+        )
+        for name in MODELS
+    }
 
 
 @pytest.mark.parametrize("name", MODELS)
@@ -50,8 +75,13 @@ def test_no_fuzzed_call_sequence_breaks_an_invariant(fuzzers, name):
     # a corner module's step runs its law's step some hundreds of times: a tenth of the sequences
     # (the Magic Formula corner takes about 35 ms per sequence under the sanitizers)
     sequences = SEQUENCES // 10 if name in CORNER_MODELS else SEQUENCES
-    done = subprocess.run([str(fuzzers[name]), str(SEED), str(sequences)], capture_output=True, text=True,
-                          env={**os.environ, **host.SANITIZER_ENVIRONMENT}, timeout=600)
+    done = subprocess.run(
+        [str(fuzzers[name]), str(SEED), str(sequences)],
+        capture_output=True,
+        text=True,
+        env={**os.environ, **host.SANITIZER_ENVIRONMENT},
+        timeout=600,
+    )
     assert done.returncode == 0, f"{done.stdout}\n{done.stderr[-3000:]}"
     summary = re.search(r"steps OK (\d+), Warning (\d+), Discard (\d+), Error (\d+); (\d+) replays", done.stdout)
     assert summary, done.stdout
@@ -62,35 +92,79 @@ def test_no_fuzzed_call_sequence_breaks_an_invariant(fuzzers, name):
     assert ok > accepted and discard > sequences / 100 and error > sequences and replays > sequences / 10
 
 
-# Fixes taken back one at a time (those of issue 9, then the layer's INT_MIN), and each documented
+# Fixes taken back one at a time (the layer's call-sequence checks, then its INT_MIN), and each documented
 # invariant broken on purpose: the fuzzer must find each (file, the fixed code, the bug).
 PLANTED = {
-    "no checksum of serialized states": ("LuGreLumped", "fmi2_layer.c",
-                                         'return "its bytes were changed (checksum)";', "(void)0;",
-                                         "a state whose bytes were changed was restored"),
-    "state kept after a refused step": ("OneWheel", "fmi2_layer.c",
-                                        "memcpy(instance->state, instance->backup, used * sizeof(double));",
-                                        "", "a refused step changed"),
-    "underflowing sign test": ("OneWheel", "numerics.c",
-                               "if (omega_end != 0.0 && (omega_end > 0.0) == (omega > 0.0)) return omega_end;",
-                               "if (omega_end * omega > 0.0) return omega_end;",
-                               "refused for non-finite outputs inside the bounds"),
-    "negative stop-time tolerance": ("BrakeTorque", "fmi2_layer.c",
-                                     "t + h > stop + STOP_TIME_TOLERANCE * (fabs(stop) > 1.0 ? fabs(stop) : 1.0)",
-                                     "t + h > stop * (1 + STOP_TIME_TOLERANCE) + STOP_TIME_TOLERANCE",
-                                     "refused for passing it"),
-    "INT_MIN refused in a saved state": ("LuGreDistributed", "fmi2_layer.c", "value >= INT_MIN && value <= INT_MAX",
-                                         "fabs(value) <= INT_MAX", "a serialized state did not restore"),
-    "bristles beyond their bound": ("LuGreLumped", "model.c", "state[0] = z * exp(-a * h) + vr * weights[0];",
-                                    "state[0] = z * exp(-a * h) + 1.5 * vr * weights[0];", "beyond the bristle bound"),
-    "a lifted tire's force": ("LuGreLumped", "friction.c", "fmax(values[VR_Fn], 0.0)", "values[VR_Fn]",
-                              "a lifted tire (Fn < 0) gave a force"),
-    "a brake that does not hold": ("Wheel", "numerics.c", "fmax(fabs(free_torque) - T_brake, 0.0)", "fabs(free_torque)",
-                                   "a stopped wheel turned"),
-    "a car at rest on locked wheels pushed": ("Vehicle", "model.c", "return v == 0.0 && (locked ||",
-                                              "return v == 0.0 && (locked < 0 ||", "a car at rest on locked wheels moved"),
-    "an ABS torque above the demand": ("ABS", "model.c", "phase == BUILD ? demand :", "phase == BUILD ? 1.1 * demand :",
-                                       "an ABS brake torque left"),
+    "no checksum of serialized states": (
+        "LuGreLumped",
+        "fmi2_layer.c",
+        'return "its bytes were changed (checksum)";',
+        "(void)0;",
+        "a state whose bytes were changed was restored",
+    ),
+    "state kept after a refused step": (
+        "OneWheel",
+        "fmi2_layer.c",
+        "memcpy(instance->state, instance->backup, used * sizeof(double));",
+        "",
+        "a refused step changed",
+    ),
+    "underflowing sign test": (
+        "OneWheel",
+        "numerics.c",
+        "if (omega_end != 0.0 && (omega_end > 0.0) == (omega > 0.0)) return omega_end;",
+        "if (omega_end * omega > 0.0) return omega_end;",
+        "refused for non-finite outputs inside the bounds",
+    ),
+    "negative stop-time tolerance": (
+        "BrakeTorque",
+        "fmi2_layer.c",
+        "t + h > stop + STOP_TIME_TOLERANCE * (fabs(stop) > 1.0 ? fabs(stop) : 1.0)",
+        "t + h > stop * (1 + STOP_TIME_TOLERANCE) + STOP_TIME_TOLERANCE",
+        "refused for passing it",
+    ),
+    "INT_MIN refused in a saved state": (
+        "LuGreDistributed",
+        "fmi2_layer.c",
+        "value >= INT_MIN && value <= INT_MAX",
+        "fabs(value) <= INT_MAX",
+        "a serialized state did not restore",
+    ),
+    "bristles beyond their bound": (
+        "LuGreLumped",
+        "model.c",
+        "state[0] = z * exp(-a * h) + vr * weights[0];",
+        "state[0] = z * exp(-a * h) + 1.5 * vr * weights[0];",
+        "beyond the bristle bound",
+    ),
+    "a lifted tire's force": (
+        "LuGreLumped",
+        "friction.c",
+        "fmax(values[VR_Fn], 0.0)",
+        "values[VR_Fn]",
+        "a lifted tire (Fn < 0) gave a force",
+    ),
+    "a brake that does not hold": (
+        "Wheel",
+        "numerics.c",
+        "fmax(fabs(free_torque) - T_brake, 0.0)",
+        "fabs(free_torque)",
+        "a stopped wheel turned",
+    ),
+    "a car at rest on locked wheels pushed": (
+        "Vehicle",
+        "model.c",
+        "return v == 0.0 && (locked ||",
+        "return v == 0.0 && (locked < 0 ||",
+        "a car at rest on locked wheels moved",
+    ),
+    "an ABS torque above the demand": (
+        "ABS",
+        "model.c",
+        "phase == BUILD ? demand :",
+        "phase == BUILD ? 1.1 * demand :",
+        "an ABS brake torque left",
+    ),
 }
 
 

@@ -15,6 +15,7 @@ The Coulomb brake is handled exactly with events: the wheel locks when omega rea
 |T_drive - r*F| <= T_brake and unlocks when the torque exceeds the brake.  Used by the tests and
 the benchmarks.
 """
+
 import bisect
 import math
 from typing import Callable, NamedTuple, Optional
@@ -56,20 +57,32 @@ class _BeltHistory:
         starts = [w[2] for w in self.windows]
         index = bisect.bisect_right(starts, travel) - 1
         if index < 0:  # the first window: the bristle at the trailing edge entered in it
-            raise _WindowTooLong(f"monolithic reference at t = {now}: the solve window is longer "
-                                 f"than the patch crossing time")
+            raise _WindowTooLong(
+                f"monolithic reference at t = {now}: the solve window is longer than the patch crossing time"
+            )
         t0, t1, _, solution = self.windows[index]
         if solution(t1)[self.travel] <= travel:
             if index == len(self.windows) - 1 and solution(t1)[self.travel] < travel:
-                raise _WindowTooLong(f"monolithic reference at t = {now}: the solve window is longer "
-                                     f"than the patch crossing time")
+                raise _WindowTooLong(
+                    f"monolithic reference at t = {now}: the solve window is longer than the patch crossing time"
+                )
             return solution(t1)[self.patch]
         s = brentq(lambda s: solution(s)[self.travel] - travel, t0, t1, xtol=1e-15, rtol=4 * np.finfo(float).eps)
         return solution(s)[self.patch]
 
 
-def _radau_window(derivatives, t: float, end: float, y: np.ndarray, shrink: float, fastest: float,
-                  histories: list, patch_length: float, name: str, **options):
+def _radau_window(
+    derivatives,
+    t: float,
+    end: float,
+    y: np.ndarray,
+    shrink: float,
+    fastest: float,
+    histories: list,
+    patch_length: float,
+    name: str,
+    **options,
+):
     """Radau from t towards end [s]; with delayed patch values (histories), in windows shorter than
     half the patch crossing time patch_length/fastest, times shrink (quartered whenever a window turns
     out too long).  Returns the solution and the shrink factor for the next window."""
@@ -100,21 +113,36 @@ def _bristles(friction: str, parameters: dict, offset: int) -> _Bristles:
     """The friction model's states (from index `offset` of the solution vector) and force."""
     p = parameters
     if friction == "Dahl":
-        return _Bristles(lambda t, z, v, w: [dahl_rate(z[0], v, w, **p)],
-                         lambda t, z, v, w, Fn: dahl_friction(z[0], v, w, **p)[1], (1e-15,))
+        return _Bristles(
+            lambda t, z, v, w: [dahl_rate(z[0], v, w, **p)],
+            lambda t, z, v, w, Fn: dahl_friction(z[0], v, w, **p)[1],
+            (1e-15,),
+        )
     if friction == "LuGreLumped":
-        return _Bristles(lambda t, z, v, w: [lumped_lugre_rate(z[0], v, w, **p)],
-                         lambda t, z, v, w, Fn: lumped_lugre_friction(z[0], v, w, **p)[1], (1e-15,))
+        return _Bristles(
+            lambda t, z, v, w: [lumped_lugre_rate(z[0], v, w, **p)],
+            lambda t, z, v, w, Fn: lumped_lugre_friction(z[0], v, w, **p)[1],
+            (1e-15,),
+        )
     if friction == "MagicFormula":  # du/dt = vr - |v|*u/sigma
-        return _Bristles(lambda t, z, v, w: [relative_velocity(v, w, p["r"]) - abs(v) * z[0] / p["relaxation_length"]],
-                         lambda t, z, v, w, Fn: magic_formula_friction(z[0], v, w, Fn=Fn, **p)[1], (1e-15,))
+        return _Bristles(
+            lambda t, z, v, w: [relative_velocity(v, w, p["r"]) - abs(v) * z[0] / p["relaxation_length"]],
+            lambda t, z, v, w, Fn: magic_formula_friction(z[0], v, w, Fn=Fn, **p)[1],
+            (1e-15,),
+        )
+    if friction != "LuGreDistributed":
+        raise ValueError(f"the monolithic reference has no equations of the friction law {friction!r}")
     if p.get("pressure", 0) != 0:
         raise ValueError(f"the monolithic reference solves the uniform pressure only, not pressure = {p['pressure']}")
     history, L = _BeltHistory(offset), p["L"]
 
     def speeds(v, w):
         vr = relative_velocity(v, w, p["r"])
-        return vr, bristle_decay_rate(vr, p["sigma0"], p["mu_c"], p["mu_s"], p["v_s"], p["alpha"], p["theta"]), abs(p["r"] * w)
+        return (
+            vr,
+            bristle_decay_rate(vr, p["sigma0"], p["mu_c"], p["mu_s"], p["v_s"], p["alpha"], p["theta"]),
+            abs(p["r"] * w),
+        )
 
     def rate(t, z, v, w):
         vr, a, c = speeds(v, w)
@@ -133,12 +161,20 @@ def _bristles(friction: str, parameters: dict, offset: int) -> _Bristles:
         z_exit = phi - delayed_phi
         sigma1 = bristle_damping(vr, p["sigma1"], p.get("v_d", 0.0))
         return p["sigma0"] * z_mean + sigma1 * (vr - a * z_mean - c * z_exit / L) + p["sigma2"] * vr
+
     return _Bristles(rate, force, (1e-15, 1e-15, 1e-12, 1e-9), history)
 
 
-def one_wheel_braking(friction: str, stop_time: float, times: np.ndarray, friction_parameters: dict = None,
-                      wheel_parameters: dict = None, brake_parameters: dict = None,
-                      T_drive: float = 0.0, rtol: float = 1e-10) -> dict:
+def one_wheel_braking(
+    friction: str,
+    stop_time: float,
+    times: np.ndarray,
+    friction_parameters: dict = None,
+    wheel_parameters: dict = None,
+    brake_parameters: dict = None,
+    T_drive: float = 0.0,
+    rtol: float = 1e-10,
+) -> dict:
     """v, omega [arrays at `times`] and F of the braking wheel, by Radau with lock/unlock events."""
     p = dict(FRICTION_MODELS[friction].default_parameters(), **(friction_parameters or {}))
     wheel = dict(ONE_WHEEL.default_parameters(), **(wheel_parameters or {}))
@@ -161,11 +197,13 @@ def one_wheel_braking(friction: str, stop_time: float, times: np.ndarray, fricti
 
     def stops(t, y, direction):  # omega comes back to 0 against the direction of motion
         return y[1] * direction
+
     stops.terminal = True
     stops.direction = -1
 
     def breaks_free(t, y, direction):
         return abs(T_drive - r * Fn * force(t, y[2:], y[0], y[1])) - torque(t)
+
     breaks_free.terminal = True
     breaks_free.direction = 1
 
@@ -177,10 +215,13 @@ def one_wheel_braking(friction: str, stop_time: float, times: np.ndarray, fricti
         excess = T_drive - r * Fn * force(t, y[2:], y[0], 0.0)
         return 0.0 if abs(excess) <= torque(t) and not stalled else math.copysign(1.0, excess)
 
-    y = np.concatenate(([wheel["v0"], initial_wheel_speed(wheel["v0"], wheel["slip0"], r)], np.zeros(len(bristles.atol))))
+    y = np.concatenate(
+        ([wheel["v0"], initial_wheel_speed(wheel["v0"], wheel["slip0"], r)], np.zeros(len(bristles.atol)))
+    )
     t = 0.0
-    breakpoints = sorted({b for b in (brake["t_start"], brake["t_start"] + brake["t_ramp"], stop_time)
-                          if 0.0 < b <= stop_time})
+    breakpoints = sorted(
+        {b for b in (brake["t_start"], brake["t_start"] + brake["t_ramp"], stop_time) if 0.0 < b <= stop_time}
+    )
     out_t, out_y = [], []
     atol = np.concatenate(([1e-10, 1e-10], bristles.atol))
     stalled, segments, shrink = False, 0, 1.0
@@ -192,9 +233,20 @@ def one_wheel_braking(friction: str, stop_time: float, times: np.ndarray, fricti
             direction = direction_at(t, y, stalled)
             event = stops if direction != 0 else breaks_free
             solution, shrink = _radau_window(
-                derivatives, t, end, y, shrink, max(abs(r * y[1]), abs(y[0]), 1e-3),
-                [history] if history is not None else [], p.get("L", 0.0), "monolithic reference",
-                rtol=rtol, atol=atol, args=(direction,), events=event)
+                derivatives,
+                t,
+                end,
+                y,
+                shrink,
+                max(abs(r * y[1]), abs(y[0]), 1e-3),
+                [history] if history is not None else [],
+                p.get("L", 0.0),
+                "monolithic reference",
+                rtol=rtol,
+                atol=atol,
+                args=(direction,),
+                events=event,
+            )
             t_next = solution.t[-1]
             inside = times[(times >= t) & (times <= t_next)]
             out_t.append(inside)
@@ -217,10 +269,18 @@ def one_wheel_braking(friction: str, stop_time: float, times: np.ndarray, fricti
 AXLES = ("front", "rear")
 
 
-def vehicle_braking(friction: str, times: np.ndarray, friction_parameters: dict = None,
-                    vehicle_parameters: dict = None, wheel_parameters: dict = None, abs_parameters: dict = None,
-                    T_pedal: float = T_PEDAL, front_share: float = FRONT_SHARE, t_ramp: float = BRAKE_RAMP,
-                    rtol: float = 1e-10) -> dict:
+def vehicle_braking(
+    friction: str,
+    times: np.ndarray,
+    friction_parameters: dict = None,
+    vehicle_parameters: dict = None,
+    wheel_parameters: dict = None,
+    abs_parameters: dict = None,
+    T_pedal: float = T_PEDAL,
+    front_share: float = FRONT_SHARE,
+    t_ramp: float = BRAKE_RAMP,
+    rtol: float = 1e-10,
+) -> dict:
     """The VehicleBraking system as one ODE (Radau with lock/unlock events) until the car stops
     (v = 0) or times[-1]: the car of the Vehicle FMU, left and right alike (one wheel and tire per
     axle stand for both), each wheel braked by its share of the pedal torque ramp, through the
@@ -254,7 +314,7 @@ def vehicle_braking(friction: str, times: np.ndarray, friction_parameters: dict 
     def tire_force(t, y, axle, omega=None):
         Fn = loads(y)[axle]
         w, tire = wheels[axle], tires[axle]
-        return Fn * tire.force(t, y[w + 1:w + 1 + bristle_size], y[1], y[w] if omega is None else omega, Fn)
+        return Fn * tire.force(t, y[w + 1 : w + 1 + bristle_size], y[1], y[w] if omega is None else omega, Fn)
 
     def derivatives(t, y, directions, phases):
         dy = np.zeros(size)
@@ -265,13 +325,14 @@ def vehicle_braking(friction: str, times: np.ndarray, friction_parameters: dict 
         for axle, (w, tire) in enumerate(zip(wheels, tires)):
             if directions[axle] != 0:
                 dy[w] = (-r * forces[axle] - directions[axle] * brake(t, y, axle)) / J
-            dy[w + 1:w + 1 + bristle_size] = tire.rate(t, y[w + 1:w + 1 + bristle_size], y[1], y[w])
+            dy[w + 1 : w + 1 + bristle_size] = tire.rate(t, y[w + 1 : w + 1 + bristle_size], y[1], y[w])
             if control:
                 T, phase = y[modulators + axle], phases[axle]
                 target = demand(t, axle) if phase == BUILD else 0.0 if phase == RELEASE else T
                 rate = (target - T) / control["tau"] if control["tau"] > 0.0 else 0.0
-                dy[modulators + axle] = min(max(rate, -control["rate_release"]), control["rate_build"]) \
-                    if phase != HOLD else 0.0
+                dy[modulators + axle] = (
+                    min(max(rate, -control["rate_release"]), control["rate_build"]) if phase != HOLD else 0.0
+                )
                 dy[modulators + 2 + axle] = y[w]
         if control:
             dy[modulators + 4] = y[1]
@@ -281,18 +342,23 @@ def vehicle_braking(friction: str, times: np.ndarray, friction_parameters: dict 
         found = []
         for axle, w in enumerate(wheels):
             if directions[axle] != 0:
+
                 def stops(t, y, *args, w=w, d=directions[axle]):
                     return y[w] * d
+
                 stops.direction = -1
             else:
+
                 def stops(t, y, *args, axle=axle):
                     return abs(tire_force(t, y, axle)) * r - brake(t, y, axle)
+
                 stops.direction = 1
             stops.terminal = True
             found.append(stops)
 
         def car_stops(t, y, *args):
             return y[1]
+
         car_stops.terminal, car_stops.direction = True, -1
         return found + [car_stops]
 
@@ -320,10 +386,20 @@ def vehicle_braking(friction: str, times: np.ndarray, friction_parameters: dict 
     for end in breakpoints:
         while t < end and not stopped:
             solution, shrink = _radau_window(
-                derivatives, t, end, y, shrink, max(abs(y[1]), *(abs(r * y[w]) for w in wheels), 1e-3),
-                [tire.history for tire in tires if tire.history is not None], p.get("L", 0.0),
-                "monolithic vehicle reference", rtol=rtol, atol=atol, args=(directions, phases),
-                events=events(directions))
+                derivatives,
+                t,
+                end,
+                y,
+                shrink,
+                max(abs(y[1]), *(abs(r * y[w]) for w in wheels), 1e-3),
+                [tire.history for tire in tires if tire.history is not None],
+                p.get("L", 0.0),
+                "monolithic vehicle reference",
+                rtol=rtol,
+                atol=atol,
+                args=(directions, phases),
+                events=events(directions),
+            )
             t_next = solution.t[-1]
             inside = times[(times >= t) & (times <= t_next)]
             out_t.append(inside)
@@ -340,19 +416,29 @@ def vehicle_braking(friction: str, times: np.ndarray, friction_parameters: dict 
             segments += 1
             if segments > 1000000:
                 raise RuntimeError(f"monolithic vehicle reference: lock/unlock chatter at t = {t}")
-            directions = [direction_of(t_next, y, axle, stalled=axle in fired and directions[axle] == 0
-                                       and t_next <= t) for axle in (0, 1)]
+            directions = [
+                direction_of(t_next, y, axle, stalled=axle in fired and directions[axle] == 0 and t_next <= t)
+                for axle in (0, 1)
+            ]
             t = t_next
         if control and not stopped and t >= end and _on_grid(end, control["T_s"]):  # a sample instant
             period = control["T_s"]
             v_mean = y[modulators + 4] / period
             for axle in (0, 1):
                 omega_mean = y[modulators + 2 + axle] / period
-                phases[axle], memory[axle] = decide_wheel(phases[axle], memory[axle], v_mean, omega_mean,
-                                                          previous[axle], y[modulators + axle], sample > 0, control)
+                phases[axle], memory[axle] = decide_wheel(
+                    phases[axle],
+                    memory[axle],
+                    v_mean,
+                    omega_mean,
+                    previous[axle],
+                    y[modulators + axle],
+                    sample > 0,
+                    control,
+                )
                 previous[axle] = omega_mean
             sample += 1
-            y[modulators + 2:modulators + 5] = 0.0
+            y[modulators + 2 : modulators + 5] = 0.0
     all_t, all_y = np.concatenate(out_t), np.concatenate(out_y)
     _, unique = np.unique(all_t, return_index=True)
     all_t, all_y = all_t[unique], all_y[unique]

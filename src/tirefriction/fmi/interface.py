@@ -105,14 +105,3 @@ __all__ = [
     "friction_model",
     "parameter",
 ]
-
-_TABLES = ("interface_table_markdown", "initial_dependencies_markdown", "corner_table_markdown")
-
-
-def __getattr__(name: str):
-    """The table generators of tirefriction.fmi.tables, also under this module's name (they read MODELS)."""
-    if name in _TABLES:
-        from . import tables
-
-        return getattr(tables, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

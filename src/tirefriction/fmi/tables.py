@@ -1,5 +1,5 @@
-"""Markdown tables of the FMU interfaces, generated from the declarations (the README's and the
-docs' tables; `python -m tirefriction.fmi.tables` prints them)."""
+"""Markdown tables of the FMU interfaces, generated from the declarations (the tables of
+docs/fmu-interface.md; `python -m tirefriction.fmi.tables` prints them)."""
 
 from .corners import CORNER_MODELS
 from .friction_laws import DAHL, FRICTION_MODELS, LUGRE_DISTRIBUTED, LUGRE_LUMPED, MAGIC_FORMULA
@@ -8,7 +8,7 @@ from .wheel_vehicle import ABS, BRAKE_TORQUE, ONE_WHEEL, VEHICLE, WHEEL
 
 
 def interface_table_markdown(models=(DAHL, LUGRE_LUMPED, LUGRE_DISTRIBUTED), leave_out=()) -> str:
-    """A README interface table of the given FMUs, generated from the declarations (without the
+    """An interface table of the given FMUs, generated from the declarations (without the
     variables in leave_out)."""
     rows = ["| variable | causality | unit | default | range | FMUs | description |", "|---|---|---|---|---|---|---|"]
     seen = {}
@@ -30,7 +30,7 @@ def interface_table_markdown(models=(DAHL, LUGRE_LUMPED, LUGRE_DISTRIBUTED), lea
 
 
 def initial_dependencies_markdown(models: tuple | None = None) -> str:
-    """A README table of what each output depends on in initialization mode (InitialUnknowns)."""
+    """A table of what each output depends on in initialization mode (InitialUnknowns)."""
     models = tuple(MODELS.values()) if models is None else models
     rows = ["| FMU | outputs | depend in initialization mode on |", "|---|---|---|"]
     for model in models:
@@ -46,7 +46,7 @@ def initial_dependencies_markdown(models: tuple | None = None) -> str:
 
 
 def corner_table_markdown() -> str:
-    """The README table of the corner modules' own variables (each also has its friction law's parameters)."""
+    """The table of the corner modules' own variables (each also has its friction law's parameters)."""
     law_parameters = {p for model in FRICTION_MODELS.values() for p in model.parameters if p.name != "r"}
     return interface_table_markdown(tuple(CORNER_MODELS.values()), leave_out=law_parameters)
 

@@ -69,7 +69,7 @@ _ALL_LOADED = []  # every thread's systems, for the clean-up at exit
 @atexit.register
 def _remove_extracted():
     """The extracted SSPs and FMUs of the loaded systems, without calling the FMUs (a worker exits
-    with them loaded; freeing pythonfmu instances at exit is not safe, see the README)."""
+    with them loaded; freeing pythonfmu instances at exit is not safe, see docs/fmu-interface.md, the limits of the pythonfmu backend)."""
     for systems in _ALL_LOADED:
         for system in systems.values():
             for component in system.components.values():

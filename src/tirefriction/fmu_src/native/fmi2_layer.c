@@ -2,7 +2,7 @@
  *
  * It owns everything FMI: the call-sequence state machine, argument and value checks, logging
  * with categories, get/set/serialize of the FMU state.  The model (model.h) only computes.
- * config.h, generated from tirefriction.fmi.interface, declares the variables.
+ * config.h, generated from the declarations (tirefriction.fmi.native), declares the variables.
  *
  * Statuses: an illegal call or argument returns fmi2Error with a message and changes nothing;
  * invalid parameters make fmi2ExitInitializationMode return fmi2Error (still in initialization

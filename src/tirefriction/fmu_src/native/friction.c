@@ -1,4 +1,4 @@
-/* The model of a friction FMU around a normalized friction law (tirefriction.fmi.interface.friction_model):
+/* The model of a friction FMU around a normalized friction law (tirefriction.fmi.friction_laws.friction_model):
  * F = max(Fn, 0)*F/Fn, so a lifted wheel (Fn < 0) transmits no force, with a warning. */
 #include <math.h>
 #include <stdio.h>

@@ -1,5 +1,5 @@
 /* A normalized friction law, as each friction model's model.c provides it; friction.c turns it
- * into the model of a friction FMU (tirefriction.fmi.interface.friction_model). */
+ * into the model of a friction FMU (tirefriction.fmi.friction_laws.friction_model). */
 #ifndef TIREFRICTION_FRICTION_H
 #define TIREFRICTION_FRICTION_H
 

@@ -1,7 +1,7 @@
 /* The interface between the shared FMI 2.0 layer (fmi2_layer.c) and one model.
  *
  * Every variable value lives in one array, indexed by value reference (config.h, generated from
- * tirefriction.fmi.interface, names them VR_<name> and describes them in VARIABLES).  A model keeps
+ * the declarations by tirefriction.fmi.native, names them VR_<name> and describes them in VARIABLES).  A model keeps
  * its state in `state` and may use `work` as scratch; their sizes depend only on the parameters.
  */
 #ifndef TIREFRICTION_MODEL_H
