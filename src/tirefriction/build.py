@@ -2,7 +2,7 @@
 
 OUT/python/<Name>.fmu (pythonfmu), OUT/native/<Name>.fmu (C: binaries for linux64 and, with
 mingw-w64 installed, win64), OUT/ssp/OneWheelBraking-<Friction>[-native].ssp,
-OUT/ssp/VehicleBraking-<Friction>[Corner][-ABS][-native].ssp, the road presets
+`OUT/ssp/VehicleBraking-<Friction>[Corner][-ABS][-native].ssp`, the road presets
 fitted to the Burckhardt curves OUT/roads/<road>-<Model>.ssv, the named sets
 OUT/sets/<name>-<Model>.ssv (the sigma0 = 181.54 set: stiff-LuGreLumped.ssv,
 stiff-LuGreDistributed.ssv) and the systems with a preset bound,
@@ -200,7 +200,7 @@ def build_named_sets(out: Path) -> list[Path]:
 def build_bound_systems(
     out: Path, fmus: list[Path], fits: dict, variant: str = "", roads=(BOUND_ROAD[1],)
 ) -> list[Path]:
-    """out/ssp/roads/OneWheelBraking-<Friction>-<road>[-<variant>].ssp for each road: the one-wheel
+    """`out/ssp/roads/OneWheelBraking-<Friction>-<road>[-<variant>].ssp` for each road: the one-wheel
     system with the road's preset bound to the tire (an .ssv inside the SSP, applied by
     ParameterBindings)."""
     if not fmus:

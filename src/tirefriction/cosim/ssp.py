@@ -127,7 +127,7 @@ def write_ssp(path: Path, system: SystemDeclaration, fmus: dict) -> Path:
 
 
 def write_one_wheel_braking(out: Path, fmus: dict, friction: str, variant: str = "", road: tuple | None = None) -> Path:
-    """out/OneWheelBraking-<friction>[-<road>][-<variant>].ssp (system OneWheelBraking_<friction>[_<road>][_<variant>])
+    """`out/OneWheelBraking-<friction>[-<road>][-<variant>].ssp` (system `OneWheelBraking_<friction>[_<road>][_<variant>]`)
     from the built FMUs {model name: path}; road = (name, {parameter: value}) binds a parameter set to the tire."""
     system = one_wheel_braking(friction)
     road_name = road[0] if road else ""
@@ -142,7 +142,7 @@ def write_one_wheel_braking(out: Path, fmus: dict, friction: str, variant: str =
 
 
 def write_vehicle_braking(out: Path, fmus: dict, tire: str, abs_control: bool, variant: str = "") -> Path:
-    """out/VehicleBraking-<tire>[-ABS][-<variant>].ssp from the built FMUs {model name: path}."""
+    """`out/VehicleBraking-<tire>[-ABS][-<variant>].ssp` from the built FMUs {model name: path}."""
     system = vehicle_braking(tire, abs_control)
     if variant:
         system = dataclasses.replace(system, name=f"{system.name}_{variant}")
