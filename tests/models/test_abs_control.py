@@ -46,16 +46,21 @@ def test_the_tire_torque_estimate_is_the_wheels_equation_of_motion():
 def test_the_rules():
     """Release where the estimate has fallen past its peak, fast in the slip; not where it falls
     slowly (a load moving to the other axle) or rises (a tire whose grip rises up to lock: it locks);
-    hold on a fast wheel deceleration; once a peak was passed, apply again below slip_reapply."""
+    hold on a fast wheel deceleration above slip_hold_min; once a peak was passed, apply again below
+    max(slip_reapply, reapply_fraction * the slip of that peak)."""
     built = WheelMemory(torque=1500.0, slip=0.12, peak=1500.0, peak_slip=0.1)
     phase, memory = decide(BUILD, built, 0.2, 1500.0 * 0.85)
-    assert phase == RELEASE and memory.passed == 1.0 and memory.peak == 0.0
+    assert phase == RELEASE and memory.passed == 1.0 and memory.peak == 0.0 and memory.passed_slip == 0.1
     assert decide(BUILD, built, 0.2, 1500.0 * (1.0 - 0.6 * P["peak_drop"]))[0] == BUILD  # within peak_drop
     slow = built._replace(slip=0.85)  # 8 % down over 0.78 of slip: slower than peak_slope
     assert decide(BUILD, slow, 0.9, 1500.0 * 0.92)[0] == HOLD  # r*alpha = -30 m/s2: hold, no release
     phase, memory = decide(BUILD, built._replace(torque=1800.0), 0.15, 1600.0)
     assert phase == HOLD and memory.peak == pytest.approx(1600.0) and memory.peak_slip == pytest.approx(0.135)
     assert decide(BUILD, built._replace(torque=1800.0), 0.15, 1790.0)[0] == BUILD  # a slow deceleration
+    # the same deceleration at a mean slip up to slip_hold_min: the brake's first bite, no hold
+    rolling = WheelMemory(torque=1800.0, slip=0.0)
+    assert decide(BUILD, rolling, 2.0 * P["slip_hold_min"], 1600.0)[0] == BUILD
+    assert decide(BUILD, rolling, 2.2 * P["slip_hold_min"], 1600.0)[0] == HOLD
     # spinning up, the estimate is no peak
     assert decide(BUILD, built._replace(torque=1000.0), 0.05, 1700.0)[1].peak == 1500.0
     released = WheelMemory(torque=500.0, slip=0.4, passed=1.0)
@@ -66,6 +71,11 @@ def test_the_rules():
     assert decide(HOLD, held, 0.9 * P["slip_reapply"], 500.0)[0] == BUILD
     assert decide(HOLD, held, 1.1 * P["slip_reapply"], 500.0)[0] == HOLD  # not below slip_reapply
     assert decide(HOLD, held._replace(passed=0.0), 0.15, 500.0)[0] == BUILD  # no peak passed yet
+    far = held._replace(passed_slip=0.3)  # a peak passed at a slip of 0.3: apply again below 0.15
+    assert P["reapply_fraction"] * 0.3 > P["slip_reapply"]
+    assert decide(HOLD, far, 0.99 * P["reapply_fraction"] * 0.3, 500.0)[0] == BUILD
+    assert decide(HOLD, far, 1.01 * P["reapply_fraction"] * 0.3, 500.0)[0] == HOLD
+    assert decide(HOLD, held._replace(passed_slip=0.1), 1.1 * P["slip_reapply"], 500.0)[0] == HOLD  # slip_reapply
     assert decide(HOLD, held, 0.02, 500.0 - 2.0 * P["decel_hold"] * P["J"] / P["r"])[0] == HOLD  # decelerating
     # below v_min: off, nothing kept
     phase, memory = decide(RELEASE, released, 0.5, 400.0, v=0.5 * P["v_min"])

@@ -19,11 +19,19 @@ lambda_peak) (a load shifting between the axles changes M slowly with the slip; 
 peak loses force quickly); the next build phase then seeks its own peak.  The rules, decided at
 each sample instant and applied until the next (the build/hold/release cycle of Bosch's ABS:
 Burckhardt, Fahrwerktechnik: Radschlupf-Regelsysteme, 1993; Kiencke & Nielsen, Automotive Control
-Systems, 2005, with the fixed release threshold replaced by the peak test):
-    build   -> release  past the peak;  -> hold if r*alpha < -decel_hold
-    hold    -> release  past the peak;  -> build if r*alpha >= -decel_hold and (lambda < slip_reapply,
+Systems, 2005, with the fixed release threshold replaced by the peak test), with the wheel
+decelerating when r*alpha < -decel_hold and lambda_c > slip_hold_min (below, the deceleration is
+the brake's first bite and the rolling tire's, not a sign of the peak):
+    build   -> release  past the peak;  -> hold if decelerating
+    hold    -> release  past the peak;  -> build if not decelerating and (lambda < lambda_reapply,
                                                    or no peak passed yet in this stop)
     release -> hold     if alpha > 0 or lambda < slip_reapply
+The reapply threshold follows the tire, lambda_reapply = max(slip_reapply, reapply_fraction *
+lambda_passed), lambda_passed the slip of the last peak passed: on a tire whose peak lies at a
+large slip the brake is not held off until the slip falls to slip_reapply, far below the slip
+where the tire grips best.  Both rules and their values (reapply_fraction = 0.5, slip_hold_min =
+0.01) were chosen on the stops of the car against locked wheels on every tire the project ships
+(docs/vehicle.md).
 A tire whose force rises up to lock has no peak to pass: its wheel locks, which brakes best on it.
 Below v_min (and at rest) the controller is off (build: the brake follows the demand; no peak
 kept).
@@ -55,7 +63,7 @@ class ControllerState(NamedTuple):
     sample: int  # index of the current sample period (0: no period complete)
     origin: float = 0.0  # [s] the time of the first step: the sample instants are origin + k*T_s
     started: int = 0  # 1 once a step was taken
-    memory: tuple = ((0.0,) * 5,) * 4  # per wheel WheelMemory at the last sample instant
+    memory: tuple = ((0.0,) * 6,) * 4  # per wheel WheelMemory at the last sample instant
     period: float = 0.0  # [s] the T_s the instants origin + k*T_s are laid with (0 before the first step)
 
 
@@ -66,6 +74,7 @@ class WheelMemory(NamedTuple):
     peak: float = 0.0  # largest tire torque estimate M of the build phase [N*m]
     peak_slip: float = 0.0  # the slip lambda_c of that estimate [1]
     passed: float = 0.0  # 1 once a peak was passed in this stop (0: none yet)
+    passed_slip: float = 0.0  # the slip lambda_peak of the last peak passed [1]
 
 
 def controller_at_rest() -> ControllerState:
@@ -100,22 +109,23 @@ def decide_wheel(phase: int, memory: WheelMemory, v_mean: float, omega_mean: flo
         return phase, WheelMemory(torque, slip)
     alpha = (omega_mean - omega_before) / p["T_s"]
     estimate, slip_c = memory.torque + p["J"] * alpha, 0.5 * (memory.slip + slip)
-    peak, peak_slip, passed = memory.peak, memory.peak_slip, memory.passed
+    peak, peak_slip, passed, passed_slip = memory.peak, memory.peak_slip, memory.passed, memory.passed_slip
     if phase != RELEASE and alpha <= 0.0 and estimate > peak:  # not while the wheel spins up
         peak, peak_slip = estimate, slip_c
     fall = 1.0 - estimate / peak if peak > 0.0 else 0.0
     past_peak = (slip_c > max(peak_slip, p["slip_min"]) and slip > memory.slip and fall > p["peak_drop"]
                  and fall > p["peak_slope"] * (slip_c - peak_slip))
-    decelerating = p["r"] * alpha < -p["decel_hold"]
-    if phase != RELEASE and past_peak:
-        following, passed, peak = RELEASE, 1.0, 0.0  # the next build phase seeks its own peak
+    decelerating = p["r"] * alpha < -p["decel_hold"] and slip_c > p["slip_hold_min"]
+    if phase != RELEASE and past_peak:  # the next build phase seeks its own peak
+        following, passed, peak, passed_slip = RELEASE, 1.0, 0.0, peak_slip
     elif phase == BUILD:
         following = HOLD if decelerating else BUILD
     elif phase == HOLD:
-        following = BUILD if (slip < p["slip_reapply"] or not passed) and not decelerating else HOLD
+        reapply = max(p["slip_reapply"], p["reapply_fraction"] * passed_slip)
+        following = BUILD if (slip < reapply or not passed) and not decelerating else HOLD
     else:
         following = HOLD if alpha > 0.0 or slip < p["slip_reapply"] else RELEASE
-    return following, WheelMemory(torque, slip, peak, peak_slip, passed)
+    return following, WheelMemory(torque, slip, peak, peak_slip, passed, passed_slip)
 
 
 def _decide(state: ControllerState, p: dict) -> ControllerState:

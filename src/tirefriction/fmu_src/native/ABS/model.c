@@ -5,8 +5,8 @@
  * a first-order lag with rate limits, solved exactly.
  * The sample instants are origin + k*T_s, origin the time of the first step.
  * State: phase[4], torque[4], angle[4], distance, elapsed, previous[4], sample, origin, started,
- * memory[4][5] (torque, slip, peak, peak_slip, passed of each wheel), period (the T_s the instants
- * are laid with; a change of T_s lays them anew from the last instant). */
+ * memory[4][6] (torque, slip, peak, peak_slip, passed, passed_slip of each wheel), period (the T_s
+ * the instants are laid with; a change of T_s lays them anew from the last instant). */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -20,8 +20,8 @@
 
 enum { BUILD, HOLD, RELEASE };
 enum { PHASE = 0, TORQUE = 4, ANGLE = 8, DISTANCE = 12, ELAPSED = 13, PREVIOUS = 14, SAMPLE = 18, ORIGIN = 19,
-       STARTED = 20, MEMORY = 21, PERIOD = 41, STATES = 42 };
-enum { M_TORQUE, M_SLIP, M_PEAK, M_PEAK_SLIP, M_PASSED, MEMORY_SIZE };
+       STARTED = 20, MEMORY = 21, PERIOD = 45, STATES = 46 };
+enum { M_TORQUE, M_SLIP, M_PEAK, M_PEAK_SLIP, M_PASSED, M_PASSED_SLIP, MEMORY_SIZE };
 
 static const int OMEGA[WHEELS] = {VR_omega_FL, VR_omega_FR, VR_omega_RL, VR_omega_RR};
 static const int TORQUE_OUT[WHEELS] = {VR_T_FL, VR_T_FR, VR_T_RL, VR_T_RR};
@@ -68,7 +68,7 @@ static double modulate(const double *values, double T, double target, double t) 
 /* one wheel's phase for the next period and its memory (decide_wheel) */
 static int decide_wheel(const double *values, int phase, double *memory, double v_mean, double omega_mean,
                         double omega_before, double torque, int measured) {
-    double slip, alpha, estimate, slip_c, peak, peak_slip, passed, fall;
+    double slip, alpha, estimate, slip_c, peak, peak_slip, passed, passed_slip, fall;
     int past_peak, decelerating, following;
     if (v_mean < P(v_min) || v_mean <= 0.0) { /* off (no slip at rest) */
         memset(memory, 0, MEMORY_SIZE * sizeof(double));
@@ -86,6 +86,7 @@ static int decide_wheel(const double *values, int phase, double *memory, double 
     estimate = memory[M_TORQUE] + P(J) * alpha;
     slip_c = 0.5 * (memory[M_SLIP] + slip);
     peak = memory[M_PEAK], peak_slip = memory[M_PEAK_SLIP], passed = memory[M_PASSED];
+    passed_slip = memory[M_PASSED_SLIP];
     if (phase != RELEASE && alpha <= 0.0 && estimate > peak) { /* not while the wheel spins up */
         peak = estimate;
         peak_slip = slip_c;
@@ -93,22 +94,25 @@ static int decide_wheel(const double *values, int phase, double *memory, double 
     fall = peak > 0.0 ? 1.0 - estimate / peak : 0.0;
     past_peak = slip_c > fmax(peak_slip, P(slip_min)) && slip > memory[M_SLIP] && fall > P(peak_drop)
                 && fall > P(peak_slope) * (slip_c - peak_slip);
-    decelerating = P(r) * alpha < -P(decel_hold);
+    decelerating = P(r) * alpha < -P(decel_hold) && slip_c > P(slip_hold_min);
     if (phase != RELEASE && past_peak) { /* the next build phase seeks its own peak */
         following = RELEASE;
         passed = 1.0;
         peak = 0.0;
+        passed_slip = peak_slip;
     } else if (phase == BUILD)
         following = decelerating ? HOLD : BUILD;
-    else if (phase == HOLD)
-        following = (slip < P(slip_reapply) || passed == 0.0) && !decelerating ? BUILD : HOLD;
-    else
+    else if (phase == HOLD) {
+        double reapply = fmax(P(slip_reapply), P(reapply_fraction) * passed_slip);
+        following = (slip < reapply || passed == 0.0) && !decelerating ? BUILD : HOLD;
+    } else
         following = alpha > 0.0 || slip < P(slip_reapply) ? HOLD : RELEASE;
     memory[M_TORQUE] = torque;
     memory[M_SLIP] = slip;
     memory[M_PEAK] = peak;
     memory[M_PEAK_SLIP] = peak_slip;
     memory[M_PASSED] = passed;
+    memory[M_PASSED_SLIP] = passed_slip;
     return following;
 }
 
