@@ -168,10 +168,12 @@ def _abs_step(state, inputs, t, h, p):
 
 
 def _abs_state_valid(data, parameters: dict) -> bool:
-    """Finite, phases 0, 1 or 2, a whole sample count >= 0, a period > 0 once started (0 before)."""
+    """Finite, phases 0, 1 or 2, a whole sample count >= 0, a period > 0 once started (0 before), a
+    WheelMemory of every entry for each wheel."""
     phase, *_, sample, origin, started, memory, period = data
     return (finite_state(data) and all(x in (0, 1, 2) for x in phase) and sample >= 0 and sample == int(sample)
-            and started in (0, 1) and (period > 0.0 if started else period == 0.0))
+            and started in (0, 1) and (period > 0.0 if started else period == 0.0)
+            and len(memory) == len(phase) and all(len(wheel) == len(WheelMemory._fields) for wheel in memory))
 
 
 def _abs_state_from_json(data) -> ControllerState:
