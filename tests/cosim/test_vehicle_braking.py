@@ -162,9 +162,7 @@ SHIPPED_TIRES = [(friction, "default") for friction in FRICTION_MODELS] \
 # monolithic reference several minutes each (up to 20 on ice), more than the suite's budget allows
 COSTLY = {("LuGreDistributed", road) for road in ROADS if road != "dry-asphalt"}
 # Measured, not met (open work): ABS/locked ratios of the stop
-MISSES = {("LuGreDistributed", "default"): "1.065 > 1.02", ("LuGreDistributed", "stiff"): "1.037 > 1.02",
-          ("Dahl", "dry-asphalt"): "1.021 > 1.02",
-          ("LuGreLumped", "dry-cobblestone"): "1.020, not 3 % shorter though its grip peaks"}
+MISSES = {("LuGreDistributed", "default"): "1.065 > 1.02"}
 
 
 @pytest.mark.slow

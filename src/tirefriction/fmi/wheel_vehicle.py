@@ -148,8 +148,8 @@ ABS_PARAMETERS = (
     Variable("slip_min", "parameter", "1", "Slip below which no peak counts as passed", 0.02, min=0.0, max=1.0),
     parameter("decel_hold", "m/s2", "Wheel deceleration r*domega/dt beyond which the torque is held", 15.0,
                1e-3, 1e4),
-    Variable("slip_reapply", "parameter", "1", "Slip below which the brake is applied again once a peak was passed",
-             0.08, min=0.0, max=1.0),
+    Variable("slip_reapply", "parameter", "1", "Least reapply threshold: slip below which the brake is applied "
+             "again once a peak was passed", 0.08, min=0.0, max=1.0),
     Variable("reapply_fraction", "parameter", "1", "Fraction of the slip of the last peak passed below which the "
              "brake is applied again, where above slip_reapply", 0.5, min=0.0, max=1.0),
     Variable("slip_hold_min", "parameter", "1", "Slip up to which the wheel deceleration does not hold the torque",
