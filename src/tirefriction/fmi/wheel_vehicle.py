@@ -150,8 +150,8 @@ ABS_PARAMETERS = (
                1e-3, 1e4),
     Variable("slip_reapply", "parameter", "1", "Least reapply threshold: slip below which the brake is applied "
              "again once a peak was passed", 0.08, min=0.0, max=1.0),
-    Variable("reapply_fraction", "parameter", "1", "Fraction of the slip of the last peak passed below which the "
-             "brake is applied again, where above slip_reapply", 0.5, min=0.0, max=1.0),
+    Variable("reapply_fraction", "parameter", "1", "Reapply threshold as a fraction of the slip of the last peak "
+             "passed (where above slip_reapply)", 0.5, min=0.0, max=1.0),
     Variable("slip_hold_min", "parameter", "1", "Slip up to which the wheel deceleration does not hold the torque",
              0.01, min=0.0, max=1.0),
     Variable("v_min", "parameter", "m/s", "Speed below which the controller is off", 2.0, min=0.0, max=1e3),

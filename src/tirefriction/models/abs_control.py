@@ -20,8 +20,8 @@ peak loses force quickly); the next build phase then seeks its own peak.  The ru
 each sample instant and applied until the next (the build/hold/release cycle of Bosch's ABS:
 Burckhardt, Fahrwerktechnik: Radschlupf-Regelsysteme, 1993; Kiencke & Nielsen, Automotive Control
 Systems, 2005, with the fixed release threshold replaced by the peak test), with the wheel
-decelerating when r*alpha < -decel_hold and lambda_c > slip_hold_min (below, the deceleration is
-the brake's first bite and the rolling tire's, not a sign of the peak):
+decelerating when r*alpha < -decel_hold and lambda_c > slip_hold_min (up to that slip a
+deceleration is the brake's first bite on a rolling tire, not a sign of the peak):
     build   -> release  past the peak;  -> hold if decelerating
     hold    -> release  past the peak;  -> build if not decelerating and (lambda < lambda_reapply,
                                                    or no peak passed yet in this stop)
