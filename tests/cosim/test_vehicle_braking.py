@@ -110,7 +110,7 @@ ABS_FOR_FALLING_GRIP = {"T_s": 0.002, "tau": 0.005}
 def test_an_abs_tuned_to_the_lugre_tire_stops_within_1_2_times_its_grip_bound():
     """The default lumped LuGre tire peaks at zero slip (mu_s = 0.9) and falls to 0.75 at a slip of
     0.1: the default ABS (T_s = 10 ms) stops in 1.23 times the bound, the ABS_FOR_FALLING_GRIP
-    within 1.2 times (1.155 measured)."""
+    within 1.2 times (1.159 measured)."""
     result = vehicle_braking("LuGreLumped", TIMES, vehicle_parameters=NO_RESISTANCE_CAR,
                              abs_parameters=ABS_FOR_FALLING_GRIP, rtol=1e-7)
     distance = stopping_point(result["time"], result["x"], result["v"])[0]
