@@ -148,8 +148,12 @@ ABS_PARAMETERS = (
     Variable("slip_min", "parameter", "1", "Slip below which no peak counts as passed", 0.02, min=0.0, max=1.0),
     parameter("decel_hold", "m/s2", "Wheel deceleration r*domega/dt beyond which the torque is held", 15.0,
                1e-3, 1e4),
-    Variable("slip_reapply", "parameter", "1", "Slip below which the brake is applied again once a peak was passed",
-             0.08, min=0.0, max=1.0),
+    Variable("slip_reapply", "parameter", "1", "Least reapply threshold: slip below which the brake is applied "
+             "again once a peak was passed", 0.08, min=0.0, max=1.0),
+    Variable("reapply_fraction", "parameter", "1", "Reapply threshold as a fraction of the slip of the last peak "
+             "passed (where above slip_reapply)", 0.5, min=0.0, max=1.0),
+    Variable("slip_hold_min", "parameter", "1", "Slip up to which the wheel deceleration does not hold the torque",
+             0.01, min=0.0, max=1.0),
     Variable("v_min", "parameter", "m/s", "Speed below which the controller is off", 2.0, min=0.0, max=1e3),
     Variable("tau", "parameter", "s", "Time constant of the hydraulic modulator", 0.02, min=0.0, max=10.0),
     parameter("rate_build", "N.m/s", "Largest rate of brake torque increase", 15000.0, 1.0, 1e9),
@@ -164,10 +168,12 @@ def _abs_step(state, inputs, t, h, p):
 
 
 def _abs_state_valid(data, parameters: dict) -> bool:
-    """Finite, phases 0, 1 or 2, a whole sample count >= 0, a period > 0 once started (0 before)."""
+    """Finite, phases 0, 1 or 2, a whole sample count >= 0, a period > 0 once started (0 before), a
+    WheelMemory of every entry for each wheel."""
     phase, *_, sample, origin, started, memory, period = data
     return (finite_state(data) and all(x in (0, 1, 2) for x in phase) and sample >= 0 and sample == int(sample)
-            and started in (0, 1) and (period > 0.0 if started else period == 0.0))
+            and started in (0, 1) and (period > 0.0 if started else period == 0.0)
+            and len(memory) == len(phase) and all(len(wheel) == len(WheelMemory._fields) for wheel in memory))
 
 
 def _abs_state_from_json(data) -> ControllerState:
