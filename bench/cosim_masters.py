@@ -21,7 +21,8 @@ from tirefriction.build import build_native_fmus, build_python_fmus, build_syste
 from tirefriction.cosim.monolithic import one_wheel_braking
 from tirefriction.cosim.process import exit_process
 from tirefriction.cosim.system import CosimulationError
-from tirefriction.fmi.interface import FRICTION_MODELS, STIFF_TIRE
+from tirefriction.fmi.interface import FRICTION_MODELS
+from tirefriction.scenarios import STIFF_TIRE
 
 ROOT = Path(__file__).resolve().parents[1]
 

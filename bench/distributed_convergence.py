@@ -26,7 +26,7 @@ from scipy.integrate import quad
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 import reference
 
-from tirefriction.fmi.interface import LUGRE_DISTRIBUTED, STIFF_TIRE
+from tirefriction.fmi.interface import LUGRE_DISTRIBUTED
 from tirefriction.models.distributed import (
     distributed_lugre_friction,
     distributed_lugre_response_from_rest,
@@ -34,6 +34,7 @@ from tirefriction.models.distributed import (
     patch_at_rest,
 )
 from tirefriction.models.kinematics import speeds_from_slip
+from tirefriction.scenarios import STIFF_TIRE
 
 DEFAULT = LUGRE_DISTRIBUTED.default_parameters()
 PARAMETER_SETS = {"default": DEFAULT, "stiff": dict(DEFAULT, **STIFF_TIRE)}

@@ -23,7 +23,7 @@ from tirefriction.cosim.braking_numbers import stopping_point
 from tirefriction.cosim.monolithic import vehicle_braking
 from tirefriction.cosim.process import exit_process
 from tirefriction.cosim.system import CosimulationError
-from tirefriction.fmi.interface import OMEGA0_VEHICLE, V0_VEHICLE
+from tirefriction.scenarios import OMEGA0_VEHICLE, V0_VEHICLE
 
 ROOT = Path(__file__).resolve().parents[1]
 STOP = 5.0

@@ -8,23 +8,26 @@ were built, on tire sets that stand for a real road and tire: the default Magic 
 vehicle_braking.png (speed, wheel slips, normal loads and brake torques) and prints the stopping
 distances and times beside the bound v0^2/(2*g*mu_peak).
 """
-import numpy as np
 
+import numpy as np
 from common import parse_arguments, plt, save
-from tirefriction.build import (build_native_fmus, build_python_fmus, build_road_presets, build_systems,
-                                fit_road_presets)
+
+from tirefriction.build import build_native_fmus, build_python_fmus, build_road_presets, build_systems, fit_road_presets
 from tirefriction.cosim.braking_numbers import braking_bound, peak_friction, stopping_point
 from tirefriction.cosim.masters import simulate
 from tirefriction.cosim.process import exit_process
-from tirefriction.cosim.system import System
 from tirefriction.cosim.ssv import read_ssv
-from tirefriction.fmi.interface import FRICTION_MODELS, V0_VEHICLE
+from tirefriction.cosim.system import System
+from tirefriction.fmi.interface import FRICTION_MODELS
 from tirefriction.models.vehicle import CORNERS
+from tirefriction.scenarios import V0_VEHICLE
 
 # label: (friction model, road preset FMUS/roads/<name>.ssv or None for the defaults)
-TIRES = {"Magic Formula 205/60R15": ("MagicFormula", None),
-         "lumped LuGre, dry-asphalt": ("LuGreLumped", "dry-asphalt-LuGreLumped"),
-         "lumped LuGre, wet-asphalt": ("LuGreLumped", "wet-asphalt-LuGreLumped")}
+TIRES = {
+    "Magic Formula 205/60R15": ("MagicFormula", None),
+    "lumped LuGre, dry-asphalt": ("LuGreLumped", "dry-asphalt-LuGreLumped"),
+    "lumped LuGre, wet-asphalt": ("LuGreLumped", "wet-asphalt-LuGreLumped"),
+}
 STEP, STOP = 0.01, 7.0
 
 
@@ -50,7 +53,9 @@ def preset(fmus, name: str) -> dict:
 
 
 def run(fmus, friction: str, tire: dict, abs_control: bool) -> np.ndarray:
-    parameters = {f"corner_{c}.{k}": v for c in CORNERS for k, v in FRICTION_MODELS[friction].own_parameters(tire).items()}
+    parameters = {
+        f"corner_{c}.{k}": v for c in CORNERS for k, v in FRICTION_MODELS[friction].own_parameters(tire).items()
+    }
     system = System.from_ssp(system_path(fmus, friction, abs_control), parameters)
     try:
         return simulate(system, "implicit", STEP, STOP)
@@ -65,8 +70,9 @@ def main():
     for (tire_name, (friction, name)), colour in zip(TIRES.items(), ("tab:blue", "tab:red", "tab:green")):
         model = FRICTION_MODELS[friction]
         tire = preset(args.fmus, name) if name else {}
-        mu_peak = peak_friction(model, model.own_parameters(tire), speeds=np.linspace(0.5, V0_VEHICLE, 12),
-                                loads=(2000.0, 4000.0, 6000.0))
+        mu_peak = peak_friction(
+            model, model.own_parameters(tire), speeds=np.linspace(0.5, V0_VEHICLE, 12), loads=(2000.0, 4000.0, 6000.0)
+        )
         for abs_control, style in ((False, "--"), (True, "-")):
             result = run(args.fmus, friction, tire, abs_control)
             label = f"{tire_name}, {'ABS' if abs_control else 'no ABS'}"

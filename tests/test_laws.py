@@ -18,7 +18,7 @@ from tools.test_tir_files import mfeval_fx0, mfeval_read, reference_pressure
 
 from tirefriction.build import build_named_sets, build_road_presets, fmu_sources
 from tirefriction.cosim.ssv import ParameterSetError, write_ssv
-from tirefriction.fmi.interface import FRICTION_MODELS, STIFF_TIRE
+from tirefriction.fmi.interface import FRICTION_MODELS
 from tirefriction.fmi.native import HOST_PLATFORM, available_platforms, build_native_fmu
 from tirefriction.laws import (
     LAWS,
@@ -33,6 +33,7 @@ from tirefriction.models.distributed import distributed_lugre_steady_state
 from tirefriction.models.kinematics import slip_ratio, speeds_from_slip
 from tirefriction.models.lumped import lumped_lugre_steady_state
 from tirefriction.models.magic_formula import magic_formula_steady_state
+from tirefriction.scenarios import STIFF_TIRE
 from tirefriction.tools.fit import fit, road_data, write_fit_ssv
 from tirefriction.tools.tir import read_tir
 

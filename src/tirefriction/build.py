@@ -23,8 +23,9 @@ from types import ModuleType
 
 from .cosim.ssp import write_one_wheel_braking, write_vehicle_braking
 from .cosim.ssv import write_ssv
-from .fmi.interface import FRICTION_MODELS, MODELS, STIFF_TIRE
+from .fmi.interface import FRICTION_MODELS, MODELS
 from .fmi.native import HOST_PLATFORM, PLATFORMS, BuildError, available_platforms, build_native_fmu
+from .scenarios import STIFF_TIRE
 from .tools.fit import fit, road_data, write_fit_ssv
 from .tools.roads import ROADS
 

@@ -9,7 +9,8 @@ from fmu_runner import cosimulate
 from tirefriction.cosim.masters import ImplicitMaster, simulate, write_csv
 from tirefriction.cosim.monolithic import one_wheel_braking
 from tirefriction.cosim.system import CosimulationError, System
-from tirefriction.fmi.interface import FRICTION_MODELS, ONE_WHEEL, STIFF_TIRE
+from tirefriction.fmi.interface import FRICTION_MODELS, ONE_WHEEL
+from tirefriction.scenarios import STIFF_TIRE
 
 FRICTIONS = ["Dahl", "LuGreLumped", "LuGreDistributed", "MagicFormula"]
 BRISTLES = FRICTIONS[:3]  # the models of the stiff parameter set

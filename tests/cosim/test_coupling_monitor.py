@@ -11,7 +11,8 @@ import pytest
 from tirefriction.cosim.masters import COUPLING_WINDOW, CouplingMonitor, CouplingWarning, simulate
 from tirefriction.cosim.monolithic import one_wheel_braking, vehicle_braking
 from tirefriction.cosim.system import Connection, CosimulationError, System
-from tirefriction.fmi.interface import FRICTION_MODELS, OMEGA0_VEHICLE, ONE_WHEEL, STIFF_TIRE, V0_VEHICLE
+from tirefriction.fmi.interface import FRICTION_MODELS, ONE_WHEEL
+from tirefriction.scenarios import OMEGA0_VEHICLE, STIFF_TIRE, V0_VEHICLE
 from tirefriction.tools.sweep import run_one
 
 START = ONE_WHEEL.default_parameters()

@@ -13,9 +13,9 @@ from tirefriction.cosim.ssp import NAMESPACES, OMS, SSC, SSD
 from tirefriction.cosim.ssp_reader import CosimulationFileError, read_system
 from tirefriction.cosim.ssv import read_ssv
 from tirefriction.cosim.systems import BRAKE_SET, IDENTIFIER, SystemDeclaration, one_wheel_braking, vehicle_braking
-from tirefriction.fmi.interface import FRICTION_MODELS, V0_VEHICLE
+from tirefriction.fmi.interface import FRICTION_MODELS
 from tirefriction.models.vehicle import CORNERS
-from tirefriction.scenarios import FRONT_SHARE, T_PEDAL, VEHICLE_STOP_TIME
+from tirefriction.scenarios import FRONT_SHARE, T_PEDAL, V0_VEHICLE, VEHICLE_STOP_TIME
 
 pyssp = pytest.importorskip("pyssp_standard.ssd", reason="pyssp-standard (the test extra) is not installed")
 

@@ -9,7 +9,8 @@ from tirefriction.build import BOUND_ROAD, NAMED_SET_MODELS, build_named_sets
 from tirefriction.cli import main
 from tirefriction.cosim.ssv import ParameterSetError, read_ssv, write_ssv
 from tirefriction.cosim.system import CosimulationError, System
-from tirefriction.fmi.interface import FRICTION_MODELS, LUGRE_DISTRIBUTED, STIFF_TIRE
+from tirefriction.fmi.interface import FRICTION_MODELS, LUGRE_DISTRIBUTED
+from tirefriction.scenarios import STIFF_TIRE
 
 VARIABLES = {v.name: v for v in LUGRE_DISTRIBUTED.parameters}
 

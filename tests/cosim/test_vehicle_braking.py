@@ -1,4 +1,5 @@
 """The vehicle braking systems against the monolithic reference of the car, and physical sanity."""
+
 import functools
 
 import numpy as np
@@ -9,9 +10,9 @@ from tirefriction.cosim.braking_numbers import braking_bound, first_lock, peak_f
 from tirefriction.cosim.masters import simulate
 from tirefriction.cosim.monolithic import vehicle_braking
 from tirefriction.cosim.system import System
-from tirefriction.fmi.interface import FRICTION_MODELS, OMEGA0_VEHICLE, STIFF_TIRE, V0_VEHICLE, VEHICLE
+from tirefriction.fmi.interface import FRICTION_MODELS, VEHICLE
 from tirefriction.models.vehicle import CORNERS
-from tirefriction.scenarios import FRONT_SHARE
+from tirefriction.scenarios import FRONT_SHARE, OMEGA0_VEHICLE, STIFF_TIRE, V0_VEHICLE
 from tirefriction.tools.roads import ROADS
 
 STEP = 0.01
@@ -28,12 +29,13 @@ def native(dist):
     return lambda name: dist / "ssp" / f"VehicleBraking-{name}-native.ssp"
 
 
-@functools.lru_cache(maxsize=None)
-def reference(friction: str, with_abs: bool = False, resistance: bool = True, T_pedal: float = None) -> dict:
+@functools.cache
+def reference(friction: str, with_abs: bool = False, resistance: bool = True, T_pedal: float | None = None) -> dict:
     car = {} if resistance else NO_RESISTANCE_CAR
     pedal = {} if T_pedal is None else {"T_pedal": T_pedal}
-    return vehicle_braking(friction, TIMES, vehicle_parameters=car, abs_parameters={} if with_abs else None,
-                           rtol=1e-9, **pedal)
+    return vehicle_braking(
+        friction, TIMES, vehicle_parameters=car, abs_parameters={} if with_abs else None, rtol=1e-9, **pedal
+    )
 
 
 def run(path, master="implicit", parameters=None, stop=5.0) -> np.ndarray:
@@ -57,8 +59,10 @@ def test_implicit_master_at_10_ms_meets_the_targets_of_the_monolithic_car(native
     friction = tire.removesuffix("Corner")
     expected = reference(friction)
     result = run(native(tire))
-    got, want = stopping_point(result["time"], result["vehicle.x"], result["vehicle.v"]), \
-        stopping_point(expected["time"], expected["x"], expected["v"])
+    got, want = (
+        stopping_point(result["time"], result["vehicle.x"], result["vehicle.v"]),
+        stopping_point(expected["time"], expected["x"], expected["v"]),
+    )
     assert got[0] == pytest.approx(want[0], rel=5e-4)
     # the reference ends where the car stops: compare at the communication points before
     on_grid = np.isin(np.round(expected["time"], 9), np.round(TIMES, 9))
@@ -96,8 +100,10 @@ def test_abs_stops_within_1_2_times_the_grip_bound_on_a_tire_with_a_peak():
     result = reference("MagicFormula", True, resistance=False)
     distance = stopping_point(result["time"], result["x"], result["v"])[0]
     assert distance <= 1.2 * grip_bound("MagicFormula", result)
-    assert distance < stopping_point(*(reference("MagicFormula", False, resistance=False)[k]
-                                       for k in ("time", "x", "v")))[0]  # shorter than locked wheels
+    assert (
+        distance
+        < stopping_point(*(reference("MagicFormula", False, resistance=False)[k] for k in ("time", "x", "v")))[0]
+    )  # shorter than locked wheels
 
 
 # An ABS tuned to a tire whose grip falls from zero slip on (the default lumped LuGre tire, kappa = 0):
@@ -111,13 +117,14 @@ def test_an_abs_tuned_to_the_lugre_tire_stops_within_1_2_times_its_grip_bound():
     """The default lumped LuGre tire peaks at zero slip (mu_s = 0.9) and falls to 0.75 at a slip of
     0.1: the default ABS (T_s = 10 ms) stops in 1.23 times the bound, the ABS_FOR_FALLING_GRIP
     within 1.2 times (1.159 measured)."""
-    result = vehicle_braking("LuGreLumped", TIMES, vehicle_parameters=NO_RESISTANCE_CAR,
-                             abs_parameters=ABS_FOR_FALLING_GRIP, rtol=1e-7)
+    result = vehicle_braking(
+        "LuGreLumped", TIMES, vehicle_parameters=NO_RESISTANCE_CAR, abs_parameters=ABS_FOR_FALLING_GRIP, rtol=1e-7
+    )
     distance = stopping_point(result["time"], result["x"], result["v"])[0]
     assert 0.98 * grip_bound("LuGreLumped", result) <= distance <= 1.2 * grip_bound("LuGreLumped", result)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def road_preset(road: str, friction: str) -> dict:
     """The preset the build writes to dist/roads/<road>-<friction>.ssv (fitted to Burckhardt's curve),
     fitted once per session."""
@@ -126,8 +133,13 @@ def road_preset(road: str, friction: str) -> dict:
 
 def tire_parameters(friction: str, tire: str) -> dict:
     """The shipped tire set: "default", "stiff" (the sigma0 = 181.54 set) or a road preset."""
-    return {} if tire == "default" else FRICTION_MODELS[friction].own_parameters(STIFF_TIRE) if tire == "stiff" \
+    return (
+        {}
+        if tire == "default"
+        else FRICTION_MODELS[friction].own_parameters(STIFF_TIRE)
+        if tire == "stiff"
         else road_preset(tire, friction)
+    )
 
 
 def stop_distance(friction: str, tire: dict, with_abs: bool) -> float:
@@ -136,8 +148,13 @@ def stop_distance(friction: str, tire: dict, with_abs: bool) -> float:
     with those at rtol 1e-7 to 0.01 m, 0.03 % (measured on the Dahl, lumped LuGre and Magic Formula
     defaults, the lumped sigma0 = 181.54 set and dry-asphalt preset); the ABS's threshold decisions
     move its stop by up to 1.6 % at rtol 1e-3 and 0.15 % at 1e-4."""
-    result = vehicle_braking(friction, LONG_TIMES, friction_parameters=tire, rtol=1e-5 if with_abs else 1e-3,
-                             abs_parameters={} if with_abs else None)
+    result = vehicle_braking(
+        friction,
+        LONG_TIMES,
+        friction_parameters=tire,
+        rtol=1e-5 if with_abs else 1e-3,
+        abs_parameters={} if with_abs else None,
+    )
     distance, time = stopping_point(result["time"], result["x"], result["v"])
     if not with_abs:
         before = result["time"] < time - 0.05
@@ -149,21 +166,26 @@ def grip_gain(friction: str, tire: dict) -> float:
     """The mean, over the speeds of the stop, of the tire's peak steady grip over its grip at lock."""
     model = FRICTION_MODELS[friction]
     speeds = np.linspace(2.0, V0_VEHICLE, 8)
-    return float(np.mean([peak_friction(model, tire, [v]) / peak_friction(model, tire, [v], slips=[1.0])
-                          for v in speeds]))
+    return float(
+        np.mean([peak_friction(model, tire, [v]) / peak_friction(model, tire, [v], slips=[1.0]) for v in speeds])
+    )
 
 
 # Every shipped tire: the defaults of the four models (the Magic Formula's: Pacejka's 205/60R15), the
 # sigma0 = 181.54 sets, every road preset
-SHIPPED_TIRES = [(friction, "default") for friction in FRICTION_MODELS] \
-    + [(friction, "stiff") for friction in NAMED_SET_MODELS] \
+SHIPPED_TIRES = (
+    [(friction, "default") for friction in FRICTION_MODELS]
+    + [(friction, "stiff") for friction in NAMED_SET_MODELS]
     + [(friction, road) for road in ROADS for friction in PRESET_MODELS]
+)
 # The distributed tire's presets but dry asphalt are left to the ABS table of docs/vehicle.md: their stops take the
 # monolithic reference several minutes each (up to 20 on ice), more than the suite's budget allows
 COSTLY = {("LuGreDistributed", road) for road in ROADS if road != "dry-asphalt"}
 # Measured, not met (open work): ABS/locked ratios of the stop
-MISSES = {("LuGreDistributed", "default"): "1.065 > 1.02",
-          ("LuGreDistributed", "stiff"): "0.999, not 3 % shorter though its grip peaks (6.7 % above lock)"}
+MISSES = {
+    ("LuGreDistributed", "default"): "1.065 > 1.02",
+    ("LuGreDistributed", "stiff"): "0.999, not 3 % shorter though its grip peaks (6.7 % above lock)",
+}
 
 
 @pytest.mark.slow
@@ -211,11 +233,17 @@ def test_without_abs_the_rear_wheels_lock_before_the_front(friction, native):
     pedal = 0.5 * (z_rear + z_front) * 0.3 * m * g
     expected = reference(friction, T_pedal=pedal)
     stop = stopping_point(expected["time"], expected["x"], expected["v"])[1]
-    rear, front = first_lock(expected["time"], expected["omega_rear"]), first_lock(expected["time"], expected["omega_front"])
+    rear, front = (
+        first_lock(expected["time"], expected["omega_rear"]),
+        first_lock(expected["time"], expected["omega_front"]),
+    )
     assert rear < stop - 0.5 and not front < stop - 0.1  # the rear skids; the front turns until the car stops
     share = {"brake_front.T_max": FRONT_SHARE / 2 * pedal, "brake_rear.T_max": (1 - FRONT_SHARE) / 2 * pedal}
     result = run(native(friction + "Corner"), "implicit", share, stop=2.0)
-    rear, front = first_lock(result["time"], result["corner_RL.omega"]), first_lock(result["time"], result["corner_FL.omega"])
+    rear, front = (
+        first_lock(result["time"], result["corner_RL.omega"]),
+        first_lock(result["time"], result["corner_FL.omega"]),
+    )
     assert rear == pytest.approx(first_lock(expected["time"], expected["omega_rear"]), abs=STEP) and np.isnan(front)
 
 
@@ -238,17 +266,24 @@ STOP_V0, STOP_TIME = 2.0, 0.6
 
 
 def _stop_case(tire: str, master: str, step: float):
-    quick = master == "jacobi" or (step == 0.01 and tire in ("Dahl", "LuGreLumped", "LuGreDistributed",
-                                                             "MagicFormula", "DahlCorner"))
+    quick = master == "jacobi" or (
+        step == 0.01 and tire in ("Dahl", "LuGreLumped", "LuGreDistributed", "MagicFormula", "DahlCorner")
+    )
     return pytest.param(tire, master, step, marks=() if quick else pytest.mark.slow)
 
 
 # the implicit master at 10 ms on every tire, separate and corner, and at 1 ms on one (the hold is a
 # set-valued stop in the Vehicle and the tires' at-rest switch, the same at any step); Jacobi on
 # the corner modules at both steps
-STOP_CASES = [_stop_case(f"{friction}{unit}", master, step) for friction in FRICTION_MODELS for unit in ("", "Corner")
-              for master in ("implicit", "jacobi") if master == "implicit" or unit for step in (0.01, 0.001)
-              if not (master == "implicit" and step == 0.001 and f"{friction}{unit}" != "LuGreLumped")]
+STOP_CASES = [
+    _stop_case(f"{friction}{unit}", master, step)
+    for friction in FRICTION_MODELS
+    for unit in ("", "Corner")
+    for master in ("implicit", "jacobi")
+    if master == "implicit" or unit
+    for step in (0.01, 0.001)
+    if not (master == "implicit" and step == 0.001 and f"{friction}{unit}" != "LuGreLumped")
+]
 
 
 def stop_and_hold(path, tire: str, master: str, step: float):
@@ -264,7 +299,7 @@ def stop_and_hold(path, tire: str, master: str, step: float):
     assert np.all(v >= 0.0) and np.all(np.diff(x) >= 0.0)
     stopped = np.flatnonzero(v == 0.0)
     assert stopped.size and stopped[0] < len(v) - 10, "the car did not stop with 10 steps to spare"
-    assert np.all(v[stopped[0]:] == 0.0) and np.all(x[stopped[0]:] == x[stopped[0]])
+    assert np.all(v[stopped[0] :] == 0.0) and np.all(x[stopped[0] :] == x[stopped[0]])
     forces = "corner" if unit == "corner" else "tire"
     for corner in CORNERS:
         assert result[f"{unit}_{corner}.omega"][-1] == 0.0 and result[f"{forces}_{corner}.F_mean"][-1] == 0.0
@@ -275,7 +310,8 @@ def test_a_stopped_car_stays_stopped(native, tire, master, step):
     stop_and_hold(native(tire), tire, master, step)
 
 
-@pytest.mark.parametrize("tire, master", [pytest.param("LuGreLumped", "implicit", marks=pytest.mark.slow),
-                                          ("MagicFormulaCorner", "jacobi")])
+@pytest.mark.parametrize(
+    "tire, master", [pytest.param("LuGreLumped", "implicit", marks=pytest.mark.slow), ("MagicFormulaCorner", "jacobi")]
+)
 def test_a_stopped_car_stays_stopped_with_pythonfmu(dist, tire, master):
     stop_and_hold(dist / "ssp" / f"VehicleBraking-{tire}.ssp", tire, master, 0.01)

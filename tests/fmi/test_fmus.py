@@ -1,7 +1,8 @@
 """The three pythonfmu FMUs through fmpy: exact held-input responses, FMI behaviour, bad input."""
+
 import math
-import zipfile
 import xml.etree.ElementTree as ET
+import zipfile
 
 import numpy as np
 import pytest
@@ -11,8 +12,9 @@ from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 from fmu_runner import FMUInstance
 
-from tirefriction.fmi.interface import FRICTION_MODELS, MODELS, STIFF_TIRE
+from tirefriction.fmi.interface import FRICTION_MODELS, MODELS
 from tirefriction.models.kinematics import speeds_from_slip
+from tirefriction.scenarios import STIFF_TIRE
 
 NAMES = list(FRICTION_MODELS)
 BRISTLES = ["Dahl", "LuGreLumped", "LuGreDistributed"]  # the tests of bristle physics
@@ -27,8 +29,7 @@ def held_inputs(seed, steps, n=30):
     rows = []
     for _ in range(n):
         v = rng.uniform(-5.0, 40.0)
-        rows.append((float(rng.choice(steps)), v, (v + rng.uniform(-30.0, 30.0)) / 0.3,
-                     rng.uniform(100.0, 6000.0)))
+        rows.append((float(rng.choice(steps)), v, (v + rng.uniform(-30.0, 30.0)) / 0.3, rng.uniform(100.0, 6000.0)))
     return rows
 
 
@@ -65,7 +66,7 @@ def test_lumped_exact_zoh(fmu_paths, parameters):
         assert got["z"] == pytest.approx(z, rel=1e-9, abs=1e-15)
         assert got["F"] == pytest.approx(F, rel=1e-9, abs=1e-9)
         assert got["F_mean"] == pytest.approx(F_mean, rel=1e-9, abs=1e-9)
-    for got, (h, v, omega, Fn) in zip(run(fmu, inputs[:3]), inputs[:3]):
+    for got, (_h, _v, _omega, Fn) in zip(run(fmu, inputs[:3]), inputs[:3]):
         assert got["mu"] == pytest.approx(got["F"] / Fn, rel=1e-15)
     fmu.free()
 
@@ -99,8 +100,7 @@ def test_distributed_steady_state_curve(fmu_paths, braking):
             v, omega = speeds_from_slip(slip, speed, p["r"], braking)
             out = fmu.step(100.0, v=v, omega=omega, Fn=3000.0)
             # target 0.1 %; the scheme's steady state is exact to rounding
-            assert out["F"] == pytest.approx(3000.0 * reference.distributed_steady_state(v, omega, p),
-                                             rel=1e-9)
+            assert out["F"] == pytest.approx(3000.0 * reference.distributed_steady_state(v, omega, p), rel=1e-9)
     fmu.free()
 
 
@@ -166,7 +166,7 @@ def test_standstill_and_sign_reversal(fmu_paths, name):
 @pytest.mark.parametrize("value", [float("nan"), float("inf"), -float("inf")])
 def test_non_finite_input_refused_state_unchanged(fmu_paths, name, variable, value):
     fmu = FMUInstance(fmu_paths[name], instance_name="bad")
-    good = dict(v=20.0, omega=60.0, Fn=3000.0)
+    good = {"v": 20.0, "omega": 60.0, "Fn": 3000.0}
     fmu.step(0.01, **good)
     before, saved = fmu.outputs(), fmu.slave.getFMUstate()
     assert fmu.step_status(0.01, **dict(good, **{variable: value})) == "DISCARD"
@@ -196,11 +196,23 @@ def test_negative_normal_load(fmu_paths, name):
 # the values below the smallest physical ones include those that broke the arithmetic while
 # they were allowed (a fuzzer found F = -inf at sigma0 = 1e-310, NaN at mu_c = 1e-305, L or
 # theta = 5e-324)
-INVALID = [("sigma0", 0.0, ">= 0.001"), ("sigma0", -40.0, ">= 0.001"), ("sigma0", 1e-310, ">= 0.001"),
-           ("mu_c", 0.0, ">= 0.001"), ("mu_c", 1e-305, ">= 0.001"), ("mu_s", 0.4, ">= mu_c"),
-           ("v_s", 0.0, ">= 0.001"), ("alpha", 0.0, ">= 0.01"), ("L", 5e-324, ">= 0.001"),
-           ("N", 0, ">= 1"), ("theta", 5e-324, ">= 0.001"), ("r", 0.0, ">= 0.01"), ("beta", 0.0, ">= 0.01"),
-           ("sigma1", -1.0, ">= 0"), ("sigma0", float("nan"), "finite")]
+INVALID = [
+    ("sigma0", 0.0, ">= 0.001"),
+    ("sigma0", -40.0, ">= 0.001"),
+    ("sigma0", 1e-310, ">= 0.001"),
+    ("mu_c", 0.0, ">= 0.001"),
+    ("mu_c", 1e-305, ">= 0.001"),
+    ("mu_s", 0.4, ">= mu_c"),
+    ("v_s", 0.0, ">= 0.001"),
+    ("alpha", 0.0, ">= 0.01"),
+    ("L", 5e-324, ">= 0.001"),
+    ("N", 0, ">= 1"),
+    ("theta", 5e-324, ">= 0.001"),
+    ("r", 0.0, ">= 0.01"),
+    ("beta", 0.0, ">= 0.01"),
+    ("sigma1", -1.0, ">= 0"),
+    ("sigma0", float("nan"), "finite"),
+]
 
 
 @pytest.mark.parametrize("parameter, value, bound", INVALID)
@@ -232,7 +244,7 @@ def test_invalid_tunable_parameter_refuses_step(fmu_paths, name):
 @pytest.mark.parametrize("variable, value", [("v", 2e3), ("omega", -2e4), ("Fn", 1e8)])
 def test_input_out_of_range_refused(fmu_paths, name, variable, value):
     fmu = FMUInstance(fmu_paths[name])
-    good = dict(v=20.0, omega=60.0, Fn=3000.0)
+    good = {"v": 20.0, "omega": 60.0, "Fn": 3000.0}
     fmu.step(0.01, **good)
     before = fmu.outputs()
     assert fmu.step_status(0.01, **dict(good, **{variable: value})) == "DISCARD"
@@ -334,8 +346,7 @@ def test_many_instances_of_all_fmus_in_one_process(fmu_paths):
         fmu = FMUInstance(fmu_paths[name], instance_name=f"{name}-alone")
         alone[name] = run(fmu, inputs)
         fmu.free()
-    instances = [(name, FMUInstance(fmu_paths[name], instance_name=f"{name}-{k}"))
-                 for k in range(3) for name in NAMES]
+    instances = [(name, FMUInstance(fmu_paths[name], instance_name=f"{name}-{k}")) for k in range(3) for name in NAMES]
     together = {id(i): [] for _, i in instances}
     for h, v, omega, Fn in inputs:  # interleaved
         for _, fmu in instances:
@@ -347,8 +358,9 @@ def test_many_instances_of_all_fmus_in_one_process(fmu_paths):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_simulate_fmu(fmu_paths, name):
-    result = simulate_fmu(str(fmu_paths[name]), stop_time=0.5, output_interval=1e-3,
-                          start_values={"v": 20.0, "omega": 60.0, "Fn": 3000.0})
+    result = simulate_fmu(
+        str(fmu_paths[name]), stop_time=0.5, output_interval=1e-3, start_values={"v": 20.0, "omega": 60.0, "Fn": 3000.0}
+    )
     assert len(result) == 501
     model = MODELS[name]
     steady = model.steady_state(20.0, 60.0, 3000.0, model.default_parameters())
@@ -360,7 +372,15 @@ def test_the_abs_takes_a_short_step_after_its_sample_period_changes(fmu_paths):
     steps after it (the sampling laid anew from the last instant at 2 s; the instants counted with
     the old T_s would lie 1.98 s back, 19800 periods, and the step was refused)."""
     fmu = FMUInstance(fmu_paths["ABS"])
-    inputs = dict(omega_FL=0.0, omega_FR=0.0, omega_RL=80.0, omega_RR=80.0, v=25.0, T_front=1000.0, T_rear=1000.0)
+    inputs = {
+        "omega_FL": 0.0,
+        "omega_FR": 0.0,
+        "omega_RL": 80.0,
+        "omega_RR": 80.0,
+        "v": 25.0,
+        "T_front": 1000.0,
+        "T_rear": 1000.0,
+    }
     assert fmu.step_status(2.0, **inputs) == "OK"
     fmu.set(T_s=1e-4)
     assert fmu.step_status(1e-3) == "OK"

@@ -16,9 +16,9 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "native_host"))
-import host  # noqa: E402
+import host
 
-from tirefriction.fmi.interface import CORNER_MODELS, MODELS  # noqa: E402
+from tirefriction.fmi.interface import CORNER_MODELS, MODELS
 
 pytestmark = pytest.mark.skipif(
     not (shutil.which("gcc") and sys.platform.startswith("linux")), reason="the fuzzer is built with gcc on Linux"
@@ -85,7 +85,7 @@ def test_no_fuzzed_call_sequence_breaks_an_invariant(fuzzers, name):
     assert done.returncode == 0, f"{done.stdout}\n{done.stderr[-3000:]}"
     summary = re.search(r"steps OK (\d+), Warning (\d+), Discard (\d+), Error (\d+); (\d+) replays", done.stdout)
     assert summary, done.stdout
-    ok, warning, discard, error, replays = map(int, summary.groups())
+    ok, _warning, discard, error, replays = map(int, summary.groups())
     # the run exercised what it checks: accepted, refused and illegal steps, and rollbacks
     # (the ABS and the corner modules refuse steps too long for them: half as many accepted ones)
     accepted = sequences / 2 if name in CORNER_MODELS or name == "ABS" else sequences

@@ -1,6 +1,7 @@
 """The native FMUs without Python: a C host runs them (shared test vectors from the Python models,
 FMI behaviour, a coupled run), under AddressSanitizer/UndefinedBehaviorSanitizer and valgrind;
 `fmpy compile` rebuilds them from their sources; the win64 binaries run under Wine."""
+
 import shutil
 import sys
 import zipfile
@@ -11,14 +12,16 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "native_host"))
-import host  # noqa: E402
-from fmu_runner import FMUInstance, cosimulate  # noqa: E402
+import host
+from fmu_runner import FMUInstance, cosimulate
 
-from tirefriction.fmi.interface import CORNER_MODELS, FRICTION_MODELS, MODELS, STIFF_TIRE  # noqa: E402
-from tirefriction.fmi.native import compile_binary  # noqa: E402
+from tirefriction.fmi.interface import CORNER_MODELS, FRICTION_MODELS, MODELS, STIFF_TIRE
+from tirefriction.fmi.native import compile_binary
 
-pytestmark = pytest.mark.skipif(not (shutil.which("gcc") and sys.platform.startswith("linux")),
-                                reason="the native FMUs and the C host are built with gcc on Linux")
+pytestmark = pytest.mark.skipif(
+    not (shutil.which("gcc") and sys.platform.startswith("linux")),
+    reason="the native FMUs and the C host are built with gcc on Linux",
+)
 
 FRICTION = list(FRICTION_MODELS)
 # the parameter the behaviour script sets out of range (bound 0.001), and a valid value of it
@@ -33,40 +36,108 @@ def friction_rows(seed: int, n: int = 40) -> list:
     rows = []
     for _ in range(n):
         v = rng.uniform(-5.0, 40.0)
-        rows.append((float(rng.choice([1e-6, 1e-3, 1e-2, 0.1, 1.0])), v, (v + rng.uniform(-30.0, 30.0)) / 0.3,
-                     rng.uniform(100.0, 6000.0)))
-    rows[5:5] = [(0.01, 0.0, 0.0, 3000.0), (0.05, 20.0, 0.0, 3000.0), (0.01, 1e-5, -1e-5, 3000.0),
-                 (0.05, 20.0, 0.0, 3000.0), (0.01, 2e-5, 0.0, 3000.0), (0.01, 20.0, 0.0, 3000.0), (1e-3, 20.0, 1e-300, 3000.0),
-                 (0.01, 20.0, 60.0, -50.0), (10.0, 15.0, 40.0, 2000.0), (1e306, 15.0, 40.0, 2000.0)]
+        rows.append(
+            (
+                float(rng.choice([1e-6, 1e-3, 1e-2, 0.1, 1.0])),
+                v,
+                (v + rng.uniform(-30.0, 30.0)) / 0.3,
+                rng.uniform(100.0, 6000.0),
+            )
+        )
+    rows[5:5] = [
+        (0.01, 0.0, 0.0, 3000.0),
+        (0.05, 20.0, 0.0, 3000.0),
+        (0.01, 1e-5, -1e-5, 3000.0),
+        (0.05, 20.0, 0.0, 3000.0),
+        (0.01, 2e-5, 0.0, 3000.0),
+        (0.01, 20.0, 0.0, 3000.0),
+        (1e-3, 20.0, 1e-300, 3000.0),
+        (0.01, 20.0, 60.0, -50.0),
+        (10.0, 15.0, 40.0, 2000.0),
+        (1e306, 15.0, 40.0, 2000.0),
+    ]
     return rows
 
 
 def wheel_rows(seed: int, n: int = 40) -> list:
     """(h, F, T_drive, T_brake), including brake locks and releases."""
     rng = np.random.default_rng(seed)
-    return [(float(rng.choice([1e-3, 1e-2, 0.1])), rng.uniform(-3000.0, 1000.0), rng.choice([0.0, 300.0]),
-             rng.choice([0.0, 500.0, 5000.0])) for _ in range(n)]
+    return [
+        (
+            float(rng.choice([1e-3, 1e-2, 0.1])),
+            rng.uniform(-3000.0, 1000.0),
+            rng.choice([0.0, 300.0]),
+            rng.choice([0.0, 500.0, 5000.0]),
+        )
+        for _ in range(n)
+    ]
 
 
-CASES = [("Dahl", {}), ("Dahl", {"beta": 2.5}), ("Dahl", {"beta": 0.4}), ("Dahl", {"sigma0": 181.54, "mu_c": 0.8}),
-         ("LuGreLumped", {}), ("LuGreLumped", STIFF_TIRE), ("LuGreLumped", {"kappa": 2.0}),
-         ("LuGreDistributed", {}), ("LuGreDistributed", {"N": 7}), ("LuGreDistributed", dict(STIFF_TIRE, N=250)),
-         ("LuGreDistributed", {"N": 10000}),
-         ("OneWheel", {}), ("OneWheel", {"v0": 5.0, "slip0": 1.0}), ("OneWheel", {"v0": -7.0, "slip0": 0.3, "r": 0.25}), ("BrakeTorque", {"t_ramp": 0.3}),
-         ("Wheel", {}), ("Wheel", {"slip0": 1.0}), ("Wheel", {"v0": 12.0, "slip0": 0.25, "r": 0.31}), ("Vehicle", {}), ("Vehicle", {"c_air": 0.0, "f_roll": 0.0}),
-         ("Vehicle", {"v0": 1.0, "d": 0.0}), ("ABS", {}), ("ABS", {"tau": 0.0, "T_s": 0.005}),
-         ("DahlCorner", {}), ("LuGreLumpedCorner", {}), ("LuGreLumpedCorner", STIFF_TIRE),
-         ("LuGreDistributedCorner", {}), ("MagicFormulaCorner", {}),
-         ("LuGreLumped", {"v_d": 2.0}), ("LuGreDistributed", {"v_d": 2.0}),
-         ("LuGreDistributed", {"v_d": 0.5, "N": 7}), ("LuGreLumpedCorner", {"v_d": 2.0}),
-         ("LuGreDistributedCorner", {"v_d": 0.5}),
-         # MF 6.1's pressure terms (MFeval's MagicFormula61_Parameters.tir) off the nominal pressure, FEDA's
-         # slip range [-0.8, 0]; the pressure clamped to its range (a warning)
-         ("MagicFormula", {"PPX1": -0.8733, "PPX2": 0.7035, "PPX3": -0.0080216, "PPX4": -0.47776, "NOMPRES": 260000.0,
-                           "INFLPRES": 300000.0, "PRESMIN": 200000.0, "PRESMAX": 400000.0, "KPUMIN": -0.8,
-                           "KPUMAX": 0.0, "FZMIN": 1000.0}),
-         ("MagicFormulaCorner", {"PPX1": -0.8733, "PPX3": -0.0080216, "NOMPRES": 260000.0, "INFLPRES": 450000.0,
-                                 "PRESMIN": 200000.0, "PRESMAX": 400000.0, "KPUMAX": 0.1})]
+CASES = [
+    ("Dahl", {}),
+    ("Dahl", {"beta": 2.5}),
+    ("Dahl", {"beta": 0.4}),
+    ("Dahl", {"sigma0": 181.54, "mu_c": 0.8}),
+    ("LuGreLumped", {}),
+    ("LuGreLumped", STIFF_TIRE),
+    ("LuGreLumped", {"kappa": 2.0}),
+    ("LuGreDistributed", {}),
+    ("LuGreDistributed", {"N": 7}),
+    ("LuGreDistributed", dict(STIFF_TIRE, N=250)),
+    ("LuGreDistributed", {"N": 10000}),
+    ("OneWheel", {}),
+    ("OneWheel", {"v0": 5.0, "slip0": 1.0}),
+    ("OneWheel", {"v0": -7.0, "slip0": 0.3, "r": 0.25}),
+    ("BrakeTorque", {"t_ramp": 0.3}),
+    ("Wheel", {}),
+    ("Wheel", {"slip0": 1.0}),
+    ("Wheel", {"v0": 12.0, "slip0": 0.25, "r": 0.31}),
+    ("Vehicle", {}),
+    ("Vehicle", {"c_air": 0.0, "f_roll": 0.0}),
+    ("Vehicle", {"v0": 1.0, "d": 0.0}),
+    ("ABS", {}),
+    ("ABS", {"tau": 0.0, "T_s": 0.005}),
+    ("DahlCorner", {}),
+    ("LuGreLumpedCorner", {}),
+    ("LuGreLumpedCorner", STIFF_TIRE),
+    ("LuGreDistributedCorner", {}),
+    ("MagicFormulaCorner", {}),
+    ("LuGreLumped", {"v_d": 2.0}),
+    ("LuGreDistributed", {"v_d": 2.0}),
+    ("LuGreDistributed", {"v_d": 0.5, "N": 7}),
+    ("LuGreLumpedCorner", {"v_d": 2.0}),
+    ("LuGreDistributedCorner", {"v_d": 0.5}),
+    # MF 6.1's pressure terms (MFeval's MagicFormula61_Parameters.tir) off the nominal pressure, FEDA's
+    # slip range [-0.8, 0]; the pressure clamped to its range (a warning)
+    (
+        "MagicFormula",
+        {
+            "PPX1": -0.8733,
+            "PPX2": 0.7035,
+            "PPX3": -0.0080216,
+            "PPX4": -0.47776,
+            "NOMPRES": 260000.0,
+            "INFLPRES": 300000.0,
+            "PRESMIN": 200000.0,
+            "PRESMAX": 400000.0,
+            "KPUMIN": -0.8,
+            "KPUMAX": 0.0,
+            "FZMIN": 1000.0,
+        },
+    ),
+    (
+        "MagicFormulaCorner",
+        {
+            "PPX1": -0.8733,
+            "PPX3": -0.0080216,
+            "NOMPRES": 260000.0,
+            "INFLPRES": 450000.0,
+            "PRESMIN": 200000.0,
+            "PRESMAX": 400000.0,
+            "KPUMAX": 0.1,
+        },
+    ),
+]
 CASE_IDS = [f"{name}-{k}" for k, (name, _) in enumerate(CASES)]
 
 
@@ -75,13 +146,17 @@ def vehicle_rows(seed: int, n: int = 40) -> list:
     corners, wheels turning and locked; a stop on locked wheels and the holds, a move-off, a stop
     with the wheels turning."""
     rng = np.random.default_rng(seed)
-    rows = [(float(rng.choice([1e-3, 1e-2, 0.1])), *rng.uniform(-4000.0, 1500.0, 4), *rng.choice([0.0, 60.0], 4))
-            for _ in range(n)]
-    rows[10:10] = [(5.0, -4000.0, -4000.0, -3000.0, -3000.0, 0.0, 0.0, 0.0, 0.0),
-                   (1.0, -3000.0, -3000.0, 500.0, 0.0, 1e-5, 0.0, -1e-5, 0.0),
-                   (1.0, 10.0, 10.0, 0.0, 0.0, 30.0, 30.0, 0.0, 0.0),
-                   (1.0, 2000.0, 2000.0, 0.0, 0.0, 30.0, 30.0, 0.0, 0.0),
-                   (5.0, -3000.0, -3000.0, -1000.0, -1000.0, 2e-5, 0.0, 0.0, 0.0)]
+    rows = [
+        (float(rng.choice([1e-3, 1e-2, 0.1])), *rng.uniform(-4000.0, 1500.0, 4), *rng.choice([0.0, 60.0], 4))
+        for _ in range(n)
+    ]
+    rows[10:10] = [
+        (5.0, -4000.0, -4000.0, -3000.0, -3000.0, 0.0, 0.0, 0.0, 0.0),
+        (1.0, -3000.0, -3000.0, 500.0, 0.0, 1e-5, 0.0, -1e-5, 0.0),
+        (1.0, 10.0, 10.0, 0.0, 0.0, 30.0, 30.0, 0.0, 0.0),
+        (1.0, 2000.0, 2000.0, 0.0, 0.0, 30.0, 30.0, 0.0, 0.0),
+        (5.0, -3000.0, -3000.0, -1000.0, -1000.0, 2e-5, 0.0, 0.0, 0.0),
+    ]
     return rows
 
 
@@ -101,10 +176,23 @@ def corner_rows(seed: int, n: int = 30) -> list:
     """(h, v, Fn, T_drive, T_brake): rolling, braking to lock, releasing, driving; the car at rest on
     the locked wheel (the tire released), and the wheel driven off from rest."""
     rng = np.random.default_rng(seed)
-    rows = [(float(rng.choice([1e-3, 1e-2, 0.05])), 20.0 + rng.uniform(-1.0, 1.0), rng.uniform(2000.0, 5000.0),
-             float(rng.choice([0.0, 300.0])), float(rng.choice([0.0, 500.0, 1500.0, 5000.0]))) for _ in range(n)]
-    rows[8:8] = [(0.05, 20.0, 3000.0, 0.0, 5000.0), (0.01, 0.0, 3000.0, 0.0, 5000.0), (0.01, 1e-6, 3000.0, 0.0, 5000.0),
-                 (0.01, 0.0, 3000.0, 300.0, 0.0), (0.01, 0.0, 3000.0, 0.0, 0.0)]
+    rows = [
+        (
+            float(rng.choice([1e-3, 1e-2, 0.05])),
+            20.0 + rng.uniform(-1.0, 1.0),
+            rng.uniform(2000.0, 5000.0),
+            float(rng.choice([0.0, 300.0])),
+            float(rng.choice([0.0, 500.0, 1500.0, 5000.0])),
+        )
+        for _ in range(n)
+    ]
+    rows[8:8] = [
+        (0.05, 20.0, 3000.0, 0.0, 5000.0),
+        (0.01, 0.0, 3000.0, 0.0, 5000.0),
+        (0.01, 1e-6, 3000.0, 0.0, 5000.0),
+        (0.01, 0.0, 3000.0, 300.0, 0.0),
+        (0.01, 0.0, 3000.0, 0.0, 0.0),
+    ]
     return rows
 
 
@@ -183,8 +271,12 @@ def sanitized(tmp_path_factory, unpacked) -> tuple:
     fmus = {}
     for name, (library, guid) in unpacked.items():
         sources = library.parents[2] / "sources"
-        fmus[name] = (compile_binary(sources, root / f"{name}.so", "gcc",
-                                     ("-std=c99", "-O1", "-fPIC", *host.WARNINGS, *host.SANITIZERS)), guid)
+        fmus[name] = (
+            compile_binary(
+                sources, root / f"{name}.so", "gcc", ("-std=c99", "-O1", "-fPIC", *host.WARNINGS, *host.SANITIZERS)
+            ),
+            guid,
+        )
     return host.compile_host(root / "fmi_host", flags=host.SANITIZERS), fmus
 
 
@@ -246,8 +338,11 @@ def test_shared_vectors_through_fmpy_native_and_python_fmus(dist, name, paramete
     inputs = [v.name for v in MODELS[name].inputs]
     outputs = {}
     for backend in ("native", "python"):
-        fmu = FMUInstance(dist / backend / f"{name}.fmu", instance_name=f"vectors-{backend}",
-                          parameters=MODELS[name].own_parameters(parameters))
+        fmu = FMUInstance(
+            dist / backend / f"{name}.fmu",
+            instance_name=f"vectors-{backend}",
+            parameters=MODELS[name].own_parameters(parameters),
+        )
         outputs[backend] = np.array([list(fmu.step(h, **dict(zip(inputs, u))).values()) for h, *u in rows])
         fmu.free()
     assert_agree(outputs["native"], expected)
@@ -302,11 +397,20 @@ def check_behaviour(result, name):
     assert rows[2][0] == 0.0  # Fn < 0: F = 0
     log = "\n".join(host.log_lines(result))
     bad = BAD_PARAMETER.get(name, ("sigma0",))[0]
-    for expected in ["fmi2DoStep: illegal call sequence", f"initialization failed: {bad} = -1.0 must be >= 0.001",
-                     "value reference 999 is not a variable", "stopped by a refused step",
-                     "F is an output", "is not the time of the FMU", "step size -0.01 must be > 0",
-                     "input v = nan must be finite", "Fn = -100.0 < 0", "unknown log category 'nonsense'",
-                     "not a state of this FMU", "would pass the stop time"]:
+    for expected in [
+        "fmi2DoStep: illegal call sequence",
+        f"initialization failed: {bad} = -1.0 must be >= 0.001",
+        "value reference 999 is not a variable",
+        "stopped by a refused step",
+        "F is an output",
+        "is not the time of the FMU",
+        "step size -0.01 must be > 0",
+        "input v = nan must be finite",
+        "Fn = -100.0 < 0",
+        "unknown log category 'nonsense'",
+        "not a state of this FMU",
+        "would pass the stop time",
+    ]:
         assert expected in log, expected
     assert "Fn = -1.0" not in log and "Fn = -2.0" in log  # only enabled categories
 
@@ -344,8 +448,9 @@ def test_coupled_run_in_the_c_host_matches_the_python_master(release_host, unpac
     h, steps = 1e-3, 600
     result = host.run(release_host, coupled_script(unpacked, friction, h, steps))
     got = np.array(host.values(result, "wheel"))
-    reference = cosimulate(dist / "ssp" / f"OneWheelBraking-{friction}.ssp", "gauss-seidel", h, steps * h,
-                           progress=False)
+    reference = cosimulate(
+        dist / "ssp" / f"OneWheelBraking-{friction}.ssp", "gauss-seidel", h, steps * h, progress=False
+    )
     expected = np.column_stack([reference["wheel.v"][1:], reference["wheel.omega"][1:]])
     assert_agree(got, expected)
     # the wheel has been braked hard: a real coupled run (the Magic Formula tire's peak friction, 1.2,
@@ -367,8 +472,14 @@ def test_sanitizers_report_nothing(sanitized, name):
 @pytest.mark.skipif(not shutil.which("valgrind"), reason="valgrind is not installed (apt-get install valgrind)")
 @pytest.mark.parametrize("name", FRICTION)
 def test_valgrind_reports_no_leak_and_no_error(release_host, unpacked, name):
-    valgrind = ("valgrind", "--leak-check=full", "--show-leak-kinds=all", "--errors-for-leak-kinds=all",
-                "--error-exitcode=99", "--quiet")
+    valgrind = (
+        "valgrind",
+        "--leak-check=full",
+        "--show-leak-kinds=all",
+        "--errors-for-leak-kinds=all",
+        "--error-exitcode=99",
+        "--quiet",
+    )
     check_behaviour(host.run(release_host, behaviour_script(unpacked[name], name), prefix=valgrind), name)
     host.run(release_host, coupled_script(unpacked, name, 1e-3, 50), prefix=valgrind)
 
@@ -376,6 +487,7 @@ def test_valgrind_reports_no_leak_and_no_error(release_host, unpacked, name):
 @pytest.mark.skipif(not shutil.which("cmake"), reason="fmpy compile needs cmake")
 def test_fmpy_compile_rebuilds_from_the_sources(dist, tmp_path):
     from fmpy.build import build_platform_binary
+
     original = dist / "native" / "LuGreDistributed.fmu"
     directory = tmp_path / "unpacked"
     with zipfile.ZipFile(original) as archive:
@@ -395,6 +507,7 @@ def test_fmpy_compile_rebuilds_from_the_sources(dist, tmp_path):
 def test_model_descriptions_of_both_backends_declare_the_same_variables(dist):
     def declared(v):
         return v.name, v.valueReference, v.causality, v.variability, v.unit, v.start, v.min, v.max
+
     for name in MODELS:
         native = read_model_description(str(dist / "native" / f"{name}.fmu"))
         python = read_model_description(str(dist / "python" / f"{name}.fmu"))
@@ -429,6 +542,11 @@ def test_win64_binaries_under_wine(dist, tmp_path):
 def test_fmpy_stops_at_a_refused_input(dist):
     """After a refused step fmi2Terminated tells fmpy to stop at the last successful time."""
     inputs = np.array([(0.0, 20.0), (0.5, 20.0), (0.5, 2000.0), (1.0, 2000.0)], dtype=[("time", float), ("v", float)])
-    result = simulate_fmu(str(dist / "native" / "LuGreLumped.fmu"), stop_time=1.0, output_interval=1e-2,
-                          input=inputs, start_values={"omega": 60.0, "Fn": 3000.0})
+    result = simulate_fmu(
+        str(dist / "native" / "LuGreLumped.fmu"),
+        stop_time=1.0,
+        output_interval=1e-2,
+        input=inputs,
+        start_values={"omega": 60.0, "Fn": 3000.0},
+    )
     assert result["time"][-1] == pytest.approx(0.5, abs=0.011)

@@ -1,22 +1,32 @@
 """The ABS controller: the modulator's exact solution, the rules and the sampling."""
+
 import math
 
 import pytest
 from scipy.integrate import solve_ivp
 
 from tirefriction.fmi.interface import ABS
-from tirefriction.models.abs_control import (BUILD, HOLD, RELEASE, WheelMemory, controller_at_rest, controller_step,
-                                             decide_wheel, modulate)
+from tirefriction.models.abs_control import (
+    BUILD,
+    HOLD,
+    RELEASE,
+    WheelMemory,
+    controller_at_rest,
+    controller_step,
+    decide_wheel,
+    modulate,
+)
 
 P = ABS.default_parameters()
 
 
 @pytest.mark.parametrize("T, target", [(0.0, 2000.0), (1500.0, 1400.0), (2000.0, 0.0), (100.0, 0.0)])
 def test_the_modulator_is_the_exact_solution_of_the_rate_limited_lag(T, target):
-    rates = dict(tau=P["tau"], rate_build=P["rate_build"], rate_release=P["rate_release"])
+    rates = {"tau": P["tau"], "rate_build": P["rate_build"], "rate_release": P["rate_release"]}
 
     def rate(t, y):
         return [min(max((target - y[0]) / rates["tau"], -rates["rate_release"]), rates["rate_build"])]
+
     for t in (0.003, 0.05, 0.4):
         expected = solve_ivp(rate, (0, t), [T], rtol=1e-12, atol=1e-10, max_step=1e-4).y[0, -1]
         assert math.isclose(modulate(T, target, t, **rates), expected, rel_tol=1e-8, abs_tol=1e-7)
@@ -81,7 +91,10 @@ def test_the_rules():
     phase, memory = decide(RELEASE, released, 0.5, 400.0, v=0.5 * P["v_min"])
     assert phase == BUILD and memory == WheelMemory(999.0)
     omega = wheel_at(0.5)  # at rest with v_min = 0: off, nothing but finite numbers kept
-    assert decide_wheel(HOLD, released, 0.0, omega, omega, 999.0, True, dict(P, v_min=0.0)) == (BUILD, WheelMemory(999.0))
+    assert decide_wheel(HOLD, released, 0.0, omega, omega, 999.0, True, dict(P, v_min=0.0)) == (
+        BUILD,
+        WheelMemory(999.0),
+    )
 
 
 def test_decisions_come_at_sample_instants_from_the_period_means_whatever_the_steps():
@@ -98,8 +111,9 @@ def test_decisions_come_at_sample_instants_from_the_period_means_whatever_the_st
         assert math.isclose(a, b, rel_tol=1e-12)
     for a, b in zip(fine.memory, coarse.memory):
         assert all(math.isclose(x, y, rel_tol=1e-12, abs_tol=1e-12) for x, y in zip(a, b))
-    built = modulate(0.0, 2000.0, 3 * P["T_s"], tau=P["tau"], rate_build=P["rate_build"],
-                     rate_release=P["rate_release"])
+    built = modulate(
+        0.0, 2000.0, 3 * P["T_s"], tau=P["tau"], rate_build=P["rate_build"], rate_release=P["rate_release"]
+    )
     assert math.isclose(coarse.torque[0], built, rel_tol=1e-12)
 
 

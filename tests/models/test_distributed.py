@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import reference
 
-from tirefriction.fmi.interface import LUGRE_DISTRIBUTED, STIFF_TIRE
+from tirefriction.fmi.interface import LUGRE_DISTRIBUTED
 from tirefriction.models.distributed import (
     PatchState,
     distributed_lugre_friction,
@@ -27,6 +27,7 @@ from tirefriction.models.distributed import (
     segment_capacity,
 )
 from tirefriction.models.kinematics import speeds_from_slip, stribeck
+from tirefriction.scenarios import STIFF_TIRE
 
 DEFAULT = LUGRE_DISTRIBUTED.default_parameters()
 STIFF = dict(DEFAULT, **STIFF_TIRE)

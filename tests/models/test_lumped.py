@@ -6,13 +6,14 @@ import numpy as np
 import pytest
 import reference
 
-from tirefriction.fmi.interface import LUGRE_LUMPED, STIFF_TIRE
+from tirefriction.fmi.interface import LUGRE_LUMPED
 from tirefriction.models.lumped import (
     lumped_lugre_friction,
     lumped_lugre_rate,
     lumped_lugre_steady_state,
     lumped_lugre_step,
 )
+from tirefriction.scenarios import STIFF_TIRE
 
 DEFAULT = LUGRE_LUMPED.default_parameters()
 STIFF = dict(DEFAULT, **STIFF_TIRE, kappa=3.0)

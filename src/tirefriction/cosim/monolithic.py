@@ -18,20 +18,21 @@ the benchmarks.
 
 import bisect
 import math
-from typing import Callable, NamedTuple, Optional
+from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from ..errors import TirefrictionError
-from ..models.dahl import dahl_friction, dahl_rate
 from ..fmi.interface import ABS, BRAKE_TORQUE, FRICTION_MODELS, ONE_WHEEL, VEHICLE, WHEEL
 from ..models.abs_control import BUILD, HOLD, RELEASE, WheelMemory, decide_wheel
-from ..models.vehicle import VehicleState, body_matrix, suspension_forces
+from ..models.dahl import dahl_friction, dahl_rate
 from ..models.kinematics import bristle_damping, bristle_decay_rate, relative_velocity
 from ..models.lumped import lumped_lugre_friction, lumped_lugre_rate
 from ..models.magic_formula import magic_formula_friction
+from ..models.vehicle import VehicleState, body_matrix, suspension_forces
 from ..models.wheel import brake_ramp, initial_wheel_speed
 from ..scenarios import BRAKE_RAMP, FRONT_SHARE, T_PEDAL
 
@@ -106,7 +107,7 @@ class _Bristles(NamedTuple):
     rate: Callable  # rate(t, z, v, omega) -> dz/dt of the bristle states
     force: Callable  # force(t, z, v, omega, Fn) -> F/Fn
     atol: tuple  # absolute tolerance of each bristle state
-    history: Optional[_BeltHistory] = None  # the distributed patch's delayed values
+    history: _BeltHistory | None = None  # the distributed patch's delayed values
 
 
 def _bristles(friction: str, parameters: dict, offset: int) -> _Bristles:
@@ -169,9 +170,9 @@ def one_wheel_braking(
     friction: str,
     stop_time: float,
     times: np.ndarray,
-    friction_parameters: dict = None,
-    wheel_parameters: dict = None,
-    brake_parameters: dict = None,
+    friction_parameters: dict | None = None,
+    wheel_parameters: dict | None = None,
+    brake_parameters: dict | None = None,
     T_drive: float = 0.0,
     rtol: float = 1e-10,
 ) -> dict:
@@ -272,10 +273,10 @@ AXLES = ("front", "rear")
 def vehicle_braking(
     friction: str,
     times: np.ndarray,
-    friction_parameters: dict = None,
-    vehicle_parameters: dict = None,
-    wheel_parameters: dict = None,
-    abs_parameters: dict = None,
+    friction_parameters: dict | None = None,
+    vehicle_parameters: dict | None = None,
+    wheel_parameters: dict | None = None,
+    abs_parameters: dict | None = None,
     T_pedal: float = T_PEDAL,
     front_share: float = FRONT_SHARE,
     t_ramp: float = BRAKE_RAMP,

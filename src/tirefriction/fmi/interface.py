@@ -9,7 +9,6 @@ its family's module and in MODELS below, its equations in tirefriction.models, i
 tirefriction/fmu_src/native/<Name>/model.c.
 """
 
-from ..scenarios import OMEGA0_VEHICLE, STIFF_TIRE, V0_ONE_WHEEL, V0_VEHICLE, WHEEL_RADIUS
 from .corners import CORNER_MODELS, CORNER_RTOL, corner_model
 from .friction_laws import (
     DAHL,
@@ -79,20 +78,15 @@ __all__ = [
     "MAGIC_FORMULA_PARAMETERS",
     "MODELS",
     "MU_C",
-    "OMEGA0_VEHICLE",
     "ONE_WHEEL",
     "OUTPUTS",
     "SIGMA0",
-    "STIFF_TIRE",
     "STRIBECK_PARAMETERS",
     "TIRE_FORCE",
-    "V0_ONE_WHEEL",
-    "V0_VEHICLE",
     "VEHICLE",
     "VEHICLE_PARAMETERS",
     "WHEEL",
     "WHEEL_INERTIA",
-    "WHEEL_RADIUS",
     "WHEEL_SPEEDS",
     "WHEEL_START",
     "WHEEL_TORQUES",

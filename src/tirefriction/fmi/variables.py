@@ -99,6 +99,7 @@ class FMUModel:
     tire: a corner module's friction model (tirefriction.fmi.corners).
     """
 
+    _: KW_ONLY  # every field by name
     name: str
     description: str
     inputs: tuple
@@ -106,7 +107,6 @@ class FMUModel:
     parameters: tuple
     step: Callable
     evaluate: Callable
-    _: KW_ONLY  # the rest by name only
     initial_state: Callable = _no_state
     state_to_json: Callable = _no_state
     state_from_json: Callable = _no_state

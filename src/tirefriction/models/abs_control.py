@@ -39,6 +39,7 @@ Modulator: the brake torque T follows the phase's target (build: the demand; rel
 itself) as a first-order lag with rate limits, dT/dt = clip((target - T)/tau, -rate_release,
 rate_build), solved exactly.
 """
+
 import math
 from typing import NamedTuple
 
@@ -69,6 +70,7 @@ class ControllerState(NamedTuple):
 
 class WheelMemory(NamedTuple):
     """What the controller keeps of one wheel from the last sample instant."""
+
     torque: float = 0.0  # modulator torque at the last sample instant [N*m]
     slip: float = 0.0  # slip of the last period [1]
     peak: float = 0.0  # largest tire torque estimate M of the build phase [N*m]
@@ -97,8 +99,16 @@ def modulate(T: float, target: float, t: float, *, tau: float, rate_build: float
     return target - (target - T) * math.exp(-t / tau) if tau > 0.0 else target
 
 
-def decide_wheel(phase: int, memory: WheelMemory, v_mean: float, omega_mean: float, omega_before: float,
-                 torque: float, measured: bool, p: dict) -> tuple[int, WheelMemory]:
+def decide_wheel(
+    phase: int,
+    memory: WheelMemory,
+    v_mean: float,
+    omega_mean: float,
+    omega_before: float,
+    torque: float,
+    measured: bool,
+    p: dict,
+) -> tuple[int, WheelMemory]:
     """One wheel's phase for the next sample period and its memory, from the period means v_mean
     [m/s] and omega_mean [rad/s], the mean of the period before omega_before, and the modulator's
     torque now [N*m]; measured: there was a period before (the rules of the module docstring)."""
@@ -113,8 +123,12 @@ def decide_wheel(phase: int, memory: WheelMemory, v_mean: float, omega_mean: flo
     if phase != RELEASE and alpha <= 0.0 and estimate > peak:  # not while the wheel spins up
         peak, peak_slip = estimate, slip_c
     fall = 1.0 - estimate / peak if peak > 0.0 else 0.0
-    past_peak = (slip_c > max(peak_slip, p["slip_min"]) and slip > memory.slip and fall > p["peak_drop"]
-                 and fall > p["peak_slope"] * (slip_c - peak_slip))
+    past_peak = (
+        slip_c > max(peak_slip, p["slip_min"])
+        and slip > memory.slip
+        and fall > p["peak_drop"]
+        and fall > p["peak_slope"] * (slip_c - peak_slip)
+    )
     decelerating = p["r"] * alpha < -p["decel_hold"] and slip_c > p["slip_hold_min"]
     if phase != RELEASE and past_peak:  # the next build phase seeks its own peak
         following, passed, peak, passed_slip = RELEASE, 1.0, 0.0, peak_slip
@@ -134,13 +148,22 @@ def _decide(state: ControllerState, p: dict) -> ControllerState:
     if not period > 0.0:  # no measurement in the period
         return state._replace(sample=state.sample + 1)
     v_mean = state.distance / period
-    decided = [decide_wheel(phase, memory, v_mean, angle / period, before, torque, state.sample > 0, p)
-               for phase, memory, angle, before, torque in zip(state.phase, state.memory, state.angle,
-                                                                state.previous, state.torque)]
+    decided = [
+        decide_wheel(phase, memory, v_mean, angle / period, before, torque, state.sample > 0, p)
+        for phase, memory, angle, before, torque in zip(
+            state.phase, state.memory, state.angle, state.previous, state.torque
+        )
+    ]
     nothing = (0.0,) * WHEELS
-    return state._replace(phase=tuple(d[0] for d in decided), memory=tuple(d[1] for d in decided), angle=nothing,
-                          distance=0.0, elapsed=0.0, previous=tuple(a / period for a in state.angle),
-                          sample=state.sample + 1)
+    return state._replace(
+        phase=tuple(d[0] for d in decided),
+        memory=tuple(d[1] for d in decided),
+        angle=nothing,
+        distance=0.0,
+        elapsed=0.0,
+        previous=tuple(a / period for a in state.angle),
+        sample=state.sample + 1,
+    )
 
 
 def _advance(state: ControllerState, omegas: tuple, v: float, demands: tuple, t: float, p: dict) -> ControllerState:
@@ -148,10 +171,13 @@ def _advance(state: ControllerState, omegas: tuple, v: float, demands: tuple, t:
     torques = []
     for phase, T, demand in zip(state.phase, state.torque, demands):
         target = demand if phase == BUILD else 0.0 if phase == RELEASE else T
-        torques.append(modulate(T, target, t, tau=p["tau"], rate_build=p["rate_build"],
-                                rate_release=p["rate_release"]))
-    return state._replace(torque=tuple(torques), angle=tuple(a + w * t for a, w in zip(state.angle, omegas)),
-                          distance=state.distance + v * t, elapsed=state.elapsed + t)
+        torques.append(modulate(T, target, t, tau=p["tau"], rate_build=p["rate_build"], rate_release=p["rate_release"]))
+    return state._replace(
+        torque=tuple(torques),
+        angle=tuple(a + w * t for a, w in zip(state.angle, omegas)),
+        distance=state.distance + v * t,
+        elapsed=state.elapsed + t,
+    )
 
 
 def reanchored(state: ControllerState, t: float, T_s: float) -> ControllerState:
@@ -162,8 +188,9 @@ def reanchored(state: ControllerState, t: float, T_s: float) -> ControllerState:
     return state._replace(origin=anchor - state.sample * T_s, period=T_s)
 
 
-def controller_step(state: ControllerState, omegas: tuple, v: float, demands: tuple, t: float, h: float,
-                    **p) -> ControllerState:
+def controller_step(
+    state: ControllerState, omegas: tuple, v: float, demands: tuple, t: float, h: float, **p
+) -> ControllerState:
     """The controller from t to t + h [s] with the wheel speeds (FL, FR, RL, RR) [rad/s], v [m/s]
     and the brake demands per wheel [N*m] held; decides at every sample instant origin + k*T_s in
     (t, t + h], origin the time of the first step (instants within 1e-9*T_s of the step's end count

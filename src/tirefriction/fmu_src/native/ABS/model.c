@@ -16,34 +16,55 @@
 
 #define P(name) values[VR_##name]
 #define WHEELS 4
-#define MAX_PERIODS 10000.0  /* sample periods in one step; beyond, the step is refused */
+#define MAX_PERIODS 10000.0 /* sample periods in one step; beyond, the step is refused */
 
 enum { BUILD, HOLD, RELEASE };
-enum { PHASE = 0, TORQUE = 4, ANGLE = 8, DISTANCE = 12, ELAPSED = 13, PREVIOUS = 14, SAMPLE = 18, ORIGIN = 19,
-       STARTED = 20, MEMORY = 21, PERIOD = 45, STATES = 46 };
+enum {
+    PHASE = 0,
+    TORQUE = 4,
+    ANGLE = 8,
+    DISTANCE = 12,
+    ELAPSED = 13,
+    PREVIOUS = 14,
+    SAMPLE = 18,
+    ORIGIN = 19,
+    STARTED = 20,
+    MEMORY = 21,
+    PERIOD = 45,
+    STATES = 46
+};
 enum { M_TORQUE, M_SLIP, M_PEAK, M_PEAK_SLIP, M_PASSED, M_PASSED_SLIP, MEMORY_SIZE };
 
 static const int OMEGA[WHEELS] = {VR_omega_FL, VR_omega_FR, VR_omega_RL, VR_omega_RR};
 static const int TORQUE_OUT[WHEELS] = {VR_T_FL, VR_T_FR, VR_T_RL, VR_T_RR};
 static const int PHASE_OUT[WHEELS] = {VR_phase_FL, VR_phase_FR, VR_phase_RL, VR_phase_RR};
 
-size_t model_state_size(const double *values) { (void)values; return STATES; }
+size_t model_state_size(const double *values) {
+    (void)values;
+    return STATES;
+}
 
-size_t model_work_size(const double *values) { (void)values; return 0; }
+size_t model_work_size(const double *values) {
+    (void)values;
+    return 0;
+}
 
-size_t model_state_used(const double *values, const double *state) { (void)values, (void)state; return STATES; }
+size_t model_state_used(const double *values, const double *state) {
+    (void)values, (void)state;
+    return STATES;
+}
 
 void model_initial_state(const double *values, double *state) {
     (void)values;
-    memset(state, 0, STATES * sizeof(double));  /* build, no torque, no measurement */
+    memset(state, 0, STATES * sizeof(double)); /* build, no torque, no measurement */
 }
 
 /* A restored state: phases 0, 1 or 2, a whole sample count, a period > 0 once started, finite values */
 int model_state_valid(const double *values, const double *state) {
     (void)values;
-    if (!all_finite(state, STATES) || state[SAMPLE] < 0.0 || state[SAMPLE] != floor(state[SAMPLE])
-        || !(state[STARTED] == 0.0 || state[STARTED] == 1.0)
-        || !(state[STARTED] == 1.0 ? state[PERIOD] > 0.0 : state[PERIOD] == 0.0))
+    if (!all_finite(state, STATES) || state[SAMPLE] < 0.0 || state[SAMPLE] != floor(state[SAMPLE]) ||
+        !(state[STARTED] == 0.0 || state[STARTED] == 1.0) ||
+        !(state[STARTED] == 1.0 ? state[PERIOD] > 0.0 : state[PERIOD] == 0.0))
         return 0;
     for (int i = 0; i < WHEELS; i++)
         if (!(state[PHASE + i] == BUILD || state[PHASE + i] == HOLD || state[PHASE + i] == RELEASE)) return 0;
@@ -55,7 +76,7 @@ static double modulate(const double *values, double T, double target, double t) 
     double error = target - T, rate, limited;
     if (error == 0.0 || t <= 0.0) return T;
     rate = error > 0.0 ? P(rate_build) : P(rate_release);
-    limited = fabs(error) - P(tau) * rate;  /* the part of the error closed at the rate limit */
+    limited = fabs(error) - P(tau) * rate; /* the part of the error closed at the rate limit */
     if (limited > 0.0) {
         double t_limited = limited / rate;
         if (t < t_limited) return T + copysign(rate * t, error);
@@ -92,8 +113,8 @@ static int decide_wheel(const double *values, int phase, double *memory, double 
         peak_slip = slip_c;
     }
     fall = peak > 0.0 ? 1.0 - estimate / peak : 0.0;
-    past_peak = slip_c > fmax(peak_slip, P(slip_min)) && slip > memory[M_SLIP] && fall > P(peak_drop)
-                && fall > P(peak_slope) * (slip_c - peak_slip);
+    past_peak = slip_c > fmax(peak_slip, P(slip_min)) && slip > memory[M_SLIP] && fall > P(peak_drop) &&
+                fall > P(peak_slope) * (slip_c - peak_slip);
     decelerating = P(r) * alpha < -P(decel_hold) && slip_c > P(slip_hold_min);
     if (phase != RELEASE && past_peak) { /* the next build phase seeks its own peak */
         following = RELEASE;
