@@ -15,8 +15,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "native_host"))
 import host
 from fmu_runner import FMUInstance, cosimulate
 
-from tirefriction.fmi.interface import CORNER_MODELS, FRICTION_MODELS, MODELS, STIFF_TIRE
+from tirefriction.fmi.interface import CORNER_MODELS, FRICTION_MODELS, MODELS
 from tirefriction.fmi.native import compile_binary
+from tirefriction.scenarios import STIFF_TIRE
 
 pytestmark = pytest.mark.skipif(
     not (shutil.which("gcc") and sys.platform.startswith("linux")),
