@@ -1,27 +1,8 @@
 """Scenario sweeps of an SSP system on Dask, one Parquet row per run.
 
-A sweep spec (TOML, read by tirefriction.tools.sweep_spec) names the system, the master, the step and the stop time, and the values varied:
-    system = "../dist/ssp/OneWheelBraking-LuGreLumped-native.ssp"   # relative to the spec
-    master = "implicit"          # jacobi, gauss-seidel or implicit
-    step = 0.01                  # [s]
-    stop = 3.0                   # [s]
-    [grid]                       # every combination
-    "tire.theta" = [0.5, 1.0]
-    "brake.T_max" = {start = 500.0, stop = 1500.0, num = 3}       # linspace (log = true: geomspace)
-    "tire" = ["../dist/roads/wet-asphalt-LuGreLumped.ssv"]      # a component: parameter sets (SSV)
-    [list]                       # varied together, all of one length ([[list]]: several such groups)
-    "wheel.v0" = [10.0, 20.0]
-    "wheel.slip0" = [0.0, 0.1]
-    [sample]                     # n points of scipy.stats.qmc, seeded
-    method = "sobol"             # sobol, lhs or random
-    n = 16
-    seed = 1
-    [sample.parameters]
-    "tire.sigma0" = {uniform = [100.0, 300.0]}      # also normal = [mean, sd], loguniform = [lo, hi]
-The runs are grid x list (x each further [[list]] group) x sample; every varied name is checked
-against the system's SSP (a component, or one of its parameters and unconnected inputs) before
-any run.  Each run is one Dask task; a worker process keeps each system loaded and resets it
-between runs (fmi2Reset).  A run that fails becomes a row with its status (refused: an FMU
+A sweep spec (TOML: its format and its checks in tirefriction.tools.sweep_spec) gives the runs,
+every varied name checked against the system's SSP before any run.  Each run is one Dask task; a
+worker process keeps each system loaded and resets it between runs (fmi2Reset).  A run that fails becomes a row with its status (refused: an FMU
 refused a step; failed: any other error of the co-simulation) and message.
 """
 
