@@ -102,3 +102,37 @@ def test_a_law_step_that_would_pass_the_work_budget_refuses_the_step(share, take
     ):
         corner.corner_step(advance, state, V, LOAD, 0.0, 0.0, STEP, J=1.2, r=0.3, rtol=1e-6)
     assert len(taken) == taken_steps
+
+
+def dahl_wheel_reference(omega0: float, z0: float, v: float, load: float, T_drive: float, h: float, p: dict):
+    """(omega, F) after h of the wheel and a Dahl tire (beta = 1) written out and solved by Radau:
+    dz/dt = vr - sigma0*|vr|*z/mu_c, F = Fn*sigma0*z, J*domega/dt = T_drive - r*F, vr = r*omega - v."""
+    from scipy.integrate import solve_ivp
+
+    def rates(t, y):
+        omega, z = y
+        vr = p["r"] * omega - v
+        return [(T_drive - p["r"] * load * p["sigma0"] * z) / p["J"], vr - p["sigma0"] * abs(vr) * z / p["mu_c"]]
+
+    end = solve_ivp(rates, (0.0, h), [omega0, z0], method="Radau", rtol=1e-12, atol=1e-14).y[:, -1]
+    return end[0], load * p["sigma0"] * end[1]
+
+
+def test_a_sign_change_of_the_slip_late_in_a_substep_is_resolved():
+    """A wheel driven up from braking slip on a saturated Dahl tire (F = -mu_c*Fn, flat) crosses
+    vr = 0 at 78 % of a 10 ms step: past the midpoints of the step and of its halves, where step
+    doubling sees no difference (the law is flat there).  The substep is tried again shorter, and
+    F at the end of the step follows the unsaturating bristles (a Radau solve of the written-out
+    equations), to within the corner's tolerance of omega times the tire's stiffness."""
+    model = CORNER_MODELS["DahlCorner"]
+    p = dict(model.default_parameters(), v0=19.5)
+    v, load, T_drive, h = 19.5, 3500.0, 400.0, 0.01
+    spin_up = (T_drive + p["r"] * p["mu_c"] * load) / p["J"]  # rad/s^2 while saturated
+    omega0, z_sat = v / p["r"] - spin_up * 0.78 * h, p["mu_c"] / p["sigma0"]
+    state = model.initial_state(p)._replace(law=-z_sat, omega=omega0)
+    state, _ = model.step(state, {"v": v, "Fn": load, "T_drive": T_drive, "T_brake": 0.0}, 0.0, h, p)
+    F = model.evaluate(state, {"v": v, "Fn": load, "T_drive": T_drive, "T_brake": 0.0}, h, p)["F"]
+    omega_ref, F_ref = dahl_wheel_reference(omega0, -z_sat, v, load, T_drive, h, p)
+    assert abs(state.omega - omega_ref) <= 1e-4 * omega_ref
+    assert F > -0.99 * p["mu_c"] * load  # no longer saturated
+    assert abs(F - F_ref) <= 1e-3 * p["mu_c"] * load

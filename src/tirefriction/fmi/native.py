@@ -18,7 +18,14 @@ from xml.etree.ElementTree import ElementTree, indent
 
 from .. import __version__
 from ..errors import TirefrictionError
-from ..models.corner import LAST_SUBSTEP_SLACK, MAX_ITERATIONS, MAX_STEP_WORK, MAX_SUBSTEPS, SMALLEST_SUBSTEP
+from ..models.corner import (
+    LAST_SUBSTEP_SLACK,
+    MAX_ITERATIONS,
+    MAX_STEP_WORK,
+    MAX_SUBSTEPS,
+    SIGN_CHANGE_ERROR,
+    SMALLEST_SUBSTEP,
+)
 from . import checks
 from .model_description import LOG_CATEGORIES, model_description
 from .variables import FMUModel
@@ -91,6 +98,7 @@ def config_header(model: FMUModel, guid: str) -> str:
             f'#define SMALLEST_SUBSTEP_TEXT "{SMALLEST_SUBSTEP:g}"',
             f"#define MAX_ITERATIONS {MAX_ITERATIONS}  /* of the substep's root finder */",
             f"#define LAST_SUBSTEP_SLACK {_c_number(LAST_SUBSTEP_SLACK)}  /* a substep this close to the end ends the step */",
+            f"#define SIGN_CHANGE_ERROR {_c_number(SIGN_CHANGE_ERROR)}  /* the error of a late sign change of vr */",
             "",
         ]
     rows = []

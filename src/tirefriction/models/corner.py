@@ -12,6 +12,10 @@ turned the wheel), with sgn set-valued at 0: the wheel is locked at the end of t
 the Illinois method on a bracket.  Error control by step doubling: one substep against two
 halves (the halves kept), error = r*|domega| / (rtol*max(|v|, |r*omega|, 1 m/s)) (by the momentum
 balance this also bounds the impulse: J*|domega|/r), next substep delta*min(4, max(0.1, 0.9/error^(1/3))).
+A half whose relative velocity r*omega - v changes sign after its midpoint ran its law at the
+wrong sign up to its end (unseen by the doubling where the law is flat: a saturated Dahl tire):
+the substep is tried again shorter (error at least SIGN_CHANGE_ERROR), until the change falls
+before a midpoint.
 The work of a step is bounded: the law steps report theirs (numerics.StepWork), and a law step that
 would take the step's sum past MAX_STEP_WORK (judged by the work of the law step before it) refuses
 the step before it is taken.
@@ -31,10 +35,20 @@ MAX_ITERATIONS = 200
 MAX_STEP_WORK = 2_000_000
 # a substep within this fraction of the rest of the step ends the step (no sliver substep after it)
 LAST_SUBSTEP_SLACK = 1e-9
+# the error given to a substep whose relative velocity changes sign late in a half: the next try is
+# 0.9/SIGN_CHANGE_ERROR^(1/3) = 0.45 as long
+SIGN_CHANGE_ERROR = 8.0
 
 
 class CornerError(StepNotTaken):
     """The substep control cannot meet the tolerance (or the wheel equation has no bracket)."""
+
+
+def changes_sign_late(v: float, r: float, omega0: float, omega1: float) -> bool:
+    """Whether r*omega - v has strictly opposite signs at the midpoint and at the end of a substep
+    from omega0 to omega1 [rad/s]."""
+    middle, end = r * 0.5 * (omega0 + omega1) - v, r * omega1 - v
+    return (middle > 0.0 and end < 0.0) or (middle < 0.0 and end > 0.0)
 
 
 class CornerState(NamedTuple):
@@ -137,6 +151,8 @@ def corner_step(
         )
         fine_impulse = 0.5 * delta * (half_force + fine_force)
         error = r * abs(coarse_omega - fine_omega) / (rtol * max(abs(v), abs(r * fine_omega), 1.0))
+        if changes_sign_late(v, r, omega, half_omega) or changes_sign_late(v, r, half_omega, fine_omega):
+            error = max(error, SIGN_CHANGE_ERROR)
         if not math.isfinite(error):
             raise CornerError(f"non-finite wheel state at substep {delta!r} s")
         if error <= 1.0:

@@ -3,7 +3,8 @@
  *   J*domega/dt = T_drive - T_brake*sgn(omega) - r*F,   F = max(Fn, 0)*mu(bristle state, v, omega),
  * on substeps: the law's exact step at the midpoint wheel speed, omega1 from the momentum balance
  * (implicit midpoint, solved by the Illinois method on a bracket, the wheel locked where the brake
- * can hold it), step doubling against rtol.  State: omega, the next substep, the law's state.  A
+ * can hold it), step doubling against rtol (a half whose r*omega - v changes sign after its midpoint
+ * is tried again shorter).  State: omega, the next substep, the law's state.  A
  * substep control that cannot meet the tolerance (or needs more than MAX_SUBSTEPS) refuses the step,
  * as does a law step that would take the work of the step past MAX_STEP_WORK (judged by the work of
  * the law step before it; MAX_SUBSTEPS and MAX_STEP_WORK come from config.h); the state is written
@@ -130,6 +131,12 @@ static double midpoint_substep(double *values, const Substep *s, double *out, do
     return b;
 }
 
+/* whether r*omega - v has strictly opposite signs at the midpoint and at the end of a substep */
+static int changes_sign_late(double v, double r, double omega0, double omega1) {
+    double middle = r * 0.5 * (omega0 + omega1) - v, end = r * omega1 - v;
+    return (middle > 0.0 && end < 0.0) || (middle < 0.0 && end > 0.0);
+}
+
 void model_outputs(double *values, const double *state, double *work, double t) {
     double load = fmax(P(Fn), 0.0), z, mu;
     (void)t;
@@ -166,6 +173,8 @@ const char *model_step(double *values, double *state, double *work, double t, do
             return "the step needs more than " MAX_STEP_WORK_TEXT " units of the friction law's work: a shorter "
                    "communication step is needed";
         error = P(r) * fabs(coarse_omega - fine_omega) / (P(rtol) * fmax(fmax(fabs(v), fabs(P(r) * fine_omega)), 1.0));
+        if (changes_sign_late(v, P(r), omega, half_omega) || changes_sign_late(v, P(r), half_omega, fine_omega))
+            error = fmax(error, SIGN_CHANGE_ERROR);
         if (!isfinite(error)) return "non-finite wheel state in the substeps";
         if (error <= 1.0) {
             swap = current;
