@@ -7,8 +7,10 @@ tirefriction container SYSTEM.ssp --step H --out SYSTEM.fmu
 tirefriction sweep SPEC.toml --out RESULTS.parquet [--system S.ssp] [--scheduler ADDRESS | --workers N]
     [--trajectories DIR] [--quiet]
 tirefriction build [--out DIR] [--quiet]
+tirefriction validate FMU_OR_FOLDER ... [--model NAME] [--cases DIR] [--rtol X] [--junit OUT.xml] [--verbose] [--quiet]
+tirefriction reference-cases --out DIR
 
-Exit codes: 0 done, 1 a sweep whose every run failed, 2 bad input (one line on stderr), 130
+Exit codes: 0 done, 1 a sweep whose every run failed or an FMU that failed validation, 2 bad input (one line on stderr), 130
 interrupted (Ctrl-C: one line on stderr; a sweep's results file keeps the runs done).
 """
 
@@ -286,6 +288,20 @@ def parser() -> argparse.ArgumentParser:
         "road's preset bound to the tire; repeatable (default: wet-asphalt)",
     )
     build.add_argument("--quiet", action="store_true", help="no progress bar")
+    validate = commands.add_parser(
+        "validate", help="check FMUs against the exact references of their model (exit 1 if one fails)"
+    )
+    validate.add_argument("fmus", nargs="+", type=Path, metavar="FMU", help="FMU files, or folders of them")
+    validate.add_argument("--model", help="the model an FMU made elsewhere follows (default: its model identifier)")
+    validate.add_argument("--cases", type=Path, help="a folder of reference cases (default: the package's)")
+    validate.add_argument(
+        "--rtol", type=_positive, help="the comparison's tolerance for every case (default: each case's)"
+    )
+    validate.add_argument("--junit", type=Path, metavar="OUT.xml", help="also write the results as JUnit XML")
+    validate.add_argument("--verbose", action="store_true", help="a line for every check, passed ones too")
+    validate.add_argument("--quiet", action="store_true", help="no progress bar")
+    cases = commands.add_parser("reference-cases", help="write the reference cases anew (inputs, expected outputs)")
+    cases.add_argument("--out", type=Path, required=True, help="the folder: one subfolder per model")
     return main
 
 
@@ -457,6 +473,52 @@ def _sweep(args) -> str:
     return summary
 
 
+def _fmu_files(paths: list) -> list:
+    """The FMU files named, a folder standing for the .fmu files in it (CommandError if there are none)."""
+    files = []
+    for path in paths:
+        if path.is_dir():
+            found = sorted(path.glob("*.fmu"))
+            if not found:
+                raise CommandError(f"{path}: no .fmu file in this folder")
+            files += found
+        elif path.is_file():
+            files.append(path)
+        else:
+            raise CommandError(f"{path}: no such file or folder")
+    return files
+
+
+def _validate(args) -> str:
+    from .tools.validation.cases import SHIPPED, read_cases
+    from .tools.validation.report import text_report, write_junit
+    from .tools.validation.validate import identify, open_fmu, validate_isolated
+
+    files = _fmu_files(args.fmus)
+    for path in files:  # every FMU identified and its cases read before any run
+        read_cases(args.cases or SHIPPED, identify(open_fmu(path), args.model).name)
+    reports = []
+    for path in tqdm(files, desc="validate", unit="FMU", disable=args.quiet, leave=False):
+        reports.append(validate_isolated(path, args.model, args.cases, args.rtol))
+        tqdm.write(text_report(reports[-1], args.verbose))
+    if args.junit:
+        write_junit(reports, args.junit)
+    failed = [r for r in reports if not r.passed]
+    summary = f"{len(reports) - len(failed)} of {len(reports)} FMUs passed" + (
+        f"; JUnit XML: {args.junit}" if args.junit else ""
+    )
+    if failed:
+        raise RunsFailed(summary, f"{len(failed)} FMUs failed validation: {', '.join(str(r.path) for r in failed)}")
+    return summary
+
+
+def _reference_cases(args) -> str:
+    from .tools.validation.reference import write_reference_cases
+
+    written = write_reference_cases(args.out)
+    return f"{args.out}: {len(written)} cases"
+
+
 class CommandError(TirefrictionError):
     """A command that cannot run (exit code 2): the one-line reason."""
 
@@ -469,7 +531,15 @@ class RunsFailed(TirefrictionError):
         self.output = output
 
 
-COMMANDS = {"cosim": _cosim, "fit": _fit, "container": _container, "build": _build, "sweep": _sweep}
+COMMANDS = {
+    "cosim": _cosim,
+    "fit": _fit,
+    "container": _container,
+    "build": _build,
+    "sweep": _sweep,
+    "validate": _validate,
+    "reference-cases": _reference_cases,
+}
 INTERRUPTED = 130  # the shell's code of a process ended by SIGINT (128 + 2)
 
 

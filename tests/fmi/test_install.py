@@ -88,11 +88,15 @@ def test_every_source_file_is_in_the_wheel(wheel):
     sources = {
         ("tirefriction" / path.relative_to(package)).as_posix()
         for path in package.rglob("*")
-        if path.suffix in (".py", ".c", ".h") and "__pycache__" not in path.parts
+        if path.suffix in (".py", ".c", ".h", ".csv", ".json") and "__pycache__" not in path.parts
     }
     with zipfile.ZipFile(wheel) as archive:
         packaged = set(archive.namelist())
-    assert {"tirefriction/fmu_src/native/Dahl/model.c", "tirefriction/fmi/interface.py"} <= sources
+    assert {
+        "tirefriction/fmu_src/native/Dahl/model.c",
+        "tirefriction/fmi/interface.py",
+        "tirefriction/tools/validation/cases/Dahl/slip-steps.json",
+    } <= sources
     assert sources <= packaged, sorted(sources - packaged)
 
 
@@ -158,3 +162,14 @@ def test_the_installed_command_builds_and_cosimulates(installed, dist):
         expected = cosimulate(dist / "ssp" / ssp, "implicit", 0.01, 0.5, progress=False)
         for name in ("time", "wheel.v", "wheel.omega", "tire.F_mean"):
             np.testing.assert_array_equal(got[name], expected[name])
+    # the reference cases installed with the package: the installed command validates what it built
+    assert "2 of 2 FMUs passed" in run(
+        [
+            tirefriction,
+            "validate",
+            work / "fmus" / "python" / "Dahl.fmu",
+            work / "fmus" / "python" / "Wheel.fmu",
+            "--quiet",
+        ],
+        work,
+    )

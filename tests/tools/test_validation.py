@@ -1,0 +1,254 @@
+"""`tirefriction validate`: every FMU of the project passes in both backends; deliberately wrong
+FMUs fail with a message naming the check, the variable and the size of the error; bad commands
+exit 2 before any run."""
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+from xml.etree import ElementTree
+
+import pytest
+
+from tirefriction.build import fmu_sources
+from tirefriction.cli import main
+from tirefriction.fmi.interface import MODELS
+from tirefriction.fmi.native import available_platforms, build_native_fmu
+from tirefriction.tools.validation.cases import SHIPPED
+from tirefriction.tools.validation.validate import validate_isolated
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_every_fmu_of_the_project_passes(fmu_paths, name):
+    report = validate_isolated(fmu_paths[name])
+    assert report.model == name
+    assert report.passed, [check.problems for check in report.checks if not check.passed]
+    names = {check.name for check in report.checks}
+    assert {"model description", "model structure"} <= names
+    assert any(name.startswith("bad input") for name in names)
+    assert sum(re.fullmatch(r".* h=0\.00[15]|.* h=0\.01", n) is not None for n in names) >= 3
+
+
+def failed_problems(report) -> list:
+    return [problem for check in report.checks if not check.passed for problem in check.problems]
+
+
+def rewritten(fmu: Path, folder: Path, edit) -> Path:
+    """A copy of the FMU whose modelDescription.xml is edit(text)."""
+    copy = folder / fmu.name
+    with zipfile.ZipFile(fmu) as source, zipfile.ZipFile(copy, "w", zipfile.ZIP_DEFLATED) as target:
+        for item in source.infolist():
+            data = source.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                data = edit(data.decode()).encode()
+            target.writestr(item, data)
+    return copy
+
+
+def test_a_unit_declared_wrong_fails_naming_the_variable(fmu_paths, tmp_path):
+    def km_per_hour(text):
+        start = text.index('<ScalarVariable name="v"')
+        end = text.index("</ScalarVariable>", start)
+        return text[:start] + text[start:end].replace('unit="m/s"', 'unit="km/h"') + text[end:]
+
+    report = validate_isolated(rewritten(fmu_paths["LuGreLumped"], tmp_path, km_per_hour))
+    assert not report.passed
+    problems = failed_problems(report)
+    assert any("v has unit 'km/h', the model's is 'm/s'" in p for p in problems), problems
+
+
+def test_a_missing_output_dependency_fails_naming_it(fmu_paths, tmp_path):
+    """F's initial value depends on Fn (F = Fn*mu at the start); an FMU that leaves Fn out of F's
+    <InitialUnknowns> dependencies tells a host there is no loop where there is one."""
+    description = MODELS["LuGreLumped"]
+    index = {v.name: str(i + 1) for i, v in enumerate(description.variables)}
+
+    def without_fn(text):
+        initial = text[text.index("<InitialUnknowns>") :]
+        unknown = re.search(rf'<Unknown index="{index["F"]}" dependencies="([^"]*)"', initial)
+        kept = " ".join(d for d in unknown.group(1).split() if d != index["Fn"])
+        fixed = initial.replace(unknown.group(0), f'<Unknown index="{index["F"]}" dependencies="{kept}"', 1)
+        return text[: text.index("<InitialUnknowns>")] + fixed
+
+    report = validate_isolated(rewritten(fmu_paths["LuGreLumped"], tmp_path, without_fn))
+    problems = [p for check in report.checks if check.name == "model structure" for p in check.problems]
+    assert any(p.startswith("F changes with Fn in initialization mode") for p in problems), problems
+
+
+def native_lugre_lumped(folder: Path, old: str, new: str) -> Path:
+    """The native LuGreLumped built from its model.c with every `old` replaced by `new`."""
+    if "linux64" not in available_platforms():
+        pytest.skip("no gcc for linux64 here")
+    model_c = (fmu_sources() / "native" / "LuGreLumped" / "model.c").read_text()
+    assert old in model_c
+    (folder / "LuGreLumped").mkdir()
+    (folder / "LuGreLumped" / "model.c").write_text(model_c.replace(old, new))
+    return build_native_fmu(
+        MODELS["LuGreLumped"], fmu_sources() / "native", folder / "fmu", ["linux64"], model_root=folder
+    )
+
+
+@pytest.fixture(scope="module")
+def changed_coefficient(tmp_path_factory) -> Path:
+    """sigma2's term 10 % larger in the force."""
+    return native_lugre_lumped(tmp_path_factory.mktemp("changed"), "+ P(sigma2) * vr;", "+ 1.1 * P(sigma2) * vr;")
+
+
+def test_an_fmu_that_crashes_fails_without_ending_the_validator(tmp_path, capsys):
+    """A step that writes through a null pointer: the validating process ends with SIGSEGV, the
+    validator reports it and goes on."""
+    crashing = native_lugre_lumped(
+        tmp_path,
+        "double law_step(const double *values, double *state, double *work, double h, double *cost) {",
+        "double law_step(const double *values, double *state, double *work, double h, double *cost) {\n"
+        "    *(volatile int *)0 = 0;",
+    )
+    report = validate_isolated(crashing)
+    assert not report.passed
+    assert "the FMU ended the validating process (exit code -11" in report.checks[0].problems[0]
+    assert main(["validate", str(crashing), "--quiet"]) == 1
+
+
+def test_a_changed_coefficient_fails_naming_case_variable_and_error(changed_coefficient):
+    report = validate_isolated(changed_coefficient)
+    problems = failed_problems(report)
+    assert problems
+    for h in ("0.001", "0.005", "0.01"):  # at every step size, with the case, the output and the error
+        line = next(p for p in problems if p.startswith(f"slip-steps at h = {h} s: "))
+        assert re.search(r": (F|F_mean|mu) = .* at t = .* s, reference .*: error \d\.\d\de-0\d of its size", line), line
+        assert "> rtol 1e-09" in line
+
+
+EULER = '''"""LuGreLumped with an explicit Euler step of the bristles inside (a deliberately wrong FMU)."""
+from tirefriction.fmi.friction_laws import LUGRE_LUMPED, friction_model
+from tirefriction.models.lumped import lumped_lugre_friction, lumped_lugre_rate, lumped_lugre_steady_state
+
+
+def euler_step(z, v, omega, h, **p):
+    z_end = z + h * lumped_lugre_rate(z, v, omega, **p)
+    return z_end, 0.5 * (lumped_lugre_friction(z, v, omega, **p)[1] + lumped_lugre_friction(z_end, v, omega, **p)[1])
+
+
+MODELS = {
+    "LuGreLumped": friction_model(
+        name="LuGreLumped",
+        description=LUGRE_LUMPED.description,
+        parameters=LUGRE_LUMPED.parameters,
+        step=euler_step,
+        friction=lumped_lugre_friction,
+        steady_state=lumped_lugre_steady_state,
+        initial_force_dependencies=("v", "omega", "Fn", "sigma1", "v_d", "sigma2", "r"),
+    )
+}
+'''
+# in a fresh process: one that has loaded pythonfmu FMUs imports pythonfmu from their resources
+BUILD = """import sys
+from pathlib import Path
+
+import euler_lugre
+from tirefriction.build import build_python_fmus
+
+print(*build_python_fmus(Path(sys.argv[1]), extra=(euler_lugre,), registry=False))
+"""
+
+
+@pytest.fixture(scope="module")
+def explicit_euler(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("euler")
+    (folder / "euler_lugre.py").write_text(EULER)
+    done = subprocess.run(
+        [sys.executable, "-c", BUILD, str(folder / "fmus")],
+        cwd=folder,
+        capture_output=True,
+        text=True,
+        env=dict(os.environ, PYTHONPATH=str(folder)),
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    return Path(done.stdout.strip())
+
+
+def test_an_explicit_euler_step_inside_fails_at_every_step_size(explicit_euler):
+    report = validate_isolated(explicit_euler)
+    problems = failed_problems(report)
+    for case in ("slip-steps", "own-regimes"):
+        for h in ("0.001", "0.005", "0.01"):
+            line = next(p for p in problems if p.startswith(f"{case} at h = {h} s: "))
+            error = float(re.search(r"error (\S+) of its size", line).group(1))
+            assert error > 1e-3, line  # Euler at a*h of order 1: far off, not rounding
+
+
+def test_the_junit_report_and_the_exit_codes(fmu_paths, changed_coefficient, tmp_path, capsys):
+    junit = tmp_path / "results.xml"
+    assert main(["validate", str(fmu_paths["Dahl"]), "--junit", str(junit), "--quiet"]) == 0
+    suites = ElementTree.parse(junit).getroot()
+    assert suites.tag == "testsuites" and suites.get("failures") == "0"
+    assert int(suites.get("tests")) == len(suites.findall("testsuite/testcase")) > 10
+    assert main(["validate", str(fmu_paths["Dahl"]), str(changed_coefficient), "--junit", str(junit), "--quiet"]) == 1
+    suites = ElementTree.parse(junit).getroot()
+    failures = suites.findall("testsuite/testcase/failure")
+    assert failures and all("error" in f.get("message") or "rtol" in f.get("message") for f in failures[:3])
+    assert "1 FMUs failed validation" in capsys.readouterr().err
+
+
+def test_a_stricter_rtol_is_applied(fmu_paths):
+    """--rtol replaces the cases' tolerance: the corner module's converged reference differs from
+    its substeps at rtol = 1e-6 by more than 1e-9."""
+    report = validate_isolated(fmu_paths["DahlCorner"], rtol=1e-9)
+    assert any("> rtol 1e-09" in p for p in failed_problems(report))
+
+
+def test_an_fmu_made_elsewhere_is_validated_by_the_model_it_names(fmu_paths, tmp_path, capsys):
+    """Another model identifier (binaries renamed): unknown without --model, passes with it."""
+    fmu = fmu_paths["LuGreLumped"]
+    supplier = tmp_path / "SupplierTire.fmu"
+    with zipfile.ZipFile(fmu) as source, zipfile.ZipFile(supplier, "w") as target:
+        for item in source.infolist():
+            data, name = source.read(item.filename), item.filename
+            if name == "modelDescription.xml":
+                data = data.replace(b'modelIdentifier="LuGreLumped"', b'modelIdentifier="SupplierTire"')
+                data = data.replace(b'modelName="LuGreLumped"', b'modelName="SupplierTire"')
+            elif name.startswith("binaries/") and Path(name).stem == "LuGreLumped":
+                name = str(Path(name).with_stem("SupplierTire"))
+            target.writestr(name, data)
+    assert main(["validate", str(supplier), "--quiet"]) == 2
+    assert "give the model it follows with --model" in capsys.readouterr().err
+    assert main(["validate", str(supplier), "--model", "LuGreLumped", "--quiet"]) == 0
+
+
+@pytest.mark.parametrize(
+    "arguments, message",
+    [
+        (["missing.fmu"], "missing.fmu: no such file or folder"),
+        (["EMPTY"], "no .fmu file in this folder"),
+        (["NOTFMU"], "not an FMU"),
+        (["DAHL", "--model", "Nope"], "--model 'Nope' is none of"),
+        (["DAHL", "--cases", "EMPTY"], "no case manifest (*.json) for Dahl"),
+        (["DAHL", "--cases", "BROKEN"], "slip-steps.in.csv:3: not a row of numbers"),
+        (["DAHL", "--rtol", "-1"], "--rtol"),
+    ],
+)
+def test_bad_commands_exit_2_with_one_line(fmu_paths, tmp_path, capsys, arguments, message):
+    (tmp_path / "EMPTY").mkdir()
+    (tmp_path / "NOTFMU.fmu").write_text("not a zip")
+    broken = tmp_path / "BROKEN"
+    shutil.copytree(SHIPPED / "Dahl", broken / "Dahl")
+    inputs = broken / "Dahl" / "slip-steps.in.csv"
+    lines = inputs.read_text().splitlines()
+    lines[2] = "0.05,x,1,2"
+    inputs.write_text("\n".join(lines) + "\n")
+    substitutes = {"EMPTY": tmp_path / "EMPTY", "NOTFMU": tmp_path / "NOTFMU.fmu", "DAHL": fmu_paths["Dahl"]}
+    substitutes["BROKEN"] = broken
+    assert exit_code(["validate"] + [str(substitutes.get(a, a)) for a in arguments] + ["--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1, err
+
+
+def exit_code(argv: list) -> int:
+    """main's return value, or the code of argparse's exit."""
+    try:
+        return main(argv)
+    except SystemExit as done:
+        return done.code
