@@ -2,6 +2,7 @@
 FMUs fail with a message naming the check, the variable and the size of the error; bad commands
 exit 2 before any run."""
 
+import json
 import os
 import re
 import shutil
@@ -52,6 +53,7 @@ def test_a_unit_declared_wrong_fails_naming_the_variable(fmu_paths, tmp_path):
     def km_per_hour(text):
         start = text.index('<ScalarVariable name="v"')
         end = text.index("</ScalarVariable>", start)
+        assert 'unit="m/s"' in text[start:end]
         return text[:start] + text[start:end].replace('unit="m/s"', 'unit="km/h"') + text[end:]
 
     report = validate_isolated(rewritten(fmu_paths["LuGreLumped"], tmp_path, km_per_hour))
@@ -191,6 +193,39 @@ def test_the_junit_report_and_the_exit_codes(fmu_paths, changed_coefficient, tmp
     failures = suites.findall("testsuite/testcase/failure")
     assert failures and all("error" in f.get("message") or "rtol" in f.get("message") for f in failures[:3])
     assert "1 FMUs failed validation" in capsys.readouterr().err
+
+
+def test_a_start_value_the_fmu_does_not_use_fails(fmu_paths, tmp_path):
+    """The reference runs with the FMU's own parameter values, its start values: a description
+    that declares sigma0 = 60 for a model that runs with 40 fails every case."""
+
+    def sigma0_60(text):
+        start = text.index('<ScalarVariable name="sigma0"')
+        end = text.index("</ScalarVariable>", start)
+        assert 'start="40.0"' in text[start:end]
+        return text[:start] + text[start:end].replace('start="40.0"', 'start="60.0"') + text[end:]
+
+    report = validate_isolated(rewritten(fmu_paths["LuGreLumped"], tmp_path, sigma0_60))
+    failed = [check for check in report.checks if not check.passed]
+    assert {check.name for check in failed} >= {"slip-steps h=0.001", "own-regimes h=0.01"}
+    assert all("reference computed with the FMU's own parameter values" in c.notes for c in failed)
+
+
+def test_a_reference_is_computed_where_the_parameters_are_not_the_case_files(fmu_paths, tmp_path):
+    """Cases whose expected outputs were made with other parameter values: the validator computes
+    the reference with the FMU's (and passes)."""
+    cases = tmp_path / "cases"
+    shutil.copytree(SHIPPED / "LuGreLumped", cases / "LuGreLumped")
+    manifest = cases / "LuGreLumped" / "slip-steps.json"
+    data = json.loads(manifest.read_text())
+    data["parameters"]["sigma0"] = 1000.0
+    for name in data["expected"].values():  # expected outputs that the FMU cannot match
+        (cases / "LuGreLumped" / name).write_text((cases / "LuGreLumped" / name).read_text().replace("1", "2"))
+    manifest.write_text(json.dumps(data))
+    report = validate_isolated(fmu_paths["LuGreLumped"], cases=cases)
+    assert report.passed, failed_problems(report)
+    slip_steps = [check for check in report.checks if check.name.startswith("slip-steps")]
+    assert slip_steps and all("reference computed with the FMU's own parameter values" in c.notes for c in slip_steps)
 
 
 def test_a_stricter_rtol_is_applied(fmu_paths):

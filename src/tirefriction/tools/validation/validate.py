@@ -118,9 +118,10 @@ def _case_checks(fmu: FMU, model: FMUModel, files: CaseFiles, rtol: float | None
                 return
             worst = worst_error(table, references[h], names)
             line = f"{case.name} at h = {h:g} s: {worst.describe(units[worst.output])}"
-            (check.problems if not worst.error <= tol else check.notes).append(
-                line + (f" > rtol {tol:g}" if not worst.error <= tol else f" <= rtol {tol:g}")
-            )
+            if not worst.error <= tol:
+                check.problems.append(f"{line} > rtol {tol:g}")
+            else:
+                check.notes.append(f"{line} <= rtol {tol:g}" if worst.error > 0.0 else line)
 
         checks.append(_timed(f"{case.name} h={h:g}", run))
     return checks
