@@ -46,6 +46,7 @@ nav:
       - The FMU interface: fmu-interface.md
       - Native FMUs and performance: native.md
       - Using the FMUs in other tools: other-tools.md
+      - Validating FMUs: validation.md
   - Systems:
       - Co-simulation and masters: cosimulation.md
       - The vehicle: vehicle.md

@@ -15,15 +15,19 @@ def _same_bound(declared: float | None, given) -> bool:
     return declared is None or (given is not None and float(given) == float(declared))
 
 
+def is_fmi2_cosimulation(fmu: FMU) -> bool:
+    return fmu.description.fmiVersion == "2.0" and fmu.description.coSimulation is not None
+
+
 def description_problems(fmu: FMU, model: FMUModel) -> tuple[list, list]:
     """(problems, notes): what breaks the interface, and what a host could only miss (a range the
     FMU does not declare)."""
     problems = [f"fmpy: {message}" for message in validate_fmu(str(fmu.path))]
     notes = []
-    if fmu.description.fmiVersion != "2.0" or fmu.description.coSimulation is None:
+    if not is_fmi2_cosimulation(fmu):
+        kind = "Co-Simulation" if fmu.description.coSimulation is not None else "without Co-Simulation"
         problems.append(
-            f"FMI {fmu.description.fmiVersion} without Co-Simulation: the reference cases drive FMI 2.0 "
-            "Co-Simulation FMUs"
+            f"an FMI {fmu.description.fmiVersion} FMU {kind}: the reference cases drive FMI 2.0 Co-Simulation FMUs"
         )
     for declared in model.variables:
         given = fmu.variables.get(declared.name)

@@ -9,9 +9,11 @@ the substep tolerance CONVERGED_RTOL.
 """
 
 import itertools
+from collections.abc import Callable
+from pathlib import Path
 
 from ...fmi.interface import CORNER_MODELS, MODELS
-from .cases import CONVERGED_RTOL, Case, communication_points, held_inputs
+from .cases import CONVERGED_RTOL, Case, builtin_cases, communication_points, held_inputs, write_case
 
 
 def reference_parameters(model_name: str, parameters: dict) -> dict:
@@ -60,11 +62,9 @@ def reference_tables(case: Case, parameters: dict) -> dict:
     return tables
 
 
-def write_reference_cases(folder, cases: list | None = None, progress=None) -> list:
+def write_reference_cases(folder: Path, cases: list | None = None, progress: Callable | None = None) -> list:
     """Every case's files in folder (the shipped cases by default), the expected outputs computed
     with the model's defaults and the case's parameters; returns the manifests' paths."""
-    from .cases import builtin_cases, write_case
-
     written = []
     for case in cases if cases is not None else builtin_cases():
         parameters = dict(MODELS[case.model].default_parameters(), **case.parameters)

@@ -14,7 +14,7 @@ from ...fmi.variables import FMUModel
 from .bad_input import bad_input_problem, bad_values
 from .cases import SHIPPED, CaseFiles, read_cases
 from .compare import worst_error
-from .description import description_problems
+from .description import description_problems, is_fmi2_cosimulation
 from .reference import reference_tables
 from .runner import FMU, RunFailed, run_case
 from .structure import structure_problems
@@ -140,8 +140,8 @@ def validate_fmu(
         check.problems, check.notes = description_problems(fmu, declaration)
 
     checks.append(_timed("model description", describe))
-    if any("is missing" in problem for problem in checks[0].problems):
-        return FMUReport(fmu.path, declaration.name, checks)  # nothing to drive by name
+    if not is_fmi2_cosimulation(fmu) or any("is missing" in problem for problem in checks[0].problems):
+        return FMUReport(fmu.path, declaration.name, checks)  # nothing to drive (by name)
 
     def structure(check):
         check.problems = structure_problems(fmu, declaration)
