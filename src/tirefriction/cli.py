@@ -513,10 +513,12 @@ def _validate(args) -> str:
 
 
 def _reference_cases(args) -> str:
+    from .tools.validation.cases import BAD_INPUT_FILE
     from .tools.validation.reference import write_reference_cases
 
     written = write_reference_cases(args.out)
-    return f"{args.out}: {len(written)} cases"
+    cases = [path for path in written if not path.endswith(BAD_INPUT_FILE)]
+    return f"{args.out}: {len(cases)} cases, {len(written) - len(cases)} bad-input files"
 
 
 class CommandError(TirefrictionError):

@@ -3,6 +3,7 @@ agree with the independent references of tests/reference.py, the exact models' o
 depend on the step size, and every case file read back is the case."""
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -11,7 +12,15 @@ import reference
 from tirefriction.cli import main
 from tirefriction.fmi.interface import MODELS
 from tirefriction.models.kinematics import at_rest
-from tirefriction.tools.validation.cases import SHIPPED, builtin_cases, held_inputs, read_case, read_cases
+from tirefriction.tools.validation.bad_input import read_bad_inputs
+from tirefriction.tools.validation.cases import (
+    BAD_INPUT_FILE,
+    SHIPPED,
+    builtin_cases,
+    held_inputs,
+    read_case,
+    read_cases,
+)
 from tirefriction.tools.validation.reference import write_reference_cases
 
 CASES = {f"{case.model}/{case.name}": case for case in builtin_cases()}
@@ -27,6 +36,8 @@ def test_the_shipped_files_are_what_the_package_writes(key, tmp_path):
         (shipped / f"{case.name}.json").read_text()
     )
     assert (written / f"{case.name}.in.csv").read_text() == (shipped / f"{case.name}.in.csv").read_text()
+    if (written / BAD_INPUT_FILE).is_file():  # with the model's first case
+        assert (written / BAD_INPUT_FILE).read_text() == (shipped / BAD_INPUT_FILE).read_text()
     new, old = read_case(written / f"{case.name}.json"), read_case(shipped / f"{case.name}.json")
     for h in case.steps:
         a, b = np.array(new.expected[h]), np.array(old.expected[h])
@@ -37,9 +48,27 @@ def test_the_shipped_files_are_what_the_package_writes(key, tmp_path):
 def test_the_command_writes_every_case(tmp_path, capsys):
     assert main(["reference-cases", "--out", str(tmp_path)]) == 0
     assert sorted(p.relative_to(tmp_path).as_posix() for p in tmp_path.glob("*/*.json")) == sorted(
-        f"{key}.json" for key in CASES
+        [f"{key}.json" for key in CASES] + [f"{model}/{BAD_INPUT_FILE}" for model in MODELS]
     )
-    assert f"{len(CASES)} cases" in capsys.readouterr().out
+    assert f"{len(CASES)} cases, {len(MODELS)} bad-input files" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_the_bad_values_are_every_input_and_parameter_past_its_bounds(name):
+    """Every input NaN, inf and past each bound it has, every parameter past one bound, as files."""
+    model = MODELS[name]
+    bad_inputs = read_bad_inputs(SHIPPED, model)
+    values = bad_inputs.values
+    assert bad_inputs.refused_step == ("fmi2Discard", "fmi2Error")
+    assert bad_inputs.case == builtin_cases()[[c.model for c in builtin_cases()].index(name)].name
+    for v in model.inputs:
+        tried = [b.value for b in values if b.variable == v.name and b.when == "step"]
+        assert any(math.isnan(x) for x in tried) and math.inf in tried
+        assert all(v.bound_violation(x) for x in tried)
+        assert len(tried) == 2 + (v.min is not None) + (v.max is not None)
+    for p in model.parameters:
+        (tried,) = [b.value for b in values if b.variable == p.name]
+        assert p.bound_violation(tried), p.name
 
 
 @pytest.mark.parametrize("key", CASES)

@@ -2,21 +2,39 @@
 beyond its range at initialization.  Each must be refused (a step: fmi2Discard or fmi2Error; the
 initialization: fmi2Error or fmi2Fatal) with a message naming the variable, and a refused step
 must leave the outputs as they were, and the next step with good inputs (taken at once, or from the
-state saved before, where FMI's stepFailed state asks for that) must give the reference's values."""
+state saved before, where FMI's stepFailed state asks for that) must give the reference's values.
 
+On disk, beside the model's cases: <Model>/bad-input.json names the case the values are tried in
+(in its second step, at its first step size), the statuses that count as refused, and the values
+(as text: "nan", "inf", numbers).
+"""
+
+import json
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 from fmpy.fmi1 import FMICallException
 
 from ...cosim.process import STATUS
 from ...fmi.variables import FMUModel
-from .cases import Case, held_inputs
+from .cases import BAD_INPUT_FILE, Case, CaseError, held_inputs
 from .compare import sizes
 from .runner import FMU
 
-REFUSED_STEP = ("DISCARD", "ERROR")
-REFUSED_INITIALIZATION = ("ERROR", "FATAL")
+REFUSED_STEP = ("fmi2Discard", "fmi2Error")
+REFUSED_INITIALIZATION = ("fmi2Error", "fmi2Fatal")
+
+
+@dataclass(frozen=True)
+class BadInputs:
+    """A model's bad-input file: the case the values are tried in, the values, the statuses that
+    refuse a step and an initialization."""
+
+    case: str
+    values: list
+    refused_step: tuple = REFUSED_STEP
+    refused_initialization: tuple = REFUSED_INITIALIZATION
 
 
 @dataclass(frozen=True)
@@ -46,10 +64,58 @@ def bad_values(model: FMUModel) -> list:
     return values
 
 
-def bad_input_problem(fmu: FMU, model: FMUModel, case: Case, bad: BadValue, reference: list, rtol: float) -> str | None:
+def write_bad_inputs(model: FMUModel, case: str, folder: Path) -> Path:
+    """folder/<Model>/bad-input.json: the bad values of the model, tried in the case named."""
+    path = Path(folder) / model.name / BAD_INPUT_FILE
+    path.parent.mkdir(parents=True, exist_ok=True)
+    manifest = {
+        "model": model.name,
+        "case": case,
+        "refused_step": list(REFUSED_STEP),
+        "refused_initialization": list(REFUSED_INITIALIZATION),
+        "message": "names the variable",
+        "values": [{"variable": b.variable, "value": repr(b.value), "when": b.when} for b in bad_values(model)],
+    }
+    path.write_text(json.dumps(manifest, indent=1) + "\n")
+    return path
+
+
+def read_bad_inputs(folder: Path, model: FMUModel) -> BadInputs | None:
+    """The BadInputs of folder/<Model>/bad-input.json; None without that file (CaseError naming
+    the file for one that cannot be read)."""
+    path = Path(folder) / model.name / BAD_INPUT_FILE
+    if not path.is_file():
+        return None
+    try:
+        manifest = json.loads(path.read_text())
+        values = [BadValue(v["variable"], float(v["value"]), v["when"]) for v in manifest["values"]]
+        bad_inputs = BadInputs(
+            manifest["case"],
+            values,
+            tuple(manifest["refused_step"]),
+            tuple(manifest["refused_initialization"]),
+        )
+    except json.JSONDecodeError as error:
+        raise CaseError(f"{path}:{error.lineno}: not JSON ({error.msg})") from None
+    except (KeyError, TypeError, ValueError) as error:
+        raise CaseError(f"{path}:1: not a list of bad values ({error!r})") from None
+    known = {v.name: v for v in model.inputs + model.parameters}
+    for bad in values:
+        if bad.variable not in known or bad.when != (
+            "step" if known[bad.variable].causality == "input" else "initialization"
+        ):
+            raise CaseError(
+                f"{path}:1: {bad.variable!r} at {bad.when!r} is no input at a step or parameter at initialization of {model.name}"
+            )
+    return bad_inputs
+
+
+def bad_input_problem(
+    fmu: FMU, model: FMUModel, case: Case, bad: BadValue, refusing: BadInputs, reference: list, rtol: float
+) -> str | None:
     """What is wrong with the FMU's answer to one bad value (None: refused as it must be); case:
-    the good run it is tried in, reference: that case's rows at its first step size, rtol: the
-    tolerance of the comparison with it."""
+    the good run it is tried in, refusing: the statuses that refuse, reference: the case's rows at
+    its first step size, rtol: the tolerance of the comparison with it."""
     h = case.steps[0]
     rows = case.rows()
     instance = fmu.instance()
@@ -57,9 +123,9 @@ def bad_input_problem(fmu: FMU, model: FMUModel, case: Case, bad: BadValue, refe
         try:
             instance.initialize(dict(case.parameters, **{bad.variable: bad.value}), held_inputs(rows, 0.0, h), None)
         except FMICallException as error:
-            status = STATUS[error.status]
-            if status not in REFUSED_INITIALIZATION:
-                return f"initialization returned fmi2{status.title()}, not fmi2Error or fmi2Fatal"
+            status = f"fmi2{STATUS[error.status].title()}"
+            if status not in refusing.refused_initialization:
+                return f"initialization returned {status}, not {' or '.join(refusing.refused_initialization)}"
             return None if bad.variable in instance.messages() else f"the message does not name {bad.variable}"
         instance.free()
         return "initialization was accepted (fmi2OK)"
@@ -71,9 +137,9 @@ def bad_input_problem(fmu: FMU, model: FMUModel, case: Case, bad: BadValue, refe
     try:
         instance.step(h, dict(held_inputs(rows, h, h), **{bad.variable: bad.value}))
     except FMICallException as error:
-        status = STATUS[error.status]
-        if status not in REFUSED_STEP:
-            return f"the step returned fmi2{status.title()}, not fmi2Discard or fmi2Error"
+        status = f"fmi2{STATUS[error.status].title()}"
+        if status not in refusing.refused_step:
+            return f"the step returned {status}, not {' or '.join(refusing.refused_step)}"
         if bad.variable not in instance.messages():
             return f"the message does not name {bad.variable}: {instance.messages()}"
     else:

@@ -9,6 +9,7 @@ On disk (the folder `cases/` beside this module; `tirefriction reference-cases` 
     <Model>/<case>.json              the manifest: parameters, stop time, steps, rtol, file names
     <Model>/<case>.in.csv            time and one column per input
     <Model>/<case>.h<step>.csv       the expected outputs at every communication point of that step
+    <Model>/bad-input.json           the bad values to try and the statuses that refuse them
 """
 
 import csv
@@ -22,6 +23,7 @@ from ...errors import TirefrictionError
 from ...fmi.interface import CORNER_MODELS, FRICTION_MODELS, MODELS
 
 SHIPPED = Path(__file__).with_name("cases")
+BAD_INPUT_FILE = "bad-input.json"  # beside a model's cases: its bad values (tirefriction.tools.validation.bad_input)
 STEPS = (0.001, 0.005, 0.01)  # [s] the hosts' steps: every breakpoint is a multiple of the largest
 EXACT_RTOL = 1e-9  # models exact for held inputs: what C and Python arithmetic leave apart
 CONVERGED_RTOL = 1e-9  # the substep tolerance of a corner's converged reference (1e-6 of the corners' tolerance)
@@ -310,7 +312,7 @@ def read_case(manifest_path: Path) -> CaseFiles:
 
 def read_cases(folder: Path, model: str) -> list:
     """Every case of a model in folder/<model>/ (CaseError if the folder has none)."""
-    manifests = sorted((Path(folder) / model).glob("*.json"))
+    manifests = sorted(path for path in (Path(folder) / model).glob("*.json") if path.name != BAD_INPUT_FILE)
     if not manifests:
         raise CaseError(f"{Path(folder) / model}: no case manifest (*.json) for {model}")
     return [read_case(path) for path in manifests]

@@ -11,8 +11,8 @@ from pathlib import Path
 from ...errors import TirefrictionError
 from ...fmi.interface import CORNER_MODELS, MODELS
 from ...fmi.variables import FMUModel
-from .bad_input import bad_input_problem, bad_values
-from .cases import SHIPPED, CaseFiles, read_cases
+from .bad_input import bad_input_problem, read_bad_inputs
+from .cases import BAD_INPUT_FILE, SHIPPED, CaseFiles, read_cases
 from .compare import worst_error
 from .description import description_problems, is_fmi2_cosimulation
 from .reference import reference_tables
@@ -149,15 +149,24 @@ def validate_fmu(
     checks.append(_timed("model structure", structure))
     for files in case_files:
         checks += _case_checks(fmu, declaration, files, rtol)
-    first = case_files[0]
+    bad_inputs = read_bad_inputs(cases or SHIPPED, declaration)
+    if bad_inputs is None:
+        checks[0].notes.append(f"no {BAD_INPUT_FILE} among the cases: no bad-input checks")
+        return FMUReport(fmu.path, declaration.name, checks)
+    try:
+        first = next(files for files in case_files if files.case.name == bad_inputs.case)
+    except StopIteration:
+        raise ValidationError(
+            f"{BAD_INPUT_FILE} of {declaration.name}: no case {bad_inputs.case!r} to try the values in"
+        ) from None
     parameters = dict(fmu.start_values(declaration), **first.case.parameters)
     h = first.case.steps[0]
     reference = first.expected[h] if parameters == first.parameters else reference_tables(first.case, parameters)[h]
     tol = tolerance(declaration, first.case.rtol, parameters, rtol)
-    for bad in bad_values(declaration):
+    for bad in bad_inputs.values:
 
         def refused(check, bad=bad):
-            problem = bad_input_problem(fmu, declaration, first.case, bad, reference, tol)
+            problem = bad_input_problem(fmu, declaration, first.case, bad, bad_inputs, reference, tol)
             if problem:
                 check.problems.append(f"bad input {bad.name}: {problem}")
 
