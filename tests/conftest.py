@@ -29,6 +29,7 @@ SHARED_FIXTURES = [
     "test_native.py",  # the C hosts and the FMU libraries compiled with the sanitizers
     "test_sweep.py",  # the dask LocalCluster of two worker processes
     "test_fuzz.py",  # the fuzzer of every model compiled with the sanitizers
+    "test_reference_cases.py",  # the reference cases written anew
 ]
 
 

@@ -22,19 +22,18 @@ from tirefriction.tools.roads import ROADS
 ROOT = Path(__file__).resolve().parents[2]
 # what a checkout may hold beside the sources: nothing of it may reach the wheel (.hypothesis, the
 # examples database, is written to while another pytest-xdist worker runs the property tests)
-NOT_SOURCES = shutil.ignore_patterns(
-    ".git",
-    ".ci",
-    "build",
-    "dist",
-    "*.egg-info",
-    "__pycache__",
-    ".pytest_cache",
-    ".hypothesis",
-    ".venv",
-    "*.csv",
-    "*.fmu",
+_BUILD_PRODUCTS = shutil.ignore_patterns(
+    ".git", ".ci", "build", "dist", "*.egg-info", "__pycache__", ".pytest_cache", ".hypothesis", ".venv"
 )
+
+
+def not_sources(directory, names) -> set:
+    """What the clean copy leaves out: the build products, and the CSV and FMU files that runs leave
+    at the top of the checkout (the package's own CSV files, its reference cases, are sources)."""
+    ignored = set(_BUILD_PRODUCTS(directory, names))
+    if Path(directory) == ROOT:
+        ignored |= {name for name in names if name.endswith((".csv", ".fmu"))}
+    return ignored
 
 
 def run(command, cwd, **options):
@@ -72,7 +71,7 @@ def wheel(tmp_path_factory) -> Path:
     """The wheel, built from a clean copy of the sources: a build/ folder left in the checkout by an
     earlier build would otherwise fill in files that the package data misses."""
     work = tmp_path_factory.mktemp("wheel")
-    shutil.copytree(ROOT, work / "source", ignore=NOT_SOURCES)
+    shutil.copytree(ROOT, work / "source", ignore=not_sources)
     run(
         [sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "--wheel-dir", work / "wheel", work / "source"],
         work,

@@ -2,6 +2,8 @@
 agree with the independent references of tests/reference.py, the exact models' outputs do not
 depend on the step size, and every case file read back is the case."""
 
+import contextlib
+import io
 import json
 import math
 
@@ -21,36 +23,46 @@ from tirefriction.tools.validation.cases import (
     read_case,
     read_cases,
 )
-from tirefriction.tools.validation.reference import write_reference_cases
 
 CASES = {f"{case.model}/{case.name}": case for case in builtin_cases()}
 
 
+@pytest.fixture(scope="module")
+def written(tmp_path_factory) -> tuple:
+    """(the folder `tirefriction reference-cases` wrote, what it printed): once for the module,
+    which runs whole on one worker (tests/conftest.py: SHARED_FIXTURES)."""
+    folder = tmp_path_factory.mktemp("cases")
+    with contextlib.redirect_stdout(io.StringIO()) as printed:
+        assert main(["reference-cases", "--out", str(folder)]) == 0
+    return folder, printed.getvalue()
+
+
 @pytest.mark.parametrize("key", CASES)
-def test_the_shipped_files_are_what_the_package_writes(key, tmp_path):
+def test_the_shipped_files_are_what_the_package_writes(key, written):
     """No drift: the expected outputs within 1e-12 of each output's size, manifests and inputs equal."""
     case = CASES[key]
-    write_reference_cases(tmp_path, [case])
-    written, shipped = tmp_path / case.model, SHIPPED / case.model
-    assert json.loads((written / f"{case.name}.json").read_text()) == json.loads(
+    new_files, shipped = written[0] / case.model, SHIPPED / case.model
+    assert json.loads((new_files / f"{case.name}.json").read_text()) == json.loads(
         (shipped / f"{case.name}.json").read_text()
     )
-    assert (written / f"{case.name}.in.csv").read_text() == (shipped / f"{case.name}.in.csv").read_text()
-    if (written / BAD_INPUT_FILE).is_file():  # with the model's first case
-        assert (written / BAD_INPUT_FILE).read_text() == (shipped / BAD_INPUT_FILE).read_text()
-    new, old = read_case(written / f"{case.name}.json"), read_case(shipped / f"{case.name}.json")
+    assert (new_files / f"{case.name}.in.csv").read_text() == (shipped / f"{case.name}.in.csv").read_text()
+    assert (new_files / BAD_INPUT_FILE).read_text() == (shipped / BAD_INPUT_FILE).read_text()
+    new, old = read_case(new_files / f"{case.name}.json"), read_case(shipped / f"{case.name}.json")
     for h in case.steps:
         a, b = np.array(new.expected[h]), np.array(old.expected[h])
         size = np.maximum(np.max(np.abs(b), axis=0), 1e-300)
         assert np.all(np.abs(a - b) <= 1e-12 * size), f"{key} at h = {h}: regenerate the cases"
 
 
-def test_the_command_writes_every_case(tmp_path, capsys):
-    assert main(["reference-cases", "--out", str(tmp_path)]) == 0
-    assert sorted(p.relative_to(tmp_path).as_posix() for p in tmp_path.glob("*/*.json")) == sorted(
+def test_the_command_writes_every_case(written):
+    folder, printed = written
+    assert sorted(p.relative_to(folder).as_posix() for p in folder.glob("*/*.json")) == sorted(
         [f"{key}.json" for key in CASES] + [f"{model}/{BAD_INPUT_FILE}" for model in MODELS]
     )
-    assert f"{len(CASES)} cases, {len(MODELS)} bad-input files" in capsys.readouterr().out
+    assert sorted(p.relative_to(folder) for p in folder.rglob("*")) == sorted(
+        p.relative_to(SHIPPED) for p in SHIPPED.rglob("*")
+    )
+    assert f"{len(CASES)} cases, {len(MODELS)} bad-input files" in printed
 
 
 @pytest.mark.parametrize("name", MODELS)

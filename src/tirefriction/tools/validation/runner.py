@@ -9,6 +9,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
 from ...cosim.process import CALLBACKS, STATUS, unique_instance_name
+from ...errors import TirefrictionError
 from ...fmi.variables import FMUModel
 from .cases import Case, communication_points, held_inputs
 
@@ -84,7 +85,7 @@ class Instance:
         self.slave.freeInstance()
 
 
-class RunFailed(Exception):
+class RunFailed(TirefrictionError):
     """A call of a run that did not return fmi2OK or fmi2Warning: which one, when, what the FMU said."""
 
 
