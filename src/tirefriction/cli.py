@@ -8,7 +8,7 @@ tirefriction sweep SPEC.toml --out RESULTS.parquet [--system S.ssp] [--scheduler
     [--trajectories DIR] [--quiet]
 tirefriction build [--out DIR] [--quiet]
 tirefriction validate FMU_OR_FOLDER ... [--model NAME] [--cases DIR] [--rtol X] [--junit OUT.xml] [--verbose] [--quiet]
-tirefriction reference-cases --out DIR
+tirefriction reference-cases --out DIR [--quiet]
 
 Exit codes: 0 done, 1 a sweep whose every run failed or an FMU that failed validation, 2 bad input (one line on stderr), 130
 interrupted (Ctrl-C: one line on stderr; a sweep's results file keeps the runs done).
@@ -302,6 +302,7 @@ def parser() -> argparse.ArgumentParser:
     validate.add_argument("--quiet", action="store_true", help="no progress bar")
     cases = commands.add_parser("reference-cases", help="write the reference cases anew (inputs, expected outputs)")
     cases.add_argument("--out", type=Path, required=True, help="the folder: one subfolder per model")
+    cases.add_argument("--quiet", action="store_true", help="no progress bar")
     return main
 
 
@@ -490,16 +491,21 @@ def _fmu_files(paths: list) -> list:
 
 
 def _validate(args) -> str:
-    from .tools.validation.cases import SHIPPED, read_cases
+    from .tools.validation.cases import SHIPPED
     from .tools.validation.report import text_report, write_junit
-    from .tools.validation.validate import identify, open_fmu, validate_isolated
+    from .tools.validation.validate import identify, open_fmu, read_model_cases, validate_isolated
 
     files = _fmu_files(args.fmus)
-    for path in files:  # every FMU identified and its cases read before any run
-        read_cases(args.cases or SHIPPED, identify(open_fmu(path), args.model).name)
+    models = []
+    for path in files:  # every FMU identified and its case files read before any run
+        model = identify(open_fmu(path), args.model)
+        read_model_cases(args.cases or SHIPPED, model)
+        models.append(model.name)
+    if args.junit and (args.junit.is_dir() or not args.junit.parent.is_dir()):
+        raise CommandError(f"--junit {args.junit}: not a file in an existing folder")
     reports = []
-    for path in tqdm(files, desc="validate", unit="FMU", disable=args.quiet, leave=False):
-        reports.append(validate_isolated(path, args.model, args.cases, args.rtol))
+    for path, model in tqdm(list(zip(files, models)), desc="validate", unit="FMU", disable=args.quiet, leave=False):
+        reports.append(validate_isolated(path, model, args.cases, args.rtol))
         tqdm.write(text_report(reports[-1], args.verbose))
     if args.junit:
         write_junit(reports, args.junit)
@@ -513,10 +519,11 @@ def _validate(args) -> str:
 
 
 def _reference_cases(args) -> str:
-    from .tools.validation.cases import BAD_INPUT_FILE
-    from .tools.validation.reference import write_reference_cases
+    from .tools.validation.cases import BAD_INPUT_FILE, builtin_cases
+    from .tools.validation.regenerate import write_reference_cases
 
-    written = write_reference_cases(args.out)
+    with tqdm(total=len(builtin_cases()), desc="reference cases", unit="case", disable=args.quiet, leave=False) as bar:
+        written = write_reference_cases(args.out, progress=lambda case: bar.update())
     cases = [path for path in written if not path.endswith(BAD_INPUT_FILE)]
     return f"{args.out}: {len(cases)} cases, {len(written) - len(cases)} bad-input files"
 

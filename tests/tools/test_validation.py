@@ -19,7 +19,7 @@ from tirefriction.cli import main
 from tirefriction.fmi.interface import MODELS
 from tirefriction.fmi.native import available_platforms, build_native_fmu
 from tirefriction.tools.validation.cases import SHIPPED
-from tirefriction.tools.validation.validate import validate_isolated
+from tirefriction.tools.validation.validate import CORNER_TOLERANCE_LIMIT, tolerance, validate_isolated
 
 
 @pytest.mark.parametrize("name", MODELS)
@@ -220,7 +220,10 @@ def test_a_reference_is_computed_where_the_parameters_are_not_the_case_files(fmu
     data = json.loads(manifest.read_text())
     data["parameters"]["sigma0"] = 1000.0
     for name in data["expected"].values():  # expected outputs that the FMU cannot match
-        (cases / "LuGreLumped" / name).write_text((cases / "LuGreLumped" / name).read_text().replace("1", "2"))
+        path = cases / "LuGreLumped" / name
+        header, *rows = path.read_text().splitlines()
+        wrong = [row.split(",")[0] + ",1e9" * header.count(",") for row in rows]
+        path.write_text("\n".join([header, *wrong]) + "\n")
     manifest.write_text(json.dumps(data))
     report = validate_isolated(fmu_paths["LuGreLumped"], cases=cases)
     assert report.passed, failed_problems(report)
@@ -253,6 +256,63 @@ def test_an_fmu_made_elsewhere_is_validated_by_the_model_it_names(fmu_paths, tmp
     assert main(["validate", str(supplier), "--model", "LuGreLumped", "--quiet"]) == 0
 
 
+def broken_cases(folder: Path, file: str, edit) -> Path:
+    """A copy of the shipped Dahl cases in folder/cases with file edited (edit(text) -> text)."""
+    cases = folder / "cases"
+    shutil.copytree(SHIPPED / "Dahl", cases / "Dahl")
+    path = cases / "Dahl" / file
+    path.write_text(edit(path.read_text()))
+    return cases
+
+
+def manifest_edit(**changes):
+    def edit(text):
+        return json.dumps(dict(json.loads(text), **changes))
+
+    return edit
+
+
+def line_edit(number: int, line: str):
+    def edit(text):
+        lines = text.splitlines()
+        lines[number - 1] = line
+        return "\n".join(lines) + "\n"
+
+    return edit
+
+
+BROKEN_CASES = {
+    "not a number": ("slip-steps.in.csv", line_edit(3, "0.05,x,1,2"), "slip-steps.in.csv:3: not a row of numbers"),
+    "rtol": ("slip-steps.json", manifest_edit(rtol="x"), "slip-steps.json:1: rtol = 'x' must be a finite number > 0"),
+    "step 0": (
+        "slip-steps.json",
+        manifest_edit(steps=[0]),
+        "slip-steps.json:1: a step = 0 must be a finite number > 0",
+    ),
+    "model": (
+        "slip-steps.json",
+        manifest_edit(model="Wheel"),
+        "slip-steps.json:1: model 'Wheel' in the folder of Dahl",
+    ),
+    "parameter": (
+        "slip-steps.json",
+        manifest_edit(set_parameters={"sigma9": 1.0}),
+        "slip-steps.json:1: set_parameters names sigma9, not parameters of Dahl",
+    ),
+    "a row missing": (
+        "slip-steps.h0.01.csv",
+        lambda text: text.rsplit("\n", 2)[0] + "\n",
+        "45 rows, the communication points of h = 0.01 up to 0.45 are 46",
+    ),
+    "a time shifted": ("slip-steps.h0.01.csv", line_edit(5, "0.031,0,0,0,0,0,0"), "slip-steps.h0.01.csv:5: time 0.031"),
+    "bad-input file": (
+        "bad-input.json",
+        lambda text: text.replace('"case": "slip-steps"', '"case": "nope"'),
+        "no case 'nope'",
+    ),
+}
+
+
 @pytest.mark.parametrize(
     "arguments, message",
     [
@@ -261,24 +321,44 @@ def test_an_fmu_made_elsewhere_is_validated_by_the_model_it_names(fmu_paths, tmp
         (["NOTFMU"], "not an FMU"),
         (["DAHL", "--model", "Nope"], "--model 'Nope' is none of"),
         (["DAHL", "--cases", "EMPTY"], "no case manifest (*.json) for Dahl"),
-        (["DAHL", "--cases", "BROKEN"], "slip-steps.in.csv:3: not a row of numbers"),
         (["DAHL", "--rtol", "-1"], "--rtol"),
-    ],
+        (["DAHL", "--junit", "EMPTY"], "not a file in an existing folder"),
+    ]
+    + [(["WHEEL", "DAHL", "--cases", f"BROKEN:{key}"], BROKEN_CASES[key][2]) for key in BROKEN_CASES],
 )
-def test_bad_commands_exit_2_with_one_line(fmu_paths, tmp_path, capsys, arguments, message):
+def test_bad_commands_exit_2_with_one_line_before_any_run(fmu_paths, tmp_path, capsys, arguments, message):
+    """Every FMU identified and every case file checked before the first FMU runs (no report line)."""
     (tmp_path / "EMPTY").mkdir()
     (tmp_path / "NOTFMU.fmu").write_text("not a zip")
-    broken = tmp_path / "BROKEN"
-    shutil.copytree(SHIPPED / "Dahl", broken / "Dahl")
-    inputs = broken / "Dahl" / "slip-steps.in.csv"
-    lines = inputs.read_text().splitlines()
-    lines[2] = "0.05,x,1,2"
-    inputs.write_text("\n".join(lines) + "\n")
     substitutes = {"EMPTY": tmp_path / "EMPTY", "NOTFMU": tmp_path / "NOTFMU.fmu", "DAHL": fmu_paths["Dahl"]}
-    substitutes["BROKEN"] = broken
+    substitutes["WHEEL"] = fmu_paths["Wheel"]
+    for argument in arguments:
+        if argument.startswith("BROKEN:"):
+            file, edit, _ = BROKEN_CASES[argument.removeprefix("BROKEN:")]
+            cases = broken_cases(tmp_path, file, edit)
+            shutil.copytree(SHIPPED / "Wheel", cases / "Wheel")
+            substitutes[argument] = cases
     assert exit_code(["validate"] + [str(substitutes.get(a, a)) for a in arguments] + ["--quiet"]) == 2
-    err = capsys.readouterr().err
-    assert message in err and err.count("\n") == 1, err
+    captured = capsys.readouterr()
+    assert message in captured.err and captured.err.count("\n") == 1, captured.err
+    assert "PASS" not in captured.out and "FAIL" not in captured.out
+
+
+def test_an_fmu_with_more_variables_is_validated_by_the_model_it_follows(fmu_paths):
+    """OneWheel has Wheel's inputs, its output omega (the same equation) and its parameters, and
+    more (v, Fn, m, g): validated as a Wheel with its own parameter values (J = 1 kg*m^2, v0 = 20
+    m/s), it passes, the outputs Wheel lacks left alone."""
+    report = validate_isolated(fmu_paths["OneWheel"], "Wheel")
+    assert report.model == "Wheel" and report.passed, failed_problems(report)
+    assert any("reference computed with the FMU's own parameter values" in c.notes for c in report.checks)
+
+
+def test_a_corner_module_is_held_to_its_own_rtol_up_to_a_limit():
+    corner = MODELS["DahlCorner"]
+    assert tolerance(corner, 1e-6, {"rtol": 1e-6}, None) == pytest.approx(1e-3)
+    assert tolerance(corner, 1e-6, {"rtol": 1e-1}, None) == CORNER_TOLERANCE_LIMIT == 1e-2
+    assert tolerance(MODELS["Dahl"], 1e-9, {}, None) == 1e-9
+    assert tolerance(corner, 1e-6, {"rtol": 1e-1}, 1e-7) == 1e-7
 
 
 def exit_code(argv: list) -> int:

@@ -16,11 +16,10 @@ from pathlib import Path
 
 from fmpy.fmi1 import FMICallException
 
-from ...cosim.process import STATUS
 from ...fmi.variables import FMUModel
 from .cases import BAD_INPUT_FILE, Case, CaseError, held_inputs
 from .compare import sizes
-from .runner import FMU
+from .runner import FMU, Instance
 
 REFUSED_STEP = ("fmi2Discard", "fmi2Error")
 REFUSED_INITIALIZATION = ("fmi2Error", "fmi2Fatal")
@@ -116,28 +115,39 @@ def bad_input_problem(
     """What is wrong with the FMU's answer to one bad value (None: refused as it must be); case:
     the good run it is tried in, refusing: the statuses that refuse, reference: the case's rows at
     its first step size, rtol: the tolerance of the comparison with it."""
-    h = case.steps[0]
-    rows = case.rows()
     instance = fmu.instance()
-    if bad.when == "initialization":
-        try:
-            instance.initialize(dict(case.parameters, **{bad.variable: bad.value}), held_inputs(rows, 0.0, h), None)
-        except FMICallException as error:
-            status = f"fmi2{STATUS[error.status].title()}"
-            if status not in refusing.refused_initialization:
-                return f"initialization returned {status}, not {' or '.join(refusing.refused_initialization)}"
-            return None if bad.variable in instance.messages() else f"the message does not name {bad.variable}"
+    try:
+        if bad.when == "initialization":
+            return _initialization_problem(instance, case, bad, refusing)
+        return _step_problem(instance, model, case, bad, refusing, reference, rtol)
+    finally:
         instance.free()
-        return "initialization was accepted (fmi2OK)"
-    names = [v.name for v in model.outputs]
+
+
+def _initialization_problem(instance: Instance, case: Case, bad: BadValue, refusing: BadInputs) -> str | None:
+    h = case.steps[0]
+    try:
+        instance.initialize(dict(case.parameters, **{bad.variable: bad.value}), held_inputs(case.rows(), 0.0, h), None)
+    except FMICallException as error:
+        status = instance.failed(error)
+        if status not in refusing.refused_initialization:
+            return f"initialization returned {status}, not {' or '.join(refusing.refused_initialization)}"
+        return None if bad.variable in instance.messages() else f"the message does not name {bad.variable}"
+    return "initialization was accepted (fmi2OK)"
+
+
+def _step_problem(
+    instance: Instance, model: FMUModel, case: Case, bad: BadValue, refusing: BadInputs, reference: list, rtol: float
+) -> str | None:
+    h, rows, names = case.steps[0], case.rows(), [v.name for v in model.outputs]
     instance.initialize(case.parameters, held_inputs(rows, 0.0, h), None)
     instance.step(h, held_inputs(rows, 0.0, h))
-    saved = instance.slave.getFMUstate() if fmu.description.coSimulation.canGetAndSetFMUstate else None
+    saved = instance.slave.getFMUstate() if instance.fmu.description.coSimulation.canGetAndSetFMUstate else None
     before = instance.get(names)
     try:
         instance.step(h, dict(held_inputs(rows, h, h), **{bad.variable: bad.value}))
     except FMICallException as error:
-        status = f"fmi2{STATUS[error.status].title()}"
+        status = instance.failed(error)
         if status not in refusing.refused_step:
             return f"the step returned {status}, not {' or '.join(refusing.refused_step)}"
         if bad.variable not in instance.messages():
@@ -152,13 +162,12 @@ def bad_input_problem(
     try:  # the next step with good inputs, at once (or from the saved state: FMI's stepFailed)
         instance.step(h, held_inputs(rows, h, h))
     except FMICallException:
-        if saved is None:
+        if saved is None:  # FMI's stepFailed state, and no state to go back to: nothing more to compare
             return None
         instance.slave.setFMUstate(saved)
         instance.time = h
         instance.step(h, held_inputs(rows, h, h))
     got, wanted = instance.get(names), reference[2][1:]
-    instance.free()
     off = [
         f"{name} = {a!r} (reference {b!r})"
         for name, a, b, size in zip(names, got, wanted, sizes(reference))

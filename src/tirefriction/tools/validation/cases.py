@@ -241,7 +241,6 @@ class CaseFiles:
     case: Case
     parameters: dict
     expected: dict
-    path: Path
 
 
 def _read_csv(path: Path, columns: list) -> list:
@@ -263,9 +262,34 @@ def _read_csv(path: Path, columns: list) -> list:
     return values
 
 
+def _positive(value, name: str, where: str) -> float:
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        number = math.nan
+    if not (math.isfinite(number) and number > 0.0):
+        raise CaseError(f"{where}: {name} = {value!r} must be a finite number > 0")
+    return number
+
+
+def _expected(path: Path, columns: list, stop_time: float, h: float) -> list:
+    """The expected outputs of step h: a row at every communication point, in order."""
+    rows = _read_csv(path, columns)
+    points = communication_points(stop_time, h)
+    if len(rows) != len(points):
+        raise CaseError(
+            f"{path}: {len(rows)} rows, the communication points of h = {h!r} up to {stop_time!r} are {len(points)}"
+        )
+    for number, (row, t) in enumerate(zip(rows, points), start=2):
+        if abs(row[0] - t) > 1e-9 * h:
+            raise CaseError(f"{path}:{number}: time {row[0]!r}, the communication point is {t!r}")
+    return rows
+
+
 def read_case(manifest_path: Path) -> CaseFiles:
     """A case from its manifest and the files it names (CaseError naming the file and line)."""
     manifest_path = Path(manifest_path)
+    where = f"{manifest_path}:1"
     try:
         manifest = json.loads(manifest_path.read_text())
     except OSError as error:
@@ -273,41 +297,55 @@ def read_case(manifest_path: Path) -> CaseFiles:
     except json.JSONDecodeError as error:
         raise CaseError(f"{manifest_path}:{error.lineno}: not JSON ({error.msg})") from None
     keys = ("model", "case", "inputs", "stop_time", "set_parameters", "parameters", "steps", "rtol", "expected")
-    missing = [key for key in keys if key not in manifest]
+    missing = [key for key in keys if key not in manifest] if isinstance(manifest, dict) else list(keys)
     if missing:
-        raise CaseError(f"{manifest_path}:1: the manifest lacks {', '.join(missing)}")
+        raise CaseError(f"{where}: the manifest lacks {', '.join(missing)}")
+    if manifest["model"] != manifest_path.parent.name:
+        raise CaseError(f"{where}: model {manifest['model']!r} in the folder of {manifest_path.parent.name}")
     if manifest["model"] not in MODELS:
-        raise CaseError(f"{manifest_path}:1: model {manifest['model']!r} is none of {', '.join(MODELS)}")
+        raise CaseError(f"{where}: model {manifest['model']!r} is none of {', '.join(MODELS)}")
     model = MODELS[manifest["model"]]
+    names = {p.name for p in model.parameters}
+    for key in ("set_parameters", "parameters"):
+        unknown = sorted(set(manifest[key]) - names) if isinstance(manifest[key], dict) else ["(not an object)"]
+        if unknown:
+            raise CaseError(f"{where}: {key} names {', '.join(unknown)}, not parameters of {model.name}")
+    stop_time = _positive(manifest["stop_time"], "stop_time", where)
+    rtol = _positive(manifest["rtol"], "rtol", where)
+    steps = tuple(_positive(h, "a step", where) for h in manifest["steps"]) if manifest["steps"] else ()
+    if not steps:
+        raise CaseError(f"{where}: no steps")
+    if set(map(float, manifest["expected"])) != set(steps):
+        raise CaseError(
+            f"{where}: expected outputs for the steps {sorted(map(float, manifest['expected']))}, not {sorted(steps)}"
+        )
     directory = manifest_path.parent
     inputs = _read_csv(directory / manifest["inputs"], ["time"] + [v.name for v in model.inputs])
-    stop_time = float(manifest["stop_time"])
     times = [row[0] for row in inputs] + [stop_time]
     for number, (start, end) in enumerate(itertools.pairwise(times), start=2):
         if not end > start:
             raise CaseError(f"{directory / manifest['inputs']}:{number}: times must increase up to stop_time")
-    steps = tuple(float(h) for h in manifest["steps"])
-    for number, start in enumerate(times[:-1], start=2):
-        for h in steps:
+    for number, start in enumerate(times, start=2):
+        for h in steps + (min(steps),):
             if abs(start / h - round(start / h)) > 1e-6:
                 raise CaseError(
                     f"{directory / manifest['inputs']}:{number}: time {start!r} is not a multiple of the step {h!r}"
                 )
+    for h in steps:
+        if abs(h / min(steps) - round(h / min(steps))) > 1e-9:
+            raise CaseError(f"{where}: the step {h!r} is not a multiple of the smallest, {min(steps)!r}")
     pieces = tuple(
         (end - row[0], dict(zip((v.name for v in model.inputs), row[1:]))) for row, end in zip(inputs, times[1:])
     )
     case = Case(
-        model.name,
-        manifest["case"],
-        manifest.get("description", ""),
-        pieces,
-        manifest["set_parameters"],
-        steps,
-        float(manifest["rtol"]),
+        model.name, manifest["case"], manifest.get("description", ""), pieces, manifest["set_parameters"], steps, rtol
     )
     columns = ["time"] + [v.name for v in model.outputs]
-    expected = {float(h): _read_csv(directory / name, columns) for h, name in manifest["expected"].items()}
-    return CaseFiles(case, manifest["parameters"], expected, manifest_path)
+    expected = {
+        float(h): _expected(directory / name, columns, case.stop_time, float(h))
+        for h, name in manifest["expected"].items()
+    }
+    return CaseFiles(case, manifest["parameters"], expected)
 
 
 def read_cases(folder: Path, model: str) -> list:

@@ -19,6 +19,11 @@ def is_fmi2_cosimulation(fmu: FMU) -> bool:
     return fmu.description.fmiVersion == "2.0" and fmu.description.coSimulation is not None
 
 
+def missing_variables(fmu: FMU, model: FMUModel) -> list:
+    """The names of the model's variables the FMU lacks."""
+    return [v.name for v in model.variables if v.name not in fmu.variables]
+
+
 def description_problems(fmu: FMU, model: FMUModel) -> tuple[list, list]:
     """(problems, notes): what breaks the interface, and what a host could only miss (a range the
     FMU does not declare)."""

@@ -9,12 +9,9 @@ the substep tolerance CONVERGED_RTOL.
 """
 
 import itertools
-from collections.abc import Callable
-from pathlib import Path
 
 from ...fmi.interface import CORNER_MODELS, MODELS
-from .bad_input import write_bad_inputs
-from .cases import BAD_INPUT_FILE, CONVERGED_RTOL, Case, builtin_cases, communication_points, held_inputs, write_case
+from .cases import CONVERGED_RTOL, Case, communication_points, held_inputs
 
 
 def reference_parameters(model_name: str, parameters: dict) -> dict:
@@ -61,22 +58,3 @@ def reference_tables(case: Case, parameters: dict) -> dict:
             rows.append(row)
         tables[h] = rows
     return tables
-
-
-def write_reference_cases(folder: Path, cases: list | None = None, progress: Callable | None = None) -> list:
-    """Every case's files in folder (the shipped cases by default), the expected outputs computed
-    with the model's defaults and the case's parameters, and each model's bad-input file (tried in
-    its first case); returns the manifests' paths."""
-    written, first = [], {}
-    for case in builtin_cases():  # the bad values are tried in each model's first case
-        first.setdefault(case.model, case.name)
-    for case in cases if cases is not None else builtin_cases():
-        parameters = dict(MODELS[case.model].default_parameters(), **case.parameters)
-        write_case(case, parameters, reference_tables(case, parameters), folder)
-        written.append(f"{case.model}/{case.name}.json")
-        if first.get(case.model) == case.name:
-            write_bad_inputs(MODELS[case.model], case.name, folder)
-            written.append(f"{case.model}/{BAD_INPUT_FILE}")
-        if progress is not None:
-            progress(case)
-    return written

@@ -2,6 +2,8 @@
 the statuses it returns and the messages it logs."""
 
 import itertools
+import shutil
+from functools import cached_property
 from pathlib import Path
 
 from fmpy import extract, read_model_description
@@ -14,14 +16,26 @@ from ...fmi.variables import FMUModel
 from .cases import Case, communication_points, held_inputs
 
 
+def status_name(status: int) -> str:
+    """fmi2OK, fmi2Warning, fmi2Discard, ... of an FMI 2.0 status code."""
+    return f"fmi2{STATUS[status].title()}"
+
+
 class FMU:
-    """An FMU's description and its extracted files; instances are made per run."""
+    """An FMU's description and, once an instance is made, its extracted files (close() removes them)."""
 
     def __init__(self, path: Path):
         self.path = Path(path)
         self.description = read_model_description(str(self.path), validate=False)  # checked by description.py
-        self.directory = extract(str(self.path))
         self.variables = {v.name: v for v in self.description.modelVariables}
+
+    @cached_property
+    def directory(self) -> str:
+        return extract(str(self.path))
+
+    def close(self) -> None:
+        if "directory" in self.__dict__:
+            shutil.rmtree(self.directory, ignore_errors=True)
 
     def start_values(self, model: FMUModel) -> dict:
         """The FMU's own parameter values (its start values), by the model's parameter names."""
@@ -49,6 +63,12 @@ class Instance:
         )
         self.slave.instantiate(callbacks=CALLBACKS, loggingOn=True)
         self.time = 0.0
+        self.fatal = False  # a call returned fmi2Fatal: no other call may follow
+
+    def failed(self, error: FMICallException) -> str:
+        """The status name of a failed call (remembering a fatal one)."""
+        self.fatal = self.fatal or STATUS[error.status] == "FATAL"
+        return status_name(error.status)
 
     def set(self, values: dict) -> None:
         for name, value in values.items():
@@ -81,7 +101,13 @@ class Instance:
         return " / ".join(message for _, _, message in self.log[-3:])
 
     def free(self) -> None:
-        self.slave.terminate()
+        """Terminate and free, unless a call failed fatally (then the instance cannot be freed)."""
+        if self.fatal:
+            return
+        try:
+            self.slave.terminate()
+        except FMICallException:  # from a state that cannot terminate (FMI's error state)
+            pass
         self.slave.freeInstance()
 
 
@@ -104,6 +130,7 @@ def run_case(fmu: FMU, model: FMUModel, case: Case, h: float) -> list:
             instance.step(end - t, held_inputs(rows, t, h))
             table.append([end] + instance.get(names))
     except FMICallException as error:
-        raise RunFailed(f"{call} returned fmi2{STATUS[error.status].title()}: {instance.messages()}") from None
-    instance.free()
+        raise RunFailed(f"{call} returned {instance.failed(error)}: {instance.messages()}") from None
+    finally:
+        instance.free()
     return table

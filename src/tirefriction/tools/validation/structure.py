@@ -10,8 +10,8 @@ there.
 
 from fmpy.fmi1 import FMICallException
 
-from ...fmi.variables import FMUModel
-from .runner import FMU, Instance
+from ...fmi.variables import FMUModel, Variable
+from .runner import FMU, Instance, status_name
 
 # a generic operating point (no output is zero by accident): braking, 0.25 s into the brake ramp
 START_TIME = 0.25
@@ -45,7 +45,7 @@ PRESSURED = {"PPX1": -0.5, "PPX2": 0.3, "PPX3": -0.2, "PPX4": 0.1, "INFLPRES": 2
 POINTS = ({}, AT_REST, NEAR_REST, PRESSURED, dict(PRESSURED, INFLPRES=2e6), dict(PRESSURED, INFLPRES=5e3))
 
 
-def perturbations(variable, point: dict) -> list:
+def perturbations(variable: Variable, point: dict) -> list:
     """Other values inside the variable's bounds (mu_s >= mu_c holds too: mu_c 0.5 -> 0.625 stays
     below mu_s 0.9); an input also changes its sign (mu = F/Fn depends on Fn only through its sign)."""
     value = point.get(variable.name, OPERATING_POINT.get(variable.name, variable.start))
@@ -58,18 +58,23 @@ def perturbations(variable, point: dict) -> list:
     return [v for v in values if variable.bound_violation(v) is None]
 
 
-def declared_dependencies(fmu: FMU) -> dict:
-    """{output name: (names of its initial dependencies, names of its output dependencies)}; an
-    output the FMU leaves out of <InitialUnknowns> depends on every known there (FMI 2.0)."""
+def _names(dependencies, knowns: set) -> set:
+    """The names of an Unknown's dependencies; without the attribute, every known (FMI 2.0)."""
+    return set(knowns) if dependencies is None else {d.name for d in dependencies}
+
+
+def declared_dependencies(fmu: FMU, model: FMUModel | None = None) -> dict:
+    """{output name: (names of its initial dependencies, names of its output dependencies)} of the
+    FMU's outputs (only the model's, if given); an output the FMU leaves out of <InitialUnknowns>
+    depends on every known there (FMI 2.0)."""
     description = fmu.description
     knowns = {v.name for v in description.modelVariables if v.causality in ("input", "parameter")}
-    initial = {u.variable.name: {d.name for d in u.dependencies} for u in description.initialUnknowns}
+    wanted = {v.name for v in model.outputs} if model is not None else None
+    initial = {u.variable.name: _names(u.dependencies, knowns) for u in description.initialUnknowns}
     return {
-        u.variable.name: (
-            initial.get(u.variable.name, knowns),
-            knowns if u.dependencies is None else {d.name for d in u.dependencies},
-        )
+        u.variable.name: (initial.get(u.variable.name, knowns), _names(u.dependencies, knowns))
         for u in description.outputs
+        if wanted is None or u.variable.name in wanted
     }
 
 
@@ -109,7 +114,7 @@ def _moved(instance: Instance, model: FMUModel, variable, before: dict, point: d
 
 def structure_problems(fmu: FMU, model: FMUModel) -> list:
     """Messages for every dependency the ModelStructure leaves out or declares without effect."""
-    dependencies = declared_dependencies(fmu)
+    dependencies = declared_dependencies(fmu, model)
     problems = [
         f"output {v.name} is not in <ModelStructure><Outputs>" for v in model.outputs if v.name not in dependencies
     ]
@@ -153,5 +158,5 @@ def structure_problems(fmu: FMU, model: FMUModel) -> list:
                 )
         instance.free()
     except FMICallException as error:
-        problems.append(f"the perturbation check could not run: an FMI call failed with status {error.status}")
+        problems.append(f"the perturbation check could not run: an FMI call returned {status_name(error.status)}")
     return problems

@@ -5,23 +5,26 @@ import json
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from ...errors import TirefrictionError
 from ...fmi.interface import CORNER_MODELS, MODELS
 from ...fmi.variables import FMUModel
-from .bad_input import bad_input_problem, read_bad_inputs
-from .cases import BAD_INPUT_FILE, SHIPPED, CaseFiles, read_cases
+from .bad_input import BadInputs, bad_input_problem, read_bad_inputs
+from .cases import BAD_INPUT_FILE, SHIPPED, CaseError, CaseFiles, read_cases
 from .compare import worst_error
-from .description import description_problems, is_fmi2_cosimulation
+from .description import description_problems, is_fmi2_cosimulation, missing_variables
 from .reference import reference_tables
 from .runner import FMU, RunFailed, run_case
 from .structure import structure_problems
 
 # a corner module's tolerance per unit of its substep tolerance rtol: the local error control of
-# omega leaves global errors of F and mu up to 2.1e-4 at rtol = 1e-6 on the shipped cases
+# omega leaves global errors of F and mu up to 3.5e-4 at rtol = 1e-6 on the shipped cases (about
+# 350 times rtol); at most CORNER_TOLERANCE_LIMIT, whatever the FMU's rtol
 CORNER_TOLERANCE_PER_RTOL = 1000.0
+CORNER_TOLERANCE_LIMIT = 1e-2
 
 
 class ValidationError(TirefrictionError):
@@ -36,6 +39,7 @@ class Check:
     problems: list = field(default_factory=list)
     notes: list = field(default_factory=list)
     seconds: float = 0.0
+    error: float = 0.0  # a case's worst error relative to the output's size (0: exact, or no case)
 
     @property
     def passed(self) -> bool:
@@ -81,16 +85,54 @@ def identify(fmu: FMU, model: str | None = None) -> FMUModel:
     )
 
 
+@dataclass(frozen=True)
+class ModelCases:
+    """What a model is validated with: its cases and its bad-input file (None: no bad-input checks)."""
+
+    cases: list
+    bad_inputs: BadInputs | None
+
+
+def read_model_cases(folder: Path, model: FMUModel) -> ModelCases:
+    """A model's cases and bad-input file, every file read and checked (CaseError naming it)."""
+    cases = read_cases(folder, model.name)
+    bad_inputs = read_bad_inputs(folder, model)
+    if bad_inputs is not None and bad_inputs.case not in {files.case.name for files in cases}:
+        raise CaseError(
+            f"{Path(folder) / model.name / BAD_INPUT_FILE}:1: no case {bad_inputs.case!r} to try the values in"
+        )
+    return ModelCases(cases, bad_inputs)
+
+
 def tolerance(model: FMUModel, case_rtol: float, parameters: dict, rtol: float | None) -> float:
-    """The comparison's rtol: the user's, or the case's (a corner's scaled with its substep rtol)."""
+    """The comparison's rtol: the user's, or the case's (a corner's scaled with its substep rtol,
+    up to CORNER_TOLERANCE_LIMIT)."""
     if rtol is not None:
         return rtol
     if model.name in CORNER_MODELS:
-        return max(case_rtol, CORNER_TOLERANCE_PER_RTOL * parameters["rtol"])
+        return max(case_rtol, min(CORNER_TOLERANCE_PER_RTOL * parameters["rtol"], CORNER_TOLERANCE_LIMIT))
     return case_rtol
 
 
-def _timed(name: str, run) -> Check:
+@dataclass(frozen=True)
+class Reference:
+    """The reference of a case for one FMU: {h: rows}, the tolerance, and whether it was computed
+    (the FMU's parameter values are not those of the case's expected outputs)."""
+
+    tables: dict
+    tolerance: float
+    computed: bool
+
+
+def case_reference(fmu: FMU, model: FMUModel, files: CaseFiles, rtol: float | None) -> Reference:
+    """The reference with the FMU's own parameter values (its start values, and the case's)."""
+    parameters = dict(fmu.start_values(model), **files.case.parameters)
+    computed = parameters != files.parameters
+    tables = reference_tables(files.case, parameters) if computed else files.expected
+    return Reference(tables, tolerance(model, files.case.rtol, parameters, rtol), computed)
+
+
+def _timed(name: str, run: Callable) -> Check:
     start = time.perf_counter()
     check = Check(name)
     run(check)
@@ -98,80 +140,76 @@ def _timed(name: str, run) -> Check:
     return check
 
 
-def _case_checks(fmu: FMU, model: FMUModel, files: CaseFiles, rtol: float | None) -> list:
-    case = files.case
-    parameters = dict(fmu.start_values(model), **case.parameters)
-    references = files.expected if parameters == files.parameters else reference_tables(case, parameters)
-    tol = tolerance(model, case.rtol, parameters, rtol)
-    names = [v.name for v in model.outputs]
+def _case_checks(fmu: FMU, model: FMUModel, files: CaseFiles, reference: Reference) -> list:
+    case, names = files.case, [v.name for v in model.outputs]
     units = {v.name: v.unit for v in model.outputs}
-    checks = []
-    for h in case.steps:
 
-        def run(check, h=h):
-            if references is not files.expected:
-                check.notes.append("reference computed with the FMU's own parameter values")
-            try:
-                table = run_case(fmu, model, case, h)
-            except RunFailed as error:
-                check.problems.append(f"{case.name} at h = {h:g} s: {error}")
-                return
-            worst = worst_error(table, references[h], names)
-            line = f"{case.name} at h = {h:g} s: {worst.describe(units[worst.output])}"
-            if not worst.error <= tol:
-                check.problems.append(f"{line} > rtol {tol:g}")
-            else:
-                check.notes.append(f"{line} <= rtol {tol:g}" if worst.error > 0.0 else line)
+    def run(check: Check, h: float):
+        if reference.computed:
+            check.notes.append("reference computed with the FMU's own parameter values")
+        try:
+            table = run_case(fmu, model, case, h)
+        except RunFailed as error:
+            check.problems.append(f"{case.name} at h = {h:g} s: {error}")
+            return
+        worst = worst_error(table, reference.tables[h], names)
+        check.error = worst.error
+        line = f"{case.name} at h = {h:g} s: {worst.describe(units[worst.output])}"
+        if not worst.error <= reference.tolerance:
+            check.problems.append(f"{line} > rtol {reference.tolerance:g}")
+        else:
+            check.notes.append(f"{line} <= rtol {reference.tolerance:g}" if worst.error > 0.0 else line)
 
-        checks.append(_timed(f"{case.name} h={h:g}", run))
-    return checks
+    return [_timed(f"{case.name} h={h:g}", lambda check, h=h: run(check, h)) for h in case.steps]
 
 
 def validate_fmu(
     path: Path, model: str | None = None, cases: Path | None = None, rtol: float | None = None
 ) -> FMUReport:
-    """Every check of one FMU (ValidationError where it cannot be validated at all)."""
+    """Every check of one FMU (ValidationError where it cannot be validated at all, CaseError for
+    case files that cannot be read)."""
     fmu = open_fmu(path)
-    declaration = identify(fmu, model)
-    case_files = read_cases(cases or SHIPPED, declaration.name)
-    checks = []
+    try:
+        declaration = identify(fmu, model)
+        return FMUReport(
+            fmu.path, declaration.name, _checks(fmu, declaration, read_model_cases(cases or SHIPPED, declaration), rtol)
+        )
+    finally:
+        fmu.close()
 
+
+def _checks(fmu: FMU, model: FMUModel, model_cases: ModelCases, rtol: float | None) -> list:
     def describe(check):
-        check.problems, check.notes = description_problems(fmu, declaration)
+        check.problems, check.notes = description_problems(fmu, model)
 
-    checks.append(_timed("model description", describe))
-    if not is_fmi2_cosimulation(fmu) or any("is missing" in problem for problem in checks[0].problems):
-        return FMUReport(fmu.path, declaration.name, checks)  # nothing to drive (by name)
+    checks = [_timed("model description", describe)]
+    if not is_fmi2_cosimulation(fmu) or missing_variables(fmu, model):
+        return checks  # nothing to drive (by name)
 
     def structure(check):
-        check.problems = structure_problems(fmu, declaration)
+        check.problems = structure_problems(fmu, model)
 
     checks.append(_timed("model structure", structure))
-    for files in case_files:
-        checks += _case_checks(fmu, declaration, files, rtol)
-    bad_inputs = read_bad_inputs(cases or SHIPPED, declaration)
+    references = {}
+    for files in model_cases.cases:
+        references[files.case.name] = case_reference(fmu, model, files, rtol)
+        checks += _case_checks(fmu, model, files, references[files.case.name])
+    bad_inputs = model_cases.bad_inputs
     if bad_inputs is None:
         checks[0].notes.append(f"no {BAD_INPUT_FILE} among the cases: no bad-input checks")
-        return FMUReport(fmu.path, declaration.name, checks)
-    try:
-        first = next(files for files in case_files if files.case.name == bad_inputs.case)
-    except StopIteration:
-        raise ValidationError(
-            f"{BAD_INPUT_FILE} of {declaration.name}: no case {bad_inputs.case!r} to try the values in"
-        ) from None
-    parameters = dict(fmu.start_values(declaration), **first.case.parameters)
-    h = first.case.steps[0]
-    reference = first.expected[h] if parameters == first.parameters else reference_tables(first.case, parameters)[h]
-    tol = tolerance(declaration, first.case.rtol, parameters, rtol)
-    for bad in bad_inputs.values:
+        return checks
+    files = next(files for files in model_cases.cases if files.case.name == bad_inputs.case)
+    reference = references[bad_inputs.case]
+    first = reference.tables[files.case.steps[0]]
 
-        def refused(check, bad=bad):
-            problem = bad_input_problem(fmu, declaration, first.case, bad, bad_inputs, reference, tol)
-            if problem:
-                check.problems.append(f"bad input {bad.name}: {problem}")
+    def refused(check, bad):
+        problem = bad_input_problem(fmu, model, files.case, bad, bad_inputs, first, reference.tolerance)
+        if problem:
+            check.problems.append(f"bad input {bad.name}: {problem}")
 
-        checks.append(_timed(f"bad input {bad.name}", refused))
-    return FMUReport(fmu.path, declaration.name, checks)
+    return checks + [
+        _timed(f"bad input {bad.name}", lambda check, bad=bad: refused(check, bad)) for bad in bad_inputs.values
+    ]
 
 
 # the child's report is the last line of its stdout after this mark (an FMU may print too)
@@ -197,6 +235,8 @@ def report_to_parent(request: str) -> None:
         answer = {"model": report.model, "checks": [asdict(check) for check in report.checks]}
     except TirefrictionError as error:
         answer = {"error": str(error)}
+    except Exception as error:  # an FMU that makes fmpy or the package fail: reported, not a traceback
+        answer = {"failed": f"{type(error).__name__}: {error}"}
     print(REPORT_MARK + json.dumps(answer))
     exit_process(0)
 
@@ -204,9 +244,10 @@ def report_to_parent(request: str) -> None:
 def validate_isolated(
     path: Path, model: str | None = None, cases: Path | None = None, rtol: float | None = None
 ) -> FMUReport:
-    """validate_fmu in a process of its own: an FMU that crashes its process fails validation
-    instead of ending the validator, and pythonfmu FMUs of the same model identifier do not share
-    the Python modules they load (pythonfmu imports an FMU's script once per process)."""
+    """validate_fmu in a process of its own: an FMU that crashes its
+    process fails validation instead of ending the validator, and pythonfmu FMUs of the same model
+    identifier do not share the Python modules they load (pythonfmu imports an FMU's script once
+    per process)."""
     request = json.dumps({"path": str(path), "model": model, "cases": str(cases) if cases else None, "rtol": rtol})
     done = subprocess.run([sys.executable, "-c", _CHILD, request], capture_output=True, text=True)
     answers = [line[len(REPORT_MARK) :] for line in done.stdout.splitlines() if line.startswith(REPORT_MARK)]
@@ -217,4 +258,7 @@ def validate_isolated(
     answer = json.loads(answers[-1])
     if "error" in answer:
         raise ValidationError(answer["error"])
+    if "failed" in answer:
+        failed = Check("run", [f"the validation stopped on an error: {answer['failed']}"])
+        return FMUReport(Path(path), model or "unknown", [failed])
     return FMUReport(Path(path), answer["model"], [Check(**check) for check in answer["checks"]])
