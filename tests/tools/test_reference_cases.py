@@ -66,21 +66,30 @@ def test_the_command_writes_every_case(written):
 
 
 @pytest.mark.parametrize("name", MODELS)
-def test_the_bad_values_are_every_input_and_parameter_past_its_bounds(name):
-    """Every input NaN, inf and past each bound it has, every parameter past one bound, as files."""
+def test_the_bad_values_are_the_rows_of_the_interface_table(name):
+    """Every input NaN, inf and past each bound it has, every parameter past one bound, step sizes
+    that are not > 0 and finite, a step past the stop time, every fixed parameter changed after
+    initialization to a value inside its bounds, as files."""
     model = MODELS[name]
     bad_inputs = read_bad_inputs(SHIPPED, model)
     values = bad_inputs.values
     assert bad_inputs.refused_step == ("fmi2Discard", "fmi2Error")
-    assert bad_inputs.case == builtin_cases()[[c.model for c in builtin_cases()].index(name)].name
+    first = builtin_cases()[[c.model for c in builtin_cases()].index(name)]
+    assert bad_inputs.case == first.name
     for v in model.inputs:
         tried = [b.value for b in values if b.variable == v.name and b.when == "step"]
         assert any(math.isnan(x) for x in tried) and math.inf in tried
         assert all(v.bound_violation(x) for x in tried)
         assert len(tried) == 2 + (v.min is not None) + (v.max is not None)
     for p in model.parameters:
-        (tried,) = [b.value for b in values if b.variable == p.name]
+        (tried,) = [b.value for b in values if b.variable == p.name and b.when == "initialization"]
         assert p.bound_violation(tried), p.name
+        changed = [b.value for b in values if b.variable == p.name and b.when == "after initialization"]
+        assert len(changed) == (not p.tunable)
+        assert all(p.bound_violation(x) is None and x != p.start for x in changed)
+    steps = [b.value for b in values if b.when == "step size"]
+    assert steps[:2] == [0.0, -first.steps[0]] and math.isnan(steps[2]) and steps[3] == math.inf
+    assert [b.value for b in values if b.when == "stop time"] == [first.steps[0]]
 
 
 @pytest.mark.parametrize("key", CASES)

@@ -2,6 +2,7 @@
 FMUs fail with a message naming the check, the variable and the size of the error; bad commands
 exit 2 before any run."""
 
+import dataclasses
 import json
 import os
 import re
@@ -112,6 +113,22 @@ def test_an_fmu_that_crashes_fails_without_ending_the_validator(tmp_path, capsys
     assert not report.passed
     assert "the FMU ended the validating process (exit code -11" in report.checks[0].problems[0]
     assert main(["validate", str(crashing), "--quiet"]) == 1
+
+
+def test_an_input_bound_the_fmu_does_not_enforce_fails(tmp_path):
+    """A native LuGreLumped declared and built with v up to 1e9 m/s: its description's range is not
+    the model's, and it takes the step at v = 2001 m/s that the model refuses."""
+    if "linux64" not in available_platforms():
+        pytest.skip("no gcc for linux64 here")
+    model = MODELS["LuGreLumped"]
+    wide = dataclasses.replace(model.inputs[0], max=1e9)
+    assert wide.name == "v"
+    fmu = build_native_fmu(
+        dataclasses.replace(model, inputs=(wide, *model.inputs[1:])), fmu_sources() / "native", tmp_path, ["linux64"]
+    )
+    problems = failed_problems(validate_isolated(fmu))
+    assert any("v has max = 1000000000.0, the model's is 1000" in p for p in problems), problems
+    assert "bad input v = 2001.0 in a step: the step was taken (fmi2OK)" in problems, problems
 
 
 def test_a_changed_coefficient_fails_naming_case_variable_and_error(changed_coefficient):

@@ -22,7 +22,7 @@ def write_reference_cases(folder: Path, progress: Callable | None = None) -> lis
         write_case(case, parameters, reference_tables(case, parameters), folder)
         written.append(f"{case.model}/{case.name}.json")
         if first.get(case.model) == case.name:
-            write_bad_inputs(MODELS[case.model], case.name, folder)
+            write_bad_inputs(MODELS[case.model], case, folder)
             written.append(f"{case.model}/{BAD_INPUT_FILE}")
         if progress is not None:
             progress(case)
