@@ -132,9 +132,9 @@ PLANTED = {
     ),
     "bristles beyond their bound": (
         "LuGreLumped",
-        "model.c",
-        "state[0] = z * exp(-a * h) + vr * weights[0];",
-        "state[0] = z * exp(-a * h) + 1.5 * vr * weights[0];",
+        "numerics.c",
+        "*end = z * exp(-a * h) + b * weights[0];",
+        "*end = z * exp(-a * h) + 1.5 * b * weights[0];",
         "beyond the bristle bound",
     ),
     "a lifted tire's force": (

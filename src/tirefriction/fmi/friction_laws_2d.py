@@ -100,8 +100,9 @@ def at_rest_2d(v: float, v_y: float, omega: float) -> bool:
     return abs(v) <= REST_SPEED and abs(v_y) <= REST_SPEED and abs(omega) <= REST_SPEED
 
 
-def _outputs(forces, inputs: dict, p: dict) -> dict:
-    load = max(inputs["Fn"], 0.0)
+def _loaded(forces: Forces2D, Fn: float) -> dict:
+    """Fx, Fy [N] and Mz [N m]: the normalized forces times max(Fn, 0)."""
+    load = max(Fn, 0.0)
     return {"Fx": load * forces.x, "Fy": load * forces.y, "Mz": load * forces.m}
 
 
@@ -123,7 +124,7 @@ def combined_slip_model(
         v, v_y, omega = inputs["v"], inputs["v_y"], inputs["omega"]
         rest = at_rest_2d(v, v_y, omega)
         forces = (
-            _outputs(friction(state, v, v_y, omega, **p), inputs, p)
+            _loaded(friction(state, v, v_y, omega, **p), inputs["Fn"])
             if not rest
             else dict.fromkeys(("Fx", "Fy", "Mz"), 0.0)
         )
@@ -139,7 +140,7 @@ def combined_slip_model(
         if at_rest_2d(v, v_y, omega):
             return initial_state(p), dict.fromkeys(("Fx_mean", "Fy_mean", "Mz_mean"), 0.0)
         state, means = step(state, v, v_y, omega, h, **p)
-        return state, {f"{k}_mean": value for k, value in _outputs(means, inputs, p).items()}
+        return state, {f"{k}_mean": value for k, value in _loaded(means, inputs["Fn"]).items()}
 
     return FMUModel(
         name=name,

@@ -7,10 +7,8 @@ With vr = r*omega - v [m/s] and g(vr) the Stribeck function:
 the equation is linear, so lumped_lugre_step solves it exactly: z(h) = z0*exp(-a*h) + vr*h*phi1(a*h).
 """
 
-import math
-
 from .kinematics import bristle_damping, bristle_decay_rate, relative_velocity
-from .numerics import phi1, relaxation_integrals
+from .numerics import held_relaxation
 
 
 def lumped_decay_rate(
@@ -57,9 +55,7 @@ def lumped_lugre_step(
     a = lumped_decay_rate(
         v, omega, sigma0=sigma0, mu_c=mu_c, mu_s=mu_s, v_s=v_s, alpha=alpha, theta=theta, kappa=kappa, r=r
     )
-    end_weight, mean_weight, _ = relaxation_integrals(a, h)
-    z_end = z * math.exp(-a * h) + vr * end_weight
-    z_mean = z * phi1(a * h) + vr * mean_weight
+    z_end, z_mean = held_relaxation(z, vr, a, h)
     # F/Fn is affine in z for held inputs, so its step mean is its value at the mean of z
     return z_end, sigma0 * z_mean + bristle_damping(vr, sigma1, v_d) * (vr - a * z_mean) + sigma2 * vr
 

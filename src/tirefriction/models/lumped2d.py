@@ -30,7 +30,7 @@ import math
 from typing import NamedTuple
 
 from .kinematics import bristle_damping
-from .numerics import phi1, relaxation_integrals, simplex_integrals
+from .numerics import held_relaxation, phi1, relaxation_integrals, simplex_integrals
 
 
 class Lumped2DState(NamedTuple):
@@ -61,17 +61,6 @@ def relative_velocity_2d(v: float, v_y: float, omega: float, r: float) -> tuple[
 def slip_angle(v: float, v_y: float) -> float:
     """alpha = atan2(-v_y, |v|) [rad] (ISO 8855, TNO MF-Tyre: Fy > 0 for alpha > 0); 0 at rest."""
     return math.atan2(-v_y, abs(v))
-
-
-def stribeck_2d(
-    vr_x: float, vr_y: float, *, mu_c: float, mu_c_y: float, mu_s: float, mu_s_y: float, v_s: float, gamma: float
-) -> float:
-    """The coupled Stribeck function g(vr) [1] (any value at vr = 0, where no rate needs it: mu_s)."""
-    speed = _norm(vr_x, vr_y)
-    if speed == 0.0:
-        return mu_s
-    u_x, u_y = vr_x / speed, vr_y / speed
-    return _stribeck_of(speed, _metric_ratio(mu_c, mu_c_y, u_x, u_y), u_x, u_y, mu_s, mu_s_y, v_s, gamma)
 
 
 def _metric_ratio(m_x: float, m_y: float, u_x: float, u_y: float) -> float:
@@ -157,11 +146,11 @@ def lumped_2d_step(state: Lumped2DState, v: float, v_y: float, omega: float, h: 
     """
     q = rates_2d(v, v_y, omega, p)
     z_x, z_y, z_m = state
-    x_end, x_mean = _relaxed(z_x, q.vr_x, q.a_x, h)
+    x_end, x_mean = held_relaxation(z_x, q.vr_x, q.a_x, h)
     if math.isinf(q.a_y * h):
         steady = _steady_states(q)
         return Lumped2DState(x_end, *steady[1:]), _forces(x_mean, *steady[1:], q, p)
-    y_end, y_mean = _relaxed(z_y, q.vr_y, q.a_y, h)
+    y_end, y_mean = held_relaxation(z_y, q.vr_y, q.a_y, h)
     T2, T3, T4 = _moment_weights(q.a_y, q.b, h)
     if q.a_y * h < 1.0:
         m_end = z_m * math.exp(-q.b * h) - q.w * (z_y * T2 + (q.vr_y * h) * T3)
@@ -195,12 +184,6 @@ def _moment_weights(a: float, b: float, h: float) -> tuple[float, float, float]:
         return T2, T3, (second - T3) / high / h
     T3 = (first - T2) / scale
     return T2, T3, (second - T3) / scale
-
-
-def _relaxed(z: float, vr: float, a: float, h: float) -> tuple[float, float]:
-    """(z(h), mean of z over h) of dz/dt = vr - a*z held (the 1D lumped step)."""
-    end_weight, mean_weight, _ = relaxation_integrals(a, h)
-    return z * math.exp(-a * h) + vr * end_weight, z * phi1(a * h) + vr * mean_weight
 
 
 def _steady_states(q: Rates2D) -> tuple[float, float, float]:

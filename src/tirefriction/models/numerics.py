@@ -142,6 +142,13 @@ def relaxation_integrals(a: float, h: float) -> tuple[float, float, float]:
     return h * phi1(a * h), h * phi2(a * h), h * phi3(a * h)
 
 
+def held_relaxation(z: float, b: float, a: float, h: float) -> tuple[float, float]:
+    """(z(h), mean of z over the step) of dz/dt = b - a*z held from z, exactly:
+    z*exp(-a*h) + b*h*phi1(a*h) and z*phi1(a*h) + b*h*phi2(a*h)."""
+    end_weight, mean_weight, _ = relaxation_integrals(a, h)
+    return z * math.exp(-a * h) + b * end_weight, z * phi1(a * h) + b * mean_weight
+
+
 def exponential_cell_weight(x: float) -> float:
     """Mean over [0, 1] of w(s) = (1 - exp(-x*s)) / (1 - exp(-x)), i.e. phi2(x)/phi1(x).
 

@@ -197,6 +197,13 @@ void relaxation_integrals(double a, double h, double weights[3]) {
     weights[2] = h * phi3(a * h);
 }
 
+void held_relaxation(double z, double b, double a, double h, double *end, double *mean) {
+    double weights[3];
+    relaxation_integrals(a, h, weights);
+    *end = z * exp(-a * h) + b * weights[0];
+    *mean = z * phi1(a * h) + b * weights[1];
+}
+
 double exponential_cell_weight(double x) {
     if (isinf(x)) return 1.0;
     return phi2(x) / phi1(x);

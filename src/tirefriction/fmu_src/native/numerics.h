@@ -8,6 +8,8 @@ double phi1(double x);
 double phi2(double x);
 /* h*phi1(a*h), h*phi2(a*h), h*phi3(a*h) [s] for a >= 0; 1/a, 1/a, 1/(2a) where a*h overflows. */
 void relaxation_integrals(double a, double h, double weights[3]);
+/* z(h) and its mean over the step of dz/dt = b - a*z held from z (tirefriction.models.numerics.held_relaxation). */
+void held_relaxation(double z, double b, double a, double h, double *end, double *mean);
 /* phi2(x)/phi1(x): the cell rule that is exact for profiles A + B*exp(-x*s). */
 double exponential_cell_weight(double x);
 /* vr = r*omega - v [m/s] */

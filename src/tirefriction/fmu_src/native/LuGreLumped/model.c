@@ -35,11 +35,9 @@ static double decay_rate(const double *values, double vr) {
 
 double law_step(const double *values, double *state, double *work, double h, double *cost) {
     double vr = relative_velocity(P(v), P(omega), P(r)), a = decay_rate(values, vr), z = state[0];
-    double weights[3], z_mean;
+    double z_mean;
     (void)work, (void)cost;
-    relaxation_integrals(a, h, weights);
-    z_mean = z * phi1(a * h) + vr * weights[1];
-    state[0] = z * exp(-a * h) + vr * weights[0];
+    held_relaxation(z, vr, a, h, &state[0], &z_mean);
     /* F/Fn is affine in z for held inputs: its step mean is its value at the mean of z */
     return P(sigma0) * z_mean + bristle_damping(vr, P(sigma1), P(v_d)) * (vr - a * z_mean) + P(sigma2) * vr;
 }

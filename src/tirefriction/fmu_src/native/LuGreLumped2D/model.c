@@ -111,14 +111,6 @@ static void forces(const double *values, const Rates *q, const double *z, double
     f[2] = P(sigma0_y) * z[2] + q->damping_y * (-q->b * z[2] - q->w * z[1]);
 }
 
-/* z(h) and its step mean of dz/dt = vr - a*z held */
-static void relaxed(double z, double vr, double a, double h, double *end, double *mean) {
-    double weights[3];
-    relaxation_integrals(a, h, weights);
-    *end = z * exp(-a * h) + vr * weights[0];
-    *mean = z * phi1(a * h) + vr * weights[1];
-}
-
 static void write_forces(double *values, const double *f, int means) {
     double load = fmax(P(Fn), 0.0);
     double *out = means ? &values[VR_Fx_mean] : &values[VR_Fx];
@@ -175,13 +167,13 @@ const char *model_step(double *values, double *state, double *work, double t, do
         model_outputs(values, state, work, t + h);
         return NULL;
     }
-    relaxed(state[0], q.vr_x, q.a_x, h, &end[0], &mean[0]);
+    held_relaxation(state[0], q.vr_x, q.a_x, h, &end[0], &mean[0]);
     if (isinf(q.a_y * h)) { /* the lateral states at their steady values */
         end[1] = mean[1] = q.a_y > 0.0 ? q.vr_y / q.a_y : 0.0;
         end[2] = mean[2] = q.b > 0.0 ? -q.w * end[1] / q.b : 0.0;
     } else {
         double T[3];
-        relaxed(state[1], q.vr_y, q.a_y, h, &end[1], &mean[1]);
+        held_relaxation(state[1], q.vr_y, q.a_y, h, &end[1], &mean[1]);
         moment_weights(q.a_y, q.b, h, T);
         if (q.a_y * h < 1.0) {
             end[2] = state[2] * exp(-q.b * h) - q.w * (state[1] * T[0] + (q.vr_y * h) * T[1]);
