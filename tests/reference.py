@@ -160,15 +160,20 @@ class ExactPatch:
 
     NODES, WEIGHTS = np.polynomial.legendre.leggauss(20)
 
-    def __init__(self, steps, p):
+    def __init__(self, steps, p, rates=None, weight=None):
+        """steps: [(h, v, omega)]; rates: (vr, a, c) arrays per step instead of the 1D model's (a
+        field of the 2D patch); weight: the q of the patch integrals (default the pressure)."""
         self.p = p
-        self.pressure = PressureWeight(p)
+        self.pressure = weight or PressureWeight(p)
         h, v, omega = (np.array(column, dtype=float) for column in zip(*steps))
         self.h = h
-        self.vr = p["r"] * omega - v
-        g = p["mu_c"] + (p["mu_s"] - p["mu_c"]) * np.exp(-(np.abs(self.vr / p["v_s"]) ** p["alpha"]))
-        self.a = p["theta"] * p["sigma0"] * np.abs(self.vr) / g
-        self.c = np.abs(p["r"] * omega)
+        if rates is None:
+            self.vr = p["r"] * omega - v
+            g = p["mu_c"] + (p["mu_s"] - p["mu_c"]) * np.exp(-(np.abs(self.vr / p["v_s"]) ** p["alpha"]))
+            self.a = p["theta"] * p["sigma0"] * np.abs(self.vr) / g
+            self.c = np.abs(p["r"] * omega)
+        else:
+            self.vr, self.a, self.c = (np.array(x, dtype=float) for x in rates)
         self.t = np.concatenate(([0.0], np.cumsum(h)))
         self.S = np.concatenate(([0.0], np.cumsum(self.c * h)))
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -236,6 +241,10 @@ class ExactPatch:
 
     def mean_force(self, k):
         """Mean of F/Fn over step k."""
+        return self.time_mean(k, lambda tau: self.force(k, tau))
+
+    def time_mean(self, k, value):
+        """Mean over step k of value(tau) (F/Fn, or any patch integral at t_k + tau)."""
         h, c = self.h[k], self.c[k]
         exits = []
         if c > 0.0:  # a kink leaves the patch: F has a kink in time
@@ -250,7 +259,7 @@ class ExactPatch:
             sub = np.linspace(left, right, m + 1)
             for a, b in itertools.pairwise(sub):
                 taus = 0.5 * (a + b) + 0.5 * (b - a) * self.NODES
-                total += 0.5 * (b - a) * sum(w * self.force(k, s) for w, s in zip(self.WEIGHTS, taus))
+                total += 0.5 * (b - a) * sum(w * value(s) for w, s in zip(self.WEIGHTS, taus))
         return total / h
 
 
@@ -363,3 +372,92 @@ class PressureWeight:
         if self.kind == 3 and self.beta > 0.0:
             return -self.beta / L * self.q(zeta)
         return np.zeros_like(zeta)
+
+
+class MomentWeight:
+    """q(zeta)*(L/2 - zeta) [1], the weight of the first moment about the patch centre, and its
+    derivative q'*(L/2 - zeta) - q; its integral by 40-digit quadrature."""
+
+    def __init__(self, pressure):
+        self.pressure, self.L = pressure, pressure.L
+        self.breaks, self.rate = pressure.breaks, pressure.rate
+        with mp.workdps(40):
+            self.total = float(
+                mp.quad(lambda x: float(pressure.q(np.array([float(x)]))[0]) * (self.L / 2 - x), [0, *self.breaks, self.L])
+            )
+
+    def q(self, zeta):
+        return self.pressure.q(zeta) * (0.5 * self.L - zeta)
+
+    def dq(self, zeta):
+        return self.pressure.dq(zeta) * (0.5 * self.L - zeta) - self.pressure.q(zeta)
+
+
+def coupled_decay_rates(vr_x, vr_y, p):
+    """The decay rates C_x, C_y [1/s] of the coupled Stribeck function of Velenis et al. (2005),
+    written out: g = |Mk^2 u|/|Mk u| + (|Ms^2 u|/|Ms u| - |Mk^2 u|/|Mk u|)*exp(-(|vr|/v_s)^gamma),
+    C_i = theta*sigma0_i*|Mk^2 vr|/(g*mu_ci^2), Mk = diag(mu_c, mu_c_y), Ms = diag(mu_s, mu_s_y)."""
+    speed = math.hypot(vr_x, vr_y)
+    if speed == 0.0:
+        return 0.0, 0.0
+    u = np.array([vr_x, vr_y]) / speed
+    kinetic, static = np.array([p["mu_c"], p["mu_c_y"]]), np.array([p["mu_s"], p["mu_s_y"]])
+    kinetic_ratio = np.linalg.norm(kinetic**2 * u) / np.linalg.norm(kinetic * u)
+    static_ratio = np.linalg.norm(static**2 * u) / np.linalg.norm(static * u)
+    g = kinetic_ratio + (static_ratio - kinetic_ratio) * math.exp(-((speed / p["v_s"]) ** p["gamma"]))
+    lam = p["theta"] * np.linalg.norm(kinetic**2 * np.array([vr_x, vr_y])) / g
+    return lam * p["sigma0"] / p["mu_c"] ** 2, lam * p["sigma0_y"] / p["mu_c_y"] ** 2
+
+
+class ExactPatch2D:
+    """The continuous 2D patch under held steps [(h, v, v_y, omega), ...] from rest, by
+    characteristics: each field is an ExactPatch with the coupled rates; Mz is the patch integral
+    of q*x*(sigma0_y*z_y + sigma1_y*dz_y/dt + sigma2_y*vr_y), x = sgn(r*omega)*(L/2 - zeta)."""
+
+    def __init__(self, steps, p):
+        self.p = p
+        h, v, v_y, omega = (np.array(column, dtype=float) for column in zip(*steps))
+        vr_x, vr_y = p["r"] * omega - v, -v_y
+        rates = np.array([coupled_decay_rates(x, y, p) for x, y in zip(vr_x, vr_y)])
+        c = np.abs(p["r"] * omega)
+        plain = list(zip(h, v, omega))
+        pressure = PressureWeight(p)
+        self.moment_weight = MomentWeight(pressure)
+        self.x = ExactPatch(plain, p, (vr_x, rates[:, 0], c), pressure)
+        self.y = ExactPatch(plain, p, (vr_y, rates[:, 1], c), pressure)
+        self.moment = ExactPatch(plain, p, (vr_y, rates[:, 1], c), self.moment_weight)
+        self.side = np.where(p["r"] * omega < 0.0, -1.0, 1.0)
+        speed = np.hypot(vr_x, vr_y)
+        v_d = p.get("v_d", 0.0)
+        fade = np.exp(-((speed / v_d) ** 2)) if v_d > 0 else np.ones_like(speed)
+        self.damping_x, self.damping_y = p["sigma1"] * fade, p["sigma1_y"] * fade
+
+    @staticmethod
+    def _integral(field, k, tau, sigma0, sigma1, sigma2, total):
+        """sigma0*Z + sigma1*(vr*Q - a*Z - c*(q(L)*z(L) - integral of q'*z)) + sigma2*vr*Q."""
+        z_mean, z_slope_mean, z_exit = field.patch_mean(k, tau)
+        L = field.p["L"]
+        outflow = field.c[k] * (field.pressure.q(np.array([L]))[0] * z_exit - z_slope_mean)
+        vr = field.vr[k]
+        return sigma0 * z_mean + sigma1 * (vr * total - field.a[k] * z_mean - outflow) + sigma2 * vr * total
+
+    def _component(self, i, k, tau):
+        p = self.p
+        if i == 0:
+            return self._integral(self.x, k, tau, p["sigma0"], self.damping_x[k], p["sigma2"], 1.0)
+        if i == 1:
+            return self._integral(self.y, k, tau, p["sigma0_y"], self.damping_y[k], p["sigma2_y"], 1.0)
+        total = self.moment_weight.total
+        return self.side[k] * self._integral(
+            self.moment, k, tau, p["sigma0_y"], self.damping_y[k], p["sigma2_y"], total
+        )
+
+    def forces(self, k, tau=None):
+        """(Fx/Fn, Fy/Fn, Mz/Fn) at t_k + tau (default: the end of step k)."""
+        tau = self.x.h[k] if tau is None else tau
+        return tuple(self._component(i, k, tau) for i in range(3))
+
+    def mean_forces(self, k):
+        """The means of (Fx/Fn, Fy/Fn, Mz/Fn) over step k (each on its own field's time pieces)."""
+        fields = (self.x, self.y, self.y)
+        return tuple(fields[i].time_mean(k, lambda tau, i=i: self._component(i, k, tau)) for i in range(3))

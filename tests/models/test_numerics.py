@@ -98,6 +98,6 @@ def test_power_moments(x):
     # integrand falls steeply)
     with mp.workdps(30):
         cuts = [0, min(1, mp.mpf(10) / x), 1] if x > 10 else [0, 1]
-        exact = [mp.quad(lambda v, k=k: v**k * mp.exp(-x * v), cuts) for k in (1, 2, 3)]
+        exact = [mp.quad(lambda v, k=k: v**k * mp.exp(-x * v), cuts) for k in (1, 2, 3, 4)]
     for got, value in zip(power_moments(x), exact):
         assert got == pytest.approx(float(value), rel=8e-15)

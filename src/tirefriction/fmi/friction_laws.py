@@ -227,6 +227,44 @@ LUGRE_LUMPED = friction_model(
     initial_force_dependencies=("v", "omega", "Fn", "sigma1", "v_d", "sigma2", "r"),
 )
 
+# the distributed patch's resolution and pressure distribution
+PATCH_PARAMETERS = (
+    Variable(
+        "N",
+        "parameter",
+        "1",
+        "Resolution: the material of steps shorter than L/N is merged up to L/N",
+        100,
+        min=1,
+        max=100000,
+        type="Integer",
+        tunable=False,
+    ),
+    Variable(
+        "pressure",
+        "parameter",
+        "1",
+        "Normal pressure over the patch: 0 uniform, 1 parabolic, 2 trapezoidal, 3 exponentially decreasing",
+        0,
+        min=0,
+        max=3,
+        type="Integer",
+        tunable=False,
+    ),
+    Variable(
+        "flat", "parameter", "1", "Flat fraction of the trapezoidal pressure (pressure = 2)", 0.5, min=0.0, max=1.0
+    ),
+    Variable(
+        "pressure_rate",
+        "parameter",
+        "1",
+        "Rate beta of the exponential pressure exp(-beta*zeta/L) (pressure = 3)",
+        2.0,
+        min=0.0,
+        max=50.0,
+    ),
+)
+
 LUGRE_DISTRIBUTED = friction_model(
     name="LuGreDistributed",
     description="Distributed LuGre tire friction model over the contact patch",
@@ -234,40 +272,7 @@ LUGRE_DISTRIBUTED = friction_model(
     + STRIBECK_PARAMETERS
     + (
         PATCH_LENGTH,
-        Variable(
-            "N",
-            "parameter",
-            "1",
-            "Resolution: the material of steps shorter than L/N is merged up to L/N",
-            100,
-            min=1,
-            max=100000,
-            type="Integer",
-            tunable=False,
-        ),
-        Variable(
-            "pressure",
-            "parameter",
-            "1",
-            "Normal pressure over the patch: 0 uniform, 1 parabolic, 2 trapezoidal, 3 exponentially decreasing",
-            0,
-            min=0,
-            max=3,
-            type="Integer",
-            tunable=False,
-        ),
-        Variable(
-            "flat", "parameter", "1", "Flat fraction of the trapezoidal pressure (pressure = 2)", 0.5, min=0.0, max=1.0
-        ),
-        Variable(
-            "pressure_rate",
-            "parameter",
-            "1",
-            "Rate beta of the exponential pressure exp(-beta*zeta/L) (pressure = 3)",
-            2.0,
-            min=0.0,
-            max=50.0,
-        ),
+        *PATCH_PARAMETERS,
         R,
     ),
     step=distributed_lugre_step,

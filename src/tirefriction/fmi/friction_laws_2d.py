@@ -1,4 +1,4 @@
-"""The FMU declarations of the combined-slip friction laws: LuGreLumped2D.
+"""The FMU declarations of the combined-slip friction laws: LuGreLumped2D and LuGreDistributed2D.
 
 Every combined-slip FMU has the inputs v (hub speed along the wheel heading), v_y (hub lateral
 speed, wheel frame), omega, Fn and the outputs Fx, Fy, Mz, their step means, slip and alpha, in the
@@ -10,6 +10,15 @@ same values (an isotropic tire).
 
 import dataclasses
 
+from ..models.distributed2d import (
+    distributed_2d_friction,
+    distributed_2d_steady_state,
+    distributed_2d_step,
+    patch_2d_at_rest,
+    patch_2d_state_from_json,
+    patch_2d_state_to_json,
+    patch_2d_state_valid,
+)
 from ..models.kinematics import REST_SPEED, slip_ratio
 from ..models.lumped2d import (
     Forces2D,
@@ -20,7 +29,7 @@ from ..models.lumped2d import (
     slip_angle,
 )
 from . import checks
-from .friction_laws import KAPPA, OUTPUTS, PATCH_LENGTH, SIGMA0, STRIBECK_PARAMETERS
+from .friction_laws import KAPPA, OUTPUTS, PATCH_LENGTH, PATCH_PARAMETERS, SIGMA0, STRIBECK_PARAMETERS
 from .variables import FMUModel, Variable, finite_state
 from .wheel_variables import LOAD, SPEED, WHEEL_SPEED, R
 
@@ -72,10 +81,10 @@ LATERAL_PARAMETERS = (
     _lateral_twin(_STRIBECK["sigma2"], "Normalized viscous relative damping, lateral"),
     _lateral_twin(_STRIBECK["mu_c"], "Normalized Coulomb friction, lateral"),
     _lateral_twin(_STRIBECK["mu_s"], "Normalized static friction, lateral (>= mu_c_y)"),
-    _lateral_twin(KAPPA, "Average-lumped patch term, lateral (adds kappa_y*abs(r*omega)*z_y to the decay)").of_model(
-        PATCH_KAPPA
-    ),
 )
+LATERAL_KAPPA = _lateral_twin(
+    KAPPA, "Average-lumped patch term, lateral (adds kappa_y*abs(r*omega)*z_y to the decay)"
+).of_model(PATCH_KAPPA)
 
 
 def _stribeck_orders(p: dict) -> list:
@@ -167,7 +176,7 @@ LUGRE_LUMPED_2D = combined_slip_model(
     + STRIBECK_PARAMETERS_2D
     + (KAPPA.of_model(PATCH_KAPPA),)
     + LATERAL_PARAMETERS
-    + (PATCH_LENGTH, R),
+    + (LATERAL_KAPPA, PATCH_LENGTH, R),
     step=lumped_2d_step,
     friction=lumped_2d_friction,
     steady_state=lumped_2d_steady_state,
@@ -187,4 +196,29 @@ LUGRE_LUMPED_2D = combined_slip_model(
     },
 )
 
-COMBINED_SLIP_MODELS = {model.name: model for model in (LUGRE_LUMPED_2D,)}
+LUGRE_DISTRIBUTED_2D = combined_slip_model(
+    name="LuGreDistributed2D",
+    description="Distributed 2D LuGre tire friction model over the contact patch with the aligning moment (combined slip)",
+    parameters=(SIGMA0,) + STRIBECK_PARAMETERS_2D + LATERAL_PARAMETERS + (PATCH_LENGTH, *PATCH_PARAMETERS, R),
+    step=distributed_2d_step,
+    friction=distributed_2d_friction,
+    steady_state=distributed_2d_steady_state,
+    initial_state=lambda p: patch_2d_at_rest(p["L"]),
+    state_to_json=patch_2d_state_to_json,
+    state_from_json=patch_2d_state_from_json,
+    state_is_valid=patch_2d_state_valid,
+    # at rest z = 0 and dz/dt = vr: the forces are Fn*(sigma1_i(vr) + sigma2_i)*vr_i, and the
+    # moment their first moment, Fn*(sigma1_y(vr) + sigma2_y)*vr_y*integral of q*x
+    initial_dependencies={
+        "Fx": _FORCE_AT_REST + ("sigma1", "sigma2"),
+        "Fy": _FORCE_AT_REST + ("sigma1_y", "sigma2_y"),
+        "Mz": _FORCE_AT_REST + ("sigma1_y", "sigma2_y", "L", "pressure", "pressure_rate"),
+        "Fx_mean": _FORCE_AT_REST + ("sigma1", "sigma2"),
+        "Fy_mean": _FORCE_AT_REST + ("sigma1_y", "sigma2_y"),
+        "Mz_mean": _FORCE_AT_REST + ("sigma1_y", "sigma2_y", "L", "pressure", "pressure_rate"),
+        "slip": ("v", "omega", "r"),
+        "alpha": ("v", "v_y"),
+    },
+)
+
+COMBINED_SLIP_MODELS = {model.name: model for model in (LUGRE_LUMPED_2D, LUGRE_DISTRIBUTED_2D)}

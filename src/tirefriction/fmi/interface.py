@@ -25,7 +25,7 @@ from .friction_laws import (
     STRIBECK_PARAMETERS,
     friction_model,
 )
-from .friction_laws_2d import COMBINED_SLIP_MODELS, INPUTS_2D, LUGRE_LUMPED_2D, OUTPUTS_2D
+from .friction_laws_2d import COMBINED_SLIP_MODELS, INPUTS_2D, LUGRE_DISTRIBUTED_2D, LUGRE_LUMPED_2D, OUTPUTS_2D
 from .variables import FMUModel, Variable, finite_state, parameter
 from .wheel_variables import (
     INITIAL_SLIP,
@@ -84,6 +84,7 @@ __all__ = [
     "INPUTS",
     "INPUTS_2D",
     "LUGRE_DISTRIBUTED",
+    "LUGRE_DISTRIBUTED_2D",
     "LUGRE_LUMPED",
     "LUGRE_LUMPED_2D",
     "MAGIC_FORMULA",

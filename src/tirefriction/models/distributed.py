@@ -44,6 +44,7 @@ from .kinematics import bristle_damping, bristle_decay_rate, relative_velocity, 
 from .numerics import (
     GAUSS_LEGENDRE_12,
     StepWork,
+    exp_divided_difference,
     exponential_cell_weight,
     graded_cuts,
     phi1,
@@ -136,10 +137,14 @@ def _rates(
     **unused,
 ) -> _Rates:
     vr = relative_velocity(v, omega, r)
-    a = bristle_decay_rate(vr, sigma0, mu_c, mu_s, v_s, alpha, theta)
-    c = abs(r * omega)
+    return belt_rates(vr, bristle_decay_rate(vr, sigma0, mu_c, mu_s, v_s, alpha, theta), abs(r * omega))
+
+
+def belt_rates(vr: float, a: float, c: float) -> _Rates:
+    """The rates of a patch whose bristles relax at a [1/s] under the slip vr [m/s] on a belt at c
+    [m/s]; c = 0 where a/c overflows (c ~ 1e-300: the belt moves less than 1e-290 m/s)."""
     exponent = a / c if c > 0.0 else 0.0
-    if not math.isfinite(exponent * MAX_LENGTH):  # c ~ 1e-300: the belt moves less than 1e-290 m/s
+    if not math.isfinite(exponent * MAX_LENGTH):
         c, exponent = 0.0, 0.0
     return _Rates(vr, a, c, exponent)
 
@@ -188,9 +193,13 @@ def _value_at(state: PatchState, ends: list, x: float) -> float:
 def _weighted_integral(state: PatchState, ends: list, L: float, pieces: tuple) -> float:
     """Integral over [0, L] of w(zeta)*z(zeta) [m] for a weight given by pressure pieces, in closed
     form on every overlap of a segment and a piece, in the overlap's own coordinate u:
-      polynomial w = g0 + g1*u + g2*u^2:  sum_m g_m*(z1*Y^(m+1)/(m+1) + slope1*Y^(m+2)*j_m(kappa*Y)),
+      polynomial w = g0 + g1*u + g2*u^2 + g3*u^3:
+          sum_m g_m*(z1*Y^(m+1)/(m+1) + slope1*Y^(m+2)*j_m(kappa*Y)),
           j_m(x) = integral_0^1 s^(m+1)*phi1(x*s) ds = (phi1(x) - M_(m+1)(x))/(m+1)  (j_0 = phi2)
-      exponential w = w1*exp(-b*u):  w1*(z1*Y*phi1(b*Y) + slope1*Y^2*exp[0, -(b + kappa)*Y, -b*Y]).
+      exponential w = (w0 + w1*u)*exp(-b*u), with B = b*Y, X = kappa*Y:
+          w0*(z1*Y*phi1(B) + slope1*Y^2*exp[0, -B - X, -B])
+          + w1*Y^2*(z1*M_1(B) + slope1*Y*(exp[0, -B, -B, -B - X] + exp[0, -B, -B - X, -B - X]))
+      (the last: -d/dB of exp[0, -B, -B - X] = integral_0^1 s^2*exp(-B*s)*phi1(X*s) ds).
     """
     total, start = 0.0, 0.0
     last = len(ends) - 1
@@ -209,7 +218,8 @@ def _weighted_integral(state: PatchState, ends: list, L: float, pieces: tuple) -
             left, right = max(start, piece.start), min(end, piece.end)
             if right <= left:
                 continue
-            if piece.rate == 0.0 and piece.a1 == 0.0 and piece.a2 == 0.0 and left == start and right - left == length:
+            constant = piece.rate == 0.0 and not (piece.a1 or piece.a2 or piece.a3)
+            if constant and left == start and right - left == length:
                 total += piece.a0 * (
                     length * (z_lead + (z_trail - z_lead) * weight)
                 )  # a whole segment, constant weight
@@ -217,31 +227,54 @@ def _weighted_integral(state: PatchState, ends: list, L: float, pieces: tuple) -
             slope = _slope(z_lead, z_trail, length, exponent)
             y1, Y = left - start, right - left
             (z1, slope1), x = _shifted(z_lead, slope, exponent, y1), exponent * Y
+            d = left - piece.start
             if piece.rate > 0.0:
-                triangle, _ = simplex_integrals((piece.rate + exponent) * Y, piece.rate * Y)
-                total += piece.at(left) * (z1 * Y * phi1(piece.rate * Y) + slope1 * Y * Y * triangle)
+                b = piece.rate * Y
+                triangle, _ = simplex_integrals(b + x, b)
+                total += piece.at(left) * (z1 * Y * phi1(b) + slope1 * Y * Y * triangle)
+                if piece.a1:
+                    g1 = piece.a1 * math.exp(-piece.rate * d)
+                    steeper = exp_divided_difference((0.0, -b, -b, -b - x)) + exp_divided_difference(
+                        (0.0, -b, -b - x, -b - x)
+                    )
+                    total += g1 * Y * Y * (z1 * power_moments(b)[0] + slope1 * Y * steeper)
                 continue
-            g0, g1, g2 = piece.at(left), piece.a1 + 2.0 * piece.a2 * (left - piece.start), piece.a2
-            p1, (_, m2, m3) = phi1(x), power_moments(x)
-            total += g0 * (z1 * Y + slope1 * Y * Y * phi2(x))
-            total += g1 * Y * (z1 * Y / 2.0 + slope1 * Y * Y * (p1 - m2) / 2.0)
-            total += g2 * Y * Y * (z1 * Y / 3.0 + slope1 * Y * Y * (p1 - m3) / 3.0)
+            a1, a2, a3 = piece.a1, piece.a2, piece.a3
+            g = (piece.at(left), a1 + (2.0 * a2 + 3.0 * a3 * d) * d, a2 + 3.0 * a3 * d, a3)  # Taylor at left
+            p1, moments = phi1(x), power_moments(x)
+            total += g[0] * (z1 * Y + slope1 * Y * Y * phi2(x))
+            for m in (1, 2, 3):
+                if g[m]:
+                    total += g[m] * Y**m * (z1 * Y / (m + 1) + slope1 * Y * Y * (p1 - moments[m]) / (m + 1))
         start = end
     return total
 
 
 def _friction(
-    state: PatchState, rates: _Rates, L: float, pieces: tuple, sigma0: float, sigma1: float, sigma2: float
+    state: PatchState,
+    rates: _Rates,
+    L: float,
+    pieces: tuple,
+    sigma0: float,
+    sigma1: float,
+    sigma2: float,
+    total: float = 1.0,
 ) -> tuple[float, float]:
-    """(Z = integral of q*z [m], F/Fn = sigma0*Z + sigma1*(vr - a*Z - c*(q(L)*z(L) - integral of q'*z)) + sigma2*vr)."""
+    """(Z = integral of q*z [m], F/Fn = sigma0*Z + sigma1*(vr*Q - a*Z - c*(q(L)*z(L) - integral of q'*z)) + sigma2*vr*Q)
+    for a weight q given by pieces of integral Q = total (the pressure: 1)."""
     vr, a, c, _ = rates
     ends = _ends(state)
     z_mean = _weighted_integral(state, ends, L, pieces)
     outflow = 0.0
     if c > 0.0:
-        derivative = tuple(d for d in (piece.derivative() for piece in pieces) if d.a0 or d.a1 or d.a2)
+        derivative = tuple(d for d in (piece.derivative() for piece in pieces) if not d.is_zero())
         outflow = c * (pieces[-1].at(L) * _value_at(state, ends, L) - _weighted_integral(state, ends, L, derivative))
-    return z_mean, sigma0 * z_mean + sigma1 * (vr - a * z_mean - outflow) + sigma2 * vr
+    return z_mean, sigma0 * z_mean + sigma1 * (vr * total - a * z_mean - outflow) + sigma2 * vr * total
+
+
+def weight_total(pieces: tuple, L: float) -> float:
+    """The integral over [0, L] of the weight given by pieces."""
+    return _weighted_integral(patch_at_rest(L)._replace(z_lead=(1.0,), z_trail=(1.0,)), [L], L, pieces)
 
 
 def patch_profile(state: PatchState, zeta) -> list:
@@ -391,34 +424,60 @@ def _held_weights(rates: _Rates, h: float, L: float) -> tuple:
     return weights, weights if T == h else relaxation_integrals(rates.a, T)
 
 
-def _quadrature_mean(
-    state: PatchState, ends: list, rates: _Rates, h: float, L: float, pieces: tuple, sigmas: tuple
-) -> tuple[float, int]:
-    """Mean of F/Fn over the step for a non-uniform pressure: 12-point Gauss-Legendre in time on the
-    exact F(t), between the moments a segment end crosses a kink of q or leaves the patch (where F
-    has a kink in time).  There F is a polynomial of degree <= 3 in t times exponentials of rate at
-    most R = a + c*(rate + kappa_max) that fall away from either end of the interval, so each
-    interval is cut into pieces that grow from 1/R by doubling from both ends toward its middle.
-    Returns (the mean, the number of pieces)."""
-    _vr, a, c, _ = rates
+def step_kinks(state: PatchState, ends: list, c: float, h: float, L: float, pieces: tuple) -> list:
+    """0, h and the moments within the step at which a segment end crosses a kink of the weight
+    or leaves the patch (where the patch integrals have a kink in time), in order."""
     kinks = {0.0, h}
     if c > 0.0:
         breaks = [piece.end for piece in pieces]
         for start in [0.0] + ends[:-1]:
             kinks.update(t for t in ((b - start) / c for b in breaks if b > start) if 0.0 < t < h)
+    return sorted(kinks)
+
+
+def steepest_rate(state: PatchState, ends: list, rates: _Rates, L: float, pieces: tuple) -> float:
+    """R = a + c*(rate + kappa_max) [1/s]: the fastest exponential of the patch integrals in time."""
+    _vr, a, c, _ = rates
     steepest = max(k for k, start in zip(state.exponent, [0.0] + ends[:-1]) if start < L)
-    scale = a + c * (max(piece.rate for piece in pieces) + steepest)
-    times = sorted(kinks)
-    total, count = 0.0, 0
+    return a + c * (max(piece.rate for piece in pieces) + steepest)
+
+
+def time_quadrature(times: list, scale: float, evaluate) -> tuple[tuple, int]:
+    """Means over [times[0], times[-1]] of the values evaluate(tau) -> tuple: 12-point Gauss-Legendre
+    between consecutive times, where they are polynomials of degree <= 3 in t times exponentials
+    of rate at most `scale` that fall away from either end, so each interval is cut into pieces
+    that grow from 1/scale by doubling from both ends toward its middle.  Returns (the means, the
+    number of pieces)."""
+    totals, count = None, 0
     for t0, t1 in itertools.pairwise(times):
         cuts = graded_cuts(t0, t1, 1.0 / scale if scale > 0.0 else math.inf)
         count += len(cuts) - 1
         for left, right in itertools.pairwise(cuts):
             for node, weight in zip(*GAUSS_LEGENDRE_12):
-                tau = left + node * (right - left)
-                inside = _advanced(state, ends, rates, tau, L, *_held_weights(rates, tau, L))
-                total += weight * (right - left) * _friction(inside, rates, L, pieces, *sigmas)[1]
-    return total / h, count
+                values = evaluate(left + node * (right - left))
+                totals = [0.0] * len(values) if totals is None else totals
+                for i, value in enumerate(values):
+                    totals[i] += weight * (right - left) * value
+    h = times[-1] - times[0]
+    return tuple(total / h for total in totals), count
+
+
+def advanced_by(state: PatchState, ends: list, rates: _Rates, tau: float, L: float) -> PatchState:
+    """The patch after tau with the inputs held (_advanced with its weights)."""
+    return _advanced(state, ends, rates, tau, L, *_held_weights(rates, tau, L))
+
+
+def _quadrature_mean(
+    state: PatchState, ends: list, rates: _Rates, h: float, L: float, pieces: tuple, sigmas: tuple
+) -> tuple[float, int]:
+    """Mean of F/Fn over the step for a non-uniform pressure: time_quadrature of the exact F(t)
+    between step_kinks.  Returns (the mean, the number of pieces)."""
+    (mean,), count = time_quadrature(
+        step_kinks(state, ends, rates.c, h, L, pieces),
+        steepest_rate(state, ends, rates, L, pieces),
+        lambda tau: (_friction(advanced_by(state, ends, rates, tau, L), rates, L, pieces, *sigmas)[1],),
+    )
+    return mean, count
 
 
 def _pieces(p: dict) -> tuple:
@@ -474,13 +533,18 @@ def distributed_lugre_step(
     if work is not None:
         work.done += len(ends) * visits
     moved = _advanced(state, ends, rates, h, L, weights, weights_entered)
-    if (
+    return (_merged_front(moved) if front_merges(moved, c * h, L, N) else moved), mu_mean
+
+
+def front_merges(moved: PatchState, travel: float, L: float, N: int) -> bool:
+    """Whether the two leading segments of a patch moved by travel [m] are merged: the new
+    material is shorter than L/N together with the segment behind it, or the patch is over its
+    capacity."""
+    return (
         len(moved.length) > 1
-        and c * h > 0.0
+        and travel > 0.0
         and (moved.length[0] + moved.length[1] <= L / N or len(moved.length) > segment_capacity(N))
-    ):
-        moved = _merged_front(moved)
-    return moved, mu_mean
+    )
 
 
 def distributed_lugre_friction(state: PatchState, v: float, omega: float, **parameters) -> tuple[float, float]:

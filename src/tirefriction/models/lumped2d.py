@@ -85,10 +85,18 @@ class Rates2D(NamedTuple):
     damping_y: float  # sigma1_y(vr) [s/m]
 
 
-def rates_2d(v: float, v_y: float, omega: float, p: dict) -> Rates2D:
-    """The constant rates of held inputs (p: the model parameters)."""
+class DecayRates(NamedTuple):
+    vr_x: float  # [m/s]
+    vr_y: float  # [m/s]
+    C_x: float  # theta*sigma0*|M_k^2 vr|/(g*mu_c^2) [1/s]
+    C_y: float  # theta*sigma0_y*|M_k^2 vr|/(g*mu_c_y^2) [1/s]
+    speed: float  # |vr| [m/s]
+
+
+def decay_rates(v: float, v_y: float, omega: float, p: dict) -> DecayRates:
+    """The relative velocity and the bristle decay rates C_x, C_y of the coupled Stribeck function
+    (p: the model parameters)."""
     vr_x, vr_y = relative_velocity_2d(v, v_y, omega, p["r"])
-    c = abs(p["r"] * omega)
     mu_c, mu_c_y = p["mu_c"], p["mu_c_y"]
     speed = _norm(vr_x, vr_y)
     if speed > 0.0:
@@ -97,9 +105,14 @@ def rates_2d(v: float, v_y: float, omega: float, p: dict) -> Rates2D:
         kinetic = kinetic_norm / _norm(mu_c * u_x, mu_c_y * u_y)
         g = _stribeck_of(speed, kinetic, u_x, u_y, p["mu_s"], p["mu_s_y"], p["v_s"], p["gamma"])
         lam = p["theta"] * speed * kinetic_norm / g
-        C_x, C_y = lam * p["sigma0"] / (mu_c * mu_c), lam * p["sigma0_y"] / (mu_c_y * mu_c_y)
-    else:
-        C_x = C_y = 0.0
+        return DecayRates(vr_x, vr_y, lam * p["sigma0"] / (mu_c * mu_c), lam * p["sigma0_y"] / (mu_c_y * mu_c_y), speed)
+    return DecayRates(vr_x, vr_y, 0.0, 0.0, speed)
+
+
+def rates_2d(v: float, v_y: float, omega: float, p: dict) -> Rates2D:
+    """The constant rates of held inputs (p: the model parameters)."""
+    vr_x, vr_y, C_x, C_y, speed = decay_rates(v, v_y, omega, p)
+    c = abs(p["r"] * omega)
     v_d = p["v_d"]
     return Rates2D(
         vr_x,

@@ -116,18 +116,18 @@ def simplex_integrals(x: float, q: float) -> tuple[float, float]:
     return triangle, tetrahedron
 
 
-def power_moments(x: float) -> tuple[float, float, float]:
-    """(M_1, M_2, M_3)(x), M_k = integral over [0, 1] of v^k*exp(-x*v) dv, for x >= 0: the series
-    sum_i (-x)^i/(i!*(k + i + 1)) below 1, else the recursion M_k = (k*M_(k-1) - exp(-x))/x from
-    M_0 = phi1(x) (it loses at most a factor k/x <= 3 per order)."""
-    if x < 1.0:  # terms (-x)^i/i! up to the first below 1e-18 (M_3 >= 0.09 here)
-        term, m1, m2, m3 = 1.0, 0.5, 1.0 / 3.0, 0.25
+def power_moments(x: float) -> tuple[float, float, float, float]:
+    """(M_1, M_2, M_3, M_4)(x), M_k = integral over [0, 1] of v^k*exp(-x*v) dv, for x >= 0: the
+    series sum_i (-x)^i/(i!*(k + i + 1)) below 1, else the recursion M_k = (k*M_(k-1) - exp(-x))/x
+    from M_0 = phi1(x) (it loses at most a factor k/x <= 4 per order)."""
+    if x < 1.0:  # terms (-x)^i/i! up to the first below 1e-18 (M_4 >= 0.07 here)
+        term, m1, m2, m3, m4 = 1.0, 0.5, 1.0 / 3.0, 0.25, 0.2
         for i in range(1, 8 if x < 0.01 else 12 if x < 0.1 else 20):
             term *= -x / i
-            m1, m2, m3 = m1 + term / (i + 2), m2 + term / (i + 3), m3 + term / (i + 4)
-        return m1, m2, m3
+            m1, m2, m3, m4 = m1 + term / (i + 2), m2 + term / (i + 3), m3 + term / (i + 4), m4 + term / (i + 5)
+        return m1, m2, m3, m4
     decay, moment, moments = math.exp(-x), phi1(x), []
-    for k in (1, 2, 3):
+    for k in (1, 2, 3, 4):
         moment = (k * moment - decay) / x
         moments.append(moment)
     return tuple(moments)

@@ -22,8 +22,8 @@ UNIFORM, PARABOLIC, TRAPEZOIDAL, EXPONENTIAL = 0, 1, 2, 3
 
 
 class Piece(NamedTuple):
-    """q on [start, end] [m]: (a0 + a1*u + a2*u^2) * exp(-rate*u), u = zeta - start (rate > 0 only
-    with a1 = a2 = 0); local, so that a ramp ends at its end value whatever its width."""
+    """A weight on [start, end] [m]: (a0 + a1*u + a2*u^2 + a3*u^3) * exp(-rate*u), u = zeta - start
+    (rate > 0 only with a2 = a3 = 0); local, so that a ramp ends at its end value whatever its width."""
 
     start: float
     end: float
@@ -31,15 +31,32 @@ class Piece(NamedTuple):
     a1: float = 0.0
     a2: float = 0.0
     rate: float = 0.0
+    a3: float = 0.0
 
     def at(self, zeta: float) -> float:
         u = zeta - self.start
-        return (self.a0 + (self.a1 + self.a2 * u) * u) * math.exp(-self.rate * u)
+        return (self.a0 + (self.a1 + (self.a2 + self.a3 * u) * u) * u) * math.exp(-self.rate * u)
 
     def derivative(self) -> "Piece":
         if self.rate > 0.0:
-            return Piece(self.start, self.end, -self.rate * self.a0, rate=self.rate)
-        return Piece(self.start, self.end, self.a1, 2.0 * self.a2)
+            return Piece(self.start, self.end, self.a1 - self.rate * self.a0, -self.rate * self.a1, rate=self.rate)
+        return Piece(self.start, self.end, self.a1, 2.0 * self.a2, 3.0 * self.a3)
+
+    def is_zero(self) -> bool:
+        return not (self.a0 or self.a1 or self.a2 or self.a3)
+
+
+def moment_pieces(pieces: tuple, L: float) -> tuple:
+    """The pieces of q(zeta)*(L/2 - zeta) [1]: the weight of the first moment about the patch
+    centre (zeta from the leading edge); (c - u)*q with c = L/2 - start on each piece."""
+    moments = []
+    for q in pieces:
+        c = 0.5 * L - q.start
+        if q.rate > 0.0:
+            moments.append(Piece(q.start, q.end, c * q.a0, c * q.a1 - q.a0, -q.a1, rate=q.rate))
+        else:
+            moments.append(Piece(q.start, q.end, c * q.a0, c * q.a1 - q.a0, c * q.a2 - q.a1, a3=c * q.a3 - q.a2))
+    return tuple(moments)
 
 
 def pressure_pieces(pressure: int, L: float, flat: float, rate: float) -> tuple:
