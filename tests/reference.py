@@ -383,7 +383,9 @@ class MomentWeight:
         self.breaks, self.rate = pressure.breaks, pressure.rate
         with mp.workdps(40):
             self.total = float(
-                mp.quad(lambda x: float(pressure.q(np.array([float(x)]))[0]) * (self.L / 2 - x), [0, *self.breaks, self.L])
+                mp.quad(
+                    lambda x: float(pressure.q(np.array([float(x)]))[0]) * (self.L / 2 - x), [0, *self.breaks, self.L]
+                )
             )
 
     def q(self, zeta):

@@ -25,9 +25,7 @@ from tirefriction.models.distributed2d import (
 )
 
 DEFAULT = LUGRE_DISTRIBUTED_2D.default_parameters()
-ANISOTROPIC = dict(
-    DEFAULT, sigma0_y=25.0, sigma1_y=2.0, sigma2_y=0.004, mu_c_y=0.45, mu_s_y=0.8, v_d=3.0, sigma0=60.0
-)
+ANISOTROPIC = dict(DEFAULT, sigma0_y=25.0, sigma1_y=2.0, sigma2_y=0.004, mu_c_y=0.45, mu_s_y=0.8, v_d=3.0, sigma0=60.0)
 PRESSURES = [0, 1, 2, 3]
 
 
@@ -199,7 +197,7 @@ def test_the_steady_state_is_the_closed_form(pressure):
         steady = distributed_2d_steady_state(v, v_y, omega, **p)
         for got, want in zip(steady, steady_by_quadrature(v, v_y, omega, p)):
             assert got == pytest.approx(want, rel=1e-11, abs=1e-15)
-        (forces, _), = run([(1e-3, v, v_y, omega), (1e3, v, v_y, omega)], p)[0][-1:]
+        ((forces, _),) = run([(1e-3, v, v_y, omega), (1e3, v, v_y, omega)], p)[0][-1:]
         for got, want in zip(forces, steady):
             assert got == pytest.approx(want, rel=1e-12, abs=1e-15)
 

@@ -107,6 +107,7 @@ def friction_model(
     input_warning: Callable = _lifted_wheel,
     deflection: str = "Mean bristle deflection over the contact patch",
     reports_work: bool = False,
+    c_sources: tuple = (),
 ) -> FMUModel:
     """The FMU model of a normalized friction law.
 
@@ -118,7 +119,7 @@ def friction_model(
     initial_force_dependencies: the inputs and parameters F, F_mean and mu depend on at the
     initial state (bristles at rest, z = 0); deflection: the description of the output z;
     reports_work: a step whose cost varies, which adds its work to a StepWork passed as `work`
-    (numerics.StepWork; every step counts 1 besides).
+    (numerics.StepWork; every step counts 1 besides); c_sources: the shared C files of its model.c.
     At rest (tirefriction.models.kinematics.at_rest: |v|, |omega| <= REST_SPEED) a step releases the
     state to initial_state and F = 0 (the FMU and its corner module alike).
     """
@@ -186,6 +187,7 @@ def friction_model(
         state_is_valid=state_is_valid,
         steady_state=steady,
         law_checks=cross_checks is not _stribeck_order or input_warning is not _lifted_wheel,
+        c_sources=c_sources,
         law={
             "parameters": parameters,
             "step": step,
@@ -227,7 +229,8 @@ LUGRE_LUMPED = friction_model(
     initial_force_dependencies=("v", "omega", "Fn", "sigma1", "v_d", "sigma2", "r"),
 )
 
-# the distributed patch's resolution and pressure distribution
+# the distributed patch's C (patch.h), its resolution and pressure distribution
+PATCH_SOURCES = ("patch.c", "patch.h")
 PATCH_PARAMETERS = (
     Variable(
         "N",
@@ -285,6 +288,7 @@ LUGRE_DISTRIBUTED = friction_model(
     state_from_json=patch_state_from_json,
     state_is_valid=patch_state_valid,
     reports_work=True,
+    c_sources=PATCH_SOURCES,
 )
 
 

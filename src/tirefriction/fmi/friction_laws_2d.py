@@ -29,7 +29,15 @@ from ..models.lumped2d import (
     slip_angle,
 )
 from . import checks
-from .friction_laws import KAPPA, OUTPUTS, PATCH_LENGTH, PATCH_PARAMETERS, SIGMA0, STRIBECK_PARAMETERS
+from .friction_laws import (
+    KAPPA,
+    OUTPUTS,
+    PATCH_LENGTH,
+    PATCH_PARAMETERS,
+    PATCH_SOURCES,
+    SIGMA0,
+    STRIBECK_PARAMETERS,
+)
 from .variables import FMUModel, Variable, finite_state
 from .wheel_variables import LOAD, SPEED, WHEEL_SPEED, R
 
@@ -115,8 +123,21 @@ def _loaded(forces: Forces2D, Fn: float) -> dict:
     return {"Fx": load * forces.x, "Fy": load * forces.y, "Mz": load * forces.m}
 
 
+# the FMU layer of the combined-slip laws' C (combined_slip.h)
+COMBINED_SLIP_SOURCES = ("combined_slip.c", "combined_slip.h")
+
+
 def combined_slip_model(
-    *, name: str, description: str, parameters: tuple, step, friction, steady_state, initial_state, **kw
+    *,
+    name: str,
+    description: str,
+    parameters: tuple,
+    step,
+    friction,
+    steady_state,
+    initial_state,
+    c_sources: tuple = (),
+    **kw,
 ):
     """The FMU model of a normalized combined-slip law: step(state, v, v_y, omega, h, **p) ->
     (state, step means of (Fx/Fn, Fy/Fn, Mz/Fn)), friction(state, v, v_y, omega, **p) -> those at a
@@ -163,6 +184,7 @@ def combined_slip_model(
         cross_checks=_stribeck_orders,
         input_warning=_lifted_wheel,
         steady_state=steady,
+        c_sources=COMBINED_SLIP_SOURCES + c_sources,
         **kw,
     )
 
@@ -207,6 +229,7 @@ LUGRE_DISTRIBUTED_2D = combined_slip_model(
     state_to_json=patch_2d_state_to_json,
     state_from_json=patch_2d_state_from_json,
     state_is_valid=patch_2d_state_valid,
+    c_sources=PATCH_SOURCES,
     # at rest z = 0 and dz/dt = vr: the forces are Fn*(sigma1_i(vr) + sigma2_i)*vr_i, and the
     # moment their first moment, Fn*(sigma1_y(vr) + sigma2_y)*vr_y*integral of q*x
     initial_dependencies={

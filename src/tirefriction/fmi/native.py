@@ -146,7 +146,7 @@ def _law_state_check(model: FMUModel) -> bool:
 def source_names(model: FMUModel) -> tuple:
     """The files under sources/ of the model's FMU; the .c files are its SourceFiles."""
     extra = CORNER_SOURCES if model.tire is not None else FRICTION_SOURCES if model.law is not None else ()
-    return SHARED_SOURCES + extra + ("model.c", "config.h") + FMI_HEADERS
+    return SHARED_SOURCES + extra + (model.tire or model).c_sources + ("model.c", "config.h") + FMI_HEADERS
 
 
 def write_sources(model: FMUModel, source_root: Path, destination: Path, model_root: Path | None = None) -> None:

@@ -4,6 +4,7 @@ The FMU adapters of both backends, the parameter checks and every modelDescripti
 generated from declarations of these types (tirefriction.fmi.interface collects them)."""
 
 import dataclasses
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import KW_ONLY, dataclass, field
@@ -98,6 +99,8 @@ class FMUModel:
     output depends on an input: outputs are the values at the end of the last step.
     law: a friction model's law, what its corner module is built from (tirefriction.fmi.friction_laws);
     tire: a corner module's friction model (tirefriction.fmi.corners).
+    c_sources: the shared C files its native model.c uses besides the FMI layer and the numerics
+    (a corner module: its tire's).
     """
 
     _: KW_ONLY  # every field by name
@@ -119,6 +122,7 @@ class FMUModel:
     law_checks: bool = False  # a friction law with constraints and warnings of its own
     law: dict | None = None
     tire: Optional["FMUModel"] = None
+    c_sources: tuple = ()
 
     def __post_init__(self):
         knowns = {v.name for v in self.inputs + self.parameters}
@@ -151,9 +155,13 @@ class FMUModel:
     def default_parameters(self) -> dict:
         return {p.name: (int(p.start) if p.type == "Integer" else p.start) for p in self.parameters}
 
+    @functools.cached_property
+    def parameter_names(self) -> frozenset:
+        return frozenset(p.name for p in self.parameters)
+
     def own_parameters(self, values: dict) -> dict:
         """The entries of values that are parameters of this model."""
-        names = {p.name for p in self.parameters}
+        names = self.parameter_names
         return {k: v for k, v in values.items() if k in names}
 
     def parameter_problems(self, values: dict) -> list:

@@ -469,11 +469,14 @@ def fit(
     def valid(p) -> bool:
         return bool(np.all(p >= lower) and np.all(p <= upper)) and not model.parameter_problems(parameters_at(p))
 
+    points = list(zip(data.v.tolist(), data.omega.tolist()))  # floats: numpy scalars slow the scalar models
+    load = float(data.Fn)
+
     def residuals_at(p):
         if not valid(p):  # outside the constraints between parameters (Magic Formula: mux > 0)
             return np.full(data.mu.size, penalty)
         q = parameters_at(p)
-        return np.array([model.steady_state(a, b, data.Fn, q) for a, b in zip(data.v, data.omega)]) - data.mu
+        return np.array([model.steady_state(a, b, load, q) for a, b in points]) - data.mu
 
     p = np.array([], float)
     if free:

@@ -168,21 +168,22 @@ void simplex_integrals(double x, double q, double *triangle, double *tetrahedron
     }
 }
 
-void power_moments(double x, double moments[3]) {
-    if (x < 1.0) { /* terms (-x)^i/i! up to the first below 1e-18 (M_3 >= 0.09 here) */
+void power_moments(double x, double moments[4]) {
+    if (x < 1.0) { /* terms (-x)^i/i! up to the first below 1e-18 (M_4 >= 0.07 here) */
         double term = 1.0;
-        moments[0] = 0.5, moments[1] = 1.0 / 3.0, moments[2] = 0.25;
+        moments[0] = 0.5, moments[1] = 1.0 / 3.0, moments[2] = 0.25, moments[3] = 0.2;
         for (int i = 1, n = x < 0.01 ? 8 : x < 0.1 ? 12 : 20; i < n; i++) {
             term *= -x / i;
             moments[0] += term / (i + 2);
             moments[1] += term / (i + 3);
             moments[2] += term / (i + 4);
+            moments[3] += term / (i + 5);
         }
         return;
     }
     {
         double decay = exp(-x), moment = phi1(x);
-        for (int k = 1; k <= 3; k++) moments[k - 1] = moment = (k * moment - decay) / x;
+        for (int k = 1; k <= 4; k++) moments[k - 1] = moment = (k * moment - decay) / x;
     }
 }
 

@@ -29,8 +29,8 @@ double bristle_damping(double vr, double sigma1, double v_d);
 double phi3(double x);
 /* The divided difference exp[x_0..x_(count-1)] of exp at finite points, count <= 4 (repeats allowed). */
 double exp_divided_difference(const double *points, int count);
-/* M_k(x) = integral over [0, 1] of v^k*exp(-x*v) dv, k = 1, 2, 3, for x >= 0. */
-void power_moments(double x, double moments[3]);
+/* M_k(x) = integral over [0, 1] of v^k*exp(-x*v) dv, k = 1..4, for x >= 0. */
+void power_moments(double x, double moments[4]);
 /* exp[0, -x, -q] and exp[0, 0, -x, -q] for x, q >= 0 (integrals of exp over a triangle and a tetrahedron). */
 void simplex_integrals(double x, double q, double *triangle, double *tetrahedron);
 /* The 12-point Gauss-Legendre rule on [0, 1] (numerics.GAUSS_LEGENDRE_12) */
