@@ -21,16 +21,17 @@ from tirefriction.cosim.ssv import ParameterSetError, write_ssv
 from tirefriction.fmi.interface import COMBINED_SLIP_MODELS, FRICTION_MODELS
 from tirefriction.fmi.native import HOST_PLATFORM, available_platforms, build_native_fmu
 from tirefriction.laws import (
+    COMBINED_SLIP_LAWS,
     LAWS,
     Dahl,
     FrictionLawError,
     LuGreDistributed,
     LuGreLumped,
-    LuGreLumped2D,
     MagicFormula,
 )
 from tirefriction.models.dahl import dahl_steady_state
 from tirefriction.models.distributed import distributed_lugre_steady_state
+from tirefriction.models.distributed2d import distributed_2d_steady_state
 from tirefriction.models.kinematics import slip_ratio, speeds_from_slip
 from tirefriction.models.lumped import lumped_lugre_steady_state
 from tirefriction.models.lumped2d import lumped_2d_steady_state
@@ -424,40 +425,51 @@ def test_a_state_the_law_cannot_have_is_refused():
     assert LuGreDistributed(N=1).step(patch, 20.0, 60.0, 4000.0, 1e-3)[0] != patch
 
 
-def test_the_combined_slip_law_is_its_fmus_declaration():
-    """LuGreLumped2D's keyword parameters, defaults and bounds are the FMU's, as for the 1D laws."""
-    declaration = COMBINED_SLIP_MODELS["LuGreLumped2D"]
-    assert LuGreLumped2D().parameters == declaration.default_parameters()
-    signature = inspect.signature(LuGreLumped2D).parameters
-    assert {name: p.default for name, p in signature.items()} == declaration.default_parameters()
-    with pytest.raises(FrictionLawError, match=r"^LuGreLumped2D: mu_s_y = 0.4 must be >= mu_c_y = 0.5$"):
-        LuGreLumped2D(mu_s_y=0.4)
-    with pytest.raises(FrictionLawError, match=r"^LuGreLumped2D: input v_y = 2000.0 must be <= 1000$"):
-        LuGreLumped2D().steady_forces(20.0, 2000.0, 66.0, 4000.0)
+# each combined-slip law, its steady-state model function and parameters with its own regimes at work
+COMBINED_SLIP_CASES = {
+    "LuGreLumped2D": (lumped_2d_steady_state, {"sigma0_y": 30.0, "kappa": 2.0}),
+    "LuGreDistributed2D": (distributed_2d_steady_state, {"sigma0_y": 30.0, "pressure": 3}),
+}
+
+
+@pytest.mark.parametrize("name", COMBINED_SLIP_LAWS)
+def test_the_combined_slip_law_is_its_fmus_declaration(name):
+    """A combined-slip law's keyword parameters, defaults and bounds are the FMU's, as for the 1D laws."""
+    declaration, law = COMBINED_SLIP_MODELS[name], COMBINED_SLIP_LAWS[name]
+    assert law().parameters == declaration.default_parameters()
+    signature = inspect.signature(law).parameters
+    assert {key: p.default for key, p in signature.items()} == declaration.default_parameters()
+    with pytest.raises(FrictionLawError, match=rf"^{name}: mu_s_y = 0.4 must be >= mu_c_y = 0.5$"):
+        law(mu_s_y=0.4)
+    with pytest.raises(FrictionLawError, match=rf"^{name}: input v_y = 2000.0 must be <= 1000$"):
+        law().steady_forces(20.0, 2000.0, 66.0, 4000.0)
     with pytest.raises(FrictionLawError, match=r"^v_y has 2 samples for 3 times"):
-        LuGreLumped2D().simulate([0.0, 0.01, 0.02], 20.0, [0.0, 1.0], 66.0, 4000.0)
+        law().simulate([0.0, 0.01, 0.02], 20.0, [0.0, 1.0], 66.0, 4000.0)
 
 
-def test_the_combined_slip_steady_state_is_the_model_function_on_arrays():
+@pytest.mark.parametrize("name", COMBINED_SLIP_LAWS)
+def test_the_combined_slip_steady_state_is_the_model_function_on_arrays(name):
     """Arrays broadcast against the scalar model function times the load; no force at Fn <= 0 or at rest."""
-    law = LuGreLumped2D(sigma0_y=30.0, kappa=2.0)
+    steady_state, parameters = COMBINED_SLIP_CASES[name]
+    law = COMBINED_SLIP_LAWS[name](**parameters)
     angles = np.radians(np.linspace(-10.0, 10.0, 7))[:, None]
     v, v_y, omega, Fn = 20.0 * np.cos(angles), -20.0 * np.sin(angles), np.array([[50.0, 66.0, 70.0]]), 4000.0
     forces = law.steady_forces(v, v_y, omega, Fn)
     for i, j in np.ndindex(forces.Fx.shape):
-        expected = lumped_2d_steady_state(float(v[i, 0]), float(v_y[i, 0]), float(omega[0, j]), **law.parameters)
+        expected = steady_state(float(v[i, 0]), float(v_y[i, 0]), float(omega[0, j]), **law.parameters)
         assert (forces.Fx[i, j], forces.Fy[i, j], forces.Mz[i, j]) == tuple(Fn * f for f in expected)
     assert law.steady_forces(20.0, -1.0, 66.0, -10.0) == (0.0, 0.0, 0.0)
     assert law.steady_forces(0.0, 0.0, 0.0, 4000.0) == (0.0, 0.0, 0.0)
 
 
-def test_the_combined_slip_simulation_gives_the_native_fmus_numbers(tmp_path):
+@pytest.mark.parametrize("name", COMBINED_SLIP_LAWS)
+def test_the_combined_slip_simulation_gives_the_native_fmus_numbers(tmp_path, name):
     """The C implementation through FMI with the law's parameters and the same held inputs: every
     force and mean to 1e-12 of the largest, as on the shared vectors (tests/fmi/test_native.py)."""
     if HOST_PLATFORM not in available_platforms():
         pytest.skip(f"no C compiler for {HOST_PLATFORM}: the native FMUs are not built")
-    path = build_native_fmu(COMBINED_SLIP_MODELS["LuGreLumped2D"], fmu_sources() / "native", tmp_path, [HOST_PLATFORM])
-    law = LuGreLumped2D(sigma0_y=30.0, mu_c_y=0.45, mu_s_y=0.8, v_d=2.0)
+    path = build_native_fmu(COMBINED_SLIP_MODELS[name], fmu_sources() / "native", tmp_path, [HOST_PLATFORM])
+    law = COMBINED_SLIP_LAWS[name](sigma0_y=30.0, mu_c_y=0.45, mu_s_y=0.8, v_d=2.0)
     times = _times(5, 40, 1e-4, 1e-2)
     v, omega, Fn = _held_step_inputs(times, law.parameters["r"])
     v_y = np.where(times < 0.08, -1.0, 1.5)  # a slip angle of 2.9 deg, then -4.3 deg
@@ -465,7 +477,7 @@ def test_the_combined_slip_simulation_gives_the_native_fmus_numbers(tmp_path):
     inputs = {"v": v[0], "v_y": v_y[0], "omega": omega[0], "Fn": Fn[0]}
     fmu = FMUInstance(path, parameters=law.parameters, inputs=inputs)
     try:
-        rows = [[fmu.get(name)[0] for name in ("Fx", "Fy", "Mz")]]
+        rows = [[fmu.get(key)[0] for key in ("Fx", "Fy", "Mz")]]
         means = []
         for k, h in enumerate(np.diff(times)):
             out = fmu.step(h, v=v[k], v_y=v_y[k], omega=omega[k], Fn=Fn[k])

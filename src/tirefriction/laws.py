@@ -1,7 +1,7 @@
 """The friction laws as Python objects: the models without FMUs.
 
-Each class stands for one friction FMU (the combined-slip LuGreLumped2D too: inputs v, v_y, omega,
-Fn; forces Fx, Fy and the aligning moment Mz).  Its keyword parameters are the FMU's, with the defaults,
+Each class stands for one friction FMU (the combined-slip LuGreLumped2D and LuGreDistributed2D too:
+inputs v, v_y, omega, Fn; forces Fx, Fy and the aligning moment Mz).  Its keyword parameters are the FMU's, with the defaults,
 bounds and checks of the one declaration in tirefriction.fmi.friction_laws, and its numbers are the
 FMU's: the steady state, the exact step for held inputs and the force come from the same
 functions (tirefriction.models).  Forces are in N, speeds in m/s and rad/s, times in s.
@@ -179,7 +179,7 @@ class Law:
     def initial_state(self) -> Any:
         """The state at rest, as the FMU starts: z = 0 (a PatchState of undeflected bristles for
         LuGreDistributed, the contact deflection u = 0 for MagicFormula, the three states 0 for
-        LuGreLumped2D)."""
+        LuGreLumped2D, two such patches for LuGreDistributed2D)."""
         return self.declaration.initial_state(self._parameters)
 
     def _checked_step(self, h: float) -> None:
@@ -347,7 +347,7 @@ class MagicFormula(FrictionLaw):
 
 
 class CombinedSlipLaw(Law):
-    """A combined-slip law: the base of LuGreLumped2D.  Its inputs are v (the hub speed along the
+    """A combined-slip law: the base of LuGreLumped2D and LuGreDistributed2D.  Its inputs are v (the hub speed along the
     wheel heading), v_y (the hub's lateral speed, to the left), omega and Fn, in the axes of ISO 8855
     (the slip angle alpha = atan2(-v_y, |v|): alpha > 0 gives Fy > 0); Fx, Fy and Mz are max(Fn, 0)
     times the law's normalized ones; at rest (|v|, |v_y|, |omega| <= 1e-5) they are 0 and a step
@@ -423,7 +423,17 @@ class LuGreLumped2D(CombinedSlipLaw):
     declaration = COMBINED_SLIP_MODELS["LuGreLumped2D"]
 
 
+class LuGreDistributed2D(CombinedSlipLaw):
+    """Distributed 2D LuGre friction over a patch of length L [m] moving at `|r*omega|`: both
+    deflection fields `dz_i/dt + |r*omega|*dz_i/dzeta = vr_i - C_i*z_i` with the coupled Stribeck
+    rates of LuGreLumped2D; Fx, Fy the pressure-weighted means of `sigma0_i*z_i + sigma1_i(vr)*dz_i/dt`
+    (plus `sigma2_i*vr_i`) times Fn, Mz their first moment about the patch centre along the wheel's
+    x axis.  State: the two fields (tirefriction.models.distributed2d.Patch2DState)."""
+
+    declaration = COMBINED_SLIP_MODELS["LuGreDistributed2D"]
+
+
 LAWS = {law.declaration.name: law for law in (Dahl, LuGreLumped, LuGreDistributed, MagicFormula)}
 """{FMU name: its law class} of the longitudinal friction laws."""
-COMBINED_SLIP_LAWS = {law.declaration.name: law for law in (LuGreLumped2D,)}
+COMBINED_SLIP_LAWS = {law.declaration.name: law for law in (LuGreLumped2D, LuGreDistributed2D)}
 """{FMU name: its law class} of the combined-slip laws."""

@@ -49,6 +49,7 @@ from .numerics import (
     graded_cuts,
     phi1,
     phi2,
+    phi3,
     power_moments,
     relaxation_integrals,
     simplex_integrals,
@@ -195,7 +196,7 @@ def _weighted_integral(state: PatchState, ends: list, L: float, pieces: tuple) -
     form on every overlap of a segment and a piece, in the overlap's own coordinate u:
       polynomial w = g0 + g1*u + g2*u^2 + g3*u^3:
           sum_m g_m*(z1*Y^(m+1)/(m+1) + slope1*Y^(m+2)*j_m(kappa*Y)),
-          j_m(x) = integral_0^1 s^(m+1)*phi1(x*s) ds = (phi1(x) - M_(m+1)(x))/(m+1)  (j_0 = phi2)
+          j_m(x) = integral_0^1 s^(m+1)*phi1(x*s) ds = (phi1(x) - M_(m+1)(x))/(m+1)  (j_0 = phi2, j_1 = phi2 - phi3)
       exponential w = (w0 + w1*u)*exp(-b*u), with B = b*Y, X = kappa*Y:
           w0*(z1*Y*phi1(B) + slope1*Y^2*exp[0, -B - X, -B])
           + w1*Y^2*(z1*M_1(B) + slope1*Y*(exp[0, -B, -B, -B - X] + exp[0, -B, -B - X, -B - X]))
@@ -241,11 +242,14 @@ def _weighted_integral(state: PatchState, ends: list, L: float, pieces: tuple) -
                 continue
             a1, a2, a3 = piece.a1, piece.a2, piece.a3
             g = (piece.at(left), a1 + (2.0 * a2 + 3.0 * a3 * d) * d, a2 + 3.0 * a3 * d, a3)  # Taylor at left
-            p1, moments = phi1(x), power_moments(x)
             total += g[0] * (z1 * Y + slope1 * Y * Y * phi2(x))
-            for m in (1, 2, 3):
-                if g[m]:
-                    total += g[m] * Y**m * (z1 * Y / (m + 1) + slope1 * Y * Y * (p1 - moments[m]) / (m + 1))
+            if g[1]:  # j_1 = phi2 - phi3
+                total += g[1] * Y * (z1 * Y / 2.0 + slope1 * Y * Y * (phi2(x) - phi3(x)))
+            if g[2] or g[3]:
+                p1, moments, power = phi1(x), power_moments(x), Y * Y
+                for m in (2, 3):
+                    total += g[m] * power * (z1 * Y / (m + 1) + slope1 * Y * Y * (p1 - moments[m]) / (m + 1))
+                    power *= Y
         start = end
     return total
 

@@ -291,16 +291,20 @@ static double overlap_integral(const Piece *q, double d, double z1, double slope
                      (z1 * m[0] + slope1 * Y * (exp_divided_difference(one, 4) + exp_divided_difference(two, 4)));
         }
     } else {
-        double g[4], p1 = phi1(x), m[4], power = Y;
+        double g[4], p2 = phi2(x);
         g[0] = piece_at(q, q->start + d); /* the Taylor coefficients at the overlap's start */
         g[1] = q->a1 + (2.0 * q->a2 + 3.0 * q->a3 * d) * d;
         g[2] = q->a2 + 3.0 * q->a3 * d;
         g[3] = q->a3;
-        power_moments(x, m);
-        total = g[0] * (z1 * Y + slope1 * Y * Y * phi2(x));
-        for (int k = 1; k <= 3; k++) {
-            if (g[k] != 0.0) total += g[k] * power * (z1 * Y / (k + 1) + slope1 * Y * Y * (p1 - m[k]) / (k + 1));
-            power *= Y;
+        total = g[0] * (z1 * Y + slope1 * Y * Y * p2);
+        if (g[1] != 0.0) total += g[1] * Y * (z1 * Y / 2.0 + slope1 * Y * Y * (p2 - phi3(x))); /* j_1 = phi2 - phi3 */
+        if (g[2] != 0.0 || g[3] != 0.0) {
+            double p1 = phi1(x), m[4], power = Y * Y;
+            power_moments(x, m);
+            for (int k = 2; k <= 3; k++) {
+                total += g[k] * power * (z1 * Y / (k + 1) + slope1 * Y * Y * (p1 - m[k]) / (k + 1));
+                power *= Y;
+            }
         }
     }
     return total;

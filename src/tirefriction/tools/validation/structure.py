@@ -54,7 +54,19 @@ NEAR_REST = dict(AT_REST, v0=1.2e-5 * 0.3 / 0.5, slip0=0.5)
 PRESSURED = {"PPX1": -0.5, "PPX2": 0.3, "PPX3": -0.2, "PPX4": 0.1, "INFLPRES": 250000.0}
 # the bristle damping sigma1*exp(-(|vr|/v_d)^2) at work: through it a combined-slip tire's Fx moves with v_y
 DAMPED = {"v_d": 2.0}
-POINTS = ({}, AT_REST, NEAR_REST, PRESSURED, dict(PRESSURED, INFLPRES=2e6), dict(PRESSURED, INFLPRES=5e3), DAMPED)
+# a distributed patch whose pressure is not symmetric about its centre (exponentially decreasing):
+# at rest a combined-slip tire's aligning moment is the lever of its damping force
+SKEWED = dict(DAMPED, pressure=3)
+POINTS = (
+    {},
+    AT_REST,
+    NEAR_REST,
+    PRESSURED,
+    dict(PRESSURED, INFLPRES=2e6),
+    dict(PRESSURED, INFLPRES=5e3),
+    DAMPED,
+    SKEWED,
+)
 
 
 def perturbations(variable: Variable, point: dict) -> list:
