@@ -42,6 +42,8 @@ CASES = (
     ("LuGreDistributed", 100),
     ("LuGreDistributed", 1000),
     ("LuGreDistributed", 10000),
+    ("LuGreDistributed2D", 100),
+    ("LuGreDistributed2D", 1000),
 )
 STOP = 2.0
 

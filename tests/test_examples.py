@@ -17,6 +17,7 @@ FIGURES = [
     ("fit_magic_formula.py", "fit_magic_formula_braking.png"),
     ("python_api.py", "python_api.png"),
     ("combined_slip.py", "combined_slip.png"),
+    ("combined_slip_distributed.py", "combined_slip_distributed.png"),
     pytest.param("vehicle_braking.py", "vehicle_braking.png", marks=pytest.mark.slow),
     pytest.param("sweep_braking.py", "sweep_braking.png", marks=pytest.mark.slow),
 ]
