@@ -155,10 +155,13 @@ def friction_model(
         state, mu_mean = step(state, inputs["v"], inputs["omega"], h, **keywords(inputs, p))
         return state, {"F_mean": max(inputs["Fn"], 0.0) * mu_mean}
 
+    def steady_curve(points, Fn, p):
+        """The steady F/Fn at each (v, omega) of points at the load Fn (the parameters read once)."""
+        own = keywords({"Fn": Fn}, model.own_parameters(p))
+        return [0.0 if at_rest(v, omega) else steady_state(v, omega, **own) for v, omega in points]
+
     def steady(v, omega, Fn, p):
-        if at_rest(v, omega):
-            return 0.0
-        return steady_state(v, omega, **keywords({"Fn": Fn}, model.own_parameters(p)))
+        return steady_curve(((v, omega),), Fn, p)[0]
 
     kinematic = ("v", "omega", "r")
     dependencies = {
@@ -186,6 +189,7 @@ def friction_model(
         initial_dependencies=dependencies,
         state_is_valid=state_is_valid,
         steady_state=steady,
+        steady_curve=steady_curve,
         law_checks=cross_checks is not _stribeck_order or input_warning is not _lifted_wheel,
         c_sources=c_sources,
         law={

@@ -93,6 +93,7 @@ class FMUModel:
     input_warning(inputs, parameters) -> a warning to log when the inputs enter a degraded regime, or None
     steady_state(v, omega, Fn, parameters) -> the steady F/Fn of a friction model at held inputs (None: no model of it);
     of a combined-slip model (v, v_y, omega, Fn, parameters) -> the steady (Fx/Fn, Fy/Fn, Mz/Fn)
+    steady_curve([(v, omega), ...], Fn, parameters) -> a friction model's steady F/Fn at each point
     state_is_valid(state in its JSON form, parameters) -> whether a restored state is one the model can have
     initial_dependencies: {output: names of the inputs and parameters its value in
     initialization mode depends on} (ModelStructure/InitialUnknowns).  After initialization no
@@ -119,6 +120,7 @@ class FMUModel:
     initial_dependencies: dict = field(default_factory=dict)
     state_is_valid: Callable = finite_state
     steady_state: Callable | None = None
+    steady_curve: Callable | None = None
     law_checks: bool = False  # a friction law with constraints and warnings of its own
     law: dict | None = None
     tire: Optional["FMUModel"] = None

@@ -476,7 +476,7 @@ def fit(
         if not valid(p):  # outside the constraints between parameters (Magic Formula: mux > 0)
             return np.full(data.mu.size, penalty)
         q = parameters_at(p)
-        return np.array([model.steady_state(a, b, load, q) for a, b in points]) - data.mu
+        return np.array(model.steady_curve(points, load, q)) - data.mu
 
     p = np.array([], float)
     if free:
