@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 
 from tirefriction.fmi.interface import COMBINED_SLIP_MODELS, FRICTION_MODELS, ONE_WHEEL
 from tirefriction.models.distributed import PatchState, patch_profile
+from tirefriction.models.distributed2d import Patch2DState
 from tirefriction.models.magic_formula import pressure_change, pressure_factors
 
 # derandomized: every run draws the same examples (reproducible in CI)
@@ -71,9 +72,12 @@ STEPS = st.floats(1e-6, 1e3)
 
 
 def deflections(state, p: dict) -> np.ndarray:
-    """The bristle state; of a patch, its profile at 11 points of [0, L]."""
+    """The bristle state; of a patch, its profile at 11 points of [0, L] (of a 2D patch, one row
+    per field)."""
     if isinstance(state, PatchState):
         return np.array(patch_profile(state, np.linspace(0.0, p["L"], 11)))
+    if isinstance(state, Patch2DState):
+        return np.array([deflections(field, p) for field in state])
     return np.atleast_1d(np.asarray(state, dtype=float))
 
 
@@ -153,7 +157,8 @@ def test_driving_and_braking_mirror_each_other(name, data, h):
         assert mirror_outputs[output] == -outputs[output], output
 
 
-# (inputs -> the transformed inputs, the sign each output and state takes): the lateral speed
+# (inputs -> the transformed inputs, the sign each output and state (z_x, z_y, z_m; of a 2D patch its
+# fields x, y) takes): the lateral speed
 # mirrored mirrors Fy, Mz and alpha; -(v, v_y, omega) is the same motion of a wheel turned by 180 deg
 # about z, where Fx and Fy flip and Mz stays
 COMBINED_SLIP_SYMMETRIES = {
@@ -180,6 +185,7 @@ def test_combined_slip_symmetries_hold_bit_for_bit(name, symmetry, data, h):
     p, inputs = drawn(data, model)
     state, outputs = stepped(model, p, inputs, h, steps=2)
     other_state, other = stepped(model, p, transformed(inputs), h, steps=2)
-    assert np.array_equal(deflections(other_state, p), deflections(state, p) * state_signs)
+    field_signs = np.array(state_signs[:2])[:, None] if isinstance(state, Patch2DState) else state_signs  # x, y
+    assert np.array_equal(deflections(other_state, p), deflections(state, p) * field_signs)
     for output, sign in signs.items():
         assert other[output] == sign * outputs[output], output

@@ -152,16 +152,17 @@ def _moment_identity_mean(
 ) -> float | None:
     """mean(W) over the step (uniform pressure: moment the pieces of (L/2 - zeta)/L; means: those of
     I and of c*z_y(L)) from the moment identity, or None where dividing by C_y amplifies the
-    rounding of its terms more than MOMENT_IDENTITY_LOSS times (relative to mean(W))."""
+    rounding of its terms more than MOMENT_IDENTITY_LOSS times (relative to mean(W)).  The terms
+    round to a few ulp of size*(c + L/(4*h)), size the largest |z_y| at either end of the step:
+    |I| <= size*L, |c*z_y(L)| <= c*size and |W| <= size*L/4."""
     integral, flux = means
+    size = max(abs(z) for patch in (start, end) for z in patch.z_lead + patch.z_trail)
+    if size == 0.0:
+        return 0.0
     W0 = _weighted_integral(start, _ends(start), L, moment)
     W1 = _weighted_integral(end, _ends(end), L, moment)
-    terms = (0.5 * flux, rates.c * integral / L, W1 / h, W0 / h)
-    largest = max(abs(t) for t in terms)
-    if largest == 0.0:
-        return 0.0
-    W = (terms[0] - terms[1] - (W1 - W0) / h) / rates.a if rates.a > 0.0 else math.inf
-    return W if largest <= MOMENT_IDENTITY_LOSS * rates.a * abs(W) else None
+    W = (0.5 * flux - rates.c * integral / L - (W1 - W0) / h) / rates.a if rates.a > 0.0 else math.inf
+    return W if size * (rates.c + L / (4.0 * h)) <= MOMENT_IDENTITY_LOSS * rates.a * abs(W) else None
 
 
 def distributed_2d_step(

@@ -255,10 +255,12 @@ int moment_pieces(const Piece *pieces, int count, double L, Piece moments[MAX_PI
     return count;
 }
 
-static double piece_at(const Piece *p, double zeta) {
-    double u = zeta - p->start;
+/* the weight at u = zeta - start */
+static double piece_at_u(const Piece *p, double u) {
     return (p->a0 + (p->a1 + (p->a2 + p->a3 * u) * u) * u) * exp(-p->rate * u);
 }
+
+static double piece_at(const Piece *p, double zeta) { return piece_at_u(p, zeta - p->start); }
 
 static Piece piece_derivative(const Piece *p) {
     if (p->rate > 0.0) return piece(p->start, p->end, p->a1 - p->rate * p->a0, -p->rate * p->a1, 0.0, 0.0, p->rate);
@@ -275,14 +277,15 @@ static double exit_value(const double *patch, double L) {
     return s[Z_LEAD] + slope_of(s) * y * phi1(s[EXPONENT] * y);
 }
 
-/* The integral of one piece of weight over [0, Y] of a segment's profile z1 + slope1*u*phi1(kappa*u)
- * (tirefriction.models.distributed._weighted_integral), d: the piece's u at the overlap's start. */
-static double overlap_integral(const Piece *q, double d, double z1, double slope1, double x, double Y) {
-    double total;
+/* total plus the integral of one piece of weight over [0, Y] of a segment's profile
+ * z1 + slope1*u*phi1(kappa*u), term by term as tirefriction.models.distributed._weighted_integral
+ * adds them; d: the piece's u at the overlap's start. */
+static double add_overlap_integral(double total, const Piece *q, double d, double z1, double slope1, double x,
+                                   double Y) {
     if (q->rate > 0.0) {
         double b = q->rate * Y, triangle, tetrahedron;
         simplex_integrals(b + x, b, &triangle, &tetrahedron);
-        total = piece_at(q, q->start + d) * (z1 * Y * phi1(b) + slope1 * Y * Y * triangle);
+        total += piece_at_u(q, d) * (z1 * Y * phi1(b) + slope1 * Y * Y * triangle);
         if (q->a1 != 0.0) {
             double g1 = q->a1 * exp(-q->rate * d), m[4], one[4] = {0.0, -b, -b, -b - x},
                    two[4] = {0.0, -b, -b - x, -b - x};
@@ -292,11 +295,11 @@ static double overlap_integral(const Piece *q, double d, double z1, double slope
         }
     } else {
         double g[4], p2 = phi2(x);
-        g[0] = piece_at(q, q->start + d); /* the Taylor coefficients at the overlap's start */
+        g[0] = piece_at_u(q, d); /* the Taylor coefficients at the overlap's start */
         g[1] = q->a1 + (2.0 * q->a2 + 3.0 * q->a3 * d) * d;
         g[2] = q->a2 + 3.0 * q->a3 * d;
         g[3] = q->a3;
-        total = g[0] * (z1 * Y + slope1 * Y * Y * p2);
+        total += g[0] * (z1 * Y + slope1 * Y * Y * p2);
         if (g[1] != 0.0) total += g[1] * Y * (z1 * Y / 2.0 + slope1 * Y * Y * (p2 - phi3(x))); /* j_1 = phi2 - phi3 */
         if (g[2] != 0.0 || g[3] != 0.0) {
             double p1 = phi1(x), m[4], power = Y * Y;
@@ -327,7 +330,8 @@ double weighted_integral(const double *patch, double L, const Piece *pieces, int
             }
             slope = slope_of(s);
             shifted(s, slope, left - start, &z1, &slope1);
-            total += overlap_integral(q, left - q->start, z1, slope1, s[EXPONENT] * (right - left), right - left);
+            total =
+                add_overlap_integral(total, q, left - q->start, z1, slope1, s[EXPONENT] * (right - left), right - left);
         }
         start = end;
     }

@@ -122,20 +122,30 @@ static double uniform_mean(const double *patch, BeltRates rates, double h, doubl
     return sigma0 * z_mean + sigma1 * (rates.vr - rates.a * z_mean - *flux / L) + sigma2 * rates.vr;
 }
 
+/* the largest |z| at a segment end of a patch */
+static double largest_deflection(const double *patch) {
+    double size = 0.0;
+    for (size_t j = 0; j < (size_t)patch[0]; j++) {
+        const double *s = patch + 1 + FIELDS * j;
+        size = fmax(size, fmax(fabs(s[Z_LEAD]), fabs(s[Z_TRAIL])));
+    }
+    return size;
+}
+
 /* mean(W) from the moment identity (tirefriction.models.distributed2d._moment_identity_mean); 0 where
- * it would amplify the rounding of its terms more than MOMENT_IDENTITY_LOSS times */
+ * it would amplify the rounding of its terms, a few ulp of size*(c + L/(4*h)), more than
+ * MOMENT_IDENTITY_LOSS times */
 static int moment_identity_mean(const double *start, const double *end, BeltRates rates, double h, double L,
                                 const Weights *w, double integral, double flux, double *W) {
-    double W0 = weighted_integral(start, L, w->moment, w->count), W1 = weighted_integral(end, L, w->moment, w->count);
-    double terms[4], largest = 0.0;
-    terms[0] = 0.5 * flux, terms[1] = rates.c * integral / L, terms[2] = W1 / h, terms[3] = W0 / h;
-    for (int i = 0; i < 4; i++) largest = fmax(largest, fabs(terms[i]));
-    if (largest == 0.0) {
+    double size = fmax(largest_deflection(start), largest_deflection(end)), W0, W1;
+    if (size == 0.0) {
         *W = 0.0;
         return 1;
     }
-    *W = rates.a > 0.0 ? (terms[0] - terms[1] - (W1 - W0) / h) / rates.a : INFINITY;
-    return largest <= MOMENT_IDENTITY_LOSS * rates.a * fabs(*W);
+    W0 = weighted_integral(start, L, w->moment, w->count);
+    W1 = weighted_integral(end, L, w->moment, w->count);
+    *W = rates.a > 0.0 ? (0.5 * flux - rates.c * integral / L - (W1 - W0) / h) / rates.a : INFINITY;
+    return size * (rates.c + L / (4.0 * h)) <= MOMENT_IDENTITY_LOSS * rates.a * fabs(*W);
 }
 
 void law2d_step(const double *values, double *state, double *work, double h, double means[3], double ends[3]) {
