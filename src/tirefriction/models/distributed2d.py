@@ -126,12 +126,18 @@ def _weights(p: dict) -> _Weights:
     return _Weights(pressure, moment, weight_total(moment, p["L"]))
 
 
+def _moment(lateral: PatchState, q: _Rates2D, weights: _Weights, p: dict) -> float:
+    """The integral of q*(L/2 - zeta)*(sigma0_y*z_y + sigma1_y*dz_y/dt + sigma2_y*vr_y) [m]: Mz/Fn but its side."""
+    return _friction(
+        lateral, q.y, p["L"], weights.moment, p["sigma0_y"], q.damping_y, p["sigma2_y"], weights.moment_total
+    )[1]
+
+
 def _forces(state: Patch2DState, q: _Rates2D, weights: _Weights, p: dict) -> Forces2D:
     L = p["L"]
     fx = _friction(state.x, q.x, L, weights.pressure, p["sigma0"], q.damping_x, p["sigma2"])[1]
     fy = _friction(state.y, q.y, L, weights.pressure, p["sigma0_y"], q.damping_y, p["sigma2_y"])[1]
-    moment = _friction(state.y, q.y, L, weights.moment, p["sigma0_y"], q.damping_y, p["sigma2_y"], weights.moment_total)
-    return Forces2D(fx, fy, q.side * moment[1])
+    return Forces2D(fx, fy, q.side * _moment(state.y, q, weights, p))
 
 
 def distributed_2d_friction(state: Patch2DState, v: float, v_y: float, omega: float, **p) -> Forces2D:
@@ -192,8 +198,13 @@ def distributed_2d_step(
             # integral of q*x*dz_y/dt = s*(-C_y*W + c*z_y(L)/2 - c*I/L) (uniform: integral of q*x = 0)
             ratio = -q.y.a * W + 0.5 * flux - q.y.c * integral / L
             means = Forces2D(fx, fy, q.side * (p["sigma0_y"] * W + q.damping_y * ratio))
+        else:  # only the moment by the quadrature
+            (moment,), pieces = _quadrature_means(state, ends, q, h, weights, p, moment_only=True)
+            means = Forces2D(fx, fy, moment)
+            visits += 12 * pieces * 3
     if means is None:
         means, pieces = _quadrature_means(state, ends, q, h, weights, p)
+        means = Forces2D(*means)
         visits += 12 * pieces * 3 * (2 + 2 * len(weights.pressure))
     if work is not None:
         work.done += len(ends) * visits
@@ -202,18 +213,22 @@ def distributed_2d_step(
     return moved, means
 
 
-def _quadrature_means(state: Patch2DState, ends: list, q: _Rates2D, h: float, weights: _Weights, p: dict):
-    """The step means of the forces by time_quadrature of the exact forces: (means, pieces)."""
+def _quadrature_means(
+    state: Patch2DState, ends: list, q: _Rates2D, h: float, weights: _Weights, p: dict, moment_only: bool = False
+) -> tuple[tuple, int]:
+    """The step means of (Fx/Fn, Fy/Fn, Mz/Fn), or of Mz/Fn alone, by time_quadrature of the exact
+    forces: (means, pieces)."""
     L = p["L"]
     pieces = weights.pressure + weights.moment
     scale = max(steepest_rate(field, ends, rates, L, pieces) for field, rates in ((state.x, q.x), (state.y, q.y)))
 
-    def forces_at(tau: float) -> Forces2D:
-        inside = Patch2DState(advanced_by(state.x, ends, q.x, tau, L), advanced_by(state.y, ends, q.y, tau, L))
-        return _forces(inside, q, weights, p)
+    def forces_at(tau: float) -> tuple:
+        lateral = advanced_by(state.y, ends, q.y, tau, L)
+        if moment_only:
+            return (q.side * _moment(lateral, q, weights, p),)
+        return _forces(Patch2DState(advanced_by(state.x, ends, q.x, tau, L), lateral), q, weights, p)
 
-    means, count = time_quadrature(step_kinks(state.x, ends, q.x.c, h, L, pieces), scale, forces_at)
-    return Forces2D(*means), count
+    return time_quadrature(step_kinks(state.x, ends, q.x.c, h, L, pieces), scale, forces_at)
 
 
 def _steady_patch(rates, L: float) -> PatchState:

@@ -75,21 +75,30 @@ def exp_divided_difference(points: tuple) -> float:
     1e-19); else the recursion (f[x_1..x_n] - f[x_0..x_n-1]) / (x_n - x_0) on the sorted points,
     which loses at most a factor 3 per level where x_n - x_0 >= 1 (McCurdy, Ng & Parlett 1984).
     """
-    xs = sorted(points)
+    return _sorted_divided_difference(tuple(sorted(points)), {})
+
+
+def _sorted_divided_difference(xs: tuple, known: dict) -> float:
+    """exp[xs] for sorted points, each divided difference of a run of them computed once (known)."""
+    if xs in known:
+        return known[xs]
     low, high = xs[0], xs[-1]
     n = len(xs) - 1
     if n == 0:
-        return math.exp(low)
-    if high - low > 1.0:
-        return (exp_divided_difference(xs[1:]) - exp_divided_difference(xs[:-1])) / (high - low)
-    middle = 0.5 * (low + high)
-    offsets = [x - middle for x in xs]
-    terms = _taylor_terms(0.5 * (high - low))
-    h = [1.0] + [0.0] * (terms - 1)
-    for d in offsets:
-        for k in range(1, terms):
-            h[k] += d * h[k - 1]
-    return math.exp(middle) * sum(hk * _INVERSE_FACTORIALS[n + k] for k, hk in enumerate(h))
+        value = math.exp(low)
+    elif high - low > 1.0:
+        value = (_sorted_divided_difference(xs[1:], known) - _sorted_divided_difference(xs[:-1], known)) / (high - low)
+    else:
+        middle = 0.5 * (low + high)
+        offsets = [x - middle for x in xs]
+        terms = _taylor_terms(0.5 * (high - low))
+        h = [1.0] + [0.0] * (terms - 1)
+        for d in offsets:
+            for k in range(1, terms):
+                h[k] += d * h[k - 1]
+        value = math.exp(middle) * sum(hk * _INVERSE_FACTORIALS[n + k] for k, hk in enumerate(h))
+    known[xs] = value
+    return value
 
 
 def simplex_integrals(x: float, q: float) -> tuple[float, float]:

@@ -79,13 +79,18 @@ static Weights weights_of(const double *values) {
     return w;
 }
 
+/* the integral of q*(L/2 - zeta)*(sigma0_y*z_y + sigma1_y*dz_y/dt + sigma2_y*vr_y): Mz/Fn but its side */
+static double moment_of(const double *values, const Rates *q, const Weights *w, const double *y) {
+    double z;
+    return patch_force(y, q->y, P(L), w->moment, w->count, P(sigma0_y), q->damping_y, P(sigma2_y), w->moment_total, &z);
+}
+
 static void forces_of(const double *values, const Rates *q, const Weights *w, const double *x, const double *y,
                       double f[3]) {
     double L = P(L), z;
     f[0] = patch_force(x, q->x, L, w->pressure, w->count, P(sigma0), q->damping_x, P(sigma2), 1.0, &z);
     f[1] = patch_force(y, q->y, L, w->pressure, w->count, P(sigma0_y), q->damping_y, P(sigma2_y), 1.0, &z);
-    f[2] = q->side *
-           patch_force(y, q->y, L, w->moment, w->count, P(sigma0_y), q->damping_y, P(sigma2_y), w->moment_total, &z);
+    f[2] = q->side * moment_of(values, q, w, y);
 }
 
 void law2d_forces(const double *values, const double *state, double *work, double f[3]) {
@@ -110,6 +115,14 @@ static void forces_inside(void *context, double tau, double *out) {
     patch_advance(in->values[VR_L], in->q->x, in->inside_x, tau);
     patch_advance(in->values[VR_L], in->q->y, in->inside_y, tau);
     forces_of(in->values, in->q, in->w, in->inside_x, in->inside_y, out);
+}
+
+/* Mz/Fn alone at tau into the step */
+static void moment_inside(void *context, double tau, double *out) {
+    const Inside *in = context;
+    memcpy(in->inside_y, in->y, patch_used(in->values, in->y) * sizeof(double));
+    patch_advance(in->values[VR_L], in->q->y, in->inside_y, tau);
+    out[0] = in->q->side * moment_of(in->values, in->q, in->w, in->inside_y);
 }
 
 /* the mean of F/Fn over the step of a uniform pressure (the 1D closed form); *integral, *flux: the
@@ -153,7 +166,7 @@ void law2d_step(const double *values, double *state, double *work, double h, dou
     Weights w = weights_of(values);
     size_t size = patch_size(values);
     double L = P(L), *x = state, *y = work, *moved_y = work + size;
-    int done = 0;
+    int done = 0; /* 1: the moment by the quadrature alone; 2: every mean known */
     memcpy(y, lateral_of(values, state), patch_used(values, state) * sizeof(double));
     patch_lengthen(values, x);
     patch_lengthen(values, y);
@@ -167,14 +180,19 @@ void law2d_step(const double *values, double *state, double *work, double h, dou
             /* integral of q*x*dz_y/dt = s*(-C_y*W + c*z_y(L)/2 - c*I/L) (uniform: integral of q*x = 0) */
             double ratio = -q.y.a * W + 0.5 * flux - q.y.c * integral / L;
             means[2] = q.side * (P(sigma0_y) * W + q.damping_y * ratio);
+            done = 2;
+        } else {
             done = 1;
         }
     }
-    if (!done) {
+    if (done < 2) {
         Inside inside = {values, x, y, work + 2 * size, work + 3 * size, &q, &w};
         double used = 0.0, scale = fmax(patch_steepest_rate(x, q.x, L, w.pressure, w.count),
                                         patch_steepest_rate(y, q.y, L, w.pressure, w.count));
-        time_quadrature(x, q.x.c, w.pressure, w.count, h, scale, forces_inside, &inside, 3, means, &used);
+        if (done)
+            time_quadrature(x, q.x.c, w.pressure, w.count, h, scale, moment_inside, &inside, 1, &means[2], &used);
+        else
+            time_quadrature(x, q.x.c, w.pressure, w.count, h, scale, forces_inside, &inside, 3, means, &used);
     }
     patch_advance(L, q.x, x, h);
     if (patch_front_merges(values, x, q.x.c * h)) {
