@@ -335,6 +335,15 @@ def _step_means(
     return mean, flux
 
 
+def uniform_mean(state: PatchState, ends: list, rates: _Rates, h: float, L: float, held: tuple, sigmas: tuple):
+    """(mean of I = integral of z [m^2], mean of c*z(L) [m^2/s], mean of F/Fn) over the step, uniform
+    pressure: F/Fn = sigma0*I/L + sigma1*(vr - a*I/L - c*z(L)/L) + sigma2*vr (held: _held_weights)."""
+    sigma0, sigma1, sigma2 = sigmas
+    integral, flux = _step_means(state, ends, rates, h, L, *held)
+    z_mean = integral / L
+    return integral, flux, sigma0 * z_mean + sigma1 * (rates.vr - rates.a * z_mean - flux / L) + sigma2 * rates.vr
+
+
 def _leaving_piece(z1: float, slope1: float, exponent: float, Y: float, rest: float, lam: float) -> tuple[float, float]:
     """A piece of material [0, Y] (profile z1 + slope1*y*phi1(kappa*y)) whose far end is `rest` from
     the trailing edge (its leading end s1 = rest + Y), so that y leaves after (s1 - y)/c.  Returns,
@@ -521,15 +530,13 @@ def distributed_lugre_step(
     """
     state = _lengthened(state, L, N)
     rates = _rates(v, omega, sigma0, mu_c, mu_s, v_s, alpha, theta, r)
-    vr, a, c, _lam = rates
+    vr, _, c, _ = rates
     ends = _ends(state)
     weights, weights_entered = _held_weights(rates, h, L)
     sigma1 = bristle_damping(vr, sigma1, v_d)  # a constant over the held step
     visits = 1
     if pressure == UNIFORM:
-        integral, flux = _step_means(state, ends, rates, h, L, weights, weights_entered)
-        z_mean = integral / L
-        mu_mean = sigma0 * z_mean + sigma1 * (vr - a * z_mean - flux / L) + sigma2 * vr
+        mu_mean = uniform_mean(state, ends, rates, h, L, (weights, weights_entered), (sigma0, sigma1, sigma2))[2]
     else:
         pieces = pressure_pieces(pressure, L, flat, pressure_rate)
         mu_mean, quadrature_pieces = _quadrature_mean(state, ends, rates, h, L, pieces, (sigma0, sigma1, sigma2))

@@ -21,9 +21,9 @@ identity of W = integral of q*(L/2 - zeta)*z_y [m]:
     dW/dt = -C_y*W + c*z_y(L)/2 - c*I/L,   I = integral of z_y,
 so C_y*h*mean(W) = h*mean(c*z_y(L))/2 - c*h*mean(I)/L - (W(h) - W(0)), with the 1D model's exact
 means of c*z_y(L) and of I.  Where the division by C_y would amplify the rounding of those terms
-more than 1e3 times (transport much faster than relaxation: C_y*L/c < 6e-3, near free rolling),
-and for the other pressures, the step means are Gauss-Legendre quadratures in time of the exact
-forces, as in the 1D model.
+(a few ulp of max|z_y|*(c + L/(4*h))) more than 1e3 times relative to mean(W), the step mean of
+Mz, and for the other pressures every step mean, is a Gauss-Legendre quadrature in time of the
+exact forces, as in the 1D model.
 """
 
 import math
@@ -40,7 +40,6 @@ from .distributed import (
     _merged_front,
     _pieces,
     _segment_weight,
-    _step_means,
     _weighted_integral,
     advanced_by,
     belt_rates,
@@ -52,6 +51,7 @@ from .distributed import (
     steepest_rate,
     step_kinks,
     time_quadrature,
+    uniform_mean,
     weight_total,
 )
 from .kinematics import bristle_damping
@@ -145,14 +145,6 @@ def distributed_2d_friction(state: Patch2DState, v: float, v_y: float, omega: fl
     return _forces(state, _rates(v, v_y, omega, p), _weights(p), p)
 
 
-def _uniform_mean(state: PatchState, ends: list, rates, h: float, L: float, held: tuple, sigmas: tuple):
-    """(mean of I = integral of z, mean of c*z(L), mean of F/Fn) over the step: the 1D closed form."""
-    sigma0, sigma1, sigma2 = sigmas
-    integral, flux = _step_means(state, ends, rates, h, L, *held)
-    z_mean = integral / L
-    return integral, flux, sigma0 * z_mean + sigma1 * (rates.vr - rates.a * z_mean - flux / L) + sigma2 * rates.vr
-
-
 def _moment_identity_mean(
     start: PatchState, end: PatchState, rates, h: float, L: float, moment: tuple, means: tuple
 ) -> float | None:
@@ -191,8 +183,8 @@ def distributed_2d_step(
     visits = 4
     means = None
     if int(p.get("pressure", UNIFORM)) == UNIFORM:
-        fx = _uniform_mean(state.x, ends, q.x, h, L, held_x, sigmas_x)[2]
-        integral, flux, fy = _uniform_mean(state.y, ends, q.y, h, L, held_y, sigmas_y)
+        fx = uniform_mean(state.x, ends, q.x, h, L, held_x, sigmas_x)[2]
+        integral, flux, fy = uniform_mean(state.y, ends, q.y, h, L, held_y, sigmas_y)
         W = _moment_identity_mean(state.y, moved.y, q.y, h, L, weights.moment, (integral, flux))
         if W is not None:
             # integral of q*x*dz_y/dt = s*(-C_y*W + c*z_y(L)/2 - c*I/L) (uniform: integral of q*x = 0)

@@ -158,6 +158,14 @@ void patch_step_means(const double *patch, BeltRates rates, double h, double L, 
     }
 }
 
+double patch_uniform_mean(const double *patch, BeltRates rates, double h, double L, double sigma0, double sigma1,
+                          double sigma2, double *integral, double *flux) {
+    double z_mean;
+    patch_step_means(patch, rates, h, L, integral, flux);
+    z_mean = *integral / L;
+    return sigma0 * z_mean + sigma1 * (rates.vr - rates.a * z_mean - *flux / L) + sigma2 * rates.vr;
+}
+
 /* x = kappa*length >= 0 with exponential_cell_weight(x) = target (Newton); 0 for target <= 1/2 */
 static double shape_exponent(double target, double length) {
     double x;

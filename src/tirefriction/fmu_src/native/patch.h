@@ -55,6 +55,10 @@ double patch_force(const double *patch, BeltRates rates, double L, const Piece *
 void patch_lengthen(const double *values, double *patch);
 /* The means over a step h of the patch integral of z and of the outflow c*z(L, t) (uniform pressure). */
 void patch_step_means(const double *patch, BeltRates rates, double h, double L, double *mean, double *flux);
+/* The mean of F/Fn over the step, uniform pressure: sigma0*I/L + sigma1*(vr - a*I/L - c*z(L)/L) + sigma2*vr
+ * from those means (*integral, *flux). */
+double patch_uniform_mean(const double *patch, BeltRates rates, double h, double L, double sigma0, double sigma1,
+                          double sigma2, double *integral, double *flux);
 /* The patch after h with the inputs held, in place; the material of the step as one new segment. */
 void patch_advance(double L, BeltRates rates, double *patch, double h);
 /* After a step of travel c*h: whether the two leading segments are merged, and the merge. */

@@ -62,12 +62,9 @@ double law_step(const double *values, double *state, double *work, double h, dou
     int count = pressure_pieces(values, pieces);
     patch_lengthen(values, state);
     if ((int)P(pressure) == UNIFORM) {
-        double integral, flux, z_mean;
-        patch_step_means(state, rates, h, L, &integral, &flux);
-        z_mean = integral / L;
-        mu_mean = P(sigma0) * z_mean +
-                  bristle_damping(rates.vr, P(sigma1), P(v_d)) * (rates.vr - rates.a * z_mean - flux / L) +
-                  P(sigma2) * rates.vr;
+        double integral, flux;
+        mu_mean = patch_uniform_mean(state, rates, h, L, P(sigma0), bristle_damping(rates.vr, P(sigma1), P(v_d)),
+                                     P(sigma2), &integral, &flux);
     } else {
         Inside inside = {values, state, work, rates, pieces, count};
         time_quadrature(state, rates.c, pieces, count, h, patch_steepest_rate(state, rates, L, pieces, count),

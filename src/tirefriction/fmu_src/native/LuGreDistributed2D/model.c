@@ -125,16 +125,6 @@ static void moment_inside(void *context, double tau, double *out) {
     out[0] = in->q->side * moment_of(in->values, in->q, in->w, in->inside_y);
 }
 
-/* the mean of F/Fn over the step of a uniform pressure (the 1D closed form); *integral, *flux: the
- * means of the patch integral of z and of c*z(L) */
-static double uniform_mean(const double *patch, BeltRates rates, double h, double L, double sigma0, double sigma1,
-                           double sigma2, double *integral, double *flux) {
-    double z_mean;
-    patch_step_means(patch, rates, h, L, integral, flux);
-    z_mean = *integral / L;
-    return sigma0 * z_mean + sigma1 * (rates.vr - rates.a * z_mean - *flux / L) + sigma2 * rates.vr;
-}
-
 /* the largest |z| at a segment end of a patch */
 static double largest_deflection(const double *patch) {
     double size = 0.0;
@@ -174,8 +164,8 @@ void law2d_step(const double *values, double *state, double *work, double h, dou
     patch_advance(L, q.y, moved_y, h);
     if ((int)P(pressure) == UNIFORM) {
         double integral, flux, W;
-        means[0] = uniform_mean(x, q.x, h, L, P(sigma0), q.damping_x, P(sigma2), &integral, &flux);
-        means[1] = uniform_mean(y, q.y, h, L, P(sigma0_y), q.damping_y, P(sigma2_y), &integral, &flux);
+        means[0] = patch_uniform_mean(x, q.x, h, L, P(sigma0), q.damping_x, P(sigma2), &integral, &flux);
+        means[1] = patch_uniform_mean(y, q.y, h, L, P(sigma0_y), q.damping_y, P(sigma2_y), &integral, &flux);
         if (moment_identity_mean(y, moved_y, q.y, h, L, &w, integral, flux, &W)) {
             /* integral of q*x*dz_y/dt = s*(-C_y*W + c*z_y(L)/2 - c*I/L) (uniform: integral of q*x = 0) */
             double ratio = -q.y.a * W + 0.5 * flux - q.y.c * integral / L;
